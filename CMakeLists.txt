@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.18)
+project(zener LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(GSL REQUIRED)
+find_package(Threads REQUIRED)
+
+# The C core: eq. 18, the window analysis, the threaded sweep.
+add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c)
+set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(zener_core PUBLIC csrc)
+target_compile_definitions(zener_core PRIVATE _GNU_SOURCE)  # M_PI from math.h
+target_compile_options(zener_core PRIVATE -Wall -Wextra)
+target_link_libraries(zener_core PUBLIC GSL::gsl Threads::Threads m)
+
+# The Python binding: cffi API mode, C source generated from the public header.
+if(SKBUILD)
+  find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+  set(CORE_C ${CMAKE_CURRENT_BINARY_DIR}/_core.c)
+  add_custom_command(
+    OUTPUT ${CORE_C}
+    COMMAND Python::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/csrc/gen_cffi.py
+            ${CMAKE_CURRENT_SOURCE_DIR}/csrc/zener.h ${CORE_C}
+    DEPENDS csrc/gen_cffi.py csrc/zener.h
+    COMMENT "Generating the cffi extension source from csrc/zener.h")
+  python_add_library(_core MODULE WITH_SOABI ${CORE_C})
+  target_link_libraries(_core PRIVATE zener_core)
+  install(TARGETS _core DESTINATION zener)
+endif()
+
+# C tests of the public surface (ctest).
+include(CTest)
+if(BUILD_TESTING)
+  add_executable(test_zener csrc/test_zener.c)
+  target_link_libraries(test_zener PRIVATE zener_core)
+  add_test(NAME test_zener COMMAND test_zener)
+endif()

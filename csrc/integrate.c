@@ -1,0 +1,342 @@
+/* integrate.c: one frequency point, from the initial state to t_end, with the
+ * steady state read off the continuous solution over the window. */
+#include <math.h>
+#include <stdlib.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "model.h"
+
+/* Extremum search: each step is scanned in pieces no longer than this
+ * fraction of a forcing period, so harmonics up to about the 8th are seen. */
+#define SCAN_PER_PERIOD 16
+#define BISECTIONS 50
+/* Cancel flag polled every this many steps (a step costs ~0.1-1 us). */
+#define CANCEL_POLL_MASK 1023
+
+/* Quintic Hermite interpolant of the first state component q on one step,
+ * from q, q', q'' at both ends (the state carries all three), in s = (t - t0) / h.
+ * Its error is O(h^6), below the O(h^5) local error of rkf45. */
+typedef struct {
+    double t0, h, c[6];
+} quintic;
+
+static void quintic_fit(quintic *q, double t0, const double y0[3], double t1, const double y1[3])
+{
+    const double h = t1 - t0;
+    const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2];
+    const double p1 = y1[0], v1 = h * y1[1], a1 = h * h * y1[2];
+    q->t0 = t0;
+    q->h = h;
+    q->c[0] = p0;
+    q->c[1] = v0;
+    q->c[2] = 0.5 * a0;
+    q->c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
+    q->c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
+    q->c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
+}
+
+static double quintic_value(const quintic *q, double s)
+{
+    const double *c = q->c;
+    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+}
+
+static double quintic_slope(const quintic *q, double s)  /* dq/ds */
+{
+    const double *c = q->c;
+    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
+}
+
+static double quintic_curvature(const quintic *q, double s)  /* d2q/ds2 */
+{
+    const double *c = q->c;
+    return 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
+}
+
+/* A displacement seen through the interpolant: q + shift cos(Omega t), where
+ * shift is 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0). */
+typedef struct {
+    const quintic *q;
+    double shift, Omega;
+} signal;
+
+static double signal_value(const signal *g, double s)
+{
+    return quintic_value(g->q, s) + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+static double signal_slope(const signal *g, double s)
+{
+    return quintic_slope(g->q, s) -
+           g->shift * g->Omega * g->q->h * sin(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+/* Largest |signal| on [sa, sb]: the ends, and every interior extremum found
+ * by bisection on the slope.  The peak of the continuous solution, not of the
+ * step points the controller happened to accept. */
+static double scan_peak(const signal *g, double sa, double sb, double period)
+{
+    double peak = fmax(fabs(signal_value(g, sa)), fabs(signal_value(g, sb)));
+    int pieces = (int)ceil((sb - sa) * g->q->h * SCAN_PER_PERIOD / period);
+    if (pieces < 1)
+        pieces = 1;
+    double s_lo = sa, d_lo = signal_slope(g, sa);
+    for (int k = 1; k <= pieces; k++) {
+        const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;
+        const double d_hi = signal_slope(g, s_hi);
+        if ((d_lo < 0.0) != (d_hi < 0.0)) {
+            double a = s_lo, b = s_hi, da = d_lo;
+            for (int i = 0; i < BISECTIONS; i++) {
+                const double m = 0.5 * (a + b), dm = signal_slope(g, m);
+                if ((dm < 0.0) == (da < 0.0)) {
+                    a = m;
+                    da = dm;
+                } else {
+                    b = m;
+                }
+            }
+            peak = fmax(peak, fabs(signal_value(g, 0.5 * (a + b))));
+        }
+        peak = fmax(peak, fabs(signal_value(g, s_hi)));
+        s_lo = s_hi;
+        d_lo = d_hi;
+    }
+    return peak;
+}
+
+/* 5-point Gauss-Legendre on [-1, 1]: exact to degree 9. */
+static const double GL_X[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                               0.5384693101056831, 0.9061798459386640};
+static const double GL_W[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                               0.4786286704993665, 0.2369268850561891};
+
+/* What is gathered over the window while stepping. */
+typedef struct {
+    double t_window, t_mid, t_end, t_h1;  /* window start, middle, end; start of the whole periods */
+    double period;
+    double peak_x[2], peak_z;             /* peak |x| in each half, peak |z| */
+    double a1, b1;                        /* integrals of x cos and x sin over [t_h1, t_end] */
+} window_stats;
+
+static void window_init(window_stats *w, const zener_settings *s, double Omega)
+{
+    w->t_end = s->t_end;
+    w->t_window = s->t_end * (1.0 - s->window);
+    w->t_mid = 0.5 * (w->t_window + w->t_end);
+    w->period = 2.0 * M_PI / Omega;
+    const double whole = floor(s->t_end * s->window / w->period * (1.0 + 1e-12));
+    w->t_h1 = (whole >= 1.0) ? s->t_end - whole * w->period : NAN;
+    w->peak_x[0] = w->peak_x[1] = w->peak_z = 0.0;
+    w->a1 = w->b1 = 0.0;
+}
+
+/* Fold one accepted step [t0, t1] into the window statistics. */
+static void window_add(window_stats *w, const quintic *q, const signal *x, const signal *z)
+{
+    const double t0 = q->t0, t1 = q->t0 + q->h;
+    const double bounds[3] = {w->t_window, w->t_mid, w->t_end};
+    for (int half = 0; half < 2; half++) {
+        const double lo = fmax(t0, bounds[half]), hi = fmin(t1, bounds[half + 1]);
+        if (hi > lo) {
+            const double sa = (lo - t0) / q->h, sb = (hi - t0) / q->h;
+            w->peak_x[half] = fmax(w->peak_x[half], scan_peak(x, sa, sb, w->period));
+            w->peak_z = fmax(w->peak_z, scan_peak(z, sa, sb, w->period));
+        }
+    }
+    const double lo = fmax(t0, w->t_h1), hi = t1;  /* false when t_h1 is NaN */
+    if (hi > lo) {
+        const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+        for (int i = 0; i < 5; i++) {
+            const double t = mid + half * GL_X[i];
+            const double v = signal_value(x, (t - t0) / q->h), wt = half * GL_W[i];
+            w->a1 += wt * v * cos(x->Omega * t);
+            w->b1 += wt * v * sin(x->Omega * t);
+        }
+    }
+}
+
+static void window_finish(const window_stats *w, zener_point *out)
+{
+    out->X = fmax(w->peak_x[0], w->peak_x[1]);
+    out->Z = w->peak_z;
+    out->settling = fabs(w->peak_x[0] - w->peak_x[1]) / w->peak_x[1];
+    if (isnan(w->t_h1)) {
+        out->X_h1 = out->beta_h1 = NAN;
+    } else {
+        /* x ~ A cos + B sin = X_h1 cos(Omega t + beta), A = X_h1 cos(beta), B = -X_h1 sin(beta) */
+        const double L = w->t_end - w->t_h1, A = 2.0 * w->a1 / L, B = 2.0 * w->b1 / L;
+        out->X_h1 = hypot(A, B);
+        out->beta_h1 = atan2(-B, A);
+    }
+}
+
+zener_workspace *zener_workspace_alloc(const zener_settings *s)
+{
+    zener_workspace *w = calloc(1, sizeof *w);
+    if (w == NULL)
+        return NULL;
+    w->step = gsl_odeiv2_step_alloc(zener_stepper(s->method), 3);
+    w->control = gsl_odeiv2_control_y_new(s->atol, s->rtol);
+    w->evolve = gsl_odeiv2_evolve_alloc(3);
+    if (w->step == NULL || w->control == NULL || w->evolve == NULL) {
+        zener_workspace_free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void zener_workspace_free(zener_workspace *w)
+{
+    if (w == NULL)
+        return;
+    if (w->evolve)
+        gsl_odeiv2_evolve_free(w->evolve);
+    if (w->control)
+        gsl_odeiv2_control_free(w->control);
+    if (w->step)
+        gsl_odeiv2_step_free(w->step);
+    free(w);
+}
+
+static int escaped(const zener_model *m, double t, const double y[3])
+{
+    if (!(isfinite(y[0]) && isfinite(y[1]) && isfinite(y[2])))
+        return 1;
+    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - cos(m->Omega * t) : y[0];
+    return fabs(z) > m->escape_bound;
+}
+
+/* x, z, x1 (units of X0) at time t from the first state component and its two
+ * time derivatives qd = (q, q', q''); shift_x is +1 when q is z, 0 when q is x. */
+static void sample_state(const zener_model *m, double shift_x, double t, const double qd[3],
+                         double *xs, double *zs, double *x1s)
+{
+    const double c = cos(m->Omega * t);
+    const double xv = qd[0] + shift_x * c, zv = xv - c;
+    const double xdd = qd[2] - shift_x * m->Omega * m->Omega * c;
+    *xs = xv;
+    *zs = zv;
+    /* eqs. 11-12: z1 = -(z'' + z + gamma z^3 + x0'') / N, and z'' + x0'' = x'' */
+    *x1s = c - (xdd + zv + m->g * zv * zv * zv) / m->N;
+}
+
+static void sample_step(const zener_model *m, const quintic *q, double shift_x, double t,
+                        double *xs, double *zs, double *x1s)
+{
+    const double s = (t - q->t0) / q->h;
+    const double qd[3] = {quintic_value(q, s), quintic_slope(q, s) / q->h,
+                          quintic_curvature(q, s) / (q->h * q->h)};
+    sample_state(m, shift_x, t, qd, xs, zs, x1s);
+}
+
+int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_settings *s,
+                    double Omega, const double *y0, size_t n_samples, const double *t_samples,
+                    double *xs, double *zs, double *x1s, zener_point *out,
+                    zener_progress *progress)
+{
+    out->steps = 0;
+    out->periods = (isfinite(Omega) && Omega > 0.0) ? s->t_end * s->window * Omega / (2.0 * M_PI) : NAN;
+    if (!(isfinite(Omega) && Omega > 0.0) ||
+        (y0 != NULL && !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))) {
+        zener_point_invalid(out, ZENER_BAD_INPUT);
+        return ZENER_BAD_INPUT;
+    }
+
+    zener_model m;
+    zener_model_init(&m, p, s, Omega);
+    gsl_odeiv2_system sys = zener_model_system(&m);
+    gsl_odeiv2_step_reset(ws->step);
+    gsl_odeiv2_evolve_reset(ws->evolve);
+
+    double y[3], y_prev[3];
+    zener_initial_state(&m, y0, p->X0, y);
+    const int absolute = (m.coordinates == ZENER_ABSOLUTE);
+    quintic q;
+    const signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
+
+    size_t k = 0;  /* next sample */
+    for (; k < n_samples && t_samples[k] <= 0.0; k++)
+        sample_state(&m, x.shift, 0.0, y, &xs[k], &zs[k], &x1s[k]);
+
+    window_stats w;
+    window_init(&w, s, Omega);
+    const double period = w.period;
+    double t = 0.0, h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * period);
+    int status = ZENER_OK;
+    while (t < s->t_end) {
+        if (out->steps >= s->max_steps) {
+            status = ZENER_MAX_STEPS;
+            break;
+        }
+        if ((out->steps & CANCEL_POLL_MASK) == 0 && progress != NULL &&
+            __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED)) {
+            status = ZENER_CANCELLED;
+            break;
+        }
+        const double t_prev = t;
+        y_prev[0] = y[0];
+        y_prev[1] = y[1];
+        y_prev[2] = y[2];
+        const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
+                                               s->t_end, &h, y);
+        if (rc != GSL_SUCCESS) {
+            status = escaped(&m, t, y) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+            break;
+        }
+        out->steps++;
+        if (escaped(&m, t, y)) {
+            status = ZENER_ESCAPED;
+            break;
+        }
+        const int in_window = (t > w.t_window);
+        if (in_window || k < n_samples)
+            quintic_fit(&q, t_prev, y_prev, t, y);
+        if (in_window)
+            window_add(&w, &q, &x, &z);
+        for (; k < n_samples && t_samples[k] <= t; k++)
+            sample_step(&m, &q, x.shift, t_samples[k], &xs[k], &zs[k], &x1s[k]);
+    }
+    for (; k < n_samples; k++)
+        xs[k] = zs[k] = x1s[k] = NAN;
+
+    if (status == ZENER_OK)
+        window_finish(&w, out);
+    else
+        zener_point_invalid(out, status);
+    out->status = status;
+    return status;
+}
+
+int zener_solve(const zener_params *p, const zener_settings *s, double Omega, const double *y0,
+                zener_point *out, zener_progress *progress)
+{
+    return zener_simulate(p, s, Omega, y0, 0, NULL, NULL, NULL, NULL, out, progress);
+}
+
+int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
+                   const double *y0, size_t n, const double *t, double *x, double *z,
+                   double *x1, zener_point *out, zener_progress *progress)
+{
+    if (out == NULL)
+        return ZENER_BAD_INPUT;
+    int bad = (zener_params_check(p) != ZENER_OK || zener_settings_check(s) != ZENER_OK);
+    if (!bad && n > 0) {
+        bad = (t == NULL || x == NULL || z == NULL || x1 == NULL);
+        for (size_t i = 0; !bad && i < n; i++)
+            bad = !(isfinite(t[i]) && t[i] >= 0.0 && t[i] <= s->t_end && (i == 0 || t[i] >= t[i - 1]));
+    }
+    if (bad) {
+        zener_point_not_run(out, ZENER_BAD_INPUT);
+        return ZENER_BAD_INPUT;
+    }
+    gsl_set_error_handler_off();  /* GSL's default handler aborts the process */
+    zener_workspace *ws = zener_workspace_alloc(s);
+    if (ws == NULL) {
+        zener_point_not_run(out, ZENER_NO_MEMORY);
+        return ZENER_NO_MEMORY;
+    }
+    const int status = zener_integrate(ws, p, s, Omega, y0, n, t, x, z, x1, out, progress);
+    zener_workspace_free(ws);
+    return status;
+}

@@ -1,0 +1,231 @@
+"""The C engine through its Python face: physics checks that can fail, statuses, input checks."""
+import threading
+import time
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import zener
+from zener import engine
+
+PAPER_SOFT = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+
+
+def eq6_magnitude(Omega, N, xi0):
+    """|T| of eq. 6, written out independently of zener.linear."""
+    a = N / (2 * xi0)
+    num = Omega**2 * (N + 1) ** 2 + a**2
+    den = a**2 * (1 - Omega**2) ** 2 + Omega**2 * (N + 1 - Omega**2) ** 2
+    return np.sqrt(num / den)
+
+
+def eq5_phase(Omega, N, xi0):
+    a = N / (2 * xi0)
+    return np.angle((1j * Omega * (N + 1) + a) / (a * (1 - Omega**2) + 1j * Omega * (N + 1 - Omega**2)))
+
+
+@pytest.mark.parametrize("xi0", [0.1, 0.5])
+def test_linear_case_matches_eq6(xi0):
+    """gamma = 0: the steady-state peak of x is exactly |T| of eq. 6 (and the first
+    harmonic carries the phase of eq. 5), from 0.2 to 50."""
+    W = np.geomspace(0.2, 50, 12)
+    r = zener.sweep(W, zener.Params(N=3.0, xi0=xi0, gamma=0.0, X0=1.0))
+    assert r.ok.all(), r.status
+    T = eq6_magnitude(W, 3.0, xi0)
+    np.testing.assert_allclose(r.X, T, rtol=1e-5)
+    np.testing.assert_allclose(r.X_h1, T, rtol=1e-5)
+    np.testing.assert_allclose(np.cos(r.beta_h1 - eq5_phase(W, 3.0, xi0)), 1.0, atol=1e-9)
+
+
+def test_linear_amplitude_scales_with_X0():
+    """gamma = 0: X/X0 does not depend on X0."""
+    W = [0.5, 3.0]
+    a = zener.sweep(W, zener.Params(N=3.0, xi0=0.3, X0=1.0))
+    b = zener.sweep(W, zener.Params(N=3.0, xi0=0.3, X0=250.0))
+    np.testing.assert_allclose(a.X, b.X, rtol=1e-7)
+
+
+def test_peak_comes_from_the_continuous_solution():
+    """With a high-order stepper taking few steps per period, the peak of the
+    accepted step points alone understates |T| by percent; the interpolated
+    peak still matches eq. 6."""
+    W = np.array([3.0, 12.0, 30.0])
+    p = zener.Params(N=3.0, xi0=0.2, gamma=0.0)
+    r = zener.sweep(W, p, method="rk8pd", rtol=1e-9, atol=1e-12)
+    steps_per_period = r.steps / (r.settings["t_end"] * W / (2 * np.pi))
+    assert steps_per_period.max() < 40  # coarse steps, so the check below means something
+    np.testing.assert_allclose(r.X, eq6_magnitude(W, 3.0, 0.2), rtol=1e-6)
+
+
+def two_dof_rhs(N, xi0, gamma, X0, Omega):
+    """Eqs. 11-12 in nondimensional time, state (z, z', z1): separately written."""
+    a = N / (2 * xi0)
+
+    def f(t, y):
+        z, v, z1 = y
+        return [v, -z - gamma * z**3 - N * z1 + X0 * Omega**2 * np.cos(Omega * t), v - a * z1]
+    return f
+
+
+@pytest.mark.parametrize("p, Omega", [(PAPER_SOFT, 2.2), (zener.Params(3.0, 0.3, 0.05, 2.0), 1.4)])
+def test_eq18_matches_two_first_order_equations_11_12(p, Omega):
+    """The third-order eq. 18 and the two-DOF eqs. 11-12 (integrated separately by
+    SciPy from the same rest state) give the same nonlinear trajectory and steady state."""
+    t_end = 120.0
+    t = np.linspace(0.0, t_end, 4001)
+    ref = solve_ivp(two_dof_rhs(p.N, p.xi0, p.gamma, p.X0, Omega), (0, t_end), [0, 0, 0],
+                    method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t, dense_output=True)
+    ts = zener.simulate(Omega, p, t_end=t_end, t=t, rtol=1e-10, atol=1e-12)
+    assert ts.status == "ok"
+    scale = np.abs(ref.y[0]).max()
+    np.testing.assert_allclose(ts.z, ref.y[0], atol=1e-7 * scale)
+    np.testing.assert_allclose(ts.x1 - ts.x0, ref.y[2], atol=1e-6 * scale)
+    z_window = ref.sol(np.linspace(0.75 * t_end, t_end, 40001))[0]  # ~2000 samples a period
+    r = zener.sweep([Omega], p, t_end=t_end, window=0.25, rtol=1e-10, atol=1e-12)
+    assert r.Z[0] == pytest.approx(np.abs(z_window).max() / p.X0, rel=1e-5)
+
+
+def test_softening_escape_is_reported_and_the_rest_of_the_sweep_is_unaffected():
+    """Paper parameters, gamma = -0.1: near Omega = 0.9 the mass is thrown over the
+    softening barrier.  That point is 'escaped'; the others are as if it were absent."""
+    full = zener.sweep([0.5, 0.9, 3.0], PAPER_SOFT, t_end=200.0)
+    assert list(full.status) == ["ok", "escaped", "ok"]
+    assert np.isnan(full.X[1]) and full.steps[1] > 0
+    alone = zener.sweep([0.5, 3.0], PAPER_SOFT, t_end=200.0)
+    assert full.X[[0, 2]].tobytes() == alone.X.tobytes()
+    # really escaped: a bound 50 times further out is passed as well
+    assert zener.sweep([0.9], PAPER_SOFT, t_end=200.0, escape_factor=100.0).status[0] == "escaped"
+
+
+def test_thread_count_does_not_change_a_bit():
+    W = np.geomspace(0.3, 30, 11)
+    a = zener.sweep(W, PAPER_SOFT, t_end=100.0, threads=1)
+    b = zener.sweep(W, PAPER_SOFT, t_end=100.0, threads=2)
+    for name in ("X", "Z", "X_h1", "beta_h1", "settling", "steps"):
+        assert getattr(a, name).tobytes() == getattr(b, name).tobytes(), name
+    assert list(a.status) == list(b.status)
+
+
+def test_simulate_agrees_with_sweep_and_starts_at_rest():
+    ts = zener.simulate(2.5, PAPER_SOFT, t_end=100.0)
+    r = zener.sweep([2.5], PAPER_SOFT, t_end=100.0)
+    assert ts.X == r.X[0] and ts.Z == r.Z[0] and ts.steps == r.steps[0]
+    assert ts.x[0] == PAPER_SOFT.X0 and ts.z[0] == 0.0 and ts.x1[0] == pytest.approx(PAPER_SOFT.X0)
+    np.testing.assert_allclose(ts.x - ts.z, ts.x0, atol=1e-12)
+    window = ts.t >= 90.0
+    assert np.abs(ts.x[window]).max() <= ts.X * (1 + 1e-12)
+    assert np.abs(ts.x[window]).max() == pytest.approx(ts.X, rel=2e-3)  # 64 samples per period
+
+
+def test_absolute_coordinates_avoid_the_cancellation_of_eq18():
+    """Above resonance x = z + x0 is a small difference of numbers near X0: eq. 18's
+    own state loses those digits, the absolute state does not (checked against eq. 6)."""
+    W = np.array([50.0, 100.0])
+    p = zener.Params(N=3.0, xi0=0.1)
+    T = eq6_magnitude(W, 3.0, 0.1)
+    err_abs = np.abs(zener.sweep(W, p, coordinates="absolute").X / T - 1).max()
+    err_rel = np.abs(zener.sweep(W, p, coordinates="relative").X / T - 1).max()
+    assert err_abs < 1e-5
+    assert err_rel > 30 * err_abs
+
+
+def test_window_bookkeeping():
+    """periods = t_end window Omega / (2 pi); no first harmonic when the window
+    holds less than one period (the paper's setup at Omega = 0.1)."""
+    r = zener.sweep([0.1, 1.0], zener.Params(N=3.0, xi0=0.3))
+    np.testing.assert_allclose(r.periods, 60.0 * np.array([0.1, 1.0]) / (2 * np.pi))
+    assert np.isnan(r.X_h1[0]) and np.isfinite(r.X_h1[1])
+    assert r.ok.all() and r.settling[1] < 1e-6
+
+
+def test_step_budget_is_a_status():
+    r = zener.sweep([1.0, 2.0], PAPER_SOFT, max_steps=50)
+    assert list(r.status) == ["max_steps", "max_steps"] and (r.steps == 50).all()
+    assert np.isnan(r.X).all() and not r.ok.any()
+
+
+def test_cancel_from_another_thread_returns_promptly():
+    """A sweep of several seconds, cancelled after 0.3 s, returns within 0.5 s of
+    the cancel; unfinished points say 'cancelled'."""
+    cancel = threading.Event()
+    W = np.full(16, 80.0)
+    timer = threading.Timer(0.3, cancel.set)
+    timer.start()
+    start = time.perf_counter()
+    r = zener.sweep(W, PAPER_SOFT, t_end=6000.0, threads=2, cancel=cancel)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert elapsed < 0.3 + 0.5 + 0.5  # cancel + promise + slack for a loaded machine
+    assert (r.status == "cancelled").any()
+    assert set(r.status) <= {"ok", "cancelled"}
+
+
+def test_to_csv_round_trip(tmp_path):
+    r = zener.sweep([0.5, 0.9, 4.0], PAPER_SOFT, t_end=100.0)
+    path = tmp_path / "s.csv"
+    r.to_csv(path)
+    text = path.read_text()
+    assert "gamma=-0.1" in text and "method='rkf45'" in text
+    rows = [line for line in text.splitlines() if not line.startswith("#")]
+    data = np.genfromtxt(rows, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    np.testing.assert_array_equal(data["Omega"], r.Omega)
+    np.testing.assert_array_equal(data["X"], r.X)
+    assert list(data["status"]) == list(r.status)
+    assert not (tmp_path / "s.csv.part").exists()
+
+
+BAD_SWEEP_ARGS = [
+    ({"Omega": [1.0, -2.0]}, "Omega"),
+    ({"Omega": [1.0, np.nan]}, "Omega"),
+    ({"Omega": []}, "Omega"),
+    ({"Omega": [[1.0]]}, "Omega"),
+    ({"t_end": 0.0}, "t_end"),
+    ({"t_end": np.inf}, "t_end"),
+    ({"window": 0.0}, "window"),
+    ({"window": 1.5}, "window"),
+    ({"rtol": 0.0}, "rtol"),
+    ({"atol": -1e-9}, "atol"),
+    ({"method": "euler"}, "method"),
+    ({"h0": -1.0}, "h0"),
+    ({"max_steps": 0}, "max_steps"),
+    ({"threads": 0}, "threads"),
+    ({"coordinates": "polar"}, "coordinates"),
+    ({"y0": [0.0, 1.0]}, "y0"),
+    ({"escape_factor": 1.0}, "escape_factor"),
+]
+
+
+@pytest.mark.parametrize("change, name", BAD_SWEEP_ARGS)
+def test_bad_sweep_input_is_a_value_error_naming_it(change, name):
+    kwargs = {"Omega": [1.0], "p": PAPER_SOFT, **change}
+    with pytest.raises(ValueError, match=name):
+        zener.sweep(**kwargs)
+
+
+@pytest.mark.parametrize("field, value", [("N", 0.0), ("N", -1.0), ("xi0", 0.0), ("xi0", np.nan),
+                                          ("gamma", np.inf), ("X0", 0.0), ("X0", "one")])
+def test_bad_params_are_a_value_error_naming_them(field, value):
+    kwargs = {"N": 3.0, "xi0": 0.1, "gamma": -0.1, "X0": 1.0, field: value}
+    with pytest.raises(ValueError, match=field):
+        zener.Params(**kwargs)
+
+
+def test_params_are_frozen_and_derive_alpha():
+    p = zener.Params(N=3, xi0=0.1)
+    assert p.alpha == pytest.approx(15.0)
+    with pytest.raises(AttributeError):
+        p.N = 4.0
+    with pytest.raises(ValueError, match="xi0"):
+        p.replace(xi0=-1)
+
+
+def test_simulate_rejects_bad_sample_times():
+    with pytest.raises(ValueError, match="t must"):
+        zener.simulate(1.0, PAPER_SOFT, t_end=10.0, t=[0.0, 11.0])
+    with pytest.raises(ValueError, match="Omega"):
+        zener.simulate(0.0, PAPER_SOFT)
+
+
+def test_statuses_are_named_as_documented():
+    assert engine.STATUSES[:6] == ("ok", "escaped", "max_steps", "failed", "bad_input", "cancelled")
