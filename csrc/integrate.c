@@ -2,6 +2,7 @@
  * steady state read off the continuous solution over the window. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -13,6 +14,15 @@
 #define BISECTIONS 50
 /* Cancel flag polled every this many steps (a step costs ~0.1-1 us). */
 #define CANCEL_POLL_MASK 1023
+/* Early steady state (settle_tol > 0): Poincare sections a whole number of
+ * forcing periods apart, spanning at least SETTLE_SPAN time units (a free
+ * period at the unit natural frequency, so that the transient has visibly
+ * changed between sections); settled after SETTLE_CALM_SECTIONS consecutive
+ * sections whose estimated distance from the steady state is below
+ * settle_tol; the window is then SETTLED_WINDOW_PERIODS whole periods. */
+#define SETTLE_SPAN (2.0 * M_PI)
+#define SETTLE_CALM_SECTIONS 2
+#define SETTLED_WINDOW_PERIODS 4
 
 /* Quintic Hermite interpolant of the first state component q on one step,
  * from q, q', q'' at both ends (the state carries all three), in s = (t - t0) / h.
@@ -119,14 +129,14 @@ typedef struct {
     double a1, b1;                        /* integrals of x cos and x sin over [t_h1, t_end] */
 } window_stats;
 
-static void window_init(window_stats *w, const zener_settings *s, double Omega)
+static void window_init(window_stats *w, double t_window, double t_end, double Omega)
 {
-    w->t_end = s->t_end;
-    w->t_window = s->t_end * (1.0 - s->window);
-    w->t_mid = 0.5 * (w->t_window + w->t_end);
+    w->t_window = t_window;
+    w->t_end = t_end;
+    w->t_mid = 0.5 * (t_window + t_end);
     w->period = 2.0 * M_PI / Omega;
-    const double whole = floor(s->t_end * s->window / w->period * (1.0 + 1e-12));
-    w->t_h1 = (whole >= 1.0) ? s->t_end - whole * w->period : NAN;
+    const double whole = floor((t_end - t_window) / w->period * (1.0 + 1e-12));
+    w->t_h1 = (whole >= 1.0) ? t_end - whole * w->period : NAN;
     w->peak_x[0] = w->peak_x[1] = w->peak_z = 0.0;
     w->a1 = w->b1 = 0.0;
 }
@@ -230,15 +240,44 @@ static void sample_step(const zener_model *m, const quintic *q, double shift_x, 
     sample_state(m, shift_x, t, qd, xs, zs, x1s);
 }
 
+/* The state (q, q', q'') at time t inside the fitted step. */
+static void quintic_state(const quintic *q, double t, double state[3])
+{
+    const double s = (t - q->t0) / q->h;
+    state[0] = quintic_value(q, s);
+    state[1] = quintic_slope(q, s) / q->h;
+    state[2] = quintic_curvature(q, s) / (q->h * q->h);
+}
+
+/* Change of the state between two Poincare sections (whole periods apart),
+ * each derivative scaled by Omega so the three components weigh alike. */
+static double section_change(const double a[3], const double b[3], double Omega)
+{
+    const double scale[3] = {1.0, 1.0 / Omega, 1.0 / (Omega * Omega)};
+    double diff = 0.0, size = 0.0;
+    for (int i = 0; i < 3; i++) {
+        diff = fmax(diff, fabs(a[i] - b[i]) * scale[i]);
+        size = fmax(size, fabs(b[i]) * scale[i]);
+    }
+    return (size > 0.0) ? diff / size : diff;
+}
+
+void zener_rest_state(const zener_model *m, const double *y0_length, double X0, zener_state *st)
+{
+    st->t = 0.0;
+    zener_initial_state(m, y0_length, X0, st->y);
+}
+
 int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_settings *s,
-                    double Omega, const double *y0, size_t n_samples, const double *t_samples,
+                    double Omega, zener_state *st, size_t n_samples, const double *t_samples,
                     double *xs, double *zs, double *x1s, zener_point *out,
                     zener_progress *progress)
 {
     out->steps = 0;
+    out->t_settled = NAN;
     out->periods = (isfinite(Omega) && Omega > 0.0) ? s->t_end * s->window * Omega / (2.0 * M_PI) : NAN;
     if (!(isfinite(Omega) && Omega > 0.0) ||
-        (y0 != NULL && !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))) {
+        !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2]))) {
         zener_point_invalid(out, ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
@@ -249,22 +288,31 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
 
-    double y[3], y_prev[3];
-    zener_initial_state(&m, y0, p->X0, y);
+    const double t0 = st->t;
+    double *y = st->y, y_prev[3];
     const int absolute = (m.coordinates == ZENER_ABSOLUTE);
     quintic q;
     const signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
 
-    size_t k = 0;  /* next sample */
+    size_t k = 0;  /* next sample; sample times count from the start, t0 */
     for (; k < n_samples && t_samples[k] <= 0.0; k++)
-        sample_state(&m, x.shift, 0.0, y, &xs[k], &zs[k], &x1s[k]);
+        sample_state(&m, x.shift, t0, y, &xs[k], &zs[k], &x1s[k]);
 
+    const double period = 2.0 * M_PI / Omega;
+    const double spacing = period * ceil(SETTLE_SPAN / period * (1.0 - 1e-12));
+    double t_stop = t0 + s->t_end;
     window_stats w;
-    window_init(&w, s, Omega);
-    const double period = w.period;
-    double t = 0.0, h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * period);
+    window_init(&w, t0 + s->t_end * (1.0 - s->window), t_stop, Omega);
+
+    /* early steady state: Poincare sections one period apart */
+    const int settling = (s->settle_tol > 0.0);
+    double section_prev[3], section[3], change_prev = NAN;
+    long n_section = 1;
+    int calm_sections = 0;
+
+    double t = t0, h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * period);
     int status = ZENER_OK;
-    while (t < s->t_end) {
+    while (t < t_stop) {
         if (out->steps >= s->max_steps) {
             status = ZENER_MAX_STEPS;
             break;
@@ -279,7 +327,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         y_prev[1] = y[1];
         y_prev[2] = y[2];
         const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
-                                               s->t_end, &h, y);
+                                               t_stop, &h, y);
         if (rc != GSL_SUCCESS) {
             status = escaped(&m, t, y) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
             break;
@@ -289,21 +337,45 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
             status = ZENER_ESCAPED;
             break;
         }
+        const int want_sections = settling && isnan(out->t_settled);
         const int in_window = (t > w.t_window);
-        if (in_window || k < n_samples)
+        if (in_window || want_sections || k < n_samples)
             quintic_fit(&q, t_prev, y_prev, t, y);
-        if (in_window)
+        for (double t_sec = t0 + n_section * spacing; want_sections && t_sec <= t;
+             t_sec = t0 + (++n_section) * spacing) {
+            quintic_state(&q, t_sec, section);
+            /* a transient decaying by rho per section, changing by d now, is still
+               about d rho / (1 - rho) from the steady state */
+            const double change = (n_section > 1) ? section_change(section, section_prev, Omega) : NAN;
+            const double rho = change / change_prev;
+            const int calm = (rho < 1.0 && change * rho / (1.0 - rho) < s->settle_tol);
+            calm_sections = calm ? calm_sections + 1 : 0;
+            change_prev = change;
+            memcpy(section_prev, section, sizeof section);
+            const double t_done = t_sec + SETTLED_WINDOW_PERIODS * period;
+            if (calm_sections >= SETTLE_CALM_SECTIONS && t_done <= t0 + s->t_end) {
+                /* settled: the steady state is read over a few periods from here */
+                out->t_settled = t_sec - t0;
+                t_stop = t_done;
+                window_init(&w, t_sec, t_stop, Omega);
+                break;
+            }
+        }
+        if (t > w.t_window)
             window_add(&w, &q, &x, &z);
-        for (; k < n_samples && t_samples[k] <= t; k++)
-            sample_step(&m, &q, x.shift, t_samples[k], &xs[k], &zs[k], &x1s[k]);
+        for (; k < n_samples && t0 + t_samples[k] <= t; k++)
+            sample_step(&m, &q, x.shift, t0 + t_samples[k], &xs[k], &zs[k], &x1s[k]);
     }
     for (; k < n_samples; k++)
         xs[k] = zs[k] = x1s[k] = NAN;
+    st->t = t;
 
-    if (status == ZENER_OK)
+    if (status == ZENER_OK) {
         window_finish(&w, out);
-    else
+        out->periods = (w.t_end - w.t_window) / period;
+    } else {
         zener_point_invalid(out, status);
+    }
     out->status = status;
     return status;
 }
@@ -336,7 +408,11 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
         zener_point_not_run(out, ZENER_NO_MEMORY);
         return ZENER_NO_MEMORY;
     }
-    const int status = zener_integrate(ws, p, s, Omega, y0, n, t, x, z, x1, out, progress);
+    zener_model m;
+    zener_model_init(&m, p, s, Omega);
+    zener_state st;
+    zener_rest_state(&m, y0, p->X0, &st);
+    const int status = zener_integrate(ws, p, s, Omega, &st, n, t, x, z, x1, out, progress);
     zener_workspace_free(ws);
     return status;
 }

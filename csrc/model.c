@@ -24,6 +24,7 @@ void zener_settings_default(zener_settings *s)
     s->max_steps = 20000000;
     s->escape_factor = 2.0;
     s->coordinates = ZENER_ABSOLUTE;
+    s->settle_tol = 0.0;
 }
 
 int zener_params_check(const zener_params *p)
@@ -46,7 +47,8 @@ int zener_settings_check(const zener_settings *s)
         !(isfinite(s->rtol) && s->rtol > 0.0) || !(isfinite(s->atol) && s->atol > 0.0) ||
         !(isfinite(s->h0) && s->h0 >= 0.0) || s->max_steps <= 0 ||
         !(isfinite(s->escape_factor) && s->escape_factor > 1.0) ||
-        (s->coordinates != ZENER_ABSOLUTE && s->coordinates != ZENER_RELATIVE))
+        (s->coordinates != ZENER_ABSOLUTE && s->coordinates != ZENER_RELATIVE) ||
+        !(isfinite(s->settle_tol) && s->settle_tol >= 0.0))
         return ZENER_BAD_INPUT;
     return ZENER_OK;
 }
@@ -154,7 +156,7 @@ void zener_initial_state(const zener_model *m, const double *y0_length, double X
 
 void zener_point_invalid(zener_point *out, int status)
 {
-    out->X = out->Z = out->X_h1 = out->beta_h1 = out->settling = NAN;
+    out->X = out->Z = out->X_h1 = out->beta_h1 = out->settling = out->t_settled = NAN;
     out->status = status;
 }
 
@@ -163,4 +165,18 @@ void zener_point_not_run(zener_point *out, int status)
     out->steps = 0;
     out->periods = NAN;
     zener_point_invalid(out, status);
+}
+
+void zener_state_continue(double Omega_from, const zener_model *to, zener_state *st)
+{
+    /* same forcing phase psi at the new frequency: t = psi / Omega_to */
+    const double psi = fmod(Omega_from * st->t, 2.0 * M_PI), c = cos(psi), s = sin(psi);
+    if (to->coordinates == ZENER_RELATIVE) {
+        /* x, x', x'' are what carries over (the mass, its velocity and the spring
+         * forces are continuous); z = x - x0 follows from the new base motion */
+        const double a = Omega_from, b = to->Omega;
+        st->y[1] += (b - a) * s;
+        st->y[2] += (b * b - a * a) * c;
+    }
+    st->t = psi / to->Omega;
 }

@@ -37,9 +37,23 @@ typedef struct {
 zener_workspace *zener_workspace_alloc(const zener_settings *s);
 void zener_workspace_free(zener_workspace *w);
 
-/* Integrate one point with workspace w; optional sampling as in zener_simulate. */
+/* The integrator's state y at time t (the forcing is cos(Omega t) in absolute time). */
+typedef struct {
+    double t;
+    double y[3];
+} zener_state;
+
+/* The start of an independent point: t = 0, y from (z, z', z'') in length units or rest if NULL. */
+void zener_rest_state(const zener_model *m, const double *y0_length, double X0, zener_state *st);
+
+/* Go on at frequency to->Omega from *st, the end state at Omega_from: time moves to
+ * where the new base motion has the same phase, and the absolute state carries over. */
+void zener_state_continue(double Omega_from, const zener_model *to, zener_state *st);
+
+/* Integrate one point with workspace w from *st over t_end; *st is left at the
+ * end state.  Optional sampling as in zener_simulate (times counted from st->t). */
 int zener_integrate(zener_workspace *w, const zener_params *p, const zener_settings *s,
-                    double Omega, const double *y0, size_t n_samples, const double *t_samples,
+                    double Omega, zener_state *st, size_t n_samples, const double *t_samples,
                     double *x, double *z, double *x1, zener_point *out, zener_progress *progress);
 
 #endif

@@ -30,6 +30,24 @@ static int cancelled(const zener_progress *progress)
     return progress != NULL && __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED);
 }
 
+/* One point: from rest (previous == NULL), or going on from *st, the end
+ * state of the point at frequency *previous; *st is left at this point's end. */
+static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_settings *s,
+                       double Omega, const double *y0, const double *previous,
+                       zener_point *out, zener_progress *progress, zener_state *st)
+{
+    zener_model m;
+    zener_model_init(&m, p, s, Omega);
+    zener_state own;
+    if (st == NULL)
+        st = &own;
+    if (previous != NULL && isfinite(Omega) && Omega > 0.0)
+        zener_state_continue(*previous, &m, st);
+    else
+        zener_rest_state(&m, y0, p->X0, st);
+    return zener_integrate(ws, p, s, Omega, st, 0, NULL, NULL, NULL, NULL, out, progress);
+}
+
 /* Runs points until none is left; returns ZENER_OK or ZENER_NO_MEMORY. */
 static int sweep_run(sweep_job *job)
 {
@@ -44,8 +62,8 @@ static int sweep_run(sweep_job *job)
         else if (cancelled(job->progress))
             zener_point_not_run(out, ZENER_CANCELLED);
         else
-            zener_integrate(ws, job->params, job->settings, job->Omega[i], job->y0, 0, NULL,
-                            NULL, NULL, NULL, out, job->progress);
+            sweep_point(ws, job->params, job->settings, job->Omega[i], job->y0, NULL, out,
+                        job->progress, NULL);
         if (job->progress != NULL)
             __atomic_fetch_add(&job->progress->done, 1, __ATOMIC_RELAXED);
     }
@@ -60,18 +78,40 @@ static void *sweep_thread(void *arg)
     return NULL;
 }
 
-int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const double *Omega,
-                const double *y0, int threads, zener_point *out, zener_progress *progress)
+/* Checks shared by both sweeps; on bad input every point says so. */
+static int sweep_check(const zener_params *p, const zener_settings *s, size_t n,
+                       const double *Omega, zener_point *out)
 {
     if (out == NULL)
         return ZENER_BAD_INPUT;
     if (zener_params_check(p) != ZENER_OK || zener_settings_check(s) != ZENER_OK ||
-        (n > 0 && Omega == NULL) || threads < 0) {
+        (n > 0 && Omega == NULL)) {
         for (size_t i = 0; i < n; i++)
             zener_point_not_run(&out[i], ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
     gsl_set_error_handler_off();  /* GSL's default handler aborts the process */
+    return ZENER_OK;
+}
+
+/* The sweep's return code from its points' statuses. */
+static int sweep_status(size_t n, const zener_point *out)
+{
+    int status = ZENER_OK;
+    for (size_t i = 0; i < n; i++)
+        if (out[i].status == ZENER_CANCELLED || out[i].status == ZENER_NO_MEMORY)
+            status = out[i].status;
+    return status;
+}
+
+int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const double *Omega,
+                const double *y0, int threads, zener_point *out, zener_progress *progress)
+{
+    if (threads < 0 && out != NULL)
+        for (size_t i = 0; i < n; i++)
+            zener_point_not_run(&out[i], ZENER_BAD_INPUT);
+    if (threads < 0 || sweep_check(p, s, n, Omega, out) != ZENER_OK)
+        return ZENER_BAD_INPUT;
 
     if (threads == 0) {
         const long cores = sysconf(_SC_NPROCESSORS_ONLN);
@@ -88,17 +128,34 @@ int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const 
     if (ids != NULL)
         while (started < threads - 1 && pthread_create(&ids[started], NULL, sweep_thread, &job) == 0)
             started++;
-    int status = sweep_run(&job);
+    sweep_run(&job);
     for (int i = 0; i < started; i++)
         pthread_join(ids[i], NULL);
     free(ids);
+    return sweep_status(n, out);
+}
 
-    if (status == ZENER_OK) {
-        for (size_t i = 0; i < n; i++)
-            if (out[i].status == ZENER_CANCELLED)
-                status = ZENER_CANCELLED;
-            else if (out[i].status == ZENER_NO_MEMORY)
-                status = ZENER_NO_MEMORY;
+int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_t n,
+                           const double *Omega, const double *y0, zener_point *out,
+                           zener_progress *progress)
+{
+    if (sweep_check(p, s, n, Omega, out) != ZENER_OK)
+        return ZENER_BAD_INPUT;
+    zener_workspace *ws = zener_workspace_alloc(s);
+    zener_state carried;
+    int carry = 0;  /* whether the previous point left an end state to go on from */
+    for (size_t i = 0; i < n; i++) {
+        if (ws == NULL || cancelled(progress)) {
+            zener_point_not_run(&out[i], ws == NULL ? ZENER_NO_MEMORY : ZENER_CANCELLED);
+            carry = 0;
+        } else {
+            const double from = (carry) ? Omega[i - 1] : NAN;
+            carry = (sweep_point(ws, p, s, Omega[i], y0, carry ? &from : NULL, &out[i],
+                                 progress, &carried) == ZENER_OK);
+        }
+        if (progress != NULL)
+            __atomic_fetch_add(&progress->done, 1, __ATOMIC_RELAXED);
     }
-    return status;
+    zener_workspace_free(ws);
+    return sweep_status(n, out);
 }

@@ -62,6 +62,9 @@ typedef struct {
     long max_steps;        /* step budget per point (> 0) */
     double escape_factor;  /* gamma < 0: escape when |z|/X0 > escape_factor * sqrt((N+1) / (-gamma X0^2)) (> 1) */
     int coordinates;       /* enum zener_coordinates */
+    double settle_tol;     /* > 0: stop once the state changes by less than this from one
+                              forcing period to the next (twice running), then read the steady
+                              state over 4 periods; 0: the fixed window (the paper's setup) */
 } zener_settings;
 
 /* The steady state of one frequency point, taken over the window. */
@@ -72,6 +75,7 @@ typedef struct {
     double beta_h1;   /* its phase: x ~ X0 X_h1 cos(Omega tau + beta_h1), radians */
     double periods;   /* forcing periods the window holds (may be < 1) */
     double settling;  /* |P1 - P2| / P2, P1 and P2 the peak |x| in the first and second half of the window */
+    double t_settled; /* with settle_tol: time from the start until settled; NaN if not (or not asked) */
     long steps;       /* accepted steps */
     int status;       /* enum zener_status */
 } zener_point;
@@ -105,6 +109,15 @@ int zener_solve(const zener_params *params, const zener_settings *settings,
 int zener_sweep(const zener_params *params, const zener_settings *settings,
                 size_t n, const double *Omega, const double *y0, int threads,
                 zener_point *out, zener_progress *progress);
+
+/* n frequencies in array order, one after another, each starting from the
+ * previous one's end state with the base motion's phase continued: a slow
+ * experimental sweep, which shows hysteresis (jumps up and down) where the
+ * independent sweep from rest cannot.  After a point that is not ok the next
+ * starts from rest.  Returns as zener_sweep. */
+int zener_sweep_sequential(const zener_params *params, const zener_settings *settings,
+                           size_t n, const double *Omega, const double *y0,
+                           zener_point *out, zener_progress *progress);
 
 /* One frequency with the solution sampled at n ascending times in [0, t_end]:
  * x/X0, z/X0 and x1/X0 (x1 the internal coordinate between damper and second

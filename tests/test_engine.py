@@ -229,3 +229,51 @@ def test_simulate_rejects_bad_sample_times():
 
 def test_statuses_are_named_as_documented():
     assert engine.STATUSES[:6] == ("ok", "escaped", "max_steps", "failed", "bad_input", "cancelled")
+
+
+def test_up_and_down_sweeps_differ_in_the_fold_region_only():
+    """Softening, no escape (X0 = 0.8): a slow sweep up and one down land on different
+    branches inside the hysteresis region and agree outside it."""
+    p = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=0.8)
+    W = np.linspace(0.5, 1.3, 33)
+    up = zener.sweep(W, p, direction="up", t_end=200.0)
+    down = zener.sweep(W, p, direction="down", t_end=200.0)
+    assert up.ok.all() and down.ok.all()
+    differ = np.abs(up.X / down.X - 1) > 0.05
+    assert differ.any() and np.all((W[differ] > 0.65) & (W[differ] < 0.8))
+    outside = (W < 0.6) | (W > 1.0)
+    np.testing.assert_allclose(up.X[outside], down.X[outside], rtol=1e-6)
+    # results come back in the caller's order, whatever the sweep order
+    shuffled = zener.sweep(W[::-1], p, direction="up", t_end=200.0)
+    assert shuffled.X[::-1].tobytes() == up.X.tobytes()
+
+
+def test_continued_state_is_the_same_in_both_coordinates():
+    """Going on from the previous frequency carries the mass state (x, x', spring
+    forces); in eq. 18's coordinates z' and z'' change with the base motion."""
+    p = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=0.8)
+    W = np.linspace(0.6, 0.9, 7)
+    a = zener.sweep(W, p, direction="down", t_end=100.0)
+    b = zener.sweep(W, p, direction="down", t_end=100.0, coordinates="relative")
+    np.testing.assert_allclose(a.X, b.X, rtol=1e-7)
+
+
+def test_early_steady_state_agrees_with_the_fixed_window():
+    """settle=tol stops each point once its estimated distance from the steady state
+    is below tol; the peak then agrees with the paper setup's to about tol."""
+    W = np.geomspace(0.3, 60, 9)
+    p = zener.Params(N=3.0, xi0=0.1, gamma=0.01)
+    fixed = zener.sweep(W, p)
+    early = zener.sweep(W, p, settle=1e-6)
+    assert early.ok.all() and np.all(early.t_settled < 600.0)
+    assert np.isnan(fixed.t_settled).all()
+    np.testing.assert_allclose(early.X, fixed.X, rtol=1e-5)
+    assert early.steps.sum() < 0.6 * fixed.steps.sum()
+    np.testing.assert_allclose(early.periods, 4.0)
+
+
+@pytest.mark.parametrize("change, name", [({"direction": "sideways"}, "direction"),
+                                          ({"settle": 0.0}, "settle")])
+def test_bad_sweep_mode_is_a_value_error(change, name):
+    with pytest.raises(ValueError, match=name):
+        zener.sweep([1.0], PAPER_SOFT, **change)

@@ -28,7 +28,7 @@ Output columns: Omega; X, Z = peak |x|/X0 and |z|/X0 over the window (on the
 continuous solution); X_h1, beta_h1 = first-harmonic amplitude/X0 and phase of
 x over the whole periods in the window; periods = forcing periods the window
 holds; settling = relative change of the peak |x| between the window's halves;
-steps = accepted steps; status = ok, escaped (thrown over the softening
+t_settled = with --settle, the time a point needed to settle; steps = accepted steps; status = ok, escaped (thrown over the softening
 barrier), max_steps, failed, bad_input or cancelled.  Amplitudes are empty
 (nan) where the status is not ok.
 
@@ -91,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
                    help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
                         "(default %(default)s)")
+    g.add_argument("--direction", choices=("up", "down"), default=None,
+                   help="slow sweep: each frequency starts from the previous one's end state "
+                        "(shows hysteresis); default: every frequency from rest, in parallel")
+    g.add_argument("--settle", type=float, default=None, metavar="TOL",
+                   help="stop each point once its estimated distance from the steady state "
+                        "is below TOL (default: the fixed window)")
     g.add_argument("--threads", type=int, default=None,
                    help="worker threads (default: all cores)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -103,7 +109,8 @@ def run_sweep(args) -> int:
     Omega = parse_omega(args.omega, args.log)
     r = engine.sweep(Omega, p, t_end=args.t_end, window=args.window, method=args.method,
                      rtol=args.rtol, atol=args.atol, max_steps=args.max_steps,
-                     coordinates=args.coordinates, threads=args.threads,
+                     coordinates=args.coordinates, direction=args.direction,
+                     settle=args.settle, threads=args.threads,
                      progress=not args.no_progress)
     r.to_csv(args.out)
     print(r.summary())

@@ -36,10 +36,13 @@ ESCAPE_FACTOR = _C_DEFAULTS.escape_factor
 SAMPLES_PER_PERIOD = 64              # simulate(): default sampling of the time series
 PROGRESS_POLL_S = 0.1                # how often the waiting thread looks at the C counter
 
-_POINT_FIELDS = ("X", "Z", "X_h1", "beta_h1", "periods", "settling", "steps", "status")
+DIRECTIONS = (None, "up", "down")
+
+_POINT_FIELDS = ("X", "Z", "X_h1", "beta_h1", "periods", "settling", "t_settled", "steps",
+                 "status")
 _POINT_DTYPE = np.dtype({
     "names": list(_POINT_FIELDS),
-    "formats": [np.float64] * 6 + [np.dtype(f"i{ffi.sizeof('long')}"), np.intc],
+    "formats": [np.float64] * 7 + [np.dtype(f"i{ffi.sizeof('long')}"), np.intc],
     "offsets": [ffi.offsetof("zener_point", f) for f in _POINT_FIELDS],
     "itemsize": ffi.sizeof("zener_point"),
 })
@@ -66,6 +69,9 @@ class SweepResult:
     settling : ndarray
         ``|P1 - P2| / P2`` with P1, P2 the peak ``|x|`` in the first and second
         half of the window: near 0 once the transient has died out.
+    t_settled : ndarray
+        With ``settle``: time each point needed until its period-to-period change
+        fell below the tolerance (NaN if it never did: the fixed window was used).
     steps : ndarray
         Accepted integrator steps per point.
     status : ndarray of str
@@ -86,6 +92,7 @@ class SweepResult:
     beta_h1: np.ndarray
     periods: np.ndarray
     settling: np.ndarray
+    t_settled: np.ndarray
     steps: np.ndarray
     status: np.ndarray
     params: Params
@@ -123,7 +130,7 @@ class SweepResult:
             f.write("\n".join("# " + h for h in header[:-1]) + "\n" + header[-1] + "\n")
             for i in range(len(self.Omega)):
                 nums = [self.Omega[i], self.X[i], self.Z[i], self.X_h1[i], self.beta_h1[i],
-                        self.periods[i], self.settling[i]]
+                        self.periods[i], self.settling[i], self.t_settled[i]]
                 f.write(",".join(f"{v:.17g}" for v in nums) +
                         f",{int(self.steps[i])},{self.status[i]}\n")
         os.replace(tmp, path)
@@ -175,7 +182,8 @@ def _check_omega(Omega) -> np.ndarray:
     return np.ascontiguousarray(W)
 
 
-def _settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates):
+def _settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates,
+              settle=None):
     """Validated settings as (dict for the result, filled zener_settings)."""
     t_end = check_positive("t_end", t_end)
     window = check_finite("window", window)
@@ -195,14 +203,17 @@ def _settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor, c
     if coordinates not in COORDINATES:
         raise ValueError(f"coordinates must be one of {', '.join(COORDINATES)}; "
                          f"got {coordinates!r}")
+    settle = 0.0 if settle is None else check_positive("settle", settle)
     c = ffi.new("zener_settings *")
     lib.zener_settings_default(c)
+    c.settle_tol = settle
     c.t_end, c.window, c.method = t_end, window, METHODS.index(method)
     c.rtol, c.atol, c.h0, c.max_steps = rtol, atol, h0, int(max_steps)
     c.escape_factor, c.coordinates = escape_factor, COORDINATES[coordinates]
     settings = dict(t_end=t_end, window=window, method=method, rtol=rtol, atol=atol,
                     h0=None if h0 == 0.0 else h0, max_steps=int(max_steps),
-                    escape_factor=escape_factor, coordinates=coordinates)
+                    escape_factor=escape_factor, coordinates=coordinates,
+                    settle=None if settle == 0.0 else settle)
     return settings, c
 
 
@@ -275,8 +286,8 @@ def _run(call, total: int, progress: bool, cancel, desc: str) -> int:
 def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
           method: str = "rkf45", rtol: float = RTOL, atol: float = ATOL, h0=None,
           max_steps: int = MAX_STEPS, y0=None, coordinates: str = "absolute",
-          escape_factor: float = ESCAPE_FACTOR, threads=None, progress: bool = False,
-          cancel=None) -> SweepResult:
+          escape_factor: float = ESCAPE_FACTOR, direction=None, settle=None, threads=None,
+          progress: bool = False, cancel=None) -> SweepResult:
     """Integrate eq. 18 from rest at every frequency and read off the steady state.
 
     Parameters
@@ -311,6 +322,18 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
         For ``gamma < 0`` a point has escaped once ``|z|/X0`` passes
         ``escape_factor * sqrt((N + 1) / (-gamma X0^2))``, beyond the softening
         barrier of the stiffest (damper-blocked) spring.
+    direction : {None, "up", "down"}, optional
+        None (default): every frequency starts from rest, independently and in
+        parallel.  "up" / "down": a slow experimental sweep in ascending /
+        descending Omega, each frequency starting from the previous one's end
+        state with the base motion's phase continued (after a point that is not
+        ok, the next starts from rest).  Shows the jump-up and jump-down
+        frequencies of the hysteresis region; runs on one thread.
+    settle : float, optional
+        Opt-in early steady state: stop a point once its state changes by less
+        than ``settle`` (relative) from one forcing period to the next, twice
+        running, then read the steady state over 4 periods (``t_settled`` says
+        when).  Default None: the paper's fixed ``t_end`` and ``window``.
     threads : int, optional
         Worker threads; default all online cores.  Results do not depend on it.
     progress : bool, optional
@@ -337,26 +360,38 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     W = _check_omega(Omega)
     p = _check_params(p)
     settings, c_settings = _settings(t_end, window, method, rtol, atol, h0, max_steps,
-                                     escape_factor, coordinates)
+                                     escape_factor, coordinates, settle)
     c_y0, y0_used = _c_initial_state(y0)
     n_threads = _check_threads(threads)
-    settings.update(y0=y0_used, threads=threads)
+    if direction not in DIRECTIONS:
+        raise ValueError(f"direction must be None, 'up' or 'down'; got {direction!r}")
+    settings.update(y0=y0_used, direction=direction, threads=threads)
     c_params = _c_params(p)
     points = ffi.new("zener_point[]", len(W))
-    c_W = ffi.from_buffer("double[]", W)
+    order = np.arange(len(W)) if direction is None else np.argsort(W, kind="stable")
+    if direction == "down":
+        order = order[::-1]
+    W_run = np.ascontiguousarray(W[order])
+    c_W = ffi.from_buffer("double[]", W_run)
+    if direction is None:
+        def call(ctl):
+            return lib.zener_sweep(c_params, c_settings, len(W), c_W, c_y0, n_threads, points, ctl)
+    else:
+        def call(ctl):
+            return lib.zener_sweep_sequential(c_params, c_settings, len(W), c_W, c_y0, points, ctl)
 
     start = time.perf_counter()
-    _run(lambda ctl: lib.zener_sweep(c_params, c_settings, len(W), c_W, c_y0, n_threads,
-                                     points, ctl),
-         len(W), progress, cancel, "sweep")
+    _run(call, len(W), progress, cancel, "sweep" if direction is None else f"sweep {direction}")
     wall = time.perf_counter() - start
 
-    rec = np.frombuffer(ffi.buffer(points), dtype=_POINT_DTYPE).copy()
+    rec = np.empty(len(W), dtype=_POINT_DTYPE)
+    rec[order] = np.frombuffer(ffi.buffer(points), dtype=_POINT_DTYPE)
     status = np.array(STATUSES + ("unknown",), dtype=object)[
         np.clip(rec["status"], 0, len(STATUSES))].astype(str)
     return SweepResult(Omega=W, X=rec["X"], Z=rec["Z"], X_h1=rec["X_h1"],
                        beta_h1=rec["beta_h1"], periods=rec["periods"],
-                       settling=rec["settling"], steps=rec["steps"].astype(np.int64),
+                       settling=rec["settling"], t_settled=rec["t_settled"],
+                       steps=rec["steps"].astype(np.int64),
                        status=status, params=p, settings=settings, wall_time=wall)
 
 
