@@ -1,5 +1,7 @@
 """zener: C-accelerated ODE sweeps and harmonic-balance analysis of the nonlinear Zener isolator."""
-from .params import Params
+from . import hbm, linear, optimum, stability
 from .engine import SweepResult, TimeSeries, simulate, sweep
+from .params import Params
 
-__all__ = ["Params", "sweep", "simulate", "SweepResult", "TimeSeries"]
+__all__ = ["Params", "sweep", "simulate", "SweepResult", "TimeSeries",
+           "linear", "hbm", "stability", "optimum"]

@@ -1,0 +1,822 @@
+"""Single-harmonic balance of the nonlinear Zener isolator (paper Section 4, Appendix A).
+
+With ``z = Z cos(Omega tau + phi + theta)`` in eq. 18 and ``g = 3/4 gamma``,
+balancing the first harmonic gives eqs. 21-22,
+
+    alpha Z (1 - Omega^2 + g Z^2)      =  A cos(theta),
+    -Omega Z (N + 1 - Omega^2 + g Z^2) =  A sin(theta),    A = X0 Omega^2 sqrt(alpha^2 + Omega^2),
+
+whose sum of squares is eq. 23, a cubic in ``Z^2`` (eq. 24, coefficients of
+Appendix A) or in ``Omega^2`` (eq. 25).
+
+Units: ``Z``, ``X``, ``X1``, ``Z1`` (and ``X0``) are lengths, in the unit in
+which ``gamma`` is ``k0 / k`` (``1/length^2``), exactly as in eqs. 23-29
+(Appendix A's ``d`` carries ``X0^2``).  The ratios ``Z/X0`` etc. that the paper
+plots and that :func:`zener.sweep` returns are the ``*_over_X0`` properties of
+:class:`Response`.
+
+References
+----------
+Eqs. 18-29, 41-47 and Appendix A of the source paper.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .linear import _check_positive_array
+from .params import check_positive
+from .stability import determinant
+
+__all__ = [
+    "HARMONIC_CUBIC",
+    "NEWTON_STEPS",
+    "DOUBLE_ROOT_TOL",
+    "ROOT_RTOL",
+    "TRACE_HALVINGS",
+    "FOLD_BISECTIONS",
+    "Response",
+    "coefficients",
+    "frequency_coefficients",
+    "cubic_roots",
+    "amplitudes",
+    "residual",
+    "response",
+    "response_at",
+    "discriminant",
+    "folds",
+    "backbone",
+    "slope",
+    "trace",
+]
+
+#: First-harmonic weight of ``cos^3``: ``cos^3 x = 3/4 cos x + 1/4 cos 3x`` (eq. 19).
+HARMONIC_CUBIC = 0.75
+#: Newton steps polishing the closed-form roots of eqs. 43-47.
+NEWTON_STEPS = 2
+#: Relative size of ``4p^3 + 27q^2`` below which eq. 46 (three real roots) is used.
+DOUBLE_ROOT_TOL = 16.0 * np.finfo(float).eps
+#: Largest relative residual of eq. 23, ``|F| / (X0^2 Omega^4 (alpha^2 + Omega^2))``,
+#: for which a polished root is reported.
+ROOT_RTOL = 1e-8
+#: Step halvings allowed in one continuation step of :func:`trace`.
+TRACE_HALVINGS = 30
+#: Bisection steps locating a sign change of the discriminant (eq. 42) in :func:`folds`.
+FOLD_BISECTIONS = 60
+
+
+def _omega(Omega):
+    return _check_positive_array("Omega", Omega)
+
+
+def coefficients(Omega, p):
+    """Coefficients of eq. 24, ``a Z^6 + b Z^4 + c Z^2 + d = 0`` (Appendix A).
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    a, b, c, d : ndarray
+        ``a = (alpha^2 + Omega^2)(3/4 gamma)^2``,
+        ``b = 3/2 gamma (alpha^2 (1 - Omega^2) + Omega^2 (N + 1 - Omega^2))``,
+        ``c = alpha^2 (1 - Omega^2)^2 + Omega^2 (N + 1 - Omega^2)^2``,
+        ``d = -X0^2 Omega^4 (alpha^2 + Omega^2)``.
+
+    References
+    ----------
+    Eqs. 23-24 and Appendix A of the source paper.
+    """
+    W = _omega(Omega)
+    return _coefficients(W, p)
+
+
+def _coefficients(W, p):
+    g = HARMONIC_CUBIC * p.gamma
+    a2 = p.alpha**2
+    W2 = W**2
+    P = 1.0 - W2
+    Q = p.N + 1.0 - W2
+    a = (a2 + W2) * g**2
+    b = 2.0 * g * (a2 * P + W2 * Q)
+    c = a2 * P**2 + W2 * Q**2
+    d = -(p.X0**2) * W2**2 * (a2 + W2)
+    return a, b, c, d
+
+
+def frequency_coefficients(Z, p):
+    """Coefficients of eq. 25, ``a1 Omega^6 + b1 Omega^4 + c1 Omega^2 + d1 = 0``.
+
+    Derived from eq. 23 with ``s = 1 + 3/4 gamma Z^2`` and
+    ``r = N + 1 + 3/4 gamma Z^2``:
+    ``a1 = Z^2 - X0^2``, ``b1 = alpha^2 (Z^2 - X0^2) - 2 Z^2 r``,
+    ``c1 = Z^2 r^2 - 2 alpha^2 Z^2 s``, ``d1 = alpha^2 Z^2 s^2``.
+    Appendix A prints ``b1`` with ``2 Z r``; the ``Z^2`` here follows from
+    eq. 23 (``Z^2`` multiplies the whole denominator).
+
+    Parameters
+    ----------
+    Z : array_like
+        Relative amplitude (> 0), a length.
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    a1, b1, c1, d1 : ndarray
+
+    References
+    ----------
+    Eqs. 23, 25 and Appendix A of the source paper.
+    """
+    Z = _check_positive_array("Z", Z)
+    return _frequency_coefficients(Z, p)
+
+
+def _frequency_coefficients(Z, p):
+    g = HARMONIC_CUBIC * p.gamma
+    a2 = p.alpha**2
+    u = Z**2
+    s = 1.0 + g * u
+    r = p.N + 1.0 + g * u
+    a1 = u - p.X0**2
+    b1 = a2 * a1 - 2.0 * u * r
+    c1 = u * r**2 - 2.0 * a2 * u * s
+    d1 = a2 * u * s**2
+    return a1, b1, c1, d1
+
+
+def _depressed(a, b, c, d):
+    """Shift ``b/(3a)`` and ``p``, ``q`` of the depressed cubic (eq. 45)."""
+    B = b / a
+    C = c / a
+    D = d / a
+    shift = B / 3.0
+    pp = C - B * shift
+    qq = (2.0 * B * B * B - 9.0 * B * C) / 27.0 + D
+    return shift, pp, qq
+
+
+def _depressed_roots(pp, qq):
+    """Real roots of ``t^3 + p t + q = 0``, shape ``(..., 3)``, NaN where complex.
+
+    Three real roots (``4p^3 + 27q^2 < 0``, or zero to rounding) by eq. 46, in descending order;
+    otherwise the single real root by eq. 43 (``p < 0``), eq. 44 (``p > 0``)
+    or ``-cbrt(q)`` (``p = 0``, or where eqs. 43-44 overflow) in column 0.
+    Each formula is evaluated only on the elements it applies to.
+    """
+    # a double root (4p^3 + 27q^2 = 0 to rounding) is kept as a pair by eq. 46
+    t1, t2 = 4.0 * pp * pp * pp, 27.0 * qq * qq
+    three = t1 + t2 <= DOUBLE_ROOT_TOL * (np.abs(t1) + t2)
+    neg = (pp < 0.0) & ~three
+    pos = pp > 0.0
+    single = np.full(pp.shape, np.nan)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        # eq. 43
+        pn, qn = pp[neg], qq[neg]
+        single[neg] = -2.0 * np.sign(qn) * np.sqrt(-pn / 3.0) * np.cosh(
+            np.arccosh(-1.5 * np.abs(qn) / pn * np.sqrt(-3.0 / pn)) / 3.0
+        )
+        # eq. 44
+        pq, qp = pp[pos], qq[pos]
+        single[pos] = -2.0 * np.sqrt(pq / 3.0) * np.sinh(np.arcsinh(1.5 * qp / pq * np.sqrt(3.0 / pq)) / 3.0)
+        fix = ~three & ~np.isfinite(single)
+        single[fix] = -np.cbrt(qq[fix])
+        # eq. 46
+        p3, q3 = pp[three], qq[three]
+        m = 2.0 * np.sqrt(-p3 / 3.0)
+        ang = np.arccos(np.clip(1.5 * q3 / p3 * np.sqrt(-3.0 / p3), -1.0, 1.0)) / 3.0
+        t3 = m[:, None] * np.cos(ang[:, None] - np.arange(3) * (2.0 * np.pi / 3.0))
+    out = np.full(pp.shape + (3,), np.nan)
+    out[..., 0] = single
+    out[three] = t3
+    return out
+
+
+def _quadratic_roots(b, c, d):
+    """Real roots of ``b x^2 + c x + d`` (b may be 0), shape ``(..., 3)``, NaN-padded."""
+    out = np.full(np.shape(b) + (3,), np.nan)
+    disc = c * c - 4.0 * b * d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = -0.5 * (c + np.copysign(np.sqrt(disc), c))
+        lin = b == 0.0
+        out[..., 0] = np.where(lin, -d / c, q / b)
+        out[..., 1] = np.where(lin | (disc < 0.0), np.nan, d / q)
+    out[..., 0] = np.where(~lin & (disc < 0.0), np.nan, out[..., 0])
+    return out
+
+
+def cubic_roots(a, b, c, d):
+    """Real roots of ``a x^3 + b x^2 + c x + d = 0``, vectorised (eqs. 41-47).
+
+    The closed forms of eqs. 43-46 are evaluated for every element at once;
+    elements with ``a == 0`` are solved as quadratics (or linear equations).
+    The roots are then polished by :data:`NEWTON_STEPS` safeguarded Newton steps
+    on the cubic itself (a step is kept only if it lowers ``|residual|``),
+    which removes the cancellation of ``x = t - b/(3a)`` (eq. 47) for roots
+    small compared with ``b/(3a)``.
+
+    Parameters
+    ----------
+    a, b, c, d : array_like
+        Real coefficients, broadcast against each other.
+
+    Returns
+    -------
+    x : ndarray, shape ``broadcast_shape + (3,)``
+        Real roots sorted ascending, NaN-padded where fewer than three are real.
+
+    References
+    ----------
+    Eqs. 41-47 of the source paper; Zwillinger, CRC Standard Mathematical
+    Tables and Formulae (2002) [18].
+    """
+    a, b, c, d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a, b, c, d)))
+    x = _closed_form(a, b, c, d)
+    x, _ = _newton(x, lambda v: _horner(v, a[..., None], b[..., None], c[..., None], d[..., None]))
+    return np.sort(x, axis=-1)
+
+
+def _closed_form(a, b, c, d):
+    cubic = a != 0.0
+    x = _quadratic_roots(b, c, d)
+    if np.any(cubic):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            shift, pp, qq = _depressed(a[cubic], b[cubic], c[cubic], d[cubic])
+        x[cubic] = _depressed_roots(pp, qq) - shift[..., None]
+    return x
+
+
+def _horner(x, a, b, c, d):
+    f = ((a * x + b) * x + c) * x + d
+    df = (3.0 * a * x + 2.0 * b) * x + c
+    return f, df
+
+
+def _newton(x, fun):
+    """Safeguarded Newton polishing: keep a step only where it lowers ``|f|``.
+
+    Returns the polished ``x`` and the residual ``f`` there.
+    """
+    f, df = fun(x)
+    for _ in range(NEWTON_STEPS):
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            xn = x - f / df
+        fn, dfn = fun(xn)
+        better = np.abs(fn) < np.abs(f)
+        x = np.where(better, xn, x)
+        f = np.where(better, fn, f)
+        df = np.where(better, dfn, df)
+    return x, f
+
+
+def _balance(u, W2, p):
+    """Factored eq. 23: ``F = u S(u) - X0^2 W^4 (alpha^2 + W^2)`` and its partials.
+
+    ``S = alpha^2 (P + g u)^2 + W^2 (Q + g u)^2`` with ``P = 1 - W^2``,
+    ``Q = N + 1 - W^2``.  Returns ``F``, ``dF/du`` (= eq. 38 at ``U^2 = u``),
+    ``dF/dW2`` and the scale ``X0^2 W^4 (alpha^2 + W^2)`` used for relative
+    residuals.  The factored form keeps ``F`` accurate where the expanded
+    cubic of eq. 24 cancels (near the backbone).
+    """
+    g = HARMONIC_CUBIC * p.gamma
+    a2 = p.alpha**2
+    e1 = 1.0 - W2 + g * u
+    e2 = p.N + 1.0 - W2 + g * u
+    S = a2 * e1**2 + W2 * e2**2
+    scale = p.X0**2 * W2**2 * (a2 + W2)
+    F = u * S - scale
+    Fu = S + 2.0 * g * u * (a2 * e1 + W2 * e2)
+    Fw = u * (-2.0 * a2 * e1 + e2**2 - 2.0 * W2 * e2) - p.X0**2 * W2 * (2.0 * a2 + 3.0 * W2)
+    return F, Fu, Fw, scale
+
+
+def _balance_u(u, W2, R, p):
+    """``F`` and ``dF/du`` of the factored eq. 23 with ``R = X0^2 W^4 (alpha^2 + W^2)`` given.
+
+    The Newton corrector of :func:`amplitudes`; same expressions as
+    :func:`_balance` without the frequency derivative.
+    """
+    g = HARMONIC_CUBIC * p.gamma
+    a2 = p.alpha**2
+    e1 = 1.0 - W2 + g * u
+    e2 = e1 + p.N
+    S = a2 * e1**2 + W2 * e2**2
+    return u * S - R, S + 2.0 * g * u * (a2 * e1 + W2 * e2)
+
+
+def amplitudes(Omega, p):
+    """Real positive roots ``Z`` of eq. 24 at each frequency, sorted ascending.
+
+    Closed-form roots of the cubic in ``Z^2`` (eqs. 41-47; for ``gamma == 0``,
+    where ``a = b = 0``, the linear root ``Z^2 = -d / c``), polished by Newton
+    steps on the factored form of eq. 23.  A root whose relative residual
+    stays above :data:`ROOT_RTOL` is dropped.  Accuracy: the relative
+    residual of eq. 23 is at rounding level (~1e-15) for amplitudes of order
+    ``X0``; it grows like ``eps * Z / X0``, so for the far-off hardening
+    branches near the second backbone (``Z > 1e5 X0`` at ``Omega ~ 1e3``) it
+    reaches 1e-10..1e-8, and near-double pairs there may be kept or dropped
+    differently from ``numpy.roots``.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    Z : ndarray, shape ``Omega.shape + (3,)``
+        Amplitudes (lengths), ascending, NaN where a branch does not exist.
+
+    References
+    ----------
+    Eqs. 23-24, 41-47 and Appendix A of the source paper.
+    """
+    return _amplitudes(_omega(Omega), p)
+
+
+def _amplitudes(W, p):
+    a, b, c, d = _coefficients(W, p)
+    if p.gamma == 0.0:
+        u = np.full(W.shape + (3,), np.nan)
+        u[..., 0] = -d / c
+        return np.sqrt(u)
+    shift, pp, qq = _depressed(a, b, c, d)
+    u = _depressed_roots(pp, qq) - shift[..., None]
+    real = np.isfinite(u)
+    W2 = np.broadcast_to((W**2)[..., None], u.shape)[real]
+    R = np.broadcast_to(-d[..., None], u.shape)[real]
+    ur, f = _newton(u[real], lambda v: _balance_u(v, W2, R, p))
+    # a root that cannot be made to satisfy eq. 23 is a rounding artefact of a
+    # near-double complex pair (seen only at amplitudes ~1e5 X0 and beyond)
+    ur[np.abs(f) > ROOT_RTOL * R] = np.nan
+    u[real] = ur
+    u[~(u > 0.0)] = np.nan
+    Z = np.sqrt(u)
+    # only rows with several roots need sorting; a single root is already in column 0
+    multi = np.isfinite(Z[..., 1]) | np.isfinite(Z[..., 2])
+    Z[multi] = np.sort(Z[multi], axis=-1)
+    return Z
+
+
+def residual(Omega, Z, p):
+    """Relative residual of eq. 23: ``(Z/X0)^2 / rhs(Omega, Z) - 1``.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    Z : array_like
+        Amplitude (length), broadcast against ``Omega``; NaN propagates.
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    r : ndarray
+        Zero where ``Z`` solves eq. 23 (and so eq. 24).
+
+    References
+    ----------
+    Eqs. 23-24 of the source paper.
+    """
+    W = _omega(Omega)
+    Z = np.asarray(Z, dtype=float)
+    F, _, _, scale = _balance(Z**2, W**2, p)
+    return F / scale
+
+
+@dataclass(frozen=True)
+class Response:
+    """Harmonic-balance response, up to three branches per frequency.
+
+    From :func:`response`, arrays have shape ``Omega.shape + (3,)``; the last
+    axis holds the branches sorted by ``Z`` ascending, NaN (and ``stable``
+    False) where a branch does not exist.  In a one-root region the root is
+    in column 0; in a three-root region the columns are lower, middle
+    (unstable) and upper branch.  From :func:`response_at`, arrays have the
+    shape of the given points.
+
+    Attributes
+    ----------
+    Omega : ndarray
+        Frequency ratios.
+    Z : ndarray
+        Relative displacement amplitude ``|x - x0|`` (length), eqs. 23-24.
+    X : ndarray
+        Absolute displacement amplitude (length), eq. 27.
+    theta : ndarray
+        Phase of ``z`` relative to the forcing of eq. 18, from eqs. 21-22 with
+        ``atan2`` (radians).
+    beta : ndarray
+        Phase of ``x`` relative to the base ``x0`` (eq. 28 with ``atan2``).
+    X1 : ndarray
+        Amplitude of ``x1`` (length): ``|Z1 e^{j(theta+phi)} + X0|``, from eq. 2.
+    Z1 : ndarray
+        Amplitude of ``z1 = x1 - x0`` (length), eq. 29.
+    stable : ndarray of bool
+        Eq. 38 positive at ``U = Z``.
+    X0 : float
+        Base amplitude, for the ratios.
+    """
+
+    Omega: np.ndarray
+    Z: np.ndarray
+    X: np.ndarray
+    theta: np.ndarray
+    beta: np.ndarray
+    X1: np.ndarray
+    Z1: np.ndarray
+    stable: np.ndarray
+    X0: float
+
+    @property
+    def Z_over_X0(self):
+        """Relative transmissibility ``Z / X0`` (the ``r.Z`` of :func:`zener.sweep`)."""
+        return self.Z / self.X0
+
+    @property
+    def X_over_X0(self):
+        """Absolute transmissibility ``X / X0`` (the ``r.X`` of :func:`zener.sweep`)."""
+        return self.X / self.X0
+
+    @property
+    def X1_over_X0(self):
+        """``X1 / X0`` (Fig. 7a)."""
+        return self.X1 / self.X0
+
+    @property
+    def Z1_over_X0(self):
+        """``Z1 / X0`` (Fig. 7b)."""
+        return self.Z1 / self.X0
+
+    @property
+    def n_roots(self):
+        """Number of branches at each frequency (1 or 3; 2 only at a fold)."""
+        return np.sum(np.isfinite(self.Z), axis=-1)
+
+
+def response(Omega, p):
+    """Harmonic-balance response of eq. 18 at each frequency, all branches.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratios (> 0), any shape.
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    Response
+        ``Z`` from eq. 24 (eqs. 41-47), ``theta`` from eqs. 21-22,
+        ``phi = atan2(Omega, alpha)`` (Section 3.1),
+        ``X`` and ``beta`` from ``X e^{j beta} = Z e^{j(theta+phi)} + X0``
+        (eqs. 27-28), ``Z1`` from eq. 29 (eq. 12 in phasors:
+        ``Z1 = j 2 xi0 Omega Z / (N + j 2 xi0 Omega)``), ``X1 = |Z1 + X0|``
+        (eq. 2; eq. 29 as printed drops the ``X0``), ``stable`` from eq. 38.
+
+    References
+    ----------
+    Eqs. 18-29 and 38 of the source paper.
+    """
+    W = _omega(Omega)
+    Z = _amplitudes(W, p)
+    return _response(np.broadcast_to(W[..., None], Z.shape), Z, p, W)
+
+
+def response_at(Omega, Z, p):
+    """Response quantities at given points ``(Omega, Z)`` of the curve, e.g. from :func:`trace`.
+
+    The same eqs. 21-22 and 27-29 and eq. 38 as :func:`response`, evaluated
+    at amplitudes the caller already has (so that a traced curve can be
+    drawn as X, phases, X1, Z1 and coloured by stability, Figs. 5-7).
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratios (> 0).
+    Z : array_like
+        Amplitudes (lengths) on the curve, broadcast against ``Omega``; NaN
+        entries stay NaN.
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    Response
+        Arrays of the broadcast shape of ``Omega`` and ``Z`` (no branch axis).
+
+    References
+    ----------
+    Eqs. 21-22, 27-29 and 38 of the source paper.
+    """
+    W = _omega(Omega)
+    Z = np.asarray(Z, dtype=float)
+    if np.any(Z[np.isfinite(Z)] <= 0.0) or np.any(np.isinf(Z)):
+        raise ValueError(f"Z must be > 0 (or NaN), got {Z[np.isinf(Z) | (Z <= 0.0)].flat[0]!r}")
+    W, Z = np.broadcast_arrays(W, Z)
+    return _response(W, Z, p, W)
+
+
+def _response(W, Z, p, W_out):
+    """Eqs. 21-22, 27-29, 38 on the finite entries of ``Z`` (``W`` broadcast to ``Z``)."""
+    on = np.isfinite(Z)
+    Wf = W[on]
+    Zf = Z[on]
+    g = HARMONIC_CUBIC * p.gamma
+    e1 = 1.0 - Wf**2 + g * Zf**2
+    e2 = e1 + p.N
+    # eqs. 21-22: A cos(theta) ~ alpha e1, A sin(theta) ~ -Omega e2; phi = atan2(Omega, alpha)
+    h = np.hypot(p.alpha * e1, Wf * e2) * np.hypot(p.alpha, Wf)
+    zr = Zf * (p.alpha * p.alpha * e1 + Wf * Wf * e2) / h  # Z cos(theta + phi)
+    zi = -Zf * (p.alpha * Wf * p.N) / h  # Z sin(theta + phi); e2 - e1 = N
+    xr = zr + p.X0  # eqs. 27-28: X e^{j beta} = Z e^{j(theta+phi)} + X0
+    # eq. 29 from eq. 12: Z1 e^{j..} = k Z e^{j(theta+phi)}, k = j w / (N + j w), w = 2 xi0 Omega
+    w = 2.0 * p.xi0 * Wf
+    den = p.N * p.N + w * w
+    kr, ki = w * w / den, w * p.N / den
+    z1r, z1i = kr * zr - ki * zi, kr * zi + ki * zr
+
+    def scatter(values, fill=np.nan):
+        out = np.full(Z.shape, fill, dtype=np.asarray(values).dtype)
+        out[on] = values
+        return out
+
+    return Response(
+        Omega=W_out,
+        Z=Z,
+        X=scatter(np.hypot(xr, zi)),
+        theta=scatter(np.arctan2(-Wf * e2, p.alpha * e1)),
+        beta=scatter(np.arctan2(zi, xr)),
+        X1=scatter(np.hypot(z1r + p.X0, z1i)),
+        Z1=scatter(Zf * w / np.sqrt(den)),
+        stable=scatter(determinant(Wf, Zf, p) > 0.0, False),
+        X0=p.X0,
+    )
+
+
+def discriminant(Omega, p):
+    """Discriminant of the cubic in ``Z^2`` (eq. 42).
+
+    ``Delta = 18abcd - 4b^3 d + b^2 c^2 - 4ac^3 - 27a^2 d^2``; ``Delta > 0``:
+    three real roots (possible jumps), ``Delta < 0``: one.  Identically zero
+    for ``gamma == 0`` (``a = b = 0``).
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    Delta : ndarray
+
+    References
+    ----------
+    Eqs. 41-42 and Fig. 16(b) of the source paper.
+    """
+    a, b, c, d = coefficients(Omega, p)
+    return 18.0 * a * b * c * d - 4.0 * b**3 * d + b**2 * c**2 - 4.0 * a * c**3 - 27.0 * a**2 * d**2
+
+
+def _monic_discriminant(W, p):
+    """``-(4p^3 + 27q^2)`` of eq. 45: eq. 42 divided by ``a^4`` (same sign)."""
+    _, pp, qq = _depressed(*_coefficients(W, p))
+    return -(4.0 * pp * pp * pp + 27.0 * qq * qq)
+
+
+def folds(p, Omega_min=1e-2, Omega_max=1e2, n=4000):
+    """Fold (jump) frequencies: where two positive roots of eq. 24 merge.
+
+    The discriminant (eq. 42, scaled by ``a^-4``) is scanned on ``n``
+    log-spaced frequencies, each sign change is refined by bisection, and the
+    double root ``t = -3q / (2p)`` of the depressed cubic gives the amplitude.
+    Only folds at a positive double root ``Z^2`` are returned.  These are the
+    points where eq. 38 vanishes on the response curve (vertical tangents).
+
+    Parameters
+    ----------
+    p : zener.Params
+        Model parameters (``gamma != 0``).
+    Omega_min, Omega_max : float
+        Frequency range searched (0 < Omega_min < Omega_max).
+    n : int
+        Number of scan points (>= 2); folds closer than the scan spacing can
+        be missed in pairs.
+
+    Returns
+    -------
+    Omega_f, Z_f : ndarray
+        Fold frequencies, ascending, and the amplitude (length) of the merging
+        pair.
+
+    References
+    ----------
+    Eqs. 38, 42, 45 of the source paper.
+    """
+    lo = check_positive("Omega_min", Omega_min)
+    hi = check_positive("Omega_max", Omega_max)
+    if hi <= lo:
+        raise ValueError(f"Omega_max must be > Omega_min, got {hi!r} <= {lo!r}")
+    if int(n) != n or n < 2:
+        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    if p.gamma == 0.0:
+        return np.empty(0), np.empty(0)
+    W = np.geomspace(lo, hi, int(n))
+    s = np.sign(_monic_discriminant(W, p))
+    i = np.nonzero(s[:-1] * s[1:] < 0.0)[0]
+    a, b = W[i], W[i + 1]
+    sa = s[i]
+    for _ in range(FOLD_BISECTIONS):
+        m = 0.5 * (a + b)
+        same = np.sign(_monic_discriminant(m, p)) == sa
+        a = np.where(same, m, a)
+        b = np.where(same, b, m)
+    Wf = 0.5 * (a + b)
+    shift, pp, qq = _depressed(*_coefficients(Wf, p))
+    u = -1.5 * qq / pp - shift
+    keep = u > 0.0
+    return Wf[keep], np.sqrt(u[keep])
+
+
+def backbone(Z, p):
+    """Backbone curves: free-vibration frequency versus amplitude (eqs. 21-22, A = 0).
+
+    ``Omega_1 = sqrt(1 + 3/4 gamma Z^2)`` (eq. 21, first resonance, the
+    light-damping limit) and ``Omega_2 = sqrt(N + 1 + 3/4 gamma Z^2)``
+    (eq. 22, second resonance, the heavy-damping limit).  For ``gamma < 0``
+    they reach ``Omega = 0`` at ``Z = sqrt(-4 / (3 gamma))`` and
+    ``Z = sqrt(-4 (N + 1) / (3 gamma))`` (printed without the minus sign).
+
+    Parameters
+    ----------
+    Z : array_like
+        Amplitude (> 0), a length.
+    p : zener.Params
+        ``N`` and ``gamma`` are used.
+
+    Returns
+    -------
+    Omega_1, Omega_2 : ndarray
+        NaN where the radicand is negative.
+
+    References
+    ----------
+    Eqs. 21-22 and Fig. 4 of the source paper.
+    """
+    Z = _check_positive_array("Z", Z)
+    g = HARMONIC_CUBIC * p.gamma * Z**2
+    with np.errstate(invalid="ignore"):
+        return np.sqrt(1.0 + g), np.sqrt(p.N + 1.0 + g)
+
+
+def slope(Omega, p):
+    """Slope ``dZ/dOmega`` of every branch of eq. 24, by implicit differentiation.
+
+    ``dZ/dOmega = -(dF/dOmega) / (dF/dZ) = -(2 Omega F_w) / (2 Z F_u)`` with
+    ``F`` the factored eq. 23 in ``u = Z^2``, ``w = Omega^2``; infinite at folds
+    (``F_u = 0``, eq. 38).  This is the ``dZ_0/dOmega`` of eq. 48.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    p : zener.Params
+        Model parameters.
+
+    Returns
+    -------
+    dZ_dOmega : ndarray, shape ``Omega.shape + (3,)``
+        Same branch layout as :func:`amplitudes`; NaN where no branch.
+
+    References
+    ----------
+    Eqs. 23-24, 38 and 48 of the source paper.
+    """
+    W = _omega(Omega)
+    Z = _amplitudes(W, p)
+    Wb = W[..., None]
+    _, Fu, Fw, _ = _balance(Z**2, Wb**2, p)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return -(Wb * Fw) / (Z * Fu)
+
+
+def _frequencies_at(Z, p):
+    """Positive roots ``Omega`` of eq. 25 at one amplitude ``Z`` (length), polished."""
+    a1, b1, c1, d1 = _frequency_coefficients(np.asarray([Z]), p)
+    w = _closed_form(a1, b1, c1, d1)
+
+    def fun(v):
+        F, _, Fw, _ = _balance(Z * Z, v, p)
+        return F, Fw
+
+    w = _newton(w, fun)[0][0]
+    return np.sqrt(w[w > 0.0])
+
+
+def _correct(Wp, Zp, fix_omega, p):
+    """Put the predicted point back on eq. 23: solve eq. 24 at fixed Omega or eq. 25 at fixed Z."""
+    if fix_omega:
+        if Wp <= 0.0:
+            return None
+        cand = _amplitudes(np.asarray([Wp]), p)[0]
+        cand = cand[np.isfinite(cand)]
+        return None if cand.size == 0 else (Wp, float(cand[np.argmin(np.abs(cand - Zp))]))
+    cand = _frequencies_at(Zp, p) if Zp > 0.0 else np.empty(0)
+    return None if cand.size == 0 else (float(cand[np.argmin(np.abs(cand - Wp))]), Zp)
+
+
+def _step(W, Z, t, h, p):
+    """One continuation step of length <= h along the unit tangent t in (Omega, Z/X0).
+
+    The corrector fixes the coordinate the tangent moves fastest in, then the
+    other one; a correction farther than the step from the prediction (strong
+    curvature, or a jump to another branch) halves the step.
+    """
+    for _ in range(TRACE_HALVINGS):
+        Wp, Zp = W + h * t[0], Z + h * t[1] * p.X0
+        primary = abs(t[0]) >= abs(t[1])
+        for fix_omega in (primary, not primary):
+            pt = _correct(Wp, Zp, fix_omega, p)
+            if pt is not None and np.hypot(pt[0] - Wp, (pt[1] - Zp) / p.X0) <= h:
+                return pt
+        h *= 0.5
+    return None
+
+
+def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200_000):
+    """Trace the response curve through its folds as one ordered polyline.
+
+    Natural-parameter continuation with parameter switching: from the
+    lowest root of eq. 24 at ``Omega_min``, each step predicts along the
+    tangent of ``F(Omega, Z) = 0`` (eq. 23), in the plane ``(Omega, Z/X0)``
+    with step ``ds``, and corrects exactly on the curve: where the curve is
+    flatter than 45 degrees ``Omega`` is fixed and eq. 24 is solved for ``Z``,
+    elsewhere ``Z`` is fixed and eq. 25 is solved for ``Omega`` (if that has
+    no root near the prediction, the other one is tried, then the step is
+    halved, so sharp peaks next to folds are followed).  Near a fold
+    (vertical tangent) the parameter is ``Z``, so folds are passed smoothly;
+    near a peak it is ``Omega``.  Only the connected curve starting at low
+    frequency is followed (isolated branches are not).
+
+    Parameters
+    ----------
+    p : zener.Params
+        Model parameters.
+    Omega_max : float
+        Stop once the curve passes this frequency.
+    Omega_min : float
+        Starting frequency; the trace also stops if the curve returns below it.
+    Z_max : float, optional
+        Stop once ``Z`` exceeds this length; default ``100 X0``.
+    ds : float
+        Step length in the ``(Omega, Z/X0)`` plane (> 0).
+    max_points : int
+        Upper bound on the number of points.
+
+    Returns
+    -------
+    Omega, Z : ndarray
+        Points along the curve in order (``Z`` a length); every point solves
+        eq. 23 to rounding.
+
+    References
+    ----------
+    Eqs. 23-25 and Appendix A of the source paper.
+    """
+    hi = check_positive("Omega_max", Omega_max)
+    lo = check_positive("Omega_min", Omega_min)
+    if hi <= lo:
+        raise ValueError(f"Omega_max must be > Omega_min, got {hi!r} <= {lo!r}")
+    zmax = 100.0 * p.X0 if Z_max is None else check_positive("Z_max", Z_max)
+    h = check_positive("ds", ds)
+    if int(max_points) != max_points or max_points < 2:
+        raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
+    X0 = p.X0
+    W, Z = lo, float(_amplitudes(np.asarray([lo]), p)[0, 0])
+    pts = [(W, Z)]
+    prev = np.array([1.0, 0.0])
+    while len(pts) < max_points and lo <= W <= hi and Z <= zmax:
+        _, Fu, Fw, _ = _balance(Z * Z, W * W, p)
+        t = np.array([-(2.0 * Z * X0) * Fu, 2.0 * W * Fw])  # (dOmega, d(Z/X0)) up to scale
+        t /= np.hypot(*t)
+        if t @ prev < 0.0:
+            t = -t
+        nxt = _step(W, Z, t, h, p)
+        if nxt is None:
+            break
+        prev = np.array([nxt[0] - W, (nxt[1] - Z) / X0])
+        W, Z = nxt
+        pts.append(nxt)
+    out = np.array(pts)
+    return out[:, 0], out[:, 1]

@@ -1,0 +1,302 @@
+"""Invariant point and optimum damping of the nonlinear Zener isolator (Section 6, Appendix B).
+
+Eq. 23 multiplied out is affine in ``alpha^2``:
+
+    alpha^2 [Z^2 (1 - Omega^2 + g Z^2)^2 - X0^2 Omega^4]
+      + Omega^2 [Z^2 (N + 1 - Omega^2 + g Z^2)^2 - X0^2 Omega^4] = 0,   g = 3/4 gamma,
+
+so a point lies on the response curve for every damping ratio exactly when
+both brackets vanish.  Since ``N != 0`` that needs
+``1 - Omega^2 + g Z^2 = -(N + 1 - Omega^2 + g Z^2) = -N/2`` and
+``Z N / 2 = X0 Omega^2``, i.e.
+
+    Omega_c^2 = N Z_c / (2 X0),     3 gamma X0 Z_c^2 - 2 N Z_c + 2 (N + 2) X0 = 0,
+
+whose root continuous with the linear point ``Z_c = X0 (N + 2)/N`` is
+
+    Z_c = (N - sqrt(N^2 - 6 gamma X0^2 (N + 2))) / (3 gamma X0)
+        = 2 (N + 2) X0 / (N + sqrt(N^2 - 6 gamma X0^2 (N + 2))).
+
+(Eq. 39 prints ``6 gamma X0 (N - 2)`` under the root.)  The slope of the
+curve there, from implicit differentiation of eq. 23, vanishes for
+
+    alpha_opt^2 = Z_c (N/2 + Omega_c^2) / (Z_c - X0),    xi0_opt = N / (2 alpha_opt),
+
+the zero of the cost function of eq. 48.  ``Z`` is a length (unit of ``X0``).
+
+References
+----------
+Eqs. 23, 39-40, 48 and Appendix B of the source paper.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import hbm
+from .params import Params, check_finite, check_positive
+
+__all__ = [
+    "invariant_point",
+    "optimal_damping",
+    "cost",
+    "discriminant_map",
+    "jump_free_range",
+    "peak",
+    "optimal_damping_bruteforce",
+]
+
+
+def _invariant(N, gamma, X0):
+    """``(Omega_c, Z_c)`` from validated scalars; ValueError if none exists."""
+    disc = N * N - 6.0 * gamma * X0 * X0 * (N + 2.0)
+    if disc < 0.0:
+        raise ValueError(
+            f"gamma must be <= N^2 / (6 X0^2 (N + 2)) = {N * N / (6.0 * X0 * X0 * (N + 2.0))!r} "
+            f"for an invariant point to exist, got {gamma!r}"
+        )
+    Zc = 2.0 * (N + 2.0) * X0 / (N + np.sqrt(disc))
+    return float(np.sqrt(N * Zc / (2.0 * X0))), float(Zc)
+
+
+def invariant_point(p):
+    """Point ``(Omega_c, Z_c)`` shared by the response curves of every ``xi0``.
+
+    Parameters
+    ----------
+    p : zener.Params
+        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is not (that is the point).
+
+    Returns
+    -------
+    Omega_c : float
+        Frequency of the invariant point, ``sqrt(N Z_c / (2 X0))``.
+    Z_c : float
+        Amplitude (length) of the invariant point; ``Z_c / X0 -> (N + 2)/N``
+        as ``gamma -> 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``gamma > N^2 / (6 X0^2 (N + 2))`` (hardening too strong: no real point).
+
+    References
+    ----------
+    Eqs. 23 and 39-40 of the source paper (derived here from eq. 23; the
+    printed eqs. 39-40 differ, see docs/validation.md).
+    """
+    return _invariant(p.N, p.gamma, p.X0)
+
+
+def optimal_damping(N, gamma, X0):
+    """Damping ratio for which the response has zero slope at the invariant point (eq. 48).
+
+    Every curve passes through ``(Omega_c, Z_c)``, so its peak is at least
+    ``Z_c``; the curve whose maximum sits there (``dZ/dOmega = 0`` at
+    ``Omega_c``, the zero of eq. 48's cost) has the smallest peak, provided
+    that zero-slope point is the curve's global maximum (checked for the
+    paper's case against :func:`optimal_damping_bruteforce`).  Setting
+    ``dF/dOmega = 0`` for the factored eq. 23 at the invariant point gives
+    ``alpha^2 = Z_c (N/2 + Omega_c^2) / (Z_c - X0)`` in closed form.  The
+    paper's constraint of a single root (``Delta < 0`` at ``Omega_c``) is
+    checked.  Its second constraint is printed as ``p < 0`` (eq. 43), but the
+    cost function of Appendix B uses ``asinh`` and ``sqrt(p)``, i.e. eq. 44
+    with ``p > 0``, which is what holds at the optimum (for N = 3,
+    gamma = -0.1, X0 = 1, ``p > 0`` at ``Omega_c`` only for
+    0.232 < xi0 < 3.27, an interval containing the optimum 0.456).
+
+    Parameters
+    ----------
+    N : float
+        Stiffness ratio (> 0).
+    gamma : float
+        Cubic stiffness ratio.
+    X0 : float
+        Base amplitude (> 0).
+
+    Returns
+    -------
+    xi0_opt : float
+        ``N / (2 alpha)``.
+
+    Raises
+    ------
+    ValueError
+        If there is no invariant point, if ``Z_c <= X0`` (``gamma X0^2 <= -4/3``:
+        no positive ``alpha^2``), or if at the optimum ``Omega_c`` lies in a
+        three-root region (the paper's constraint ``Delta < 0`` fails).
+
+    References
+    ----------
+    Eqs. 39-40, 42, 45, 48 and Appendix B of the source paper.
+    """
+    N = check_positive("N", N)
+    gamma = check_finite("gamma", gamma)
+    X0 = check_positive("X0", X0)
+    Wc, Zc = _invariant(N, gamma, X0)
+    if Zc <= X0:
+        raise ValueError(f"gamma * X0^2 must be > -4/3 for an optimum to exist, got {gamma * X0 * X0!r}")
+    alpha = np.sqrt(Zc * (0.5 * N + Wc * Wc) / (Zc - X0))
+    xi0 = float(N / (2.0 * alpha))
+    if gamma != 0.0:
+        p = Params(N, xi0, gamma, X0)
+        if hbm.discriminant(Wc, p) >= 0.0:
+            raise ValueError(
+                f"for N={N!r}, gamma={gamma!r}, X0={X0!r} the zero-slope curve has three roots at "
+                f"Omega_c={Wc!r} (Delta >= 0): the paper's constraint Delta < 0 fails"
+            )
+    return xi0
+
+
+def cost(xi0, N, gamma, X0):
+    """Cost function of eq. 48: ``J = (dZ_0/dOmega)^2`` at ``Omega_c``, for each ``xi0``.
+
+    ``Z_0`` is the branch through the invariant point; its slope is computed
+    by implicit differentiation of eq. 23 (:func:`zener.hbm.slope`) instead of
+    the closed form of Appendix B (eq. B.1).
+
+    Parameters
+    ----------
+    xi0 : array_like
+        Damping ratios (> 0).
+    N, gamma, X0 : float
+        As in :func:`optimal_damping`.
+
+    Returns
+    -------
+    J : ndarray
+        Same shape as ``xi0``; zero at :func:`optimal_damping`.
+
+    References
+    ----------
+    Eq. 48 and Appendix B of the source paper.
+    """
+    xi = np.asarray(xi0, dtype=float)
+    N = check_positive("N", N)
+    gamma = check_finite("gamma", gamma)
+    X0 = check_positive("X0", X0)
+    Wc, Zc = _invariant(N, gamma, X0)
+    out = np.empty(xi.shape)
+    for i, x in np.ndenumerate(xi):
+        p = Params(N, x, gamma, X0)
+        Z = hbm.amplitudes(Wc, p)
+        s = hbm.slope(Wc, p)
+        out[i] = s[np.nanargmin(np.abs(Z - Zc))] ** 2
+    return out
+
+
+def discriminant_map(Omega, xi0, N, gamma, X0):
+    """Sign of the discriminant of eq. 24 on an (xi0, Omega) grid (Fig. 16b).
+
+    Parameters
+    ----------
+    Omega : array_like
+        1-D frequency grid (> 0).
+    xi0 : array_like
+        1-D damping-ratio grid (> 0).
+    N, gamma, X0 : float
+        Model parameters.
+
+    Returns
+    -------
+    sign : ndarray, shape ``(len(xi0), len(Omega))``
+        ``+1`` where eq. 24 has three real roots (jumps possible), ``-1``
+        where it has one, from eq. 42.
+
+    References
+    ----------
+    Eqs. 41-42 and Fig. 16 of the source paper.
+    """
+    xi = np.asarray(xi0, dtype=float).ravel()
+    W = np.asarray(Omega, dtype=float).ravel()
+    return np.array([np.sign(hbm.discriminant(W, Params(N, x, gamma, X0))) for x in xi])
+
+
+def jump_free_range(N, gamma, X0, Omega, xi0):
+    """Damping ratios for which eq. 24 has a single root at every frequency of a grid.
+
+    The paper (Section 6, Fig. 16b) notes a band of ``xi0`` where the
+    discriminant (eq. 42) is negative whatever the frequency: no three-root
+    region, no jumps.  This returns that band as seen on the given grids.
+
+    Parameters
+    ----------
+    N, gamma, X0 : float
+        Model parameters.
+    Omega : array_like
+        1-D frequency grid (> 0) to check.
+    xi0 : array_like
+        1-D ascending damping-ratio grid (> 0).
+
+    Returns
+    -------
+    xi0_low, xi0_high : float
+        Smallest and largest grid ``xi0`` with ``Delta < 0`` at every ``Omega``
+        (NaN, NaN if there is none).  The band is assumed contiguous.
+
+    References
+    ----------
+    Eq. 42 and Fig. 16 of the source paper.
+    """
+    xi = np.asarray(xi0, dtype=float).ravel()
+    ok = np.all(discriminant_map(Omega, xi, N, gamma, X0) < 0, axis=1)
+    if not ok.any():
+        return np.nan, np.nan
+    return float(xi[ok].min()), float(xi[ok].max())
+
+
+def peak(xi0, N, gamma, X0, Omega):
+    """Peak relative amplitude ``max_Omega Z`` over all branches, for each ``xi0``.
+
+    Parameters
+    ----------
+    xi0 : array_like
+        Damping ratios (> 0).
+    N, gamma, X0 : float
+        Model parameters.
+    Omega : array_like
+        Frequency grid (> 0) on which the peak is sought.
+
+    Returns
+    -------
+    Z_peak : ndarray
+        Same shape as ``xi0``; a length.
+
+    References
+    ----------
+    Eqs. 24 and 48 of the source paper.
+    """
+    xi = np.asarray(xi0, dtype=float)
+    W = np.asarray(Omega, dtype=float)
+    out = np.empty(xi.shape)
+    for i, x in np.ndenumerate(xi):
+        out[i] = np.nanmax(hbm.amplitudes(W, Params(N, x, gamma, X0)))
+    return out
+
+
+def optimal_damping_bruteforce(N, gamma, X0, xi0, Omega):
+    """Brute-force cross-check of eq. 48: the ``xi0`` of the grid with the lowest peak.
+
+    Parameters
+    ----------
+    N, gamma, X0 : float
+        Model parameters.
+    xi0 : array_like
+        1-D grid of damping ratios (> 0).
+    Omega : array_like
+        Frequency grid (> 0) on which each peak is sought.
+
+    Returns
+    -------
+    xi0_best : float
+        Grid value with the smallest peak of ``Z``.
+    Z_peak : float
+        That peak (a length); bounded below by ``Z_c``.
+
+    References
+    ----------
+    Eq. 48 of the source paper.
+    """
+    xi = np.asarray(xi0, dtype=float).ravel()
+    pk = peak(xi, N, gamma, X0, Omega)
+    i = int(np.argmin(pk))
+    return float(xi[i]), float(pk[i])

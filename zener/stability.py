@@ -1,0 +1,209 @@
+"""Stability of the harmonic-balance response (paper Section 5).
+
+A periodic response ``u = U cos(Omega tau)`` of eq. 18 is perturbed by
+``e = A cos(Omega tau) + B sin(Omega tau)``.  Linearising eq. 18 about ``u``
+gives
+
+    e''' + alpha e'' + (N + 1 + 3 gamma u^2) e' + (alpha (1 + 3 gamma u^2) + 6 gamma u u') e = 0
+
+(eq. 34 without the spurious ``2 e`` of its printed ``e'`` coefficient), and
+balancing the first harmonic gives eqs. 36-37.  Their determinant is eq. 38,
+
+    D(Omega, U) = 27/16 gamma^2 (alpha^2 + Omega^2) U^4
+                  + 3 gamma (alpha^2 (1 - Omega^2) + Omega^2 (N + 1 - Omega^2)) U^2
+                  + alpha^2 (1 - Omega^2)^2 + Omega^2 (N + 1 - Omega^2)^2,
+
+which is exactly ``dF/d(Z^2)`` of the cubic ``F = a Z^6 + b Z^4 + c Z^2 + d`` of
+eq. 24 at ``Z = U``.  ``D < 0`` is the instability region: there a
+perturbation of the response frequency grows (saddle-node type), and its
+boundary ``D = 0`` is where two roots of eq. 24 merge, the vertical tangents
+(folds) of the response curve.  The criterion does not depend on ``X0``.
+It only detects this fold instability, not secondary (Hopf, period-doubling)
+ones.
+
+Amplitudes ``U`` are lengths, in the unit of ``X0`` (the same as ``Z`` of
+:func:`zener.hbm.response`).
+
+References
+----------
+Eqs. 30-38 and Figs. 8-11 of the source paper.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .linear import _check_positive_array
+from .params import check_finite, check_positive
+
+__all__ = [
+    "STABILITY_U4",
+    "STABILITY_U2",
+    "determinant",
+    "unstable",
+    "boundary",
+    "limit_boundaries",
+]
+
+#: Coefficient of ``gamma^2 (alpha^2 + Omega^2) U^4`` in eq. 38: ``3 (3/4)^2``.
+STABILITY_U4 = 27.0 / 16.0
+#: Coefficient of ``gamma (...) U^2`` in eq. 38: ``4 (3/4)``.
+STABILITY_U2 = 3.0
+
+
+def _quadratic_coefficients(Omega, p):
+    """Coefficients of eq. 38 as a quadratic in ``U^2`` (Omega validated)."""
+    W2 = Omega**2
+    a2 = p.alpha**2
+    P = 1.0 - W2
+    Q = p.N + 1.0 - W2
+    qa = STABILITY_U4 * p.gamma**2 * (a2 + W2)
+    qb = STABILITY_U2 * p.gamma * (a2 * P + W2 * Q)
+    qc = a2 * P**2 + W2 * Q**2
+    return qa, qb, qc
+
+
+def determinant(Omega, U, p):
+    """Determinant of eqs. 36-37, the left side of eq. 38.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    U : array_like
+        Response amplitude (>= 0), a length in the unit of ``X0``; broadcast
+        against ``Omega``.
+    p : zener.Params
+        ``N``, ``xi0`` and ``gamma`` are used; ``X0`` is not (eq. 38 does not
+        contain it).
+
+    Returns
+    -------
+    D : ndarray
+        Eq. 38; ``D > 0`` stable, ``D < 0`` unstable.
+
+    References
+    ----------
+    Eqs. 36-38 of the source paper.
+    """
+    W = _check_positive_array("Omega", Omega)
+    U = np.asarray(U, dtype=float)
+    if np.any(~np.isfinite(U) | (U < 0.0)):
+        raise ValueError(f"U must be finite and >= 0, got {U[~np.isfinite(U) | (U < 0.0)].flat[0]!r}")
+    qa, qb, qc = _quadratic_coefficients(W, p)
+    U2 = U**2
+    return (qa * U2 + qb) * U2 + qc
+
+
+def unstable(Omega, U, p):
+    """Instability mask of eq. 38 on a grid of the (Omega, U) plane.
+
+    Parameters
+    ----------
+    Omega, U : array_like
+        Broadcast against each other, e.g. ``Omega[None, :]`` and
+        ``U[:, None]`` for an image with ``U`` along the rows.
+    p : zener.Params
+        As in :func:`determinant`.
+
+    Returns
+    -------
+    mask : ndarray of bool
+        True where eq. 38 is negative (the filled regions of Figs. 8-11).
+
+    References
+    ----------
+    Eq. 38 and Figs. 8-11 of the source paper.
+    """
+    return determinant(Omega, U, p) < 0.0
+
+
+def boundary(Omega, p):
+    """Boundary of the instability region: the roots ``U`` of eq. 38 at each Omega.
+
+    Eq. 38 is a quadratic in ``U^2``; its real positive roots bound the
+    unstable band ``U_low < U < U_high``.  The roots are computed in the
+    cancellation-free form ``q = -(b + sign(b) sqrt(b^2 - 4ac)) / 2``,
+    ``U^2 = q / a, c / q``.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    p : zener.Params
+        As in :func:`determinant`.
+
+    Returns
+    -------
+    U_low, U_high : ndarray
+        Lower and upper boundary amplitude, NaN where the vertical line at
+        this Omega does not cross the unstable region (always NaN for
+        ``gamma == 0``).
+
+    References
+    ----------
+    Eq. 38 and Figs. 8-11 of the source paper.
+    """
+    W = _check_positive_array("Omega", Omega)
+    qa, qb, qc = _quadratic_coefficients(W, p)
+    nan = np.full(W.shape, np.nan)
+    if p.gamma == 0.0:
+        return nan, nan.copy()
+    disc = qb**2 - 4.0 * qa * qc
+    with np.errstate(invalid="ignore", divide="ignore"):
+        q = -0.5 * (qb + np.copysign(np.sqrt(disc), qb))
+        r1 = q / qa
+        r2 = qc / q
+    lo = np.fmin(r1, r2)
+    hi = np.fmax(r1, r2)
+    ok = (disc >= 0.0) & (lo > 0.0)
+    # qc > 0, so both U^2 roots have the sign of qb: both positive or both negative.
+    return np.where(ok, np.sqrt(np.where(ok, lo, 1.0)), nan), np.where(ok, np.sqrt(np.where(ok, hi, 1.0)), nan)
+
+
+def limit_boundaries(Omega, N, gamma, damping):
+    """Instability boundaries in the light- and heavy-damping limits (Fig. 9).
+
+    Eq. 38 divided by ``alpha^2`` factorises for ``xi0 -> 0`` (``alpha -> inf``)
+    into ``(1 - Omega^2 + 9/4 gamma U^2)(1 - Omega^2 + 3/4 gamma U^2)``, and
+    divided by ``Omega^2`` for ``xi0 -> inf`` (``alpha -> 0``) into
+    ``(N + 1 - Omega^2 + 9/4 gamma U^2)(N + 1 - Omega^2 + 3/4 gamma U^2)``.  The
+    unstable band lies between the two curves; the ``3/4`` one is the backbone
+    (eqs. 21-22 with ``A = 0``).
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratio (> 0).
+    N : float
+        Stiffness ratio (> 0).
+    gamma : float
+        Cubic stiffness ratio (nonzero).
+    damping : {"low", "high"}
+        Which limit.
+
+    Returns
+    -------
+    U_backbone, U_inner : ndarray
+        ``U`` on the curves ``Omega0^2 - Omega^2 + 3/4 gamma U^2 = 0`` and
+        ``... + 9/4 gamma U^2 = 0`` with ``Omega0^2 = 1`` (low) or ``N + 1``
+        (high); NaN where ``U^2 < 0``.
+
+    References
+    ----------
+    Eq. 38 and Fig. 9 of the source paper.
+    """
+    W = _check_positive_array("Omega", Omega)
+    N = check_positive("N", N)
+    gamma = check_finite("gamma", gamma)
+    if gamma == 0.0:
+        raise ValueError("gamma must be nonzero for an instability boundary, got 0.0")
+    if damping == "low":
+        w0 = 1.0
+    elif damping == "high":
+        w0 = N + 1.0
+    else:
+        raise ValueError(f"damping must be 'low' or 'high', got {damping!r}")
+    with np.errstate(invalid="ignore"):
+        u_bb = np.sqrt((W**2 - w0) / (0.75 * gamma))
+        u_in = np.sqrt((W**2 - w0) / (2.25 * gamma))
+    return u_bb, u_in
