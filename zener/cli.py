@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -19,6 +20,10 @@ second spring N k, under base motion x0 = X0 cos(Omega tau)).
 Subcommands:
   sweep    integrate eq. 18 with GSL over a frequency grid and write a CSV
            of the steady-state transmissibility, one row per frequency
+  grid     sweep the product of frequencies and parameter ranges, locally or
+           on a Dask cluster, into a resumable Zarr store
+  bench    time the engine against SciPy, pygslodeiv2 and an inlined RKF45
+           on the Fig. 18 sweep (needs the source checkout's bench/)
 
 Run 'zener SUBCOMMAND --help' for the options of each.
 """
@@ -101,6 +106,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="worker threads (default: all cores)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_sweep)
+    add_grid_parser(sub)
+    add_bench_parser(sub)
     return parser
 
 
@@ -123,9 +130,201 @@ def run_sweep(args) -> int:
     return 0
 
 
+# ---------------------------------------------------------------- zener grid
+
+GRID_RANGES = {"--omega": "omega", "--N": "N", "--xi0": "xi0", "--gamma": "gamma",
+               "--X0": "X0"}  # range options of `zener grid`, and their dests
+
+GRID_EPILOG = """\
+Ranges: START:STOP:NUM (linear), or a comma-separated list, or one value.  A
+--log makes the range option just before it geometric, so each range can have
+its own: '--omega 0.1:100:200 --log --xi0 0.001:100:50 --log' is geometric in
+both, '--omega 1:3:3 --xi0 0.01:1:3 --log' only in xi0.  Negative values may
+follow the option directly ('--gamma -0.1,0.01').
+
+Every finished task (one parameter set x --block frequencies) is written to the
+Zarr store --out as it completes.  Rerunning the same command after an
+interruption computes only the missing tasks; a store made with other ranges
+or settings is refused and left as it is.  Statuses: ok, escaped, max_steps,
+failed, bad_input, cancelled.
+
+Example (damping x frequency maps for two cubic stiffnesses, on a cluster):
+  zener grid --omega 0.1:100:200 --log --xi0 0.001:100:50 --log --N 3 \\
+      --gamma -0.1,0.01 --out grid.zarr --scheduler tcp://host:8786
+"""
+
+
+def attach_dash_values(argv: list) -> list:
+    """``--gamma -0.1,0.01`` -> ``--gamma=-0.1,0.01`` for the range options.
+
+    argparse reads a value that starts with '-' and is not a plain number as
+    an option; attached with '=' it is the option's value.
+    """
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in GRID_RANGES and i + 1 < len(argv) and _starts_negative(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
+def _starts_negative(text: str) -> bool:
+    return len(text) > 1 and text[0] == "-" and (text[1].isdigit() or text[1] == ".")
+
+
+class _RangeAction(argparse.Action):
+    """Store a range option; a ``--log`` that follows applies to it."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        namespace.last_range = self.dest
+
+
+class _LogAction(argparse.Action):
+    """``--log``: make the range option just before it geometric."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=(), **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if namespace.last_range is None:
+            parser.error("--log must follow a range option (" + ", ".join(GRID_RANGES) + ")")
+        setattr(namespace, self.dest, getattr(namespace, self.dest) + (namespace.last_range,))
+
+
+def parse_range(option: str, text: str, log: bool) -> np.ndarray:
+    """:func:`parse_omega` for any range option, naming ``option`` in the error."""
+    try:
+        return parse_omega(text, log)
+    except ValueError:
+        raise ValueError(f"{option} must be START:STOP:NUM or a comma-separated list, "
+                         f"got {text!r}") from None
+
+
+def add_grid_parser(sub) -> None:
+    """The ``zener grid`` subcommand."""
+    from .grid import BLOCK, RETRIES
+    s = sub.add_parser("grid", help="sweep frequencies x parameter ranges into a Zarr store",
+                       description="Integrate eq. 18 over the Cartesian product of "
+                                   "frequency and parameter ranges,\nin tasks of one parameter "
+                                   "set x a block of frequencies, here or on a\nDask cluster, "
+                                   "writing each finished task to a resumable Zarr store.",
+                       epilog=GRID_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = s.add_argument_group("ranges (START:STOP:NUM, A,B,C or one value; --log after one "
+                             "makes it geometric)")
+    g.add_argument("--omega", required=True, action=_RangeAction, help="frequency ratios")
+    g.add_argument("--N", required=True, action=_RangeAction,
+                   help="secondary spring ratios k2/k (> 0)")
+    g.add_argument("--xi0", required=True, action=_RangeAction,
+                   help="damping ratios c/(2 m omega0) (> 0)")
+    g.add_argument("--gamma", default="0", action=_RangeAction,
+                   help="cubic stiffness ratios k0/k (default 0)")
+    g.add_argument("--X0", default="1", action=_RangeAction,
+                   help="base amplitudes (> 0, default 1)")
+    g.add_argument("--log", dest="log_ranges", action=_LogAction,
+                   help="space the range option just before it geometrically")
+    g = s.add_argument_group("run and output")
+    g.add_argument("--out", required=True,
+                   help="Zarr store (directory) to write, or to resume if it exists")
+    g.add_argument("--scheduler", default=None,
+                   help="address of a Dask scheduler, e.g. tcp://host:8786 (default: run here)")
+    g.add_argument("--block", type=int, default=BLOCK,
+                   help="frequencies per task (default %(default)s)")
+    g.add_argument("--retries", type=int, default=RETRIES,
+                   help="extra attempts for a task that fails on a worker (default %(default)s)")
+    g.add_argument("--threads", type=int, default=None,
+                   help="C threads per task (default: all cores here, 1 on a cluster)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g = s.add_argument_group("integration (defaults: the paper's setup)")
+    g.add_argument("--t-end", type=float, default=engine.T_END,
+                   help="nondimensional end time (default %(default)s)")
+    g.add_argument("--window", type=float, default=engine.WINDOW,
+                   help="fraction of t_end kept for the steady state (default %(default)s)")
+    g.add_argument("--method", choices=engine.METHODS, default="rkf45",
+                   help="GSL stepper (default %(default)s)")
+    g.add_argument("--rtol", type=float, default=engine.RTOL,
+                   help="relative tolerance (default %(default)s)")
+    g.add_argument("--atol", type=float, default=engine.ATOL,
+                   help="absolute tolerance, units of X0 (default %(default)s)")
+    g.add_argument("--max-steps", type=int, default=engine.MAX_STEPS,
+                   help="step budget per point (default %(default)s)")
+    g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
+                   help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
+                        "(default %(default)s)")
+    g.add_argument("--settle", type=float, default=None, metavar="TOL",
+                   help="stop each point once its estimated distance from the steady state "
+                        "is below TOL (default: the fixed window)")
+    s.set_defaults(run=run_grid, last_range=None)
+
+
+def _connect(address: str):
+    from distributed import Client
+    try:
+        return Client(address)
+    except (OSError, TimeoutError) as e:
+        raise ValueError(f"--scheduler: cannot connect to {address!r}: {e}") from None
+
+
+def run_grid(args) -> int:
+    from .grid import STATUS_NAMES, grid
+    axes = {dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
+            for option, dest in GRID_RANGES.items()}
+    client = None if args.scheduler is None else _connect(args.scheduler)
+    try:
+        ds = grid(axes["omega"], N=axes["N"], xi0=axes["xi0"], gamma=axes["gamma"],
+                  X0=axes["X0"], store=args.out, client=client, block=args.block,
+                  retries=args.retries, threads=args.threads, progress=not args.no_progress,
+                  t_end=args.t_end, window=args.window, method=args.method, rtol=args.rtol,
+                  atol=args.atol, max_steps=args.max_steps, coordinates=args.coordinates,
+                  settle=args.settle)
+    except KeyboardInterrupt:
+        print(f"zener grid: interrupted; the finished tasks are in {args.out}: rerun the "
+              f"same command to compute only the rest", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        if client is not None:
+            client.close()
+    status, a = ds.status.values, ds.attrs
+    counts = ", ".join(f"{np.count_nonzero(status == s)} {s}" for s in STATUS_NAMES
+                       if np.any(status == s))
+    print(f"{a['tasks']} tasks: {a['tasks_run']} run, {a['tasks_reused']} already stored; "
+          f"{status.size} points: {counts}; {a['wall_time']:.2f} s")
+    print(f"wrote {args.out}")
+    return 0
+
+
+# ---------------------------------------------------------------- zener bench
+
+BENCH_SCRIPT = Path(__file__).resolve().parent.parent / "bench" / "bench_sweep.py"
+
+
+def add_bench_parser(sub) -> None:
+    """The ``zener bench`` subcommand: every argument goes to bench/bench_sweep.py."""
+    # no prefix characters: --help, --full, ... are all passed on, not parsed here
+    s = sub.add_parser("bench", add_help=False, prefix_chars="\0",
+                       help="benchmark the engine against its peers (bench/bench_sweep.py)")
+    s.add_argument("bench_args", nargs=argparse.REMAINDER)
+    s.set_defaults(run=run_bench)
+
+
+def run_bench(args) -> int:
+    if not BENCH_SCRIPT.is_file():
+        raise ValueError(f"{BENCH_SCRIPT} not found: the benchmark lives in the source "
+                         "checkout, not in the installed package; run it from a clone "
+                         "installed with 'pip install -e .'")
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("zener_bench_sweep", BENCH_SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.main(args.bench_args)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(attach_dash_values(sys.argv[1:] if argv is None else argv))
     try:
         return args.run(args)
     except ValueError as e:

@@ -1,0 +1,343 @@
+"""zener.grid: Cartesian parameter grids, locally and on a real Dask cluster, into Zarr.
+
+Short integrations (t_end of 30-200) keep this file fast; the physics is the
+same code path as the paper's 600 time units.
+"""
+import importlib
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+xr = pytest.importorskip("xarray")
+zarr = pytest.importorskip("zarr")
+
+import zener
+from zener import cli
+from zener.grid import grid
+
+# The module itself, also once zener/__init__.py exports the function as zener.grid.
+grid_module = importlib.import_module("zener.grid")
+
+# 3 frequency blocks x 4 parameter sets = 12 tasks; gamma = -0.1 at xi0 = 0.1
+# throws the mass over the softening barrier near Omega = 0.83 (an escaped point).
+GRID = dict(Omega=np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5], gamma=[-0.1, 0.05],
+            t_end=30.0, block=4)
+N_TASKS = 12
+# Longer tasks for killing a worker while several are still running: 20 tasks.
+SLOW_GRID = dict(Omega=np.geomspace(0.5, 5.0, 20), N=3.0, xi0=[0.1, 0.5], gamma=[-0.1, 0.05],
+                 t_end=200.0, block=4)
+
+
+@pytest.fixture(scope="module")
+def client():
+    from distributed import Client, LocalCluster
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           dashboard_address=None)
+    c = Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def local():
+    return grid(**GRID)
+
+
+def data_only(ds):
+    """The Dataset without its attributes (which include this call's task counts)."""
+    out = ds.copy()
+    out.attrs = {}
+    return out
+
+
+def store_contents(path):
+    """Everything a store holds: group attributes, and every array's metadata and values."""
+    g = zarr.open_group(path, mode="r")
+    arrays = {name: (a.metadata.to_dict(), a[...]) for name, a in g.arrays()}
+    return dict(g.attrs), arrays
+
+
+def assert_same_store(a, b):
+    attrs_a, arrays_a = store_contents(a)
+    attrs_b, arrays_b = store_contents(b)
+    assert attrs_a == attrs_b
+    assert arrays_a.keys() == arrays_b.keys()
+    for name in arrays_a:
+        assert arrays_a[name][0] == arrays_b[name][0], name
+        np.testing.assert_array_equal(arrays_a[name][1], arrays_b[name][1], err_msg=name)
+
+
+def file_snapshot(path):
+    """Every file under ``path`` with its modification time and bytes."""
+    return {p: (p.stat().st_mtime_ns, p.read_bytes()) for p in Path(path).rglob("*")
+            if p.is_file()}
+
+
+def stored_tasks(path, block):
+    status = zarr.open_group(path, mode="r")["status"][...]
+    n = status.shape[0]
+    return sum(int(np.all(status[s:s + block, i, j, k, l] >= 0))
+               for s in range(0, n, block) for i, j, k, l in np.ndindex(*status.shape[1:]))
+
+
+def test_grid_column_is_the_plain_sweep_at_those_parameters(local):
+    r = zener.sweep(GRID["Omega"], zener.Params(N=3.0, xi0=0.1, gamma=-0.1), t_end=30.0)
+    col = local.sel(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+    for name in ("X", "Z", "X_h1", "beta_h1", "periods", "settling", "steps"):
+        np.testing.assert_array_equal(col[name].values, getattr(r, name), err_msg=name)
+    np.testing.assert_array_equal(col.status.values, r.status)
+    assert local.X.dims == ("Omega", "N", "xi0", "gamma", "X0")
+    assert local.attrs["t_end"] == 30.0 and local.attrs["block"] == 4
+    assert local.attrs["tasks"] == N_TASKS == local.attrs["tasks_run"]
+
+
+def test_escaped_point_is_a_status_in_the_data_not_a_failed_task(local):
+    status = local.status.sel(xi0=0.1, gamma=-0.1).values.ravel()
+    assert "escaped" in status and "ok" in status
+    assert np.isnan(local.X.where(local.status != "ok")).all()
+
+
+def test_grid_on_the_cluster_equals_the_local_grid_value_for_value(client, local):
+    on_cluster = grid(**GRID, client=client)
+    xr.testing.assert_identical(data_only(on_cluster), data_only(local))
+    assert on_cluster.attrs["tasks_run"] == N_TASKS
+
+
+def test_task_that_raises_on_a_worker_is_retried(client, local, tmp_path):
+    def fail_first_sweep_here():  # runs in each worker process: its next sweep raises
+        from zener import engine
+        real = getattr(engine.sweep, "real", engine.sweep)
+
+        def sweep(*args, **kwargs):
+            engine.sweep = real
+            raise RuntimeError("injected failure of this worker's next task")
+        sweep.real = real
+        engine.sweep = sweep
+
+    def restore():
+        from zener import engine
+        engine.sweep = getattr(engine.sweep, "real", engine.sweep)
+
+    client.run(fail_first_sweep_here)
+    try:
+        with pytest.raises(RuntimeError, match="injected failure"):
+            grid(**GRID, client=client, retries=0, store=tmp_path / "g.zarr")
+        client.run(fail_first_sweep_here)
+        ds = grid(**GRID, client=client, store=tmp_path / "g.zarr")  # default: 2 retries
+    finally:
+        client.run(restore)
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert ds.attrs["tasks_reused"] + ds.attrs["tasks_run"] == N_TASKS
+
+
+def test_killed_worker_loses_nothing_and_the_run_equals_the_local_one(client, tmp_path):
+    pids = client.run(os.getpid)
+    killed = []
+
+    def kill_a_busy_worker(done, total):
+        if killed:
+            return
+        busy = [w for w, keys in client.processing().items() if keys and w in pids]
+        assert busy, "no task running when the worker was to be killed"
+        os.kill(pids[busy[0]], signal.SIGKILL)
+        killed.append((busy[0], done))
+
+    store = tmp_path / "killed.zarr"
+    ds = grid(**SLOW_GRID, client=client, store=store, progress=kill_a_busy_worker)
+    assert killed and killed[0][1] < ds.attrs["tasks"]
+    reference = grid(**SLOW_GRID, store=tmp_path / "local.zarr")
+    xr.testing.assert_identical(data_only(ds), data_only(reference))
+    assert_same_store(store, tmp_path / "local.zarr")
+    client.wait_for_workers(2, timeout=60)
+    assert client.run(os.getpid).values() != pids.values()  # the nanny restarted it
+
+
+def test_interrupted_local_run_then_rerun_computes_only_the_missing_tasks(tmp_path,
+                                                                           monkeypatch):
+    reference = tmp_path / "uninterrupted.zarr"
+    grid(**GRID, store=reference)
+
+    def interrupt_after_5(done, total):
+        if done == 5:
+            raise KeyboardInterrupt  # as Ctrl-C would, between two tasks
+
+    store = tmp_path / "resumed.zarr"
+    with pytest.raises(KeyboardInterrupt):
+        grid(**GRID, store=store, progress=interrupt_after_5)
+    assert stored_tasks(store, GRID["block"]) == 5
+
+    executed = []
+    run_task = grid_module._run_task
+    monkeypatch.setattr(grid_module, "_run_task",
+                        lambda *a, **k: executed.append(a[0]) or run_task(*a, **k))
+    ds = grid(**GRID, store=store)
+    assert len(executed) == ds.attrs["tasks_run"] == N_TASKS - 5 == 7
+    assert ds.attrs["tasks_reused"] == 5
+    assert_same_store(store, reference)
+    xr.testing.assert_identical(data_only(ds), data_only(grid(**GRID)))
+
+
+def test_process_killed_with_sigkill_resumes_to_the_uninterrupted_store(tmp_path):
+    reference = tmp_path / "uninterrupted.zarr"
+    grid(**GRID, store=reference)
+    store = tmp_path / "killed.zarr"
+    script = textwrap.dedent(f"""
+        import time, numpy as np
+        from zener.grid import grid
+        def tick(done, total):
+            print(done, flush=True)
+            time.sleep(0.3)
+        grid(np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5], gamma=[-0.1, 0.05],
+             t_end=30.0, block=4, store={str(store)!r}, progress=tick)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        while proc.stdout.readline().strip() != "3":
+            assert proc.poll() is None, "the grid process ended before it was killed"
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.wait(30)
+        proc.stdout.close()
+    n_stored = stored_tasks(store, GRID["block"])
+    assert 3 <= n_stored < N_TASKS
+    ds = grid(**GRID, store=store)
+    assert ds.attrs["tasks_run"] == N_TASKS - n_stored
+    assert_same_store(store, reference)
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(t_end=31.0), "t_end 30.0 in the store, 31.0 now"),
+    (dict(Omega=np.geomspace(0.5, 6.0, 12)), "coordinate Omega differs"),
+    (dict(gamma=[-0.1]), "coordinate gamma differs"),
+    (dict(block=6), "block 4 in the store, 6 now"),
+    (dict(method="rk8pd"), "method 'rkf45' in the store, 'rk8pd' now"),
+])
+def test_store_made_with_other_settings_is_refused_and_untouched(tmp_path, change, message):
+    store = tmp_path / "grid.zarr"
+    grid(**GRID, store=store)
+    before = file_snapshot(store)
+    with pytest.raises(ValueError, match="different settings") as e:
+        grid(**{**GRID, **change}, store=store)
+    assert message in str(e.value) and "Refusing to touch it" in str(e.value)
+    assert file_snapshot(store) == before
+
+
+def test_directory_that_is_not_a_grid_store_is_refused_and_untouched(tmp_path):
+    store = tmp_path / "other"
+    store.mkdir()
+    (store / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="not a Zarr group"):
+        grid(**GRID, store=store)
+    assert [p.name for p in store.iterdir()] == ["notes.txt"]
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(Omega=[]), "Omega must hold at least one value"),
+    (dict(Omega=[1.0, -2.0]), r"Omega must be finite and > 0, got Omega\[1\] = -2.0"),
+    (dict(N=0.0), "N must be finite and > 0"),
+    (dict(xi0=[0.1, np.nan]), r"xi0 must be finite and > 0, got xi0\[1\] = nan"),
+    (dict(gamma="soft"), "gamma must be a real number"),
+    (dict(X0=[[1.0]]), "X0 must be a scalar or 1-D array"),
+    (dict(xi0=[0.1, 0.1]), "xi0 must not repeat a value"),
+    (dict(block=0), "block must be an integer >= 1, got 0"),
+    (dict(retries=-1), "retries must be an integer >= 0"),
+    (dict(threads=0), "threads must be a positive integer"),
+    (dict(t_end=-1.0), "t_end must be > 0"),
+    (dict(method="euler"), "method must be one of"),
+    (dict(y0=[0.0, 1.0]), "y0 must be three finite numbers"),
+    (dict(settle=-1.0), "settle must be > 0"),
+    (dict(direction="up"), "direction is not supported by grid"),
+    (dict(store=3), "store must be a path"),
+    (dict(client="tcp://127.0.0.1:8786"), "client must be a dask.distributed.Client"),
+    (dict(progress="yes"), "progress must be True, False or a callable"),
+])
+def test_bad_input_raises_valueerror_naming_the_parameter(tmp_path, change, message):
+    store = tmp_path / "never.zarr"
+    with pytest.raises(ValueError, match=message):
+        grid(**{**GRID, "store": store, **change})
+    assert not store.exists()
+
+
+def test_zener_and_its_cli_import_without_the_grid_extra():
+    script = textwrap.dedent("""
+        import sys
+        for name in ("dask", "distributed", "xarray", "zarr"):
+            sys.modules[name] = None  # as if not installed
+        import zener, zener.cli
+        from zener.grid import grid
+        zener.cli.build_parser()
+        try:
+            grid([1.0], N=3.0, xi0=0.1)
+        except ImportError as e:
+            print(e)
+    """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True).stdout
+    assert "zener.grid needs xarray: pip install 'zener[grid]'" in out
+
+
+def test_unknown_setting_is_a_typeerror():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'tend'"):
+        grid(**GRID, tend=30.0)
+
+
+def test_cli_grid_applies_each_log_to_the_range_before_it(tmp_path, capsys):
+    out = tmp_path / "grid.zarr"
+    args = ["grid", "--omega", "1:3:3", "--N", "3", "--xi0", "0.01:1:3", "--log",
+            "--gamma", "-0.1,0.01", "--t-end", "30", "--block", "2", "--no-progress",
+            "--out", str(out)]
+    assert cli.main(args) == 0
+    ds = xr.open_zarr(out, consolidated=False)
+    np.testing.assert_allclose(ds.Omega, [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(ds.xi0, [0.01, 0.1, 1.0])
+    np.testing.assert_allclose(ds.gamma, [-0.1, 0.01])
+    printed = capsys.readouterr().out
+    assert "12 tasks: 12 run, 0 already stored; 18 points:" in printed
+    assert cli.main(args) == 0
+    assert "12 tasks: 0 run, 12 already stored" in capsys.readouterr().out
+
+
+def test_cli_grid_issue_example_syntax_parses(tmp_path, capsys):
+    out = tmp_path / "g.zarr"
+    assert cli.main(["grid", "--omega", "0.5:5:2", "--log", "--xi0", "0.1:1:2", "--log",
+                     "--N", "3", "--gamma", "-0.1,0.01", "--t-end", "30", "--no-progress",
+                     "--out", str(out)]) == 0
+    ds = xr.open_zarr(out, consolidated=False)
+    np.testing.assert_allclose(ds.Omega, [0.5, 5.0])
+    np.testing.assert_allclose(ds.xi0, [0.1, 1.0])
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_cli_grid_on_a_scheduler_equals_the_local_grid(client, local, tmp_path, capsys):
+    out = tmp_path / "g.zarr"
+    assert cli.main(["grid", "--omega", "0.5:5:12", "--log", "--N", "3", "--xi0", "0.1,0.5",
+                     "--gamma", "-0.1,0.05", "--t-end", "30", "--block", "4", "--no-progress",
+                     "--scheduler", client.scheduler.address, "--out", str(out)]) == 0
+    assert "12 tasks: 12 run" in capsys.readouterr().out
+    stored = xr.open_zarr(out, consolidated=False).load()
+    for name in ("X", "Z", "steps", "settling"):
+        np.testing.assert_array_equal(stored[name].values, local[name].values, err_msg=name)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--log", "--omega", "1"], "--log must follow a range option"),
+    (["--omega", "1:x"], "--omega must be START:STOP:NUM"),
+    (["--omega", "1", "--xi0", "0:1:3", "--log"], "--xi0 must be START:STOP:NUM"),
+])
+def test_cli_grid_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
+    base = {"--omega": "1", "--N": "3", "--xi0": "0.1"}
+    given = [a for a in args if a.startswith("--")]
+    extra = [x for k, v in base.items() if k not in given for x in (k, v)]
+    with pytest.raises(SystemExit) as e:
+        cli.main(["grid", *args, *extra, "--no-progress", "--out", str(tmp_path / "x.zarr")])
+    assert e.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.zarr").exists()
