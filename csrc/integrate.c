@@ -6,12 +6,9 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "dense.h"
 #include "model.h"
 
-/* Extremum search: each step is scanned in pieces no longer than this
- * fraction of a forcing period, so harmonics up to about the 8th are seen. */
-#define SCAN_PER_PERIOD 16
-#define BISECTIONS 50
 /* Cancel flag polled every this many steps (a step costs ~0.1-1 us). */
 #define CANCEL_POLL_MASK 1023
 /* Early steady state (settle_tol > 0): Poincare sections a whole number of
@@ -23,103 +20,6 @@
 #define SETTLE_SPAN (2.0 * M_PI)
 #define SETTLE_CALM_SECTIONS 2
 #define SETTLED_WINDOW_PERIODS 4
-
-/* Quintic Hermite interpolant of the first state component q on one step,
- * from q, q', q'' at both ends (the state carries all three), in s = (t - t0) / h.
- * Its error is O(h^6), below the O(h^5) local error of rkf45. */
-typedef struct {
-    double t0, h, c[6];
-} quintic;
-
-static void quintic_fit(quintic *q, double t0, const double y0[3], double t1, const double y1[3])
-{
-    const double h = t1 - t0;
-    const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2];
-    const double p1 = y1[0], v1 = h * y1[1], a1 = h * h * y1[2];
-    q->t0 = t0;
-    q->h = h;
-    q->c[0] = p0;
-    q->c[1] = v0;
-    q->c[2] = 0.5 * a0;
-    q->c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
-    q->c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
-    q->c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
-}
-
-static double quintic_value(const quintic *q, double s)
-{
-    const double *c = q->c;
-    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
-}
-
-static double quintic_slope(const quintic *q, double s)  /* dq/ds */
-{
-    const double *c = q->c;
-    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
-}
-
-static double quintic_curvature(const quintic *q, double s)  /* d2q/ds2 */
-{
-    const double *c = q->c;
-    return 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
-}
-
-/* A displacement seen through the interpolant: q + shift cos(Omega t), where
- * shift is 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0). */
-typedef struct {
-    const quintic *q;
-    double shift, Omega;
-} signal;
-
-static double signal_value(const signal *g, double s)
-{
-    return quintic_value(g->q, s) + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
-}
-
-static double signal_slope(const signal *g, double s)
-{
-    return quintic_slope(g->q, s) -
-           g->shift * g->Omega * g->q->h * sin(g->Omega * (g->q->t0 + s * g->q->h));
-}
-
-/* Largest |signal| on [sa, sb]: the ends, and every interior extremum found
- * by bisection on the slope.  The peak of the continuous solution, not of the
- * step points the controller happened to accept. */
-static double scan_peak(const signal *g, double sa, double sb, double period)
-{
-    double peak = fmax(fabs(signal_value(g, sa)), fabs(signal_value(g, sb)));
-    int pieces = (int)ceil((sb - sa) * g->q->h * SCAN_PER_PERIOD / period);
-    if (pieces < 1)
-        pieces = 1;
-    double s_lo = sa, d_lo = signal_slope(g, sa);
-    for (int k = 1; k <= pieces; k++) {
-        const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;
-        const double d_hi = signal_slope(g, s_hi);
-        if ((d_lo < 0.0) != (d_hi < 0.0)) {
-            double a = s_lo, b = s_hi, da = d_lo;
-            for (int i = 0; i < BISECTIONS; i++) {
-                const double m = 0.5 * (a + b), dm = signal_slope(g, m);
-                if ((dm < 0.0) == (da < 0.0)) {
-                    a = m;
-                    da = dm;
-                } else {
-                    b = m;
-                }
-            }
-            peak = fmax(peak, fabs(signal_value(g, 0.5 * (a + b))));
-        }
-        peak = fmax(peak, fabs(signal_value(g, s_hi)));
-        s_lo = s_hi;
-        d_lo = d_hi;
-    }
-    return peak;
-}
-
-/* 5-point Gauss-Legendre on [-1, 1]: exact to degree 9. */
-static const double GL_X[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                               0.5384693101056831, 0.9061798459386640};
-static const double GL_W[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
-                               0.4786286704993665, 0.2369268850561891};
 
 /* What is gathered over the window while stepping. */
 typedef struct {
@@ -142,7 +42,8 @@ static void window_init(window_stats *w, double t_window, double t_end, double O
 }
 
 /* Fold one accepted step [t0, t1] into the window statistics. */
-static void window_add(window_stats *w, const quintic *q, const signal *x, const signal *z)
+static void window_add(window_stats *w, const dense_quintic *q, const dense_signal *x,
+                       const dense_signal *z)
 {
     const double t0 = q->t0, t1 = q->t0 + q->h;
     const double bounds[3] = {w->t_window, w->t_mid, w->t_end};
@@ -150,16 +51,16 @@ static void window_add(window_stats *w, const quintic *q, const signal *x, const
         const double lo = fmax(t0, bounds[half]), hi = fmin(t1, bounds[half + 1]);
         if (hi > lo) {
             const double sa = (lo - t0) / q->h, sb = (hi - t0) / q->h;
-            w->peak_x[half] = fmax(w->peak_x[half], scan_peak(x, sa, sb, w->period));
-            w->peak_z = fmax(w->peak_z, scan_peak(z, sa, sb, w->period));
+            w->peak_x[half] = fmax(w->peak_x[half], dense_scan_peak(x, sa, sb, w->period));
+            w->peak_z = fmax(w->peak_z, dense_scan_peak(z, sa, sb, w->period));
         }
     }
     const double lo = fmax(t0, w->t_h1), hi = t1;  /* false when t_h1 is NaN */
     if (hi > lo) {
         const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
         for (int i = 0; i < 5; i++) {
-            const double t = mid + half * GL_X[i];
-            const double v = signal_value(x, (t - t0) / q->h), wt = half * GL_W[i];
+            const double t = mid + half * DENSE_GL_X[i];
+            const double v = dense_signal_value(x, (t - t0) / q->h), wt = half * DENSE_GL_W[i];
             w->a1 += wt * v * cos(x->Omega * t);
             w->b1 += wt * v * sin(x->Omega * t);
         }
@@ -231,22 +132,22 @@ static void sample_state(const zener_model *m, double shift_x, double t, const d
     *x1s = c - (xdd + zv + m->g * zv * zv * zv) / m->N;
 }
 
-static void sample_step(const zener_model *m, const quintic *q, double shift_x, double t,
+static void sample_step(const zener_model *m, const dense_quintic *q, double shift_x, double t,
                         double *xs, double *zs, double *x1s)
 {
     const double s = (t - q->t0) / q->h;
-    const double qd[3] = {quintic_value(q, s), quintic_slope(q, s) / q->h,
-                          quintic_curvature(q, s) / (q->h * q->h)};
+    const double qd[3] = {dense_quintic_value(q, s), dense_quintic_slope(q, s) / q->h,
+                          dense_quintic_curvature(q, s) / (q->h * q->h)};
     sample_state(m, shift_x, t, qd, xs, zs, x1s);
 }
 
 /* The state (q, q', q'') at time t inside the fitted step. */
-static void quintic_state(const quintic *q, double t, double state[3])
+static void quintic_state(const dense_quintic *q, double t, double state[3])
 {
     const double s = (t - q->t0) / q->h;
-    state[0] = quintic_value(q, s);
-    state[1] = quintic_slope(q, s) / q->h;
-    state[2] = quintic_curvature(q, s) / (q->h * q->h);
+    state[0] = dense_quintic_value(q, s);
+    state[1] = dense_quintic_slope(q, s) / q->h;
+    state[2] = dense_quintic_curvature(q, s) / (q->h * q->h);
 }
 
 /* Change of the state between two Poincare sections (whole periods apart),
@@ -291,8 +192,8 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     const double t0 = st->t;
     double *y = st->y, y_prev[3];
     const int absolute = (m.coordinates == ZENER_ABSOLUTE);
-    quintic q;
-    const signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
+    dense_quintic q;
+    const dense_signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
 
     size_t k = 0;  /* next sample; sample times count from the start, t0 */
     for (; k < n_samples && t_samples[k] <= 0.0; k++)
@@ -340,7 +241,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         const int want_sections = settling && isnan(out->t_settled);
         const int in_window = (t > w.t_window);
         if (in_window || want_sections || k < n_samples)
-            quintic_fit(&q, t_prev, y_prev, t, y);
+            dense_quintic_fit(&q, t_prev, y_prev, t, y);
         for (double t_sec = t0 + n_section * spacing; want_sections && t_sec <= t;
              t_sec = t0 + (++n_section) * spacing) {
             quintic_state(&q, t_sec, section);

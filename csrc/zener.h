@@ -128,4 +128,127 @@ int zener_simulate(const zener_params *params, const zener_settings *settings,
                    double *x, double *z, double *x1, zener_point *out,
                    zener_progress *progress);
 
+/* ---- Periodic steady states: shooting, Floquet multipliers, continuation ----
+ *
+ * A T-periodic orbit (T = 2 pi / Omega) of eq. 18 is a fixed point of the
+ * period map, phi_T(y0) = y0.  zener_shoot finds it by Newton iteration, the
+ * monodromy matrix dphi_T/dy0 coming from the variational equations integrated
+ * alongside eq. 18 (3 + 9 components).  Its eigenvalues are the Floquet
+ * multipliers: the orbit is stable when all lie inside the unit circle, and
+ * their product is exp(-alpha T) (the trace of the Jacobian is -alpha).
+ * zener_continue traces a whole response curve through its folds by
+ * pseudo-arclength continuation in (y0, ln Omega) (y0 scaled as (y_0, y_1/Omega, y_2/Omega^2)
+ * so that its components are all of the orbit's size), dphi_T/dOmega coming from
+ * three more variational components.  States y0 are (z, z', z'') at tau = 0
+ * in length units, as zener_solve takes them; amplitudes are in units of X0. */
+
+enum zener_periodic_status {
+    ZENER_PERIODIC_CONVERGED = 0,      /* Newton converged (continuation: traced to the end of the range) */
+    ZENER_PERIODIC_NOT_CONVERGED = 1,  /* no convergence in max_iter (continuation: step below ds_min) */
+    ZENER_PERIODIC_ESCAPED = 2,        /* the trial orbits passed the escape bound or became non-finite */
+    ZENER_PERIODIC_BAD_INPUT = 3,      /* a parameter, setting or argument out of range */
+    ZENER_PERIODIC_FAILED = 4,         /* GSL error, step budget exhausted, or a singular Newton matrix */
+    ZENER_PERIODIC_NO_MEMORY = 5,      /* a GSL workspace could not be allocated */
+    ZENER_PERIODIC_CANCELLED = 6,      /* the cancel flag was raised */
+    ZENER_PERIODIC_FULL = 7            /* continuation: the output buffer is full */
+};
+
+/* Special points met along a continued branch. */
+enum zener_special_kind {
+    ZENER_FOLD = 0,              /* dOmega/ds = 0, a multiplier at +1: a jump frequency */
+    ZENER_PERIOD_DOUBLING = 1,   /* a real multiplier crosses -1 */
+    ZENER_NEIMARK_SACKER = 2     /* a complex pair crosses |mu| = 1 */
+};
+
+typedef struct {
+    int method;            /* enum zener_method; default rk8pd */
+    double rtol;           /* step control over all components (> 0) */
+    double atol;           /* likewise, in units of X0, for component i times its size s_i (> 0) */
+    double tol;            /* Newton converged once max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) <= tol (> 0);
+                              sizes s_i = max(1, Omega)^(i - 2) for (x, x', x''), max(1, Omega)^i for (z, z', z'') */
+    int max_iter;          /* Newton iterations (> 0) */
+    int max_halvings;      /* Newton step halvings when a trial orbit escapes or fails (>= 0) */
+    int steps_per_period;  /* the step is at most T / steps_per_period, for the dense output (>= 8) */
+    long max_steps;        /* step budget per period (> 0) */
+    double escape_factor;  /* as in zener_settings (> 1) */
+    int coordinates;       /* enum zener_coordinates */
+} zener_periodic_settings;
+
+/* One periodic orbit. */
+typedef struct {
+    double Omega;
+    double y0[3];        /* (z, z', z'') at tau = 0 in length units: the orbit's start */
+    double X;            /* peak |x|/X0 over one period, on the continuous (interpolated) solution */
+    double Z;            /* peak |z|/X0, likewise */
+    double X_h[5];       /* amplitudes of the harmonics k = 1..5 of x/X0 over the period */
+    double Z_h[5];       /* likewise for z/X0 */
+    double mu_re[3];     /* Floquet multipliers, |mu| descending */
+    double mu_im[3];
+    int stable;          /* 1 when every |mu| < 1 */
+    int iterations;      /* Newton iterations (period maps evaluated) */
+    double residual;     /* max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) at the end (see tol) */
+    long steps;          /* accepted integrator steps, all iterations */
+    int status;          /* enum zener_periodic_status */
+} zener_orbit;
+
+typedef struct {
+    double Omega_min;     /* the branch is traced until Omega leaves [Omega_min, Omega_max] */
+    double Omega_max;
+    double ds;            /* first step, arclength in ((x, x'/Omega, x''/Omega^2)/X0 at tau = 0, ln Omega) (> 0) */
+    double ds_min;        /* smallest step before giving up (> 0) */
+    double ds_max;        /* largest step (>= ds) */
+    double max_turn;      /* a step is retried shorter when the tangent turns by more (radians, > 0) */
+    int max_iter;         /* corrector iterations per step (> 0) */
+} zener_continuation_settings;
+
+typedef struct {
+    zener_orbit orbit;
+    double s;             /* pseudo-arclength from the start */
+    double dOmega_ds;     /* Omega component of the unit tangent: changes sign at a fold */
+} zener_branch_point;
+
+typedef struct {
+    int kind;             /* enum zener_special_kind */
+    long index;           /* lies between branch points index and index + 1 */
+    int located;          /* 1: refined until dOmega/ds = 0 (folds); 0: linearly interpolated */
+    double s;
+    double Omega;
+    double X;             /* peak |x|/X0 */
+    double Z;             /* peak |z|/X0 */
+    double mu_re;         /* the critical multiplier (the nearer point's, when interpolated) */
+    double mu_im;
+} zener_special_point;
+
+void zener_periodic_settings_default(zener_periodic_settings *settings);
+int zener_periodic_settings_check(const zener_periodic_settings *settings);
+void zener_continuation_settings_default(zener_continuation_settings *settings);
+int zener_continuation_settings_check(const zener_continuation_settings *settings);
+const char *zener_periodic_status_name(int status);  /* "converged", ...; "unknown" otherwise */
+const char *zener_special_name(int kind);            /* "fold", ...; "unknown" otherwise */
+
+/* The periodic orbit at Omega by Newton iteration from the guess y0 ((z, z', z'')
+ * at tau = 0, length units).  The orbit's status is also returned. */
+int zener_shoot(const zener_params *params, const zener_periodic_settings *settings,
+                double Omega, const double *y0, zener_orbit *out);
+
+/* n frequencies one after another, guess i at y0[3 i .. 3 i + 2].  progress may
+ * be NULL; its done counts finished points.  Returns ZENER_PERIODIC_CONVERGED
+ * when every point ran (each has its own status), CANCELLED, NO_MEMORY or
+ * BAD_INPUT (then every point has that status). */
+int zener_shoot_many(const zener_params *params, const zener_periodic_settings *settings,
+                     size_t n, const double *Omega, const double *y0, zener_orbit *out,
+                     zener_progress *progress);
+
+/* Trace the branch through the orbit found from (Omega, y0), first towards
+ * increasing Omega if direction > 0, else decreasing, until Omega leaves
+ * [Omega_min, Omega_max] (the last point then lies on the bound).  Up to
+ * max_points branch points in order and max_special special points go to the
+ * buffers, their counts to *n_points and *n_special.  progress->done counts
+ * branch points.  Returns the status of the trace. */
+int zener_continue(const zener_params *params, const zener_periodic_settings *settings,
+                   const zener_continuation_settings *continuation, double Omega,
+                   const double *y0, int direction, size_t max_points,
+                   zener_branch_point *points, size_t *n_points, size_t max_special,
+                   zener_special_point *special, size_t *n_special, zener_progress *progress);
+
 #endif

@@ -1,0 +1,115 @@
+/* dense.h: dense output on one accepted step (internal, not part of the public surface).
+ *
+ * The state carries a displacement q and its first two time derivatives, so a
+ * quintic Hermite interpolant of q on a step needs no extra right-hand-side
+ * calls.  On it: the peak of |q + shift cos(Omega t)| found by bisection on the
+ * slope, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
+ * a maximum of the continuous solution, not of the step points the controller
+ * happened to accept. */
+#ifndef ZENER_DENSE_H
+#define ZENER_DENSE_H
+
+#include <math.h>
+
+/* Extremum search: each step is scanned in pieces no longer than this
+ * fraction of a forcing period, so harmonics up to about the 8th are seen. */
+#define DENSE_SCAN_PER_PERIOD 16
+#define DENSE_BISECTIONS 50
+
+/* Quintic Hermite interpolant of q on [t0, t0 + h] in s = (t - t0) / h, from
+ * q, q', q'' at both ends.  Its error is O(h^6), below the O(h^5) local
+ * error of rkf45. */
+typedef struct {
+    double t0, h, c[6];
+} dense_quintic;
+
+static inline void dense_quintic_fit(dense_quintic *q, double t0, const double y0[3], double t1,
+                                     const double y1[3])
+{
+    const double h = t1 - t0;
+    const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2];
+    const double p1 = y1[0], v1 = h * y1[1], a1 = h * h * y1[2];
+    q->t0 = t0;
+    q->h = h;
+    q->c[0] = p0;
+    q->c[1] = v0;
+    q->c[2] = 0.5 * a0;
+    q->c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
+    q->c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
+    q->c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
+}
+
+static inline double dense_quintic_value(const dense_quintic *q, double s)
+{
+    const double *c = q->c;
+    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+}
+
+static inline double dense_quintic_slope(const dense_quintic *q, double s)  /* dq/ds */
+{
+    const double *c = q->c;
+    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
+}
+
+static inline double dense_quintic_curvature(const dense_quintic *q, double s)  /* d2q/ds2 */
+{
+    const double *c = q->c;
+    return 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
+}
+
+/* A displacement seen through the interpolant: q + shift cos(Omega t), shift
+ * 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0). */
+typedef struct {
+    const dense_quintic *q;
+    double shift, Omega;
+} dense_signal;
+
+static inline double dense_signal_value(const dense_signal *g, double s)
+{
+    return dense_quintic_value(g->q, s) + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+static inline double dense_signal_slope(const dense_signal *g, double s)
+{
+    return dense_quintic_slope(g->q, s) -
+           g->shift * g->Omega * g->q->h * sin(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+/* Largest |signal| on [sa, sb]: the ends and every interior extremum. */
+static inline double dense_scan_peak(const dense_signal *g, double sa, double sb, double period)
+{
+    double peak = fmax(fabs(dense_signal_value(g, sa)), fabs(dense_signal_value(g, sb)));
+    int pieces = (int)ceil((sb - sa) * g->q->h * DENSE_SCAN_PER_PERIOD / period);
+    if (pieces < 1)
+        pieces = 1;
+    double s_lo = sa, d_lo = dense_signal_slope(g, sa);
+    for (int k = 1; k <= pieces; k++) {
+        const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;
+        const double d_hi = dense_signal_slope(g, s_hi);
+        if ((d_lo < 0.0) != (d_hi < 0.0)) {
+            double a = s_lo, b = s_hi, da = d_lo;
+            for (int i = 0; i < DENSE_BISECTIONS; i++) {
+                const double m = 0.5 * (a + b), dm = dense_signal_slope(g, m);
+                if ((dm < 0.0) == (da < 0.0)) {
+                    a = m;
+                    da = dm;
+                } else {
+                    b = m;
+                }
+            }
+            peak = fmax(peak, fabs(dense_signal_value(g, 0.5 * (a + b))));
+        }
+        peak = fmax(peak, fabs(dense_signal_value(g, s_hi)));
+        s_lo = s_hi;
+        d_lo = d_hi;
+    }
+    return peak;
+}
+
+/* 5-point Gauss-Legendre on [-1, 1]: exact to degree 9. */
+static const double DENSE_GL_X[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                                     0.5384693101056831, 0.9061798459386640};
+static const double DENSE_GL_W[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                                     0.4786286704993665, 0.2369268850561891};
+
+#endif

@@ -1,0 +1,196 @@
+"""Periodic orbits by shooting and continuation (zener.periodic, csrc/periodic.c)."""
+import numpy as np
+import pytest
+
+import zener
+from zener import linear, periodic
+
+PAPER = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)   # Fig. 18(a)
+LINEAR = zener.Params(N=3.0, xi0=0.1, gamma=0.0, X0=1.0)
+
+
+@pytest.fixture(scope="module")
+def paper_branch():
+    return periodic.continuation(PAPER, (0.3, 3.0))
+
+
+def test_linear_orbit_matches_eq6():
+    W = np.geomspace(0.1, 100.0, 9)
+    r = periodic.solve(W, LINEAR)
+    assert np.all(r.status == "converged")
+    T = np.abs(linear.transmissibility(W, LINEAR.N, LINEAR.xi0))
+    np.testing.assert_allclose(r.X, T, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(r.X_h[:, 0], T, rtol=1e-9, atol=0)
+    assert np.all(r.X_h[:, 1:] < 1e-9 * T[:, None])  # a linear orbit has no higher harmonics
+    Zr = np.abs(linear.relative_transmissibility(W, LINEAR.N, LINEAR.xi0))
+    np.testing.assert_allclose(r.Z, Zr, rtol=1e-9, atol=0)
+
+
+@pytest.mark.parametrize("xi0", [0.1, 1.0])
+def test_linear_multipliers_are_exp_lambda_T(xi0):
+    p = LINEAR.replace(xi0=xi0)
+    W = np.array([0.5, 1.7, 4.0])
+    r = periodic.solve(W, p)
+    # eigenvalues of x''' + alpha x'' + (N + 1) x' + alpha x = 0
+    lam = np.roots([1.0, p.alpha, p.N + 1.0, p.alpha])
+    for k, w in enumerate(W):
+        got = r.multipliers[k]
+        # each exp(lambda T) among the three (conjugates in either order)
+        for mu in np.exp(lam * 2 * np.pi / w):
+            assert np.min(np.abs(got - mu)) < 1e-8 * max(1.0, abs(mu))
+        assert r.stable[k]
+
+
+def test_multiplier_product_is_exp_minus_alpha_T():
+    # Liouville: the trace of the Jacobian of eq. 18 is -alpha, on any orbit
+    # (alpha = 1.5 keeps exp(-alpha T) well above rounding)
+    p = PAPER.replace(xi0=1.0)
+    W = np.array([1.0, 2.0, 4.0])
+    r = periodic.solve(W, p, branch="upper")
+    assert np.all(r.ok) and np.all(r.X_h[:, 2] > 1e-4)  # nonlinear: a third harmonic
+    prod = np.prod(r.multipliers, axis=1)
+    np.testing.assert_allclose(prod.real, np.exp(-p.alpha * 2 * np.pi / W), rtol=1e-6)
+
+
+def test_matches_time_engine_where_settled():
+    W = np.array([0.3, 0.5, 1.0, 1.5, 2.5, 5.0])
+    sw = zener.sweep(W, PAPER)
+    settled = sw.ok & (sw.settling < 1e-8) & (sw.periods >= 2)
+    assert settled.sum() >= 4
+    orbits = [periodic.solve(W, PAPER, branch=b) for b in ("lower", "upper")]
+    for k in np.flatnonzero(settled):
+        X = [o.X[k] for o in orbits if o.ok[k] and o.stable[k]]
+        assert min(abs(x - sw.X[k]) / sw.X[k] for x in X) < 1e-6
+
+
+def test_middle_branch_is_unstable():
+    r = {b: periodic.solve([0.65], PAPER, branch=b) for b in periodic.BRANCHES}
+    assert all(r[b].ok[0] for b in r)
+    assert np.abs(r["middle"].multipliers[0, 0]) > 1.0 and not r["middle"].stable[0]
+    assert r["lower"].stable[0] and r["upper"].stable[0]
+    # three distinct orbits at one frequency: the jump region
+    X = sorted(r[b].X[0] for b in r)
+    assert np.min(np.diff(X)) > 1e-2
+
+
+def test_middle_branch_absent_outside_fold_region():
+    r = periodic.solve([0.2, 3.0], PAPER, branch="middle")
+    assert list(r.status) == ["no_branch", "no_branch"]
+    assert np.all(np.isnan(r.X))
+
+
+def test_continuation_folds_at_tangent_sign_change(paper_branch):
+    b = paper_branch
+    assert b.status == "converged"
+    assert b.Omega[0] == pytest.approx(0.3) and b.Omega[-1] == pytest.approx(3.0)
+    folds = b.folds
+    assert len(folds.Omega) == 2 and np.all(folds.located)
+    turns = np.flatnonzero(np.sign(b.dOmega_ds[:-1]) != np.sign(b.dOmega_ds[1:]))
+    assert len(turns) == 2
+    for k, Wf in zip(turns, folds.Omega):
+        # cubic Hermite of Omega(s) on [s_k, s_k+1], at the zero of the linearly
+        # interpolated slope
+        s0, s1 = b.s[k], b.s[k + 1]
+        d0, d1 = b.dOmega_ds[k], b.dOmega_ds[k + 1]
+        h = s1 - s0
+        u = d0 / (d0 - d1)
+        h00, h10, h01, h11 = (2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u,
+                              -2 * u**3 + 3 * u**2, u**3 - u**2)
+        W_turn = h00 * b.Omega[k] + h10 * h * d0 + h01 * b.Omega[k + 1] + h11 * h * d1
+        assert abs(W_turn - Wf) < 1e-4
+    np.testing.assert_allclose(folds.mu, 1.0, atol=1e-6)   # a multiplier at +1
+    # stability changes at each fold: the part between them is the unstable middle branch
+    lo, hi = turns
+    assert not np.any(b.stable[lo + 2:hi])
+    assert np.all(b.stable[:lo]) and np.all(b.stable[hi + 2:])
+
+
+def test_continuation_down_finds_the_same_folds(paper_branch):
+    down = periodic.continuation(PAPER, (0.3, 3.0), direction="down")
+    assert down.status == "converged" and down.Omega[-1] == pytest.approx(0.3)
+    np.testing.assert_allclose(np.sort(down.folds.Omega), np.sort(paper_branch.folds.Omega),
+                               rtol=1e-8)
+
+
+def test_continuation_follows_a_growing_hardening_branch():
+    # amplitude and x'' grow along the branch; the arclength must still advance in Omega
+    b = periodic.continuation(PAPER.replace(gamma=0.5), (0.1, 20.0), max_points=5000)
+    assert b.status == "converged" and b.Omega[-1] == pytest.approx(20.0)
+    assert np.all(np.diff(b.Omega) > 0) and len(b.folds.Omega) == 0
+
+
+def test_period_doubling_flagged_where_a_multiplier_crosses_minus_one():
+    # strong softening: the branch snakes towards the barrier and orbits lose
+    # stability through mu = -1 as well as through folds
+    b = periodic.continuation(zener.Params(N=1.0, xi0=0.1, gamma=-0.3), (0.3, 1.5),
+                              max_points=5000)
+    assert b.status == "converged"
+    pd = b.special.select("period_doubling")
+    assert len(pd.Omega) >= 2
+
+    def beyond_minus_one(mu):
+        return np.any((np.abs(mu.imag) == 0) & (mu.real < -1.0))
+
+    for i, mu, W in zip(pd.index, pd.mu, pd.Omega):
+        assert beyond_minus_one(b.multipliers[i]) != beyond_minus_one(b.multipliers[i + 1])
+        assert mu.imag == 0 and abs(mu.real + 1.0) < 0.3
+        assert min(b.Omega[i], b.Omega[i + 1]) <= W <= max(b.Omega[i], b.Omega[i + 1])
+    # and nowhere else
+    crossings = [k for k in range(len(b.Omega) - 1)
+                 if beyond_minus_one(b.multipliers[k]) != beyond_minus_one(b.multipliers[k + 1])]
+    assert sorted(crossings) == sorted(pd.index.tolist())
+
+
+def test_continuation_agrees_with_shooting(paper_branch):
+    b = paper_branch
+    k = np.argsort(np.abs(b.Omega - 2.0))[0]
+    r = periodic.solve([b.Omega[k]], PAPER)
+    assert r.X[0] == pytest.approx(b.X[k], rel=1e-8)
+
+
+def test_returned_state_is_periodic_for_the_time_engine():
+    r = periodic.solve([1.0], PAPER)
+    T = 2 * np.pi
+    ts = zener.simulate(1.0, PAPER, t_end=T, t=[0.0, T], y0=r.y0[0], rtol=1e-11, atol=1e-13)
+    assert abs(ts.x[1] - ts.x[0]) < 1e-7
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(Omega=-1.0), "Omega"),
+    (dict(Omega=[1.0, np.nan]), "Omega"),
+    (dict(branch="top"), "branch"),
+    (dict(y0=[1.0, 2.0]), "y0"),
+    (dict(tol=0.0), "tol"),
+    (dict(rtol=-1e-9), "rtol"),
+    (dict(method="euler"), "method"),
+    (dict(max_iter=0), "max_iter"),
+    (dict(steps_per_period=4), "steps_per_period"),
+    (dict(escape_factor=1.0), "escape_factor"),
+    (dict(coordinates="polar"), "coordinates"),
+])
+def test_solve_bad_input_raises(kwargs, name):
+    args = dict(Omega=1.0, p=PAPER)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=name):
+        periodic.solve(**args)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(Omega_range=(2.0, 1.0)), "Omega_range"),
+    (dict(Omega_range=(0.0, 1.0)), "Omega_range"),
+    (dict(start=5.0), "start"),
+    (dict(direction="sideways"), "direction"),
+    (dict(ds=1.0, ds_max=0.1), "ds"),
+    (dict(max_points=1), "max_points"),
+    (dict(branch="middle"), "branch"),
+])
+def test_continuation_bad_input_raises(kwargs, name):
+    args = dict(p=PAPER, Omega_range=(0.5, 2.0))
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=name):
+        periodic.continuation(**args)
+
+
+def test_params_must_be_params():
+    with pytest.raises(ValueError, match="p must be"):
+        periodic.solve(1.0, {"N": 3})
