@@ -20,6 +20,8 @@ second spring N k, under base motion x0 = X0 cos(Omega tau)).
 Subcommands:
   sweep    integrate eq. 18 with GSL over a frequency grid and write a CSV
            of the steady-state transmissibility, one row per frequency
+  figure   draw one of the paper's figures (2-18) to a PNG, PDF or SVG file
+  figures  draw all of them into a directory
   grid     sweep the product of frequencies and parameter ranges, locally or
            on a Dask cluster, into a resumable Zarr store
   bench    time the engine against SciPy, pygslodeiv2 and an inlined RKF45
@@ -106,6 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="worker threads (default: all cores)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_sweep)
+    add_figure_parsers(sub)
     add_grid_parser(sub)
     add_bench_parser(sub)
     return parser
@@ -127,6 +130,96 @@ def run_sweep(args) -> int:
         more = f" and {bad.sum() - 10} more" if bad.sum() > 10 else ""
         print(f"not ok at Omega = {listed}{more}")
     print(f"wrote {args.out}")
+    return 0
+
+
+# ---------------------------------------------------------------- zener figure / figures
+
+FIGURE_FORMATS = (".png", ".pdf", ".svg")
+FIGURE_DPI = 150
+
+
+def add_figure_parsers(sub) -> None:
+    """The ``zener figure N`` and ``zener figures`` subcommands."""
+    from .figures import FIGURES
+    numbers = f"{min(FIGURES)}-{max(FIGURES)}"
+    s = sub.add_parser("figure", help=f"draw figure N ({numbers}) of the paper",
+                       description=f"Draw figure N ({numbers}) of the paper with the parameters "
+                                   "of its caption. Fig. 18 runs the C engine (two 200-point "
+                                   "sweeps, a few seconds) and prints how it agrees with HBM "
+                                   "by frequency band.")
+    s.add_argument("number", type=int, choices=sorted(FIGURES), metavar="N",
+                   help=f"figure number, {numbers}")
+    s.add_argument("--out", required=True, help="output file; format from the extension "
+                                                "(.png, .pdf, .svg)")
+    s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_figure)
+    s = sub.add_parser("figures", help="draw all the paper's figures into a directory",
+                       description=f"Draw figures {numbers} of the paper into DIR as "
+                                   "figN.FORMAT, with the time each took.")
+    s.add_argument("--outdir", required=True, help="directory (created if missing)")
+    s.add_argument("--format", choices=[f[1:] for f in FIGURE_FORMATS], default="png",
+                   help="file format (default %(default)s)")
+    s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_figures)
+
+
+def _check_figure_path(path: str) -> Path:
+    out = Path(path)
+    if out.suffix.lower() not in FIGURE_FORMATS:
+        raise ValueError(f"--out must end in {', '.join(FIGURE_FORMATS)}, got {path!r}")
+    return out
+
+
+def _draw(number: int, out: Path, progress: bool) -> None:
+    """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement."""
+    from . import figures
+    plt = figures._plt()
+    if number == 18:
+        data = [figures.fig18_data(g, progress=progress) for g in figures.FIG18_GAMMAS]
+        fig = figures.fig18(data=data)
+        for d in data:
+            print(format_agreement(d))
+    else:
+        fig = figures.figure(number)
+    tmp = out.with_name(out.stem + ".part" + out.suffix)
+    fig.savefig(tmp, dpi=FIGURE_DPI)
+    plt.close(fig)
+    tmp.replace(out)
+
+
+def format_agreement(data) -> str:
+    """Fig. 18 panel: engine against HBM by frequency band, as text."""
+    from .figures import fig18_agreement
+    r, p = data.sweep, data.params
+    lines = [f"Fig. 18, gamma = {p.gamma:g}: {r.summary()}",
+             "  |X_rkf45 / X_HBM - 1| where HBM is single-valued:"]
+    for row in fig18_agreement(data):
+        lo, hi = row["band"]
+        lines.append(f"    Omega {lo:g}-{hi:g}: n = {row['n']}, median {row['median']:.2e}, "
+                     f"worst {row['worst']:.2e} at Omega = {row['Omega_worst']:.4g}")
+    return "\n".join(lines)
+
+
+def run_figure(args) -> int:
+    out = _check_figure_path(args.out)
+    _draw(args.number, out, progress=not args.no_progress)
+    print(f"wrote {out}")
+    return 0
+
+
+def run_figures(args) -> int:
+    import time
+    from .figures import FIGURES
+    outdir = Path(args.outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    total = time.perf_counter()
+    for n in sorted(FIGURES):
+        start = time.perf_counter()
+        out = outdir / f"fig{n}.{args.format}"
+        _draw(n, out, progress=not args.no_progress)
+        print(f"wrote {out} ({time.perf_counter() - start:.1f} s)")
+    print(f"{len(FIGURES)} figures in {time.perf_counter() - total:.1f} s")
     return 0
 
 

@@ -754,7 +754,8 @@ def _step(W, Z, t, h, p):
     return None
 
 
-def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200_000):
+def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200_000,
+          start="low"):
     """Trace the response curve through its folds as one ordered polyline.
 
     Natural-parameter continuation with parameter switching: from the
@@ -766,8 +767,10 @@ def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200
     no root near the prediction, the other one is tried, then the step is
     halved, so sharp peaks next to folds are followed).  Near a fold
     (vertical tangent) the parameter is ``Z``, so folds are passed smoothly;
-    near a peak it is ``Omega``.  Only the connected curve starting at low
-    frequency is followed (isolated branches are not).
+    near a peak it is ``Omega``.  Only the connected curve through the
+    starting point is followed (isolated branches are not); where a branch
+    runs off past ``Z_max`` (a hardening upper branch at light effective
+    damping), ``start="high"`` traces the rest from the other end.
 
     Parameters
     ----------
@@ -783,6 +786,9 @@ def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200
         Step length in the ``(Omega, Z/X0)`` plane (> 0).
     max_points : int
         Upper bound on the number of points.
+    start : {"low", "high"}
+        Start from the lowest root at ``Omega_min`` and go up in frequency
+        (default), or from the lowest root at ``Omega_max`` and go down.
 
     Returns
     -------
@@ -802,10 +808,13 @@ def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200
     h = check_positive("ds", ds)
     if int(max_points) != max_points or max_points < 2:
         raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
+    if start not in ("low", "high"):
+        raise ValueError(f"start must be 'low' or 'high', got {start!r}")
     X0 = p.X0
-    W, Z = lo, float(_amplitudes(np.asarray([lo]), p)[0, 0])
+    W = lo if start == "low" else hi
+    Z = float(_amplitudes(np.asarray([W]), p)[0, 0])
     pts = [(W, Z)]
-    prev = np.array([1.0, 0.0])
+    prev = np.array([1.0 if start == "low" else -1.0, 0.0])
     while len(pts) < max_points and lo <= W <= hi and Z <= zmax:
         _, Fu, Fw, _ = _balance(Z * Z, W * W, p)
         t = np.array([-(2.0 * Z * X0) * Fu, 2.0 * W * Fw])  # (dOmega, d(Z/X0)) up to scale

@@ -1,0 +1,112 @@
+"""The paper's figures: each renders headless with its series, Fig. 18 holds the physics."""
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from zener import cli, figures  # noqa: E402
+
+FIG18_QUICK = np.geomspace(0.1, 100, 24)
+
+# Legend entries per axes, from what each caption asks to draw ("key" is the one
+# entry explaining dashed = unstable, "inv" the invariant point).
+EXPECTED_LEGEND = {
+    2: [3, 3],                 # two terms of eq. 6 and their sum, per damping
+    3: [0],                    # one surface
+    4: [2, 2],                 # two backbones per gamma
+    5: [4, 4],                 # linear + two gammas + key
+    6: [2, 2, 0, 0],           # HBM + key on the magnitudes, phases unlabelled
+    7: [3, 3],                 # thin + thick + key
+    8: [3, 3],                 # region + response + key
+    9: [2],                    # light- and heavy-damping regions
+    10: [4], 11: [4],          # four damping values
+    12: [6], 13: [6],          # linear + four X0 + key
+    14: [8],                   # seven dampings + inv
+    15: [11],                  # nine dampings + inv + key
+    16: [9, 3],                # seven dampings + Delta bars + key; two signs + band
+    17: [6],                   # four dampings + inv + key
+    18: [5, 4, 3, 3],          # linear, HBM, settled, escaped (a only), key; diffs: 2 kinds + 2 %
+}
+
+
+def _figure(n):
+    return figures.figure(n, Omega=FIG18_QUICK) if n == 18 else figures.figure(n)
+
+
+@pytest.mark.parametrize("n", sorted(figures.FIGURES))
+def test_every_figure_renders_headless_with_its_series(n):
+    fig = _figure(n)
+    try:
+        legends = [len(ax.get_legend().get_texts()) if ax.get_legend() else 0 for ax in fig.axes
+                   if ax.get_label() != "<colorbar>"]
+        assert legends == EXPECTED_LEGEND[n]
+        plotted = [line for ax in fig.axes for line in ax.get_lines() if len(line.get_xdata())]
+        assert plotted or n == 3
+        for line in plotted:
+            y = np.asarray(line.get_ydata(), dtype=float)
+            assert np.isfinite(y).any() and not np.isinf(y).any(), line.get_label()
+        for ax in fig.axes:
+            assert ax.get_xlabel() or ax.name == "3d" or n == 6  # shared x: bottom row labelled
+        fig.canvas.draw()
+    finally:
+        plt.close(fig)
+
+
+def test_fig18_engine_agrees_with_stable_hbm_above_omega_2():
+    """Where HBM is single-valued and Omega > 2, the rkf45 peak is within 2 % of the
+    stable HBM branch (HBM drops higher harmonics, so not closer than that by design)."""
+    W = np.geomspace(2.0, 100.0, 16)
+    for gamma in figures.FIG18_GAMMAS:
+        d = figures.fig18_data(gamma, Omega=W)
+        sel = d.single & d.sweep.ok
+        assert sel.sum() >= 8  # gamma = 0.01: HBM gains a far branch above Omega ~ 17
+        assert np.all(np.abs(d.rel_diff[sel]) < 0.02), (gamma, d.rel_diff[sel])
+
+
+def test_fig18_counts_what_it_cannot_plot():
+    """Escaped points are not dropped: they are drawn and counted in the legend."""
+    d = figures.fig18_data(-0.1, Omega=[0.5, 0.9, 3.0], t_end=200.0)
+    assert list(d.sweep.status) == ["ok", "escaped", "ok"]
+    fig = figures.fig18(data=[d])
+    try:
+        texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+        assert any(t.startswith("escaped (1") for t in texts), texts
+    finally:
+        plt.close(fig)
+
+
+def test_fig18_agreement_table_by_band():
+    d = figures.fig18_data(0.01, Omega=FIG18_QUICK)
+    rows = figures.fig18_agreement(d)
+    assert [r["band"] for r in rows] == list(figures.FIG18_BANDS)
+    assert sum(r["n"] for r in rows) >= 15
+    for r in rows:
+        if r["n"]:
+            assert 0 <= r["median"] <= r["worst"]
+
+
+@pytest.mark.parametrize("ext, magic", [(".png", b"\x89PNG"), (".pdf", b"%PDF"), (".svg", b"<?xml")])
+def test_cli_writes_an_image_of_the_requested_format(tmp_path, ext, magic):
+    out = tmp_path / f"fig4{ext}"
+    assert cli.main(["figure", "4", "--out", str(out)]) == 0
+    data = out.read_bytes()
+    assert data.startswith(magic) and len(data) > 1000
+    assert list(tmp_path.iterdir()) == [out]
+
+
+def test_cli_rejects_an_unknown_format_and_figure(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["figure", "4", "--out", str(tmp_path / "fig.bmp")])
+    assert e.value.code == 2 and "--out must end in" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        cli.main(["figure", "1", "--out", str(tmp_path / "fig.png")])
+    assert e.value.code == 2
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figure_number_is_checked():
+    with pytest.raises(ValueError, match="figure must be one of 2-18"):
+        figures.figure(19)
