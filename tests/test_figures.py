@@ -110,3 +110,32 @@ def test_cli_rejects_an_unknown_format_and_figure(tmp_path, capsys):
 def test_figure_number_is_checked():
     with pytest.raises(ValueError, match="figure must be one of 2-18"):
         figures.figure(19)
+
+
+def test_fig18_exact_marks_the_folds_that_the_hysteresis_sweeps_bracket():
+    """Extended Fig. 18: where both slow sweeps stay bounded, they part ways only between
+    the two folds of the exact periodic solution (to within the grid spacing), and the
+    figure zooms there.  (Past the upper fold the jump can throw the mass over the
+    barrier: such points count as apart too, and are drawn as escaped.)"""
+    W = np.linspace(0.5, 0.9, 33)
+    d = figures.fig18_data(-0.1, Omega=W, exact=True, t_end=300.0)
+    folds = np.sort(d.exact.folds.Omega)
+    assert folds.size == 2
+    both = d.up.ok & d.down.ok
+    apart = W[both & np.isin(W, figures.hysteresis_range(d))]
+    step = W[1] - W[0]
+    assert apart.size >= 3
+    assert folds[0] - step <= apart.min() and apart.max() <= folds[1] + step
+    fig = figures.fig18(data=[d])
+    try:
+        assert len(fig.axes[0].child_axes) == 1  # the zoom on the jump region
+        texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+        assert any(t.startswith("folds: Ω = ") for t in texts)
+    finally:
+        plt.close(fig)
+
+
+def test_cli_exact_is_for_figure_18_only(tmp_path, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["figure", "4", "--exact", "--out", str(tmp_path / "f.png")])
+    assert e.value.code == 2 and "--exact is for figure 18 only" in capsys.readouterr().err

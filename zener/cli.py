@@ -152,6 +152,10 @@ def add_figure_parsers(sub) -> None:
                    help=f"figure number, {numbers}")
     s.add_argument("--out", required=True, help="output file; format from the extension "
                                                 "(.png, .pdf, .svg)")
+    s.add_argument("--exact", action="store_true",
+                   help="Fig. 18 only: add the exact periodic solution (shooting and "
+                        "continuation, unstable part dashed, folds marked) and the up/down "
+                        "hysteresis sweeps, and print the fold frequencies by each method")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_figure)
     s = sub.add_parser("figures", help="draw all the paper's figures into a directory",
@@ -171,15 +175,18 @@ def _check_figure_path(path: str) -> Path:
     return out
 
 
-def _draw(number: int, out: Path, progress: bool) -> None:
+def _draw(number: int, out: Path, progress: bool, exact: bool = False) -> None:
     """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement."""
     from . import figures
     plt = figures._plt()
     if number == 18:
-        data = [figures.fig18_data(g, progress=progress) for g in figures.FIG18_GAMMAS]
+        data = [figures.fig18_data(g, progress=progress, exact=exact)
+                for g in figures.FIG18_GAMMAS]
         fig = figures.fig18(data=data)
         for d in data:
             print(format_agreement(d))
+            if exact:
+                print(format_folds(d))
     else:
         fig = figures.figure(number)
     tmp = out.with_name(out.stem + ".part" + out.suffix)
@@ -201,9 +208,25 @@ def format_agreement(data) -> str:
     return "\n".join(lines)
 
 
+def format_folds(data) -> str:
+    """Extended Fig. 18 panel: jump frequencies by shooting, HBM and the up/down sweeps."""
+    from . import hbm
+    from .figures import hysteresis_range
+    W = data.sweep.Omega
+    exact = ", ".join(f"{w:.6g}" for w in data.exact.folds.Omega) or "none"
+    hb = ", ".join(f"{w:.6g}" for w in hbm.folds(data.params, W.min(), W.max())[0]) or "none"
+    apart = hysteresis_range(data)
+    sweeps = (f"up and down differ on Omega {apart.min():.4g}-{apart.max():.4g} "
+              f"({apart.size} grid points)") if apart.size else "up and down agree everywhere"
+    return (f"  folds: shooting {exact}; HBM {hb}; sweeps: {sweeps}; "
+            f"up: {data.up.summary()}; down: {data.down.summary()}")
+
+
 def run_figure(args) -> int:
     out = _check_figure_path(args.out)
-    _draw(args.number, out, progress=not args.no_progress)
+    if args.exact and args.number != 18:
+        raise ValueError(f"--exact is for figure 18 only, got figure {args.number}")
+    _draw(args.number, out, progress=not args.no_progress, exact=args.exact)
     print(f"wrote {out}")
     return 0
 

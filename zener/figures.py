@@ -16,7 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import engine, hbm, linear, optimum, stability
+from concurrent.futures import ThreadPoolExecutor
+
+from . import engine, hbm, linear, optimum, periodic, stability
 from .params import Params
 
 __all__ = ["FIGURES", "figure", "Fig18Data", "fig18_data", "fig18_agreement"] + [
@@ -508,6 +510,12 @@ class Fig18Data:
         Where HBM is single-valued.
     settled : ndarray of bool
         Engine points that are ok and changed less than ``SETTLED`` across the window.
+    exact : periodic.Branch or None
+        With ``exact=True``: the periodic solution of eq. 18 itself, by shooting and
+        continuation through the folds (stable and unstable parts).
+    up, down : engine.SweepResult or None
+        With ``exact=True``: slow sweeps up and down in frequency (each point from
+        the previous one's end state), which show the hysteresis.
     """
 
     params: Params
@@ -517,10 +525,14 @@ class Fig18Data:
     rel_diff: np.ndarray
     single: np.ndarray
     settled: np.ndarray
+    exact: object = None
+    up: object = None
+    down: object = None
 
 
 def fig18_data(gamma: float, N: float = 3.0, xi0: float = FIG18_XI0, X0: float = 1.0,
-               Omega=None, progress: bool = False, **sweep_options) -> Fig18Data:
+               Omega=None, progress: bool = False, exact: bool = False,
+               **sweep_options) -> Fig18Data:
     """Run the engine sweep of one Fig. 18 panel and compare it with HBM.
 
     Parameters
@@ -532,6 +544,9 @@ def fig18_data(gamma: float, N: float = 3.0, xi0: float = FIG18_XI0, X0: float =
         Frequencies; default ``FIG18_OMEGA`` (200 log-spaced, 0.1 to 100).
     progress : bool
         Progress bar for the sweep.
+    exact : bool
+        Also trace the exact periodic solution (:func:`zener.periodic.continuation`)
+        and run the up and down hysteresis sweeps (in parallel, one thread each).
     **sweep_options
         Passed to :func:`zener.sweep` (t_end, window, method, rtol, ...).
     """
@@ -544,8 +559,35 @@ def fig18_data(gamma: float, N: float = 3.0, xi0: float = FIG18_XI0, X0: float =
         nearest = np.nanargmin(np.where(np.isnan(hb), np.inf, np.abs(hb - r.X[:, None])), axis=1)
     chosen = hb[np.arange(len(W)), nearest]
     curves = _curves(p, Omega_min=float(W.min()), Omega_max=float(W.max()))
+    extra = {}
+    if exact:
+        extra["exact"] = periodic.continuation(p, (float(W.min()), float(W.max())))
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            up, down = (pool.submit(engine.sweep, W, p, direction=d, **sweep_options)
+                        for d in ("up", "down"))
+            extra["up"], extra["down"] = up.result(), down.result()
     return Fig18Data(params=p, sweep=r, curves=curves, at_sweep=at, rel_diff=r.X / chosen - 1.0,
-                     single=at.n_roots == 1, settled=r.ok & (r.settling < SETTLED))
+                     single=at.n_roots == 1, settled=r.ok & (r.settling < SETTLED), **extra)
+
+
+#: Up and down sweeps count as on different branches where their peaks differ by more.
+HYSTERESIS = 1e-2
+
+
+def hysteresis_range(data: Fig18Data):
+    """Frequencies where the up and down sweeps ended on different branches (or one escaped).
+
+    Returns
+    -------
+    Omega : ndarray
+        Sorted; the jump-up and jump-down frequencies lie at its ends, to within
+        the grid spacing.
+    """
+    up, down = data.up, data.down
+    with np.errstate(invalid="ignore"):
+        apart = np.abs(up.X / down.X - 1.0) > HYSTERESIS
+    apart |= up.ok != down.ok
+    return np.sort(up.Omega[apart])
 
 
 def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS):
@@ -575,7 +617,12 @@ _FAILED_MARKERS = {"escaped": ("v", "red"), "max_steps": ("s", "purple"),
                    "cancelled": ("P", "gray"), "no_memory": ("*", "gray")}
 
 
-def _fig18_panel(ax, dx, data: Fig18Data, tag: str):
+#: Inset of the extended Fig. 18: this far around the hysteresis region, in Omega.
+ZOOM_MARGIN = 1.25
+
+
+def _fig18_top(ax, data: Fig18Data):
+    """Everything of the upper panel: linear, HBM, engine points (and the exact variant)."""
     p, r = data.params, data.sweep
     W_lin = np.geomspace(r.Omega.min(), r.Omega.max(), 1500)
     ax.plot(W_lin, linear.magnitude(W_lin, p.N, p.xi0), **LINEAR_STYLE)
@@ -594,27 +641,79 @@ def _fig18_panel(ax, dx, data: Fig18Data, tag: str):
             where = f"Ω {r.Omega[sel].min():.3g}–{r.Omega[sel].max():.3g}"
             ax.plot(r.Omega[sel], np.full(sel.sum(), 0.96), marker, color=color, ms=5,
                     ls="none", transform=strip, label=f"{status} ({sel.sum()}, {where})")
+    if data.exact is not None:
+        b = data.exact
+        _plot_stability(ax, b.Omega, b.X, b.stable, "tab:green", "exact periodic (shooting)",
+                        lw_scale=0.9)
+        folds = b.folds
+        if len(folds.Omega):
+            ax.plot(folds.Omega, folds.X, "D", color="tab:green", ms=5,
+                    label="folds: Ω = " + ", ".join(f"{w:.4g}" for w in folds.Omega))
+        apart = np.isin(data.up.Omega, hysteresis_range(data))
+        for sw, marker, color, name in ((data.up, "^", "tab:purple", "up"),
+                                        (data.down, "v", "tab:brown", "down")):
+            sel = apart & sw.ok
+            if sel.any():
+                ax.plot(sw.Omega[sel], sw.X[sel], marker, mfc="none", color=color, ms=6,
+                        label=f"sweep {name}, where up ≠ down ({sel.sum()})")
     _loglog_labels(ax, ylabel=r"$X/X_0$")
+
+
+def _fig18_zoom(ax, data: Fig18Data):
+    """Inset over the jump region (extended figure), when there is one."""
+    region = np.concatenate([hysteresis_range(data), data.exact.folds.Omega])
+    if region.size == 0:
+        return
+    lo, hi = region.min() / ZOOM_MARGIN, region.max() * ZOOM_MARGIN
+    ins = ax.inset_axes([0.56, 0.50, 0.42, 0.46])
+    _fig18_top(ins, data)
+    b = data.exact
+    near = (b.Omega >= lo) & (b.Omega <= hi)
+    ys = b.X[near]
+    ins.set_xscale("linear")
+    ins.set_yscale("linear")
+    ins.set_xlim(lo, hi)
+    ins.set_ylim(0.0, ys.max() * 1.15)
+    ins.set_xlabel("")
+    ins.set_ylabel("")
+    ins.tick_params(labelsize=6)
+    ax.indicate_inset_zoom(ins, edgecolor="0.4")
+
+
+def _fig18_panel(ax, dx, data: Fig18Data, tag: str):
+    p, r = data.params, data.sweep
+    _fig18_top(ax, data)
     ax.set_title(f"({tag}) γ = {p.gamma:g}, N = {p.N:g}, $\\xi_0$ = {p.xi0:g}, $X_0$ = {p.X0:g}")
     _unstable_key(ax)
     ax.legend(fontsize=7, loc="lower left")
+    if data.exact is not None:
+        _fig18_zoom(ax, data)
 
     d = np.abs(data.rel_diff)
     one = data.single & np.isfinite(d)
     many = ~data.single & np.isfinite(d)
     dx.plot(r.Omega[one], np.maximum(d[one], 1e-16), "o", ms=3, color="k",
-            label="HBM single-valued")
+            label="|rkf45 / HBM − 1|, HBM single-valued")
     if many.any():
         dx.plot(r.Omega[many], np.maximum(d[many], 1e-16), "o", ms=4, mfc="none", color="tab:red",
-                label="HBM multi-valued (nearest stable branch)")
+                label="|rkf45 / HBM − 1|, HBM multi-valued (nearest stable branch)")
+    if data.exact is not None:
+        b = data.exact
+        hb = hbm.response(b.Omega, data.params)
+        X_hb = hb.X_over_X0  # every branch: the exact curve has an unstable part too
+        nearest = np.nanargmin(np.where(np.isnan(X_hb), np.inf, np.abs(X_hb - b.X[:, None])),
+                               axis=1)
+        gap = np.abs(X_hb[np.arange(len(b.Omega)), nearest] / b.X - 1.0)
+        dx.plot(b.Omega, np.maximum(gap, 1e-16), color="tab:green", lw=1.0,
+                label="|HBM / exact − 1| (nearest branch)")
     dx.axhline(0.02, color="0.5", ls=":", lw=1, label="2 %")
     dx.axvline(FIG18_AGREEMENT_OMEGA, color="0.7", lw=0.8)
-    _loglog_labels(dx, ylabel=r"$|X_{\rm rkf45}/X_{\rm HBM} - 1|$")
+    _loglog_labels(dx, ylabel="relative difference")
     dx.legend(fontsize=7, loc="upper right")
 
 
 def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float = 1.0,
-          Omega=None, progress: bool = False, data=None, **sweep_options):
+          Omega=None, progress: bool = False, data=None, exact: bool = False, **sweep_options):
     """Fig. 18: absolute transmissibility by numerical integration (dots) and HBM (lines).
 
     Top row: X/X0 over Omega = 0.1-100 (log-log), N = 3, (a) gamma = -0.1, (b) gamma =
@@ -635,13 +734,18 @@ def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float
         Progress bar for each sweep.
     data : sequence of Fig18Data, optional
         Precomputed panels (from :func:`fig18_data`); then nothing is integrated.
+    exact : bool
+        The extended figure: also the exact periodic solution by shooting and
+        continuation (stable solid, unstable dashed, folds marked), the up and down
+        hysteresis sweeps where they differ, and in the bottom row the gap between
+        HBM and the exact solution.
     **sweep_options
         Passed to :func:`zener.sweep`.
     """
     plt = _plt()
     if data is None:
         data = [fig18_data(g, N=N, xi0=xi0, X0=X0, Omega=Omega, progress=progress,
-                           **sweep_options) for g in gammas]
+                           exact=exact, **sweep_options) for g in gammas]
     fig, axes = plt.subplots(2, len(data), figsize=(6.2 * len(data), 8.0), squeeze=False,
                              gridspec_kw=dict(height_ratios=(2.2, 1.0)), sharex="col")
     for k, d in enumerate(data):
