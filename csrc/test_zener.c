@@ -181,6 +181,86 @@ static void test_cancel_flag_stops_the_sweep(void)
     CHECK(progress.done == 4);
 }
 
+/* ---- periodic orbits ---- */
+
+static void test_periodic_inputs_are_checked(void)
+{
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    CHECK(zener_periodic_settings_check(&ps) == ZENER_PERIODIC_CONVERGED);
+    CHECK(ps.method == ZENER_RK8PD);
+    zener_periodic_settings b = ps;
+    b.tol = 0.0;
+    CHECK(zener_periodic_settings_check(&b) == ZENER_PERIODIC_BAD_INPUT);
+    b = ps;
+    b.steps_per_period = 4;
+    CHECK(zener_periodic_settings_check(&b) == ZENER_PERIODIC_BAD_INPUT);
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    CHECK(zener_continuation_settings_check(&cs) == ZENER_PERIODIC_CONVERGED);
+    zener_continuation_settings cb = cs;
+    cb.Omega_max = cb.Omega_min;
+    CHECK(zener_continuation_settings_check(&cb) == ZENER_PERIODIC_BAD_INPUT);
+
+    zener_orbit orbit;
+    const double y0[3] = {0.0, 0.0, 1.0};
+    zener_params p = PAPER;
+    p.N = -1.0;
+    CHECK(zener_shoot(&p, &ps, 2.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
+    CHECK(zener_shoot(&PAPER, &ps, 0.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
+    CHECK(zener_shoot(&PAPER, &ps, 2.0, NULL, &orbit) == ZENER_PERIODIC_BAD_INPUT);
+    CHECK(zener_shoot(&PAPER, &b, 2.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
+    CHECK(strcmp(zener_periodic_status_name(ZENER_PERIODIC_ESCAPED), "escaped") == 0);
+    CHECK(strcmp(zener_special_name(ZENER_FOLD), "fold") == 0);
+    CHECK(strcmp(zener_periodic_status_name(42), "unknown") == 0);
+
+    zener_branch_point points[4];
+    zener_special_point special[2];
+    size_t np = 0, ns = 0;
+    CHECK(zener_continue(&PAPER, &ps, &cb, 2.0, y0, 1, 4, points, &np, 2, special, &ns, NULL) ==
+          ZENER_PERIODIC_BAD_INPUT);
+}
+
+static void test_linear_orbit_is_found_from_a_poor_guess(void)
+{
+    /* gamma = 0: the orbit is unique; |x|/X0 peaks at |T| of eq. 6 */
+    const zener_params p = {3.0, 0.2, 0.0, 1.0};
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    const double W = 1.7, a = p.N / (2.0 * p.xi0);
+    const double T = sqrt((W * W * 16.0 + a * a) /
+                          (a * a * pow(1.0 - W * W, 2) + W * W * pow(4.0 - W * W, 2)));
+    const double guess[3] = {0.0, 0.0, 0.0};
+    zener_orbit orbit;
+    CHECK(zener_shoot(&p, &ps, W, guess, &orbit) == ZENER_PERIODIC_CONVERGED);
+    CHECK(fabs(orbit.X / T - 1.0) < 1e-8);
+    CHECK(orbit.stable == 1 && orbit.iterations >= 1);
+}
+
+static void test_shooting_into_the_barrier_is_a_status(void)
+{
+    /* strong softening, a guess far beyond the barrier: escaped or not converged, no abort */
+    const zener_params p = {3.0, 0.1, -0.5, 2.0};
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    const double guess[3] = {30.0, 0.0, 0.0};
+    zener_orbit orbit;
+    const int status = zener_shoot(&p, &ps, 1.0, guess, &orbit);
+    CHECK(status == ZENER_PERIODIC_ESCAPED || status == ZENER_PERIODIC_NOT_CONVERGED);
+    CHECK(orbit.status == status);
+}
+
+static void test_cancelled_shooting_sweep(void)
+{
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    const double W[2] = {2.0, 3.0}, y0[6] = {0};
+    zener_orbit out[2];
+    zener_progress progress = {0, 1};
+    CHECK(zener_shoot_many(&PAPER, &ps, 2, W, y0, out, &progress) == ZENER_PERIODIC_CANCELLED);
+    CHECK(out[0].status == ZENER_PERIODIC_CANCELLED && out[1].status == ZENER_PERIODIC_CANCELLED);
+}
+
 int main(void)
 {
     test_params_are_checked();
@@ -192,6 +272,10 @@ int main(void)
     test_step_budget_is_a_status();
     test_threads_give_identical_bits();
     test_cancel_flag_stops_the_sweep();
+    test_periodic_inputs_are_checked();
+    test_linear_orbit_is_found_from_a_poor_guess();
+    test_shooting_into_the_barrier_is_a_status();
+    test_cancelled_shooting_sweep();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }
