@@ -9,9 +9,10 @@ STAMP  := $(VENV)/.zener-installed
 
 .PHONY: demo test setup gsl ctest pytest clean
 
+# The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
-	$(BIN)/zener sweep --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.1:100:200 --log --out sweep.csv
-	@echo "demo: the Fig. 18(a) sweep is in $(CURDIR)/sweep.csv"
+	$(BIN)/zener figure 18 --out fig18.png --csv sweep
+	@echo "demo: wrote $(CURDIR)/fig18.png and the sweeps $(CURDIR)/sweep_gamma-0.1.csv, $(CURDIR)/sweep_gamma0.01.csv"
 
 test: setup ctest pytest
 
@@ -40,4 +41,4 @@ pytest: setup
 	$(BIN)/python -m pytest -q
 
 clean:
-	rm -rf build $(VENV) sweep.csv
+	rm -rf build $(VENV) fig18.png sweep_gamma*.csv

@@ -139,3 +139,19 @@ def test_cli_exact_is_for_figure_18_only(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["figure", "4", "--exact", "--out", str(tmp_path / "f.png")])
     assert e.value.code == 2 and "--exact is for figure 18 only" in capsys.readouterr().err
+
+
+def test_cli_fig18_writes_its_sweeps_as_csv(tmp_path, monkeypatch, capsys):
+    """`zener figure 18 --csv PREFIX` (the demo) writes each panel's sweep; a small grid
+    stands in for the 200 points."""
+    monkeypatch.setattr(figures, "FIG18_OMEGA", np.geomspace(0.5, 20, 6))
+    out = tmp_path / "fig18.png"
+    assert cli.main(["figure", "18", "--out", str(out), "--csv", str(tmp_path / "sweep"),
+                     "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "where HBM is single-valued" in printed
+    for g in figures.FIG18_GAMMAS:
+        rows = [l for l in (tmp_path / f"sweep_gamma{g:g}.csv").read_text().splitlines()
+                if not l.startswith("#")]
+        assert len(rows) == 1 + 6 and rows[0].startswith("Omega,")
+    assert out.read_bytes().startswith(b"\x89PNG")

@@ -152,6 +152,9 @@ def add_figure_parsers(sub) -> None:
                    help=f"figure number, {numbers}")
     s.add_argument("--out", required=True, help="output file; format from the extension "
                                                 "(.png, .pdf, .svg)")
+    s.add_argument("--csv", metavar="PREFIX", default=None,
+                   help="Fig. 18 only: also write each panel's engine sweep to "
+                        "PREFIX_gammaG.csv (the columns of 'zener sweep')")
     s.add_argument("--exact", action="store_true",
                    help="Fig. 18 only: add the exact periodic solution (shooting and "
                         "continuation, unstable part dashed, folds marked) and the up/down "
@@ -175,8 +178,9 @@ def _check_figure_path(path: str) -> Path:
     return out
 
 
-def _draw(number: int, out: Path, progress: bool, exact: bool = False) -> None:
-    """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement."""
+def _draw(number: int, out: Path, progress: bool, exact: bool = False, csv=None) -> None:
+    """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement
+    and, with ``csv``, writes its sweeps."""
     from . import figures
     plt = figures._plt()
     if number == 18:
@@ -187,6 +191,10 @@ def _draw(number: int, out: Path, progress: bool, exact: bool = False) -> None:
             print(format_agreement(d))
             if exact:
                 print(format_folds(d))
+            if csv is not None:
+                path = f"{csv}_gamma{d.params.gamma:g}.csv"
+                d.sweep.to_csv(path)
+                print(f"  wrote {path}")
     else:
         fig = figures.figure(number)
     tmp = out.with_name(out.stem + ".part" + out.suffix)
@@ -224,9 +232,10 @@ def format_folds(data) -> str:
 
 def run_figure(args) -> int:
     out = _check_figure_path(args.out)
-    if args.exact and args.number != 18:
-        raise ValueError(f"--exact is for figure 18 only, got figure {args.number}")
-    _draw(args.number, out, progress=not args.no_progress, exact=args.exact)
+    for flag, value in (("--exact", args.exact), ("--csv", args.csv)):
+        if value and args.number != 18:
+            raise ValueError(f"{flag} is for figure 18 only, got figure {args.number}")
+    _draw(args.number, out, progress=not args.no_progress, exact=args.exact, csv=args.csv)
     print(f"wrote {out}")
     return 0
 
