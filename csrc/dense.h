@@ -2,19 +2,22 @@
  *
  * The state carries a displacement q and its first two time derivatives, so a
  * quintic Hermite interpolant of q on a step needs no extra right-hand-side
- * calls.  On it: the peak of |q + shift cos(Omega t)| found by bisection on the
- * slope, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
+ * calls.  On it: the peak of |q + shift cos(Omega t)| found by safeguarded
+ * Newton iteration on the slope, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
  * a maximum of the continuous solution, not of the step points the controller
  * happened to accept. */
 #ifndef ZENER_DENSE_H
 #define ZENER_DENSE_H
 
+#include <float.h>
 #include <math.h>
 
 /* Extremum search: each step is scanned in pieces no longer than this
  * fraction of a forcing period, so harmonics up to about the 8th are seen. */
 #define DENSE_SCAN_PER_PERIOD 16
-#define DENSE_BISECTIONS 50
+/* Newton steps on the slope, kept inside the sign-change bracket (bisection
+ * when a step would leave it); converges in 3-5 steps, quadratically. */
+#define DENSE_ROOT_ITER 40
 
 /* Quintic Hermite interpolant of q on [t0, t0 + h] in s = (t - t0) / h, from
  * q, q', q'' at both ends.  Its error is O(h^6), below the O(h^5) local
@@ -64,15 +67,49 @@ typedef struct {
     double shift, Omega;
 } dense_signal;
 
+/* The shift == 0 tests skip the trigonometry for the state's own displacement. */
 static inline double dense_signal_value(const dense_signal *g, double s)
 {
-    return dense_quintic_value(g->q, s) + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
+    const double v = dense_quintic_value(g->q, s);
+    return (g->shift == 0.0) ? v : v + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
 }
 
-static inline double dense_signal_slope(const dense_signal *g, double s)
+static inline double dense_signal_slope(const dense_signal *g, double s)  /* d/ds */
 {
-    return dense_quintic_slope(g->q, s) -
-           g->shift * g->Omega * g->q->h * sin(g->Omega * (g->q->t0 + s * g->q->h));
+    const double v = dense_quintic_slope(g->q, s);
+    return (g->shift == 0.0) ? v : v - g->shift * g->Omega * g->q->h *
+                                           sin(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+static inline double dense_signal_curvature(const dense_signal *g, double s)  /* d2/ds2 */
+{
+    const double v = dense_quintic_curvature(g->q, s), wh = g->Omega * g->q->h;
+    return (g->shift == 0.0) ? v : v - g->shift * wh * wh *
+                                           cos(g->Omega * (g->q->t0 + s * g->q->h));
+}
+
+/* The zero of the slope in [a, b], where it changes sign (da: slope at a). */
+static inline double dense_slope_root(const dense_signal *g, double a, double b, double da)
+{
+    double m = 0.5 * (a + b);
+    for (int i = 0; i < DENSE_ROOT_ITER; i++) {
+        const double dm = dense_signal_slope(g, m);
+        if ((dm < 0.0) == (da < 0.0)) {
+            a = m;
+            da = dm;
+        } else {
+            b = m;
+        }
+        const double c = dense_signal_curvature(g, m);
+        double next = (c != 0.0) ? m - dm / c : 0.5 * (a + b);
+        if (!(next > a && next < b))
+            next = 0.5 * (a + b);
+        const int done = fabs(next - m) <= 4.0 * DBL_EPSILON;
+        m = next;
+        if (done)
+            break;
+    }
+    return m;
 }
 
 /* Largest |signal| on [sa, sb]: the ends and every interior extremum. */
@@ -86,19 +123,8 @@ static inline double dense_scan_peak(const dense_signal *g, double sa, double sb
     for (int k = 1; k <= pieces; k++) {
         const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;
         const double d_hi = dense_signal_slope(g, s_hi);
-        if ((d_lo < 0.0) != (d_hi < 0.0)) {
-            double a = s_lo, b = s_hi, da = d_lo;
-            for (int i = 0; i < DENSE_BISECTIONS; i++) {
-                const double m = 0.5 * (a + b), dm = dense_signal_slope(g, m);
-                if ((dm < 0.0) == (da < 0.0)) {
-                    a = m;
-                    da = dm;
-                } else {
-                    b = m;
-                }
-            }
-            peak = fmax(peak, fabs(dense_signal_value(g, 0.5 * (a + b))));
-        }
+        if ((d_lo < 0.0) != (d_hi < 0.0))
+            peak = fmax(peak, fabs(dense_signal_value(g, dense_slope_root(g, s_lo, s_hi, d_lo))));
         peak = fmax(peak, fabs(dense_signal_value(g, s_hi)));
         s_lo = s_hi;
         d_lo = d_hi;

@@ -19,7 +19,7 @@ void zener_settings_default(zener_settings *s)
     s->window = 0.1;
     s->method = ZENER_RKF45;
     s->rtol = 1e-8;
-    s->atol = 1e-10;
+    s->atol = 1e-12;
     s->h0 = 0.0;
     s->max_steps = 20000000;
     s->escape_factor = 2.0;
