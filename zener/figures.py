@@ -673,7 +673,7 @@ def _fig18_zoom(ax, data: Fig18Data):
     ins.set_xscale("linear")
     ins.set_yscale("linear")
     ins.set_xlim(lo, hi)
-    ins.set_ylim(0.0, ys.max() * 1.15)
+    ins.set_ylim(ys.min() / 1.15, ys.max() * 1.15)  # > 0: the zoom box lives on log axes
     ins.set_xlabel("")
     ins.set_ylabel("")
     ins.tick_params(labelsize=6)
