@@ -35,9 +35,9 @@ Output columns: Omega; X, Z = peak |x|/X0 and |z|/X0 over the window (on the
 continuous solution); X_h1, beta_h1 = first-harmonic amplitude/X0 and phase of
 x over the whole periods in the window; periods = forcing periods the window
 holds; settling = relative change of the peak |x| between the window's halves;
-t_settled = with --settle, the time a point needed to settle; steps = accepted steps; status = ok, escaped (thrown over the softening
-barrier), max_steps, failed, bad_input or cancelled.  Amplitudes are empty
-(nan) where the status is not ok.
+t_settled = with --settle, the time a point needed to settle; steps = accepted
+steps; status = ok, escaped (thrown over the softening barrier), max_steps,
+failed, bad_input or cancelled.  Amplitudes are nan where the status is not ok.
 
 Example (the paper's Fig. 18a grid):
   zener sweep --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.1:100:200 --log --out sweep.csv
@@ -58,6 +58,30 @@ def parse_omega(text: str, log: bool) -> np.ndarray:
     except ValueError:
         raise ValueError(
             f"--omega must be START:STOP:NUM or a comma-separated list, got {text!r}") from None
+
+
+def add_integration_options(s) -> argparse._ArgumentGroup:
+    """The integration settings shared by ``zener sweep`` and ``zener grid``; returns their group."""
+    g = s.add_argument_group("integration (defaults: the paper's setup)")
+    g.add_argument("--t-end", type=float, default=engine.T_END,
+                   help="nondimensional end time (default %(default)s)")
+    g.add_argument("--window", type=float, default=engine.WINDOW,
+                   help="fraction of t_end kept for the steady state (default %(default)s)")
+    g.add_argument("--method", choices=engine.METHODS, default="rkf45",
+                   help="GSL stepper (default %(default)s)")
+    g.add_argument("--rtol", type=float, default=engine.RTOL,
+                   help="relative tolerance (default %(default)s)")
+    g.add_argument("--atol", type=float, default=engine.ATOL,
+                   help="absolute tolerance, units of X0 (default %(default)s)")
+    g.add_argument("--max-steps", type=int, default=engine.MAX_STEPS,
+                   help="step budget per point (default %(default)s)")
+    g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
+                   help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
+                        "(default %(default)s)")
+    g.add_argument("--settle", type=float, default=None, metavar="TOL",
+                   help="stop each point once its estimated distance from the steady state "
+                        "is below TOL (default: the fixed window)")
+    return g
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -82,28 +106,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="frequency ratios: START:STOP:NUM or a comma-separated list")
     g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
     g.add_argument("--out", required=True, help="CSV file to write (only once complete)")
-    g = s.add_argument_group("integration (defaults: the paper's setup)")
-    g.add_argument("--t-end", type=float, default=engine.T_END,
-                   help="nondimensional end time (default %(default)s)")
-    g.add_argument("--window", type=float, default=engine.WINDOW,
-                   help="fraction of t_end kept for the steady state (default %(default)s)")
-    g.add_argument("--method", choices=engine.METHODS, default="rkf45",
-                   help="GSL stepper (default %(default)s)")
-    g.add_argument("--rtol", type=float, default=engine.RTOL,
-                   help="relative tolerance (default %(default)s)")
-    g.add_argument("--atol", type=float, default=engine.ATOL,
-                   help="absolute tolerance, units of X0 (default %(default)s)")
-    g.add_argument("--max-steps", type=int, default=engine.MAX_STEPS,
-                   help="step budget per point (default %(default)s)")
-    g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
-                   help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
-                        "(default %(default)s)")
+    g = add_integration_options(s)
     g.add_argument("--direction", choices=("up", "down"), default=None,
                    help="slow sweep: each frequency starts from the previous one's end state "
                         "(shows hysteresis); default: every frequency from rest, in parallel")
-    g.add_argument("--settle", type=float, default=None, metavar="TOL",
-                   help="stop each point once its estimated distance from the steady state "
-                        "is below TOL (default: the fixed window)")
     g.add_argument("--threads", type=int, default=None,
                    help="worker threads (default: all cores)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -363,25 +369,7 @@ def add_grid_parser(sub) -> None:
     g.add_argument("--threads", type=int, default=None,
                    help="C threads per task (default: all cores here, 1 on a cluster)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
-    g = s.add_argument_group("integration (defaults: the paper's setup)")
-    g.add_argument("--t-end", type=float, default=engine.T_END,
-                   help="nondimensional end time (default %(default)s)")
-    g.add_argument("--window", type=float, default=engine.WINDOW,
-                   help="fraction of t_end kept for the steady state (default %(default)s)")
-    g.add_argument("--method", choices=engine.METHODS, default="rkf45",
-                   help="GSL stepper (default %(default)s)")
-    g.add_argument("--rtol", type=float, default=engine.RTOL,
-                   help="relative tolerance (default %(default)s)")
-    g.add_argument("--atol", type=float, default=engine.ATOL,
-                   help="absolute tolerance, units of X0 (default %(default)s)")
-    g.add_argument("--max-steps", type=int, default=engine.MAX_STEPS,
-                   help="step budget per point (default %(default)s)")
-    g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
-                   help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
-                        "(default %(default)s)")
-    g.add_argument("--settle", type=float, default=None, metavar="TOL",
-                   help="stop each point once its estimated distance from the steady state "
-                        "is below TOL (default: the fixed window)")
+    add_integration_options(s)
     s.set_defaults(run=run_grid, last_range=None)
 
 
