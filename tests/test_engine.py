@@ -277,3 +277,13 @@ def test_early_steady_state_agrees_with_the_fixed_window():
 def test_bad_sweep_mode_is_a_value_error(change, name):
     with pytest.raises(ValueError, match=name):
         zener.sweep([1.0], PAPER_SOFT, **change)
+
+
+def test_default_tolerances_keep_the_small_isolated_amplitude_accurate():
+    """gamma != 0 far above resonance (|x| ~ 4e-4 X0): the default atol (units of X0)
+    must not let truncation error, rectified by the cubic term, offset x.  Against a
+    converged rk8pd run the default peak X holds to 1e-6 (it was 5.3e-6 with atol 1e-10)."""
+    W = [60.0, 100.0]
+    ref = zener.sweep(W, PAPER_SOFT, method="rk8pd", rtol=1e-12, atol=1e-14)
+    r = zener.sweep(W, PAPER_SOFT)
+    np.testing.assert_allclose(r.X, ref.X, rtol=1e-6)
