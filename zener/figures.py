@@ -12,17 +12,16 @@ Figs. 2-18 of the source paper.
 """
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
-from concurrent.futures import ThreadPoolExecutor
-
 from . import engine, hbm, linear, optimum, periodic, stability
 from .params import Params
 
-__all__ = ["FIGURES", "figure", "Fig18Data", "fig18_data", "fig18_agreement"] + [
-    f"fig{n}" for n in range(2, 19)]
+__all__ = ["FIGURES", "figure", "Fig18Data", "fig18_data", "fig18_agreement",
+           "hysteresis_range"] + [f"fig{n}" for n in range(2, 19)]
 
 #: Frequency grid of Fig. 18 (Section 7: 0.1 to 100).
 FIG18_OMEGA = np.geomspace(0.1, 100.0, 200)
