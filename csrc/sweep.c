@@ -78,14 +78,15 @@ static void *sweep_thread(void *arg)
     return NULL;
 }
 
-/* Checks shared by both sweeps; on bad input every point says so. */
+/* Checks shared by both sweeps (the sequential one runs on its caller's thread:
+ * threads 0); on bad input every point says so. */
 static int sweep_check(const zener_params *p, const zener_settings *s, size_t n,
-                       const double *Omega, zener_point *out)
+                       const double *Omega, int threads, zener_point *out)
 {
     if (out == NULL)
         return ZENER_BAD_INPUT;
     if (zener_params_check(p) != ZENER_OK || zener_settings_check(s) != ZENER_OK ||
-        (n > 0 && Omega == NULL)) {
+        (n > 0 && Omega == NULL) || threads < 0) {
         for (size_t i = 0; i < n; i++)
             zener_point_not_run(&out[i], ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
@@ -107,10 +108,7 @@ static int sweep_status(size_t n, const zener_point *out)
 int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const double *Omega,
                 const double *y0, int threads, zener_point *out, zener_progress *progress)
 {
-    if (threads < 0 && out != NULL)
-        for (size_t i = 0; i < n; i++)
-            zener_point_not_run(&out[i], ZENER_BAD_INPUT);
-    if (threads < 0 || sweep_check(p, s, n, Omega, out) != ZENER_OK)
+    if (sweep_check(p, s, n, Omega, threads, out) != ZENER_OK)
         return ZENER_BAD_INPUT;
 
     if (threads == 0) {
@@ -139,7 +137,7 @@ int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_
                            const double *Omega, const double *y0, zener_point *out,
                            zener_progress *progress)
 {
-    if (sweep_check(p, s, n, Omega, out) != ZENER_OK)
+    if (sweep_check(p, s, n, Omega, 0, out) != ZENER_OK)
         return ZENER_BAD_INPUT;
     zener_workspace *ws = zener_workspace_alloc(s);
     zener_state carried;
