@@ -10,8 +10,10 @@ endif()
 find_package(GSL REQUIRED)
 find_package(Threads REQUIRED)
 
-# The C core: eq. 18, the window analysis, the threaded sweep.
-add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/periodic.c)
+# The C core: eq. 18, the window analysis, the threaded sweep, the period map,
+# shooting and the continuation driver.
+add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
+            csrc/continue.c)
 set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(zener_core PUBLIC csrc)
 target_compile_definitions(zener_core PRIVATE _GNU_SOURCE)  # M_PI from math.h

@@ -40,5 +40,19 @@ ctest: setup
 pytest: setup
 	$(BIN)/python -m pytest -q
 
+# The benchmark suite of bench/ (bench/README.md), from this checkout, each script in
+# its default mode (about 5 minutes on 2 cores); writes bench/results/.  The bench extra
+# (SciPy, pygslodeiv2) is installed first when it is missing: pygslodeiv2 is a source
+# distribution whose setup.py imports NumPy and Cython, so it builds without isolation.
+.PHONY: bench
+bench: setup
+	$(BIN)/python -c "import scipy, pygslodeiv2" 2>/dev/null || { \
+	  $(BIN)/python -m pip install -q cython setuptools wheel && \
+	  $(BIN)/python -m pip install -q --no-build-isolation -e ".[bench]"; }
+	$(BIN)/python bench/bench_sweep.py
+	$(BIN)/python bench/bench_periodic.py
+	$(BIN)/python bench/bench_hbm.py
+	$(BIN)/python bench/bench_grid.py
+
 clean:
 	rm -rf build $(VENV) fig18.png sweep_gamma*.csv

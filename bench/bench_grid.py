@@ -14,7 +14,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import sys
@@ -23,6 +22,7 @@ import time
 
 import numpy as np
 
+from _common import write_results
 from zener.grid import grid
 
 TARGET = 0.80        # cluster throughput / local throughput
@@ -129,12 +129,7 @@ def main(argv=None) -> int:
                                                  3),
         target=TARGET, meets_target=bool(ratio >= TARGET),
         identical=bool(data_only(ds_local).identical(data_only(ds_cluster))))
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "grid.json"), "w", encoding="utf-8") as f:
-        json.dump(result, f, indent=2)
-        f.write("\n")
-    with open(os.path.join(args.out, "grid.md"), "w", encoding="utf-8") as f:
-        f.write(markdown(result))
+    write_results(args.out, "grid", result, markdown(result))
     print(f"cluster / local = {ratio:.0%} (target {TARGET:.0%}); wrote {args.out}/grid.json, "
           f"grid.md")
     return 0

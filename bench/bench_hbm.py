@@ -20,14 +20,11 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
-import json  # noqa: E402
 import platform  # noqa: E402
-import statistics  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from _common import RESULTS_DIR, cpu_model, median_time, versions, write_results  # noqa: E402
 from zener import Params, hbm  # noqa: E402
 
 N_POINTS = 1_000_000
@@ -35,7 +32,6 @@ LOOP_STRIDE = 100
 REPEATS_VECTOR = 9
 REPEATS_LOOP = 3
 PARAMS = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
-RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def roots_loop(W, p):
@@ -48,33 +44,14 @@ def roots_loop(W, p):
     return out
 
 
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), times
-
-
-def cpu_model():
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
 def main():
     W = np.geomspace(1e-2, 1e2, N_POINTS)
     sub = W[::LOOP_STRIDE]
     hbm.response(W, PARAMS)  # warm-up at full size (allocator, page faults)
     roots_loop(sub[:100], PARAMS)
-    t_resp, all_resp = median_time(lambda: hbm.response(W, PARAMS), REPEATS_VECTOR)
-    t_amp, _ = median_time(lambda: hbm.amplitudes(W, PARAMS), REPEATS_VECTOR)
-    t_loop_sub, all_loop = median_time(lambda: roots_loop(sub, PARAMS), REPEATS_LOOP)
+    t_resp, _, all_resp, _ = median_time(lambda: hbm.response(W, PARAMS), REPEATS_VECTOR)
+    t_amp, _, _, _ = median_time(lambda: hbm.amplitudes(W, PARAMS), REPEATS_VECTOR)
+    t_loop_sub, _, all_loop, _ = median_time(lambda: roots_loop(sub, PARAMS), REPEATS_LOOP)
     t_loop = t_loop_sub * LOOP_STRIDE
     Zv = hbm.amplitudes(sub, PARAMS)
     Zl = roots_loop(sub, PARAMS)
@@ -95,11 +72,9 @@ def main():
         "loop_vs_vector_same_branch_count": same_count,
         "machine": {"cpu": cpu_model(), "logical_cores": os.cpu_count(), "threads_used": 1,
                     "platform": platform.platform(), "load_average_1_5_15_min_at_end": list(os.getloadavg())},
-        "versions": {"python": platform.python_version(), "numpy": np.__version__},
+        "versions": versions(),
         "command": "python bench/bench_hbm.py",
     }
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "hbm.json").write_text(json.dumps(result, indent=2) + "\n")
     md = f"""# Benchmark: `zener.hbm.response` vs a per-point `numpy.roots` loop
 
 Command: `python bench/bench_hbm.py` (writes this file and `hbm.json`).
@@ -121,7 +96,7 @@ Machine: {cpu_model()}, {os.cpu_count()} logical cores (1 used); {platform.platf
 load average at the end of the run {", ".join(f"{x:.2f}" for x in os.getloadavg())} (1, 5, 15 min; other work shares the cores);
 Python {platform.python_version()}, NumPy {np.__version__}.
 """
-    (RESULTS / "hbm.md").write_text(md)
+    write_results(RESULTS_DIR, "hbm", result, md)
     print(md)
 
 

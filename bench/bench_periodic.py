@@ -26,15 +26,12 @@ test: nothing here asserts a time.
 """
 from __future__ import annotations
 
-import json
 import os
 import platform
-import statistics
-import time
-from pathlib import Path
 
 import numpy as np
 
+from _common import RESULTS_DIR, cpu_model, median_time, versions, write_results
 from zener import Params, hbm, periodic, sweep
 
 PARAMS = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
@@ -46,18 +43,6 @@ AGREE = 1e-6
 TIGHT = dict(method="rk8pd", rtol=1e-12, atol=1e-15)
 BANDS = [(0.1, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 10.0), (10.0, 100.0)]
 JUMP_GRID = np.arange(0.55, 0.8 + 1e-9, 0.0005)
-RESULTS = Path(__file__).resolve().parent / "results"
-
-
-def median_time(fn, repeats):
-    """Median wall and CPU time (all threads of this process) of ``fn()``, wall runs, result."""
-    wall, cpu, out = [], [], None
-    for _ in range(repeats):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return statistics.median(wall), statistics.median(cpu), wall, out
 
 
 def shoot_curve(W, p):
@@ -123,16 +108,6 @@ def hbm_error_by_band(branch, p):
     return out
 
 
-def cpu_model():
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
 def main():
     load_start = os.getloadavg()
     p = PARAMS
@@ -156,7 +131,7 @@ def main():
 
     t_cont, _, _, branch = median_time(lambda: periodic.continuation(p, (0.1, 100.0)), 3)
     folds = branch.folds
-    hbm_folds, hbm_fold_Z = hbm.folds(p, 0.1, 100.0)
+    hbm_folds, hbm_fold_Z = hbm.folds(p, (0.1, 100.0))
     bands = hbm_error_by_band(branch, p)
     jumps = sweep_jumps(p)
     lo_f, hi_f = (float(folds.Omega.min()), float(folds.Omega.max())) if len(folds.Omega) else (0, 0)
@@ -221,12 +196,10 @@ def main():
         "machine": {"cpu": cpu_model(), "logical_cores": os.cpu_count(),
                     "platform": platform.platform(), "load_start": load_start,
                     "load_end": load_end},
-        "versions": {"python": platform.python_version(), "numpy": np.__version__},
+        "versions": versions(),
         "command": "python bench/bench_periodic.py",
     }
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "periodic.json").write_text(json.dumps(result, indent=2) + "\n")
-    (RESULTS / "periodic.md").write_text(report(result))
+    write_results(RESULTS_DIR, "periodic", result, report(result))
     print(report(result))
 
 

@@ -18,14 +18,14 @@ peak X from the engine's.  The Python peers run on a subset of the grid
 engine's wall time against the number of points, t_end and Omega.
 
 Results go to ``bench/results/sweep.json``, ``sweep.md``, ``sweep.png`` and
-``scaling.png``.  Run ``python bench/bench_sweep.py`` (about 3 minutes on 2
-cores) or ``zener bench``; ``--full`` runs every peer on the whole grid.
+``scaling.png``.  Run ``python bench/bench_sweep.py`` from the checkout (about 3
+minutes on 2 cores; ``make bench`` runs it with the other benchmarks); ``--full``
+runs every peer on the whole grid.  Not a test: nothing here asserts a time.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import math
 import os
 import platform
@@ -39,13 +39,11 @@ from pathlib import Path
 import numpy as np
 
 import zener
+from _common import BENCH_DIR, REPO_DIR, RESULTS_DIR, cpu_model, load, versions, write_results
 from zener import engine
 
-BENCH_DIR = Path(__file__).resolve().parent
-REPO_DIR = BENCH_DIR.parent
 YARDSTICK_SRC = BENCH_DIR / "yardstick.c"
 BUILD_DIR = REPO_DIR / "build" / "bench"
-RESULTS_DIR = BENCH_DIR / "results"
 YARDSTICK_CFLAGS = ("-O3", "-Wall", "-Wextra")  # the engine's CMake Release build is -O3
 
 # The sweep: Fig. 18 of the paper, (a) softening by default.
@@ -93,21 +91,8 @@ def rest_state() -> np.ndarray:
     return np.array([1.0, 0.0, 0.0])
 
 
-def load() -> float:
-    """One-minute load average of the machine."""
-    return os.getloadavg()[0]
-
-
 def machine_info() -> dict:
     """CPU model, cores and the versions that matter for the numbers."""
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
     import scipy
 
     def tool(cmd):
@@ -124,10 +109,9 @@ def machine_info() -> dict:
         pygsl = None
     head = tool(["git", "-C", str(REPO_DIR), "rev-parse", "--short", "HEAD"])
     dirty = tool(["git", "-C", str(REPO_DIR), "status", "--porcelain", "csrc"])
-    return dict(cpu=cpu, cores=os.cpu_count(), platform=platform.platform(),
+    return dict(cpu=cpu_model(), cores=os.cpu_count(), platform=platform.platform(),
                 source=f"{head}{' with uncommitted csrc/ changes' if dirty else ''}",
-                python=platform.python_version(), numpy=np.__version__,
-                scipy=scipy.__version__, gsl=tool(["gsl-config", "--version"]),
+                **versions(), scipy=scipy.__version__, gsl=tool(["gsl-config", "--version"]),
                 cc=tool([compiler(), "--version"]), pygslodeiv2=pygsl,
                 zener=getattr(zener, "__version__", None))
 
@@ -699,9 +683,7 @@ def plot_scaling(res: dict, path: Path) -> None:
 
 def write(res: dict, outdir: Path) -> None:
     """sweep.json, sweep.md, sweep.png and (if measured) scaling.png in ``outdir``."""
-    outdir.mkdir(parents=True, exist_ok=True)
-    (outdir / "sweep.json").write_text(json.dumps(res, indent=1) + "\n")
-    (outdir / "sweep.md").write_text(markdown(res))
+    write_results(outdir, "sweep", res, markdown(res), indent=1)
     plot_bars(res, outdir / "sweep.png")
     if res["scaling"]:
         plot_scaling(res, outdir / "scaling.png")
@@ -712,7 +694,7 @@ def write(res: dict, outdir: Path) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="zener bench", description=__doc__.split("\n\n")[0],
+        prog="bench_sweep.py", description=__doc__.split("\n\n")[0],
         epilog="Columns: see bench/README.md.  Results go to bench/results/ unless --outdir.")
     parser.add_argument("--full", action="store_true",
                         help="every peer on the whole grid (SciPy takes tens of minutes)")
@@ -735,7 +717,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     args.argv = argv
     if args.repeats is not None and args.repeats < 1:
-        raise SystemExit(f"zener bench: --repeats must be >= 1, got {args.repeats}")
+        raise SystemExit(f"bench_sweep.py: --repeats must be >= 1, got {args.repeats}")
     if load() > 0.5 * (os.cpu_count() or 1):
         print(f"warning: load average {load():.2f}: the machine is busy, timings will be noisy",
               file=sys.stderr)

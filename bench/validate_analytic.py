@@ -37,20 +37,21 @@ def e(x):
 
 def rows_linear():
     N, xi0 = 3.0, 0.1
+    lin = Params(N, xi0)
     W = W_GRID
     alpha = N / (2 * xi0)
     out = []
     # eq. 4 -> eq. 5: phasor of the third-order ODE
     s = 1j * W
     T4 = (2 * xi0 * (N + 1) / N * s + 1) / (2 * xi0 / N * s**3 + s**2 + 2 * xi0 * (N + 1) / N * s + 1)
-    r = np.max(np.abs(T4 / linear.transmissibility(W, N, xi0) - 1))
+    r = np.max(np.abs(T4 / linear.transmissibility(W, lin) - 1))
     out.append(("Eq. 5", "X/X0 = (jΩ(N+1)+α)/(α(1-Ω²)+jΩ(N+1-Ω²))", "same",
                 "phasor solution of eq. 4 on 20001 frequencies (N=3, ξ0=0.1)", e(r), "agrees"))
-    r = np.max(np.abs(linear.magnitude(W, N, xi0) / np.abs(linear.transmissibility(W, N, xi0)) - 1))
+    r = np.max(np.abs(linear.magnitude(W, lin) / np.abs(linear.transmissibility(W, lin)) - 1))
     out.append(("Eq. 6", "\\|T\\| = sqrt(...)", "same", "modulus of eq. 5", e(r), "agrees"))
     printed = np.arctan(-alpha * W**3 * N / (-(N + 1) * W**4 + ((N + 1) ** 2 - alpha**2) * W**2 + alpha**2))
-    beta = linear.phase(W, N, xi0)
-    r = np.max(np.abs(beta - np.angle(linear.transmissibility(W, N, xi0))))
+    beta = linear.phase(W, lin)
+    r = np.max(np.abs(beta - np.angle(linear.transmissibility(W, lin))))
     off = np.max(np.abs(printed - beta))
     out.append(("Eq. 7", "β = atan(num/den)", "β = atan2(num, den)",
                 "against angle(eq. 5); printed atan is off by π wherever den < 0 (above resonance)",
@@ -58,33 +59,35 @@ def rows_linear():
     for n in (0.5, 3.0, 8.0):
         def peak(x, n=n):
             Wd = np.linspace(0.05, 2 * np.sqrt(n + 1), 4001)
-            i = int(np.argmax(linear.magnitude(Wd, n, x)))
-            res = minimize_scalar(lambda w: -linear.magnitude(w, n, x), bounds=(Wd[i - 1], Wd[i + 1]),
+            q = Params(n, x)
+            i = int(np.argmax(linear.magnitude(Wd, q)))
+            res = minimize_scalar(lambda w: -linear.magnitude(w, q), bounds=(Wd[i - 1], Wd[i + 1]),
                                   method="bounded", options={"xatol": 1e-12})
             return -res.fun
         res = minimize_scalar(peak, bounds=(0.05, 3.0), method="bounded", options={"xatol": 1e-10})
-        xo = float(linear.optimal_damping(n))
+        xo = linear.optimal_damping(Params(n, 1.0))
         out.append((f"Eq. 8 (N={n:g})", "ξ_opt = N sqrt(2(N+2))/(4(N+1))", f"{xo:.6f}",
                     f"numerical minimiser of the peak of eq. 6: {res.x:.6f}", e(abs(res.x / xo - 1)), "agrees"))
     worst = 0.0
     for n in (0.5, 3.0, 8.0):
         for x in (1e-4, 0.05, 0.5, 5.0, 1e4):
-            root = brentq(lambda w: linear.magnitude(w, n, x) - 1, 1.0, 1e3, xtol=1e-15, rtol=1e-15)
-            worst = max(worst, abs(float(linear.isolation_frequency(n, x)) / root - 1))
+            q = Params(n, x)
+            root = brentq(lambda w: linear.magnitude(w, q) - 1, 1.0, 1e3, xtol=1e-15, rtol=1e-15)
+            worst = max(worst, abs(float(linear.isolation_frequency(q)) / root - 1))
     out.append(("Eq. 9", "Ω_iso = (1/√2)(2(N+1) - α² + sqrt((α²+2)² + 4N(N+2-α²)))^½", "same (cancellation-free form for α² > 2(N+1))",
                 "brentq root of \\|T\\| = 1, N ∈ {0.5, 3, 8}, ξ0 ∈ [1e-4, 1e4]", e(worst), "agrees"))
-    lo = float(linear.isolation_frequency(3.0, 1e-9))
-    hi = float(linear.isolation_frequency(3.0, 1e9))
+    lo = float(linear.isolation_frequency(lin, xi0=1e-9))
+    hi = float(linear.isolation_frequency(lin, xi0=1e9))
     out.append(("Eq. 9 bounds", "√2 and √(2(N+1))", f"{lo:.12f}, {hi:.12f} at ξ0 = 1e-9, 1e9 (N=3)",
                 "limits of eq. 9", e(max(abs(lo - np.sqrt(2)), abs(hi - np.sqrt(8)))), "agrees"))
     Wh = np.array([1e2, 1e3, 1e4])
-    err = np.abs(linear.magnitude(Wh, N, xi0) / linear.asymptote(Wh, N) - 1)
+    err = np.abs(linear.magnitude(Wh, lin) / linear.asymptote(Wh, lin) - 1)
     out.append(("Eq. 10", "\\|T\\| = (1+N)/Ω²", "same", "ratio to eq. 6 at Ω = 1e2, 1e3, 1e4 (error ∝ Ω⁻²)",
                 ", ".join(e(v) for v in err), "agrees"))
-    Wc, Tc = linear.invariant_point(N)
-    r = np.max(np.abs(linear.magnitude(Wc, N, np.geomspace(1e-3, 100, 101)) / Tc - 1))
+    Wc, Tc = linear.invariant_point(lin)
+    r = np.max(np.abs(linear.magnitude(Wc, lin, xi0=np.geomspace(1e-3, 100, 101)) / Tc - 1))
     out.append(("Linear invariant point (Sec. 6, Fig. 14)", "\\|T_c\\| = (N+2)/N at Ω_c = √(2(N+1)/(N+2))",
-                f"{float(Tc):.6f} at {float(Wc):.6f} (N=3)", "eq. 6 at Ω_c for 101 ξ0 in [1e-3, 100]", e(r), "agrees"))
+                f"{Tc:.6f} at {Wc:.6f} (N=3)", "eq. 6 at Ω_c for 101 ξ0 in [1e-3, 100]", e(r), "agrees"))
     # critical damping needs N >= 8 (Brennan et al.): all three roots of s^3 + α s^2 + (N+1) s + α real
     def any_real(n):
         a = np.geomspace(0.01, 100, 20001)
@@ -125,13 +128,13 @@ def rows_hbm():
     out.append(("Eq. 25, App. A b1", "b1 = α²(Z²-X0²) - 2Z(N+1+¾γZ²)", "b1 = α²(Z²-X0²) - 2**Z²**(N+1+¾γZ²)",
                 "eq. 25 polynomial minus eq. 24 polynomial at 1000 random (Ω, Z), relative to the term sizes",
                 f"{e(ours)} (printed: {printed:.2f})", "**printed b1 is wrong** (Z for Z²); a1, c1, d1 agree"))
-    Wt, Zt = hbm.trace(FIG6, Omega_max=10.0, ds=2e-3)
+    Wt, Zt = hbm.trace(FIG6, (1e-2, 10.0), ds=2e-3)
     out.append(("Eq. 25 tracing", "—", "continuation with eq. 24 / eq. 25 correctors (hbm.trace)",
                 f"eq. 23 residual on the {Wt.size} traced points (Fig. 6 case)", e(np.max(np.abs(hbm.residual(Wt, Zt, FIG6)))), "—"))
     p0 = Params(3.0, 0.3, 0.0)
     hb = hbm.response(W_GRID, p0)
-    r = np.max(np.abs(hb.Z_over_X0[:, 0] / np.abs(linear.relative_transmissibility(W_GRID, 3.0, 0.3)) - 1))
-    r2 = np.max(np.abs(hb.X_over_X0[:, 0] / linear.magnitude(W_GRID, 3.0, 0.3) - 1))
+    r = np.max(np.abs(hb.Z_over_X0[:, 0] / np.abs(linear.relative_transmissibility(W_GRID, p0)) - 1))
+    r2 = np.max(np.abs(hb.X_over_X0[:, 0] / linear.magnitude(W_GRID, p0) - 1))
     out.append(("γ = 0 limit", "HBM reduces to the linear Zener", "same",
                 "Z/X0 and X/X0 (eq. 27) against eqs. 5-6, ξ0 = 0.3", f"{e(r)}, {e(r2)}", "agrees"))
     for label, xi0, w0 in [("Eq. 15 (ξ0 → 0)", 1e-7, 1.0), ("Eq. 17 (ξ0 → ∞)", 1e7, 4.0)]:
@@ -219,10 +222,10 @@ def rows_stability():
                 f"{int(np.sum(m1 != m2))} differing cells", "agrees (X0 absent from eq. 38)"))
     worst = 0.0
     for q in (FIG6, Params(3.0, 0.1, 0.02)):
-        Wt, Zt = hbm.trace(q, Omega_max=2.0, ds=1e-3)
+        Wt, Zt = hbm.trace(q, (1e-2, 2.0), ds=1e-3)
         dW = np.diff(Wt)
         turn = np.nonzero(dW[:-1] * dW[1:] < 0)[0] + 1
-        Wf, Zf = hbm.folds(q, 0.05, 8.0)
+        Wf, Zf = hbm.folds(q, (0.05, 8.0))
         lo, hi = stability.boundary(Wf, q)
         worst = max(worst, np.max(np.fmin(np.abs(lo - Zf), np.abs(hi - Zf)) / Zf))
         worst_trace = np.max(np.abs(np.sort(Wt[turn]) - Wf))
@@ -256,8 +259,9 @@ def rows_stability():
                 f"stable branches: {e(max(abs(fin[0] / hq.Z[0] - 1), abs(fin[2] / hq.Z[2] - 1)))} (single-harmonic error)",
                 "agrees: the middle branch leaves for the upper one"))
     Wd = np.linspace(0.2, 3.0, 300)
-    lo, hi = stability.boundary(Wd, Params(3.0, 1e-7, -0.1))
-    ub, ui = stability.limit_boundaries(Wd, 3.0, -0.1, "low")
+    light = Params(3.0, 1e-7, -0.1)
+    lo, hi = stability.boundary(Wd, light)
+    ub, ui = stability.limit_boundaries(Wd, light, "low")
     okm = np.isfinite(lo) & np.isfinite(ui)
     r = max(np.max(np.abs(lo[okm] / ui[okm] - 1)), np.max(np.abs(hi[okm] / ub[okm] - 1)))
     out.append(("Fig. 9 limit boundaries", "(equations in the figure, not in the text)",
@@ -279,7 +283,7 @@ def rows_stability():
 def rows_claims():
     out = []
     W = np.array([3.0, 10.0, 30.0])
-    lin = linear.magnitude(W, 3.0, 0.1)
+    lin = linear.magnitude(W, Params(3.0, 0.1))
     parts = []
     for X0 in (0.5, 1.0, 2.0):
         hb = hbm.response(W, Params(3.0, 0.1, -0.1, X0))
@@ -322,11 +326,11 @@ def rows_optimum():
     out.append(("Eq. 40", "Ω_c = ½(...)^½ as printed", "Ω_c² = N Z_c/(2X0)",
                 f"same property; printed eq. 40 gives {W40:.9f} vs ours {Wc:.9f} (X0=1), {W40b:.9f} vs {Wcb:.9f} (X0=2)",
                 e(max(abs(W40 / Wc - 1), abs(W40b / Wcb - 1))), "agrees (eq. 40 is right; it uses X0², confirming the eq. 39 typo)"))
-    xo = optimum.optimal_damping(3.0, -0.1, 1.0)
+    xo = optimum.optimal_damping(FIG6)
     grid = np.linspace(0.3, 0.7, 401)
-    best, pk = optimum.optimal_damping_bruteforce(3.0, -0.1, 1.0, grid, np.linspace(0.05, 6.0, 12001))
     Wd = np.linspace(0.05, 6.0, 12001)
-    pk523 = optimum.peak(0.523, 3.0, -0.1, 1.0, Wd)
+    best, pk = optimum.optimal_damping_bruteforce(Wd, FIG6, grid)
+    pk523 = optimum.peak(Wd, FIG6, xi0=0.523)
     xs = np.linspace(0.3, 0.8, 251)
     xpk = [np.nanmax(hbm.response(Wd, Params(3.0, x, -0.1, 1.0)).X) for x in xs]
     x_abs = xs[int(np.argmin(xpk))]
@@ -346,7 +350,7 @@ def rows_optimum():
                 f"at the optimum Δ = {float(hbm.discriminant(Wc, p)):.1f}, p = {float(pp):.1f}; at Ω_c, p > 0 only for ξ0 in "
                 f"({p_lo:.4f}, {p_hi:.4f}), Δ < 0 for ξ0 < {d_hi:.4f}",
                 "—", "**p < 0 is inconsistent**: it excludes the optimum; App. B (asinh, √p) is eq. 44, i.e. p > 0"))
-    lo, hi = optimum.jump_free_range(3.0, -0.1, 1.0, np.geomspace(0.05, 20, 4000), np.geomspace(1e-3, 100, 801))
+    lo, hi = optimum.jump_free_range(np.geomspace(0.05, 20, 4000), FIG6, np.geomspace(1e-3, 100, 801))
     out.append(("Sec. 6, Fig. 16b: a band of ξ0 with Δ < 0 at every Ω", "exists (value not printed)",
                 f"ξ0 ∈ [{lo:.3f}, {hi:.3f}] (N=3, γ=-0.1, X0=1)",
                 "sign of eq. 42 on 4000 Ω in [0.05, 20] × 801 ξ0 in [1e-3, 100]", "—",

@@ -1,7 +1,6 @@
 /* integrate.c: one frequency point, from the initial state to t_end, with the
  * steady state read off the continuous solution over the window. */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
@@ -82,42 +81,6 @@ static void window_finish(const window_stats *w, zener_point *out)
     }
 }
 
-zener_workspace *zener_workspace_alloc(const zener_settings *s)
-{
-    zener_workspace *w = calloc(1, sizeof *w);
-    if (w == NULL)
-        return NULL;
-    w->step = gsl_odeiv2_step_alloc(zener_stepper(s->method), 3);
-    w->control = gsl_odeiv2_control_y_new(s->atol, s->rtol);
-    w->evolve = gsl_odeiv2_evolve_alloc(3);
-    if (w->step == NULL || w->control == NULL || w->evolve == NULL) {
-        zener_workspace_free(w);
-        return NULL;
-    }
-    return w;
-}
-
-void zener_workspace_free(zener_workspace *w)
-{
-    if (w == NULL)
-        return;
-    if (w->evolve)
-        gsl_odeiv2_evolve_free(w->evolve);
-    if (w->control)
-        gsl_odeiv2_control_free(w->control);
-    if (w->step)
-        gsl_odeiv2_step_free(w->step);
-    free(w);
-}
-
-static int escaped(const zener_model *m, double t, const double y[3])
-{
-    if (!(isfinite(y[0]) && isfinite(y[1]) && isfinite(y[2])))
-        return 1;
-    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - cos(m->Omega * t) : y[0];
-    return fabs(z) > m->escape_bound;
-}
-
 /* x, z, x1 (units of X0) at time t from the first state component and its two
  * time derivatives qd = (q, q', q''); shift_x is +1 when q is z, 0 when q is x. */
 static void sample_state(const zener_model *m, double shift_x, double t, const double qd[3],
@@ -184,7 +147,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     }
 
     zener_model m;
-    zener_model_init(&m, p, s, Omega);
+    zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
     gsl_odeiv2_system sys = zener_model_system(&m);
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
@@ -218,8 +181,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
             status = ZENER_MAX_STEPS;
             break;
         }
-        if ((out->steps & CANCEL_POLL_MASK) == 0 && progress != NULL &&
-            __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED)) {
+        if ((out->steps & CANCEL_POLL_MASK) == 0 && zener_cancelled(progress)) {
             status = ZENER_CANCELLED;
             break;
         }
@@ -230,11 +192,11 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
                                                t_stop, &h, y);
         if (rc != GSL_SUCCESS) {
-            status = escaped(&m, t, y) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+            status = zener_escaped(&m, t, y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
             break;
         }
         out->steps++;
-        if (escaped(&m, t, y)) {
+        if (zener_escaped(&m, t, y, 3)) {
             status = ZENER_ESCAPED;
             break;
         }
@@ -303,14 +265,14 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
         zener_point_not_run(out, ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
-    gsl_set_error_handler_off();  /* GSL's default handler aborts the process */
-    zener_workspace *ws = zener_workspace_alloc(s);
+    zener_gsl_handler_off();
+    zener_workspace *ws = zener_workspace_alloc(s->method, 3, s->atol, s->rtol);
     if (ws == NULL) {
         zener_point_not_run(out, ZENER_NO_MEMORY);
         return ZENER_NO_MEMORY;
     }
     zener_model m;
-    zener_model_init(&m, p, s, Omega);
+    zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
     zener_state st;
     zener_rest_state(&m, y0, p->X0, &st);
     const int status = zener_integrate(ws, p, s, Omega, &st, n, t, x, z, x1, out, progress);

@@ -1,17 +1,27 @@
-/* model.c: the right-hand sides of eq. 18, the initial state, and input checks. */
+/* model.c: eq. 18's right-hand side, the initial state, the escape and cancel
+ * tests, the GSL workspace and error handler, input checks and names. */
 #include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_permutation.h>
 
 #include "model.h"
 
 static const char *const METHOD_NAMES[] = {"rkf45", "rkck", "rk8pd", "rk4", "rk2"};
 #define N_METHODS ((int)(sizeof METHOD_NAMES / sizeof METHOD_NAMES[0]))
 
-static const char *const STATUS_NAMES[] = {
-    "ok", "escaped", "max_steps", "failed", "bad_input", "cancelled", "no_memory"};
+static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
+#define N_COORDINATES ((int)(sizeof COORDINATE_NAMES / sizeof COORDINATE_NAMES[0]))
+
+static const char *const STATUS_NAMES[] = {"ok",        "escaped",   "max_steps",
+                                           "failed",    "bad_input", "cancelled",
+                                           "no_memory", "not_converged", "full"};
 #define N_STATUSES ((int)(sizeof STATUS_NAMES / sizeof STATUS_NAMES[0]))
+_Static_assert(N_STATUSES == ZENER_FULL + 1, "a name for every enum zener_status");
 
 void zener_settings_default(zener_settings *s)
 {
@@ -37,18 +47,49 @@ int zener_params_check(const zener_params *p)
     return ZENER_OK;
 }
 
+/* The checks zener_settings and zener_periodic_settings share: 1 if all hold. */
+static int integration_valid(int method, double rtol, double atol, double escape_factor,
+                             int coordinates)
+{
+    return zener_method_name(method) != NULL && isfinite(rtol) && rtol > 0.0 && isfinite(atol) &&
+           atol > 0.0 && isfinite(escape_factor) && escape_factor > 1.0 &&
+           zener_coordinates_name(coordinates) != NULL;
+}
+
 int zener_settings_check(const zener_settings *s)
 {
     if (s == NULL)
         return ZENER_BAD_INPUT;
     if (!(isfinite(s->t_end) && s->t_end > 0.0) ||
         !(isfinite(s->window) && s->window > 0.0 && s->window <= 1.0) ||
-        zener_method_name(s->method) == NULL ||
-        !(isfinite(s->rtol) && s->rtol > 0.0) || !(isfinite(s->atol) && s->atol > 0.0) ||
+        !integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !(isfinite(s->h0) && s->h0 >= 0.0) || s->max_steps <= 0 ||
-        !(isfinite(s->escape_factor) && s->escape_factor > 1.0) ||
-        (s->coordinates != ZENER_ABSOLUTE && s->coordinates != ZENER_RELATIVE) ||
         !(isfinite(s->settle_tol) && s->settle_tol >= 0.0))
+        return ZENER_BAD_INPUT;
+    return ZENER_OK;
+}
+
+void zener_periodic_settings_default(zener_periodic_settings *s)
+{
+    s->method = ZENER_RK8PD;
+    s->rtol = 1e-10;
+    s->atol = 1e-10;
+    s->tol = 1e-10;
+    s->max_iter = 20;
+    s->max_halvings = 10;
+    s->steps_per_period = 64;
+    s->max_steps = 1000000;
+    s->escape_factor = 2.0;
+    s->coordinates = ZENER_ABSOLUTE;
+}
+
+int zener_periodic_settings_check(const zener_periodic_settings *s)
+{
+    if (s == NULL)
+        return ZENER_BAD_INPUT;
+    if (!integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
+        !(isfinite(s->tol) && s->tol > 0.0) || s->max_iter <= 0 || s->max_halvings < 0 ||
+        s->steps_per_period < 8 || s->max_steps <= 0)
         return ZENER_BAD_INPUT;
     return ZENER_OK;
 }
@@ -68,6 +109,11 @@ const char *zener_method_name(int method)
     return (method >= 0 && method < N_METHODS) ? METHOD_NAMES[method] : NULL;
 }
 
+const char *zener_coordinates_name(int coordinates)
+{
+    return (coordinates >= 0 && coordinates < N_COORDINATES) ? COORDINATE_NAMES[coordinates] : NULL;
+}
+
 const char *zener_status_name(int status)
 {
     return (status >= 0 && status < N_STATUSES) ? STATUS_NAMES[status] : "unknown";
@@ -85,49 +131,32 @@ const gsl_odeiv2_step_type *zener_stepper(int method)
     }
 }
 
-void zener_model_init(zener_model *m, const zener_params *p, const zener_settings *s, double Omega)
+void zener_model_init(zener_model *m, const zener_params *p, double Omega, int coordinates,
+                      double escape_factor)
 {
     m->alpha = p->N / (2.0 * p->xi0);
     m->N = p->N;
     m->g = p->gamma * p->X0 * p->X0;  /* the cubic coefficient once lengths are in units of X0 */
     m->Omega = Omega;
-    m->coordinates = s->coordinates;
-    m->escape_bound = (m->g < 0.0) ? s->escape_factor * sqrt((p->N + 1.0) / (-m->g)) : INFINITY;
+    m->coordinates = coordinates;
+    m->escape_bound = (m->g < 0.0) ? escape_factor * sqrt((p->N + 1.0) / (-m->g)) : INFINITY;
 }
 
-/* Eq. 18 in units of X0, state y = (z, z', z''). */
-static int rhs_relative(double t, const double y[], double f[], void *data)
+/* Eq. 18 as a first-order system in either coordinate choice. */
+static int rhs(double t, const double y[], double f[], void *data)
 {
     const zener_model *m = data;
-    const double a = m->alpha, W = m->Omega, z = y[0], z2 = z * z;
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    const double c = cos(m->Omega * t), s = sin(m->Omega * t), z = absolute ? y[0] - c : y[0];
     f[0] = y[1];
     f[1] = y[2];
-    /* right-hand side -x0''' - alpha x0'' with x0 = cos(W t) */
-    f[2] = -a * y[2] - (m->N + 1.0 + 3.0 * m->g * z2) * y[1] - a * (1.0 + m->g * z2) * z +
-           W * W * (a * cos(W * t) - W * sin(W * t));
-    return GSL_SUCCESS;
-}
-
-/* Eq. 18 after z = x - x0, state y = (x, x', x''): the x0''' and alpha x0''
- * terms cancel and the linear part is eq. 4,
- *   x''' + alpha x'' + (N+1) x' + alpha x + gamma (3 z^2 z' + alpha z^3) = (N+1) x0' + alpha x0.
- * The small |x| of the isolation range is then a state, not a difference. */
-static int rhs_absolute(double t, const double y[], double f[], void *data)
-{
-    const zener_model *m = data;
-    const double a = m->alpha, W = m->Omega, c = cos(W * t), s = sin(W * t);
-    const double z = y[0] - c, dz = y[1] + W * s;
-    f[0] = y[1];
-    f[1] = y[2];
-    f[2] = -a * y[2] - (m->N + 1.0) * y[1] - a * y[0] - m->g * z * z * (3.0 * dz + a * z) +
-           a * c - (m->N + 1.0) * W * s;
+    f[2] = zener_jerk(m, y, c, s, absolute ? m->g * z * z : m->g * (z * z));
     return GSL_SUCCESS;
 }
 
 gsl_odeiv2_system zener_model_system(zener_model *m)
 {
-    gsl_odeiv2_system sys = {m->coordinates == ZENER_ABSOLUTE ? rhs_absolute : rhs_relative,
-                             NULL, 3, m};
+    gsl_odeiv2_system sys = {rhs, NULL, 3, m};
     return sys;
 }
 
@@ -179,4 +208,96 @@ void zener_state_continue(double Omega_from, const zener_model *to, zener_state 
         st->y[2] += (b * b - a * a) * c;
     }
     st->t = psi / to->Omega;
+}
+
+int zener_escaped(const zener_model *m, double t, const double *y, size_t dim)
+{
+    for (size_t i = 0; i < dim; i++)
+        if (!isfinite(y[i]))
+            return 1;
+    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - cos(m->Omega * t) : y[0];
+    return fabs(z) > m->escape_bound;
+}
+
+int zener_cancelled(const zener_progress *progress)
+{
+    return progress != NULL && __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED);
+}
+
+void zener_progress_advance(zener_progress *progress)
+{
+    if (progress != NULL)
+        __atomic_fetch_add(&progress->done, 1, __ATOMIC_RELAXED);
+}
+
+static pthread_once_t gsl_handler_once = PTHREAD_ONCE_INIT;
+
+static void gsl_handler_set_off(void)
+{
+    gsl_set_error_handler_off();
+}
+
+void zener_gsl_handler_off(void)
+{
+    /* once: the handler is one pointer for the whole process, and the sweeps'
+     * threads must not race on it */
+    pthread_once(&gsl_handler_once, gsl_handler_set_off);
+}
+
+zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, double rtol)
+{
+    zener_workspace *w = calloc(1, sizeof *w);
+    if (w == NULL)
+        return NULL;
+    w->dim = dim;
+    w->atol = atol;
+    w->rtol = rtol;
+    w->step = gsl_odeiv2_step_alloc(zener_stepper(method), dim);
+    w->control = gsl_odeiv2_control_y_new(atol, rtol);
+    w->evolve = gsl_odeiv2_evolve_alloc(dim);
+    if (w->step == NULL || w->control == NULL || w->evolve == NULL) {
+        zener_workspace_free(w);
+        return NULL;
+    }
+    return w;
+}
+
+int zener_workspace_scale(zener_workspace *w, const double *scale)
+{
+    gsl_odeiv2_control *c =
+        gsl_odeiv2_control_scaled_new(w->atol, w->rtol, 1.0, 0.0, scale, w->dim);
+    if (c == NULL)
+        return ZENER_NO_MEMORY;
+    gsl_odeiv2_control_free(w->control);
+    w->control = c;
+    return ZENER_OK;
+}
+
+void zener_workspace_free(zener_workspace *w)
+{
+    if (w == NULL)
+        return;
+    /* GSL's _free functions accept NULL (a part that failed to allocate) */
+    gsl_odeiv2_evolve_free(w->evolve);
+    gsl_odeiv2_control_free(w->control);
+    gsl_odeiv2_step_free(w->step);
+    free(w);
+}
+
+int zener_linear_solve(size_t n, double *A, double *b)
+{
+    if (n == 0 || n > ZENER_LINEAR_MAX)
+        return ZENER_BAD_INPUT;
+    gsl_matrix_view Av = gsl_matrix_view_array(A, n, n);
+    gsl_vector_view bv = gsl_vector_view_array(b, n);
+    size_t perm_data[ZENER_LINEAR_MAX];
+    gsl_permutation perm = {n, perm_data};
+    int sign;
+    if (gsl_linalg_LU_decomp(&Av.matrix, &perm, &sign) != GSL_SUCCESS ||
+        gsl_linalg_LU_svx(&Av.matrix, &perm, &bv.vector) != GSL_SUCCESS)
+        return ZENER_GSL_FAILED;
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(b[i]))
+            return ZENER_GSL_FAILED;
+    return ZENER_OK;
 }

@@ -1,4 +1,6 @@
-/* model.h: internal declarations shared by the C core's files (not part of the public surface). */
+/* model.h: internal declarations shared by the C core's files (not part of the
+ * public surface): eq. 18 and its Jacobian, the escape and cancel tests, the GSL
+ * workspace, small linear systems, one point's integration. */
 #ifndef ZENER_MODEL_H
 #define ZENER_MODEL_H
 
@@ -16,26 +18,90 @@ typedef struct {
     double escape_bound;  /* on |z|/X0; INFINITY when gamma >= 0 */
 } zener_model;
 
-void zener_model_init(zener_model *m, const zener_params *p, const zener_settings *s, double Omega);
+/* coordinates: enum zener_coordinates; escape_factor as in zener_settings. */
+void zener_model_init(zener_model *m, const zener_params *p, double Omega, int coordinates,
+                      double escape_factor);
+
+/* Eq. 18 in units of X0, the one place it is written: the third derivative of
+ * the carried displacement at the state y ((z, z', z'') or (x, x', x''), see
+ * m->coordinates), the forcing being (c, s) = (cos, sin)(Omega t).  After
+ * z = x - x0 the x0''' and alpha x0'' terms cancel and the linear part is eq. 4,
+ *   x''' + alpha x'' + (N+1) x' + alpha x + gamma (3 z^2 z' + alpha z^3) = (N+1) x0' + alpha x0:
+ * the small |x| of the isolation range is then a state, not a difference.
+ * gz2 = g z^2 comes from the caller because its two callers round it
+ * differently, the flow as g (z z) (z z is shared with the Jacobian), the plain
+ * right-hand side as (g z) z in absolute coordinates; each keeps its own so
+ * that results stay bitwise what they were. */
+static inline double zener_jerk(const zener_model *m, const double y[3], double c, double s,
+                                double gz2)
+{
+    const double a = m->alpha, W = m->Omega;
+    if (m->coordinates == ZENER_ABSOLUTE) {
+        const double z = y[0] - c, dz = y[1] + W * s;
+        return -a * y[2] - (m->N + 1.0) * y[1] - a * y[0] - gz2 * (3.0 * dz + a * z) + a * c -
+               (m->N + 1.0) * W * s;
+    }
+    /* the right-hand side -x0''' - alpha x0'' with x0 = cos(W t) */
+    return -a * y[2] - (m->N + 1.0 + 3.0 * m->g * (y[0] * y[0])) * y[1] - a * (1.0 + gz2) * y[0] +
+           W * W * (a * c - W * s);
+}
+
+/* The last row (j0, j1, j2) of the Jacobian of eq. 18 (its first two rows are
+ * (0 1 0) and (0 0 1)), the same in either coordinate choice, at the relative
+ * displacement z and velocity dz. */
+static inline void zener_jerk_gradient(const zener_model *m, double z, double dz, double j[3])
+{
+    const double z2 = z * z;
+    j[0] = -m->alpha * (1.0 + 3.0 * m->g * z2) - 6.0 * m->g * z * dz;
+    j[1] = -(m->N + 1.0 + 3.0 * m->g * z2);
+    j[2] = -m->alpha;
+}
+
 gsl_odeiv2_system zener_model_system(zener_model *m);
 /* The integrator's state at tau = 0 from (z, z', z'') in length units, or the rest state if NULL. */
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
+/* 1 if any of the dim components of y is not finite, or |z|/X0 at time t passed
+ * the escape bound (z = y[0], or y[0] - cos(Omega t) in absolute coordinates). */
+int zener_escaped(const zener_model *m, double t, const double *y, size_t dim);
 const gsl_odeiv2_step_type *zener_stepper(int method);
+
+/* Whether the caller raised the cancel flag (progress may be NULL). */
+int zener_cancelled(const zener_progress *progress);
+/* One more point finished (progress may be NULL). */
+void zener_progress_advance(zener_progress *progress);
+/* GSL's default error handler aborts the process: every entry point calls this
+ * first; it turns the (process-wide) handler off, once. */
+void zener_gsl_handler_off(void);
 
 /* A point without results: amplitudes NaN, the status given (steps and periods kept). */
 void zener_point_invalid(zener_point *out, int status);
 /* Likewise for a point never integrated: no steps, periods NaN. */
 void zener_point_not_run(zener_point *out, int status);
 
-/* GSL objects for one thread, reused from point to point (reset before each). */
+/* GSL objects for one thread, reused from integration to integration (reset
+ * before each): the sweep's on the 3-component state with GSL's standard
+ * control, the flow's on the state and its variational equations with the
+ * control rescaled per frequency (zener_workspace_scale). */
 typedef struct {
+    size_t dim;
+    double atol, rtol;
     gsl_odeiv2_step *step;
     gsl_odeiv2_control *control;
     gsl_odeiv2_evolve *evolve;
 } zener_workspace;
 
-zener_workspace *zener_workspace_alloc(const zener_settings *s);
+/* method: enum zener_method; the control holds |error_i| <= atol + rtol |y_i|. */
+zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, double rtol);
+/* Replace the control by one holding |error_i| <= atol scale[i] + rtol |y_i|
+ * (scale has dim components).  Returns ZENER_OK or ZENER_NO_MEMORY. */
+int zener_workspace_scale(zener_workspace *w, const double *scale);
 void zener_workspace_free(zener_workspace *w);
+
+/* Largest system zener_linear_solve takes (continuation: its unknowns plus ln Omega). */
+#define ZENER_LINEAR_MAX 65
+/* Solve the n x n system A x = b (row-major, both overwritten; x in b), n <= ZENER_LINEAR_MAX.
+ * Returns ZENER_OK, or ZENER_GSL_FAILED if A is singular or x not finite. */
+int zener_linear_solve(size_t n, double *A, double *b);
 
 /* The integrator's state y at time t (the forcing is cos(Omega t) in absolute time). */
 typedef struct {
@@ -50,7 +116,7 @@ void zener_rest_state(const zener_model *m, const double *y0_length, double X0, 
  * where the new base motion has the same phase, and the absolute state carries over. */
 void zener_state_continue(double Omega_from, const zener_model *to, zener_state *st);
 
-/* Integrate one point with workspace w from *st over t_end; *st is left at the
+/* Integrate one point with workspace w (dim 3) from *st over t_end; *st is left at the
  * end state.  Optional sampling as in zener_simulate (times counted from st->t). */
 int zener_integrate(zener_workspace *w, const zener_params *p, const zener_settings *s,
                     double Omega, zener_state *st, size_t n_samples, const double *t_samples,

@@ -10,8 +10,6 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-#include <gsl/gsl_errno.h>
-
 #include "model.h"
 
 typedef struct {
@@ -25,11 +23,6 @@ typedef struct {
     size_t next;  /* shared: index of the next point to take */
 } sweep_job;
 
-static int cancelled(const zener_progress *progress)
-{
-    return progress != NULL && __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED);
-}
-
 /* One point: from rest (previous == NULL), or going on from *st, the end
  * state of the point at frequency *previous; *st is left at this point's end. */
 static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_settings *s,
@@ -37,7 +30,7 @@ static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_s
                        zener_point *out, zener_progress *progress, zener_state *st)
 {
     zener_model m;
-    zener_model_init(&m, p, s, Omega);
+    zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
     zener_state own;
     if (st == NULL)
         st = &own;
@@ -51,7 +44,8 @@ static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_s
 /* Runs points until none is left; returns ZENER_OK or ZENER_NO_MEMORY. */
 static int sweep_run(sweep_job *job)
 {
-    zener_workspace *ws = zener_workspace_alloc(job->settings);
+    zener_workspace *ws = zener_workspace_alloc(job->settings->method, 3, job->settings->atol,
+                                                 job->settings->rtol);
     for (;;) {
         const size_t i = __atomic_fetch_add(&job->next, 1, __ATOMIC_RELAXED);
         if (i >= job->n)
@@ -59,13 +53,12 @@ static int sweep_run(sweep_job *job)
         zener_point *out = &job->out[i];
         if (ws == NULL)
             zener_point_not_run(out, ZENER_NO_MEMORY);
-        else if (cancelled(job->progress))
+        else if (zener_cancelled(job->progress))
             zener_point_not_run(out, ZENER_CANCELLED);
         else
             sweep_point(ws, job->params, job->settings, job->Omega[i], job->y0, NULL, out,
                         job->progress, NULL);
-        if (job->progress != NULL)
-            __atomic_fetch_add(&job->progress->done, 1, __ATOMIC_RELAXED);
+        zener_progress_advance(job->progress);
     }
     const int status = (ws == NULL) ? ZENER_NO_MEMORY : ZENER_OK;
     zener_workspace_free(ws);
@@ -91,7 +84,7 @@ static int sweep_check(const zener_params *p, const zener_settings *s, size_t n,
             zener_point_not_run(&out[i], ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
-    gsl_set_error_handler_off();  /* GSL's default handler aborts the process */
+    zener_gsl_handler_off();
     return ZENER_OK;
 }
 
@@ -139,11 +132,11 @@ int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_
 {
     if (sweep_check(p, s, n, Omega, 0, out) != ZENER_OK)
         return ZENER_BAD_INPUT;
-    zener_workspace *ws = zener_workspace_alloc(s);
+    zener_workspace *ws = zener_workspace_alloc(s->method, 3, s->atol, s->rtol);
     zener_state carried;
     int carry = 0;  /* whether the previous point left an end state to go on from */
     for (size_t i = 0; i < n; i++) {
-        if (ws == NULL || cancelled(progress)) {
+        if (ws == NULL || zener_cancelled(progress)) {
             zener_point_not_run(&out[i], ws == NULL ? ZENER_NO_MEMORY : ZENER_CANCELLED);
             carry = 0;
         } else {
@@ -151,8 +144,7 @@ int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_
             carry = (sweep_point(ws, p, s, Omega[i], y0, carry ? &from : NULL, &out[i],
                                  progress, &carried) == ZENER_OK);
         }
-        if (progress != NULL)
-            __atomic_fetch_add(&progress->done, 1, __ATOMIC_RELAXED);
+        zener_progress_advance(progress);
     }
     zener_workspace_free(ws);
     return sweep_status(n, out);

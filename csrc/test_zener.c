@@ -1,9 +1,11 @@
-/* test_zener.c: C-level checks of the public surface (run by ctest).
- * The physics is tested from Python; here: input checks, statuses, no abort paths. */
+/* test_zener.c: C-level checks (run by ctest).
+ * The physics is tested from Python; here: input checks, statuses, no abort
+ * paths, and the continuation driver on a residual known in closed form. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "continue.h"  /* the driver and its residual interface (internal) */
 #include "zener.h"
 
 static int passed = 0, failed = 0;
@@ -29,22 +31,22 @@ static zener_settings short_run(void)
     return s;
 }
 
+/* A copy of base with one field changed to value must be rejected by check. */
+#define REJECTED(type, check, base, field, value)      \
+    do {                                                 \
+        type bad_ = (base);                              \
+        bad_.field = (value);                            \
+        CHECK(check(&bad_) == ZENER_BAD_INPUT);          \
+    } while (0)
+
 static void test_params_are_checked(void)
 {
-    zener_params p = PAPER;
-    CHECK(zener_params_check(&p) == ZENER_OK);
+    CHECK(zener_params_check(&PAPER) == ZENER_OK);
     CHECK(zener_params_check(NULL) == ZENER_BAD_INPUT);
-    p.N = 0.0;
-    CHECK(zener_params_check(&p) == ZENER_BAD_INPUT);
-    p = PAPER;
-    p.xi0 = -1.0;
-    CHECK(zener_params_check(&p) == ZENER_BAD_INPUT);
-    p = PAPER;
-    p.gamma = NAN;
-    CHECK(zener_params_check(&p) == ZENER_BAD_INPUT);
-    p = PAPER;
-    p.X0 = INFINITY;
-    CHECK(zener_params_check(&p) == ZENER_BAD_INPUT);
+    REJECTED(zener_params, zener_params_check, PAPER, N, 0.0);
+    REJECTED(zener_params, zener_params_check, PAPER, xi0, -1.0);
+    REJECTED(zener_params, zener_params_check, PAPER, gamma, NAN);
+    REJECTED(zener_params, zener_params_check, PAPER, X0, INFINITY);
 }
 
 static void test_settings_are_checked(void)
@@ -53,33 +55,17 @@ static void test_settings_are_checked(void)
     zener_settings_default(&s);
     CHECK(zener_settings_check(&s) == ZENER_OK);
     CHECK(s.t_end == 600.0 && s.window == 0.1 && s.method == ZENER_RKF45);
-    zener_settings b = s;
-    b.t_end = 0.0;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.window = 1.5;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.window = 0.0;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.method = 42;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.rtol = 0.0;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.atol = -1.0;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.max_steps = 0;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.escape_factor = 0.5;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
-    b = s;
-    b.coordinates = 7;
-    CHECK(zener_settings_check(&b) == ZENER_BAD_INPUT);
+    CHECK(zener_settings_check(NULL) == ZENER_BAD_INPUT);
+    REJECTED(zener_settings, zener_settings_check, s, t_end, 0.0);
+    REJECTED(zener_settings, zener_settings_check, s, window, 1.5);
+    REJECTED(zener_settings, zener_settings_check, s, window, 0.0);
+    REJECTED(zener_settings, zener_settings_check, s, method, 42);
+    REJECTED(zener_settings, zener_settings_check, s, rtol, 0.0);
+    REJECTED(zener_settings, zener_settings_check, s, atol, -1.0);
+    REJECTED(zener_settings, zener_settings_check, s, max_steps, 0);
+    REJECTED(zener_settings, zener_settings_check, s, escape_factor, 0.5);
+    REJECTED(zener_settings, zener_settings_check, s, coordinates, 7);
+    REJECTED(zener_settings, zener_settings_check, s, settle_tol, -1.0);
 }
 
 static void test_names(void)
@@ -90,8 +76,16 @@ static void test_names(void)
     CHECK(zener_method_from_name(NULL) == -1);
     CHECK(strcmp(zener_method_name(ZENER_RK2), "rk2") == 0);
     CHECK(zener_method_name(-1) == NULL);
+    CHECK(strcmp(zener_coordinates_name(ZENER_RELATIVE), "relative") == 0);
+    CHECK(zener_coordinates_name(2) == NULL);
     CHECK(strcmp(zener_status_name(ZENER_ESCAPED), "escaped") == 0);
-    CHECK(strcmp(zener_status_name(99), "unknown") == 0);
+    CHECK(strcmp(zener_status_name(ZENER_GSL_FAILED), "failed") == 0);
+    CHECK(strcmp(zener_status_name(ZENER_NOT_CONVERGED), "not_converged") == 0);
+    CHECK(strcmp(zener_status_name(ZENER_FULL), "full") == 0);
+    CHECK(strcmp(zener_status_name(ZENER_FULL + 1), "unknown") == 0);
+    CHECK(strcmp(zener_status_name(-1), "unknown") == 0);
+    CHECK(strcmp(zener_special_name(ZENER_FOLD), "fold") == 0);
+    CHECK(strcmp(zener_special_name(42), "unknown") == 0);
 }
 
 static void test_sweep_rejects_bad_input_per_point(void)
@@ -187,38 +181,41 @@ static void test_periodic_inputs_are_checked(void)
 {
     zener_periodic_settings ps;
     zener_periodic_settings_default(&ps);
-    CHECK(zener_periodic_settings_check(&ps) == ZENER_PERIODIC_CONVERGED);
+    CHECK(zener_periodic_settings_check(&ps) == ZENER_OK);
     CHECK(ps.method == ZENER_RK8PD);
-    zener_periodic_settings b = ps;
-    b.tol = 0.0;
-    CHECK(zener_periodic_settings_check(&b) == ZENER_PERIODIC_BAD_INPUT);
-    b = ps;
-    b.steps_per_period = 4;
-    CHECK(zener_periodic_settings_check(&b) == ZENER_PERIODIC_BAD_INPUT);
+    REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, tol, 0.0);
+    REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, steps_per_period, 4);
+    REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, max_halvings, -1);
     zener_continuation_settings cs;
     zener_continuation_settings_default(&cs);
-    CHECK(zener_continuation_settings_check(&cs) == ZENER_PERIODIC_CONVERGED);
-    zener_continuation_settings cb = cs;
-    cb.Omega_max = cb.Omega_min;
-    CHECK(zener_continuation_settings_check(&cb) == ZENER_PERIODIC_BAD_INPUT);
+    CHECK(zener_continuation_settings_check(&cs) == ZENER_OK && cs.direction == 1);
+    REJECTED(zener_continuation_settings, zener_continuation_settings_check, cs, Omega_max, 0.1);
+    REJECTED(zener_continuation_settings, zener_continuation_settings_check, cs, direction, 0);
+    REJECTED(zener_continuation_settings, zener_continuation_settings_check, cs, ds_max, 1e-3);
 
     zener_orbit orbit;
     const double y0[3] = {0.0, 0.0, 1.0};
     zener_params p = PAPER;
     p.N = -1.0;
-    CHECK(zener_shoot(&p, &ps, 2.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
-    CHECK(zener_shoot(&PAPER, &ps, 0.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
-    CHECK(zener_shoot(&PAPER, &ps, 2.0, NULL, &orbit) == ZENER_PERIODIC_BAD_INPUT);
-    CHECK(zener_shoot(&PAPER, &b, 2.0, y0, &orbit) == ZENER_PERIODIC_BAD_INPUT);
-    CHECK(strcmp(zener_periodic_status_name(ZENER_PERIODIC_ESCAPED), "escaped") == 0);
-    CHECK(strcmp(zener_special_name(ZENER_FOLD), "fold") == 0);
-    CHECK(strcmp(zener_periodic_status_name(42), "unknown") == 0);
+    CHECK(zener_shoot(&p, &ps, 2.0, y0, &orbit) == ZENER_BAD_INPUT);
+    CHECK(zener_shoot(&PAPER, &ps, 0.0, y0, &orbit) == ZENER_BAD_INPUT);
+    CHECK(zener_shoot(&PAPER, &ps, 2.0, NULL, &orbit) == ZENER_BAD_INPUT);
+    zener_periodic_settings loose = ps;
+    loose.tol = 0.0;
+    CHECK(zener_shoot(&PAPER, &loose, 2.0, y0, &orbit) == ZENER_BAD_INPUT);
+    CHECK(orbit.status == ZENER_BAD_INPUT && isnan(orbit.X));
 
     zener_branch_point points[4];
     zener_special_point special[2];
-    size_t np = 0, ns = 0;
-    CHECK(zener_continue(&PAPER, &ps, &cb, 2.0, y0, 1, 4, points, &np, 2, special, &ns, NULL) ==
-          ZENER_PERIODIC_BAD_INPUT);
+    zener_branch branch = {4, points, 7, 2, special, 7};
+    cs.direction = 0;
+    CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
+    CHECK(branch.n_points == 0 && branch.n_special == 0);
+    cs.direction = -1;
+    CHECK(zener_continue(&PAPER, &ps, &cs, 200.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
+    branch.points = NULL;
+    CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, NULL, NULL) == ZENER_BAD_INPUT);
 }
 
 static void test_linear_orbit_is_found_from_a_poor_guess(void)
@@ -232,7 +229,7 @@ static void test_linear_orbit_is_found_from_a_poor_guess(void)
                           (a * a * pow(1.0 - W * W, 2) + W * W * pow(4.0 - W * W, 2)));
     const double guess[3] = {0.0, 0.0, 0.0};
     zener_orbit orbit;
-    CHECK(zener_shoot(&p, &ps, W, guess, &orbit) == ZENER_PERIODIC_CONVERGED);
+    CHECK(zener_shoot(&p, &ps, W, guess, &orbit) == ZENER_OK);
     CHECK(fabs(orbit.X / T - 1.0) < 1e-8);
     CHECK(orbit.stable == 1 && orbit.iterations >= 1);
 }
@@ -246,7 +243,7 @@ static void test_shooting_into_the_barrier_is_a_status(void)
     const double guess[3] = {30.0, 0.0, 0.0};
     zener_orbit orbit;
     const int status = zener_shoot(&p, &ps, 1.0, guess, &orbit);
-    CHECK(status == ZENER_PERIODIC_ESCAPED || status == ZENER_PERIODIC_NOT_CONVERGED);
+    CHECK(status == ZENER_ESCAPED || status == ZENER_NOT_CONVERGED);
     CHECK(orbit.status == status);
 }
 
@@ -257,8 +254,141 @@ static void test_cancelled_shooting_sweep(void)
     const double W[2] = {2.0, 3.0}, y0[6] = {0};
     zener_orbit out[2];
     zener_progress progress = {0, 1};
-    CHECK(zener_shoot_many(&PAPER, &ps, 2, W, y0, out, &progress) == ZENER_PERIODIC_CANCELLED);
-    CHECK(out[0].status == ZENER_PERIODIC_CANCELLED && out[1].status == ZENER_PERIODIC_CANCELLED);
+    CHECK(zener_shoot_many(&PAPER, &ps, 2, W, y0, out, &progress) == ZENER_CANCELLED);
+    CHECK(out[0].status == ZENER_CANCELLED && out[1].status == ZENER_CANCELLED);
+    CHECK(progress.done == 2);
+}
+
+static void test_period_step_budget_is_max_steps(void)
+{
+    /* a period takes at least steps_per_period steps: a budget of 10 runs out on the first guess */
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    ps.max_steps = 10;
+    const double guess[3] = {0.0, 0.0, 0.0};
+    zener_orbit orbit;
+    CHECK(zener_shoot(&PAPER, &ps, 2.0, guess, &orbit) == ZENER_MAX_STEPS);
+    CHECK(orbit.status == ZENER_MAX_STEPS && orbit.iterations == 1 && orbit.steps == 10);
+    CHECK(isnan(orbit.X));
+}
+
+/* ---- the continuation driver on a residual known in closed form ----
+ *
+ * F(v, l) = (v_0^3 - 3 v_0 - l, v_1 - v_0, ..., v_{dim-1} - v_0) with l = ln Omega:
+ * the branch l = v_0^3 - 3 v_0 is an S-curve with folds at v_0 = -1 (Omega = e^2)
+ * and v_0 = 1 (Omega = e^-2).  Its "multiplier" mu = exp(3 - 3 v_0^2) is 1 at the
+ * folds and above 1 between them, so the middle part is unstable, as shooting's is.
+ * Nothing of a period map: the driver must trace this as it traces shooting. */
+typedef struct {
+    size_t dim;
+    double u[ZENER_CONTINUE_MAX_DIM + 1];  /* the last evaluated point */
+} s_curve;
+
+static int s_curve_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                            long *steps)
+{
+    s_curve *c = state;
+    const size_t n = c->dim + 1;
+    const double v = u[0];
+    memcpy(c->u, u, n * sizeof u[0]);
+    memset(J, 0, c->dim * n * sizeof J[0]);
+    F[0] = v * v * v - 3.0 * v - u[c->dim];
+    J[0] = 3.0 * v * v - 3.0;
+    J[c->dim] = -1.0;
+    *norm = fabs(F[0]);
+    for (size_t i = 1; i < c->dim; i++) {
+        F[i] = u[i] - v;
+        J[i * n] = -1.0;
+        J[i * n + i] = 1.0;
+        *norm = fmax(*norm, fabs(F[i]));
+    }
+    (*steps)++;
+    return ZENER_OK;
+}
+
+static int s_curve_orbit(void *state, zener_orbit *out)
+{
+    const s_curve *c = state;
+    const double v = c->u[0];
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(c->u[c->dim]);
+    out->y0[0] = v;
+    out->X = out->Z = fabs(v);
+    out->mu_re[0] = exp(3.0 - 3.0 * v * v);
+    out->mu_re[1] = out->mu_re[2] = 0.5;
+    out->stable = out->mu_re[0] < 1.0;
+    return ZENER_OK;
+}
+
+static const zener_residual_type S_CURVE = {"s_curve", s_curve_evaluate, s_curve_orbit};
+
+#define S_POINTS 4000
+static zener_branch_point s_points[S_POINTS];
+
+/* Trace the S-curve with dim unknowns besides ln Omega over Omega in [e^-3, e^3],
+ * from the end that direction starts at, into s_points and *b. */
+static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_branch *b,
+                         zener_progress *progress)
+{
+    static zener_special_point special[8];
+    static s_curve c;
+    c.dim = dim;
+    const zener_residual r = {&S_CURVE, &c, dim, 1e-13, 20};
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-3.0);
+    cs.Omega_max = exp(3.0);
+    cs.direction = direction;
+    double u0[ZENER_CONTINUE_MAX_DIM + 1];
+    for (size_t i = 0; i < dim; i++)
+        u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
+    u0[dim] = (direction > 0) ? -3.0 : 3.0;
+    const zener_branch out = {max_points, s_points, 0, 8, special, 0};
+    *b = out;
+    return zener_trace(&r, &cs, u0, b, progress);
+}
+
+static void test_driver_traces_a_closed_form_s_curve(size_t dim, int direction)
+{
+    zener_branch b;
+    CHECK(s_curve_trace(dim, direction, S_POINTS, &b, NULL) == ZENER_OK);
+    CHECK(b.n_points > 100 && b.n_points < S_POINTS);
+    const double W_first = (direction > 0) ? exp(-3.0) : exp(3.0);
+    CHECK(fabs(s_points[0].orbit.Omega / W_first - 1.0) < 1e-14);
+    CHECK(fabs(s_points[b.n_points - 1].orbit.Omega / (1.0 / W_first) - 1.0) < 1e-14);
+    int on_curve = 1, turns = 0;
+    for (size_t k = 0; k < b.n_points; k++) {
+        const double v = s_points[k].orbit.y0[0], l = log(s_points[k].orbit.Omega);
+        on_curve &= fabs(v * v * v - 3.0 * v - l) <= 1e-12 && s_points[k].orbit.status == ZENER_OK;
+        turns += (k > 0 && (s_points[k].dOmega_ds < 0.0) != (s_points[k - 1].dOmega_ds < 0.0));
+    }
+    CHECK(on_curve);
+    CHECK(turns == 2);
+    /* the folds, in the order met, located where the closed form has them */
+    CHECK(b.n_special == 2);
+    const double folds[2] = {exp(2.0), exp(-2.0)};
+    for (size_t i = 0; i < b.n_special && i < 2; i++) {
+        const zener_special_point *sp = &b.special[i];
+        const double W = (direction > 0) ? folds[i] : folds[1 - i];
+        CHECK(sp->kind == ZENER_FOLD && sp->located == 1);
+        CHECK(fabs(sp->Omega / W - 1.0) < 1e-12);
+        CHECK(fabs(sp->X - 1.0) < 1e-6 && fabs(sp->mu_re - 1.0) < 1e-9 && sp->mu_im == 0.0);
+        const zener_branch_point *pa = &s_points[sp->index], *pb = &s_points[sp->index + 1];
+        CHECK((pa->dOmega_ds < 0.0) != (pb->dOmega_ds < 0.0));
+        CHECK(pa->orbit.stable != pb->orbit.stable);  /* stability changes at each fold */
+    }
+}
+
+static void test_driver_stops_as_told(void)
+{
+    zener_branch b;
+    CHECK(s_curve_trace(1, 1, 5, &b, NULL) == ZENER_FULL && b.n_points == 5);
+    zener_progress progress = {0, 1};
+    CHECK(s_curve_trace(2, 1, S_POINTS, &b, &progress) == ZENER_CANCELLED);
+    CHECK(b.n_points == 1 && progress.done == 1);
+    CHECK(s_curve_trace(0, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
+    CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM + 1, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
+    CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM, 1, S_POINTS, &b, NULL) == ZENER_OK);
 }
 
 int main(void)
@@ -276,6 +406,11 @@ int main(void)
     test_linear_orbit_is_found_from_a_poor_guess();
     test_shooting_into_the_barrier_is_a_status();
     test_cancelled_shooting_sweep();
+    test_period_step_budget_is_max_steps();
+    test_driver_traces_a_closed_form_s_curve(1, 1);
+    test_driver_traces_a_closed_form_s_curve(1, -1);
+    test_driver_traces_a_closed_form_s_curve(4, 1);
+    test_driver_stops_as_told();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }

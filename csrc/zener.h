@@ -7,8 +7,17 @@
  *        = -x0''' - alpha x0'',        x0 = X0 cos(Omega tau),
  *
  * with GSL's gsl_odeiv2 explicit steppers, one frequency or a whole frequency
- * array spread over threads.  Every function returns a status code; nothing
- * aborts, exits or keeps global state.  Lengths in results are in units of X0.
+ * array spread over threads, and finds its periodic orbits by shooting and
+ * continuation.  Every function returns a status code; nothing aborts or
+ * exits.  Lengths in results are in units of X0.
+ *
+ * State: the library keeps none of its own.  GSL's error handler, though, is
+ * process-wide, and GSL's default one aborts the process: the first call of
+ * any function that integrates or solves (zener_solve, zener_simulate, the
+ * sweeps, zener_shoot[_many], zener_continue) turns it off with
+ * gsl_set_error_handler_off(), once per process, so that GSL errors come back
+ * as statuses.  A program that installs a handler of its own afterwards
+ * decides what GSL errors do inside these functions too.
  *
  * This file is also the cffi cdef of the Python binding (zener._core): keep it
  * to plain declarations (preprocessor lines are stripped by the generator).
@@ -18,15 +27,22 @@
 
 #include <stddef.h>
 
-/* Status of a frequency point; also the return code of every function. */
+/* The return code of every function, and the status of every result (a
+ * frequency point, an orbit, a traced branch).  zener_status_name names them. */
 enum zener_status {
-    ZENER_OK = 0,          /* integrated to t_end, results valid */
-    ZENER_ESCAPED = 1,     /* |z|/X0 passed the escape bound, or the state became non-finite */
-    ZENER_MAX_STEPS = 2,   /* step budget exhausted before t_end */
-    ZENER_GSL_FAILED = 3,  /* a GSL stepper or controller returned an error */
-    ZENER_BAD_INPUT = 4,   /* a parameter, setting or argument out of range */
-    ZENER_CANCELLED = 5,   /* the cancel flag was raised before the point finished */
-    ZENER_NO_MEMORY = 6    /* a GSL workspace could not be allocated */
+    ZENER_OK = 0,             /* done: integrated to t_end, Newton converged, or the branch
+                                 traced to the end of its range */
+    ZENER_ESCAPED = 1,        /* |z|/X0 passed the escape bound, or the state became non-finite */
+    ZENER_MAX_STEPS = 2,      /* a step budget ran out (zener_settings.max_steps per point,
+                                 zener_periodic_settings.max_steps per period) */
+    ZENER_GSL_FAILED = 3,     /* "failed": a GSL stepper, controller or eigensolver returned an
+                                 error, or a Newton or tangent matrix was singular */
+    ZENER_BAD_INPUT = 4,      /* a parameter, setting or argument out of range */
+    ZENER_CANCELLED = 5,      /* the cancel flag was raised before the work finished */
+    ZENER_NO_MEMORY = 6,      /* a GSL workspace could not be allocated */
+    ZENER_NOT_CONVERGED = 7,  /* Newton: no convergence in max_iter;
+                                 continuation: the step fell below ds_min */
+    ZENER_FULL = 8            /* continuation: the branch's output buffer is full */
 };
 
 /* Explicit GSL steppers, selectable by name (zener_method_from_name). */
@@ -80,8 +96,9 @@ typedef struct {
     int status;       /* enum zener_status */
 } zener_point;
 
-/* Memory shared with the caller while a sweep runs: done is advanced once per
- * finished point; setting cancel non-zero stops the sweep within ~1000 steps. */
+/* Memory shared with the caller while a sweep, shooting or continuation runs:
+ * done counts finished points; setting cancel non-zero stops a sweep within
+ * ~1000 steps, shooting and continuation before their next orbit. */
 typedef struct {
     long done;
     int cancel;
@@ -92,7 +109,8 @@ int zener_params_check(const zener_params *params);
 int zener_settings_check(const zener_settings *settings);
 int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if unknown */
 const char *zener_method_name(int method);     /* NULL if unknown */
-const char *zener_status_name(int status);     /* "ok", "escaped", ...; "unknown" otherwise */
+const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
+const char *zener_status_name(int status);     /* "ok", "escaped", ... "full"; "unknown" otherwise */
 
 /* One frequency.  y0: NULL for the physical rest state (eqs. 11-12 with
  * z = z' = z1 = 0, hence z''(0) = X0 Omega^2), or (z, z', z'') at tau = 0 in
@@ -140,18 +158,8 @@ int zener_simulate(const zener_params *params, const zener_settings *settings,
  * pseudo-arclength continuation in (y0, ln Omega) (y0 scaled as (y_0, y_1/Omega, y_2/Omega^2)
  * so that its components are all of the orbit's size), dphi_T/dOmega coming from
  * three more variational components.  States y0 are (z, z', z'') at tau = 0
- * in length units, as zener_solve takes them; amplitudes are in units of X0. */
-
-enum zener_periodic_status {
-    ZENER_PERIODIC_CONVERGED = 0,      /* Newton converged (continuation: traced to the end of the range) */
-    ZENER_PERIODIC_NOT_CONVERGED = 1,  /* no convergence in max_iter (continuation: step below ds_min) */
-    ZENER_PERIODIC_ESCAPED = 2,        /* the trial orbits passed the escape bound or became non-finite */
-    ZENER_PERIODIC_BAD_INPUT = 3,      /* a parameter, setting or argument out of range */
-    ZENER_PERIODIC_FAILED = 4,         /* GSL error, step budget exhausted, or a singular Newton matrix */
-    ZENER_PERIODIC_NO_MEMORY = 5,      /* a GSL workspace could not be allocated */
-    ZENER_PERIODIC_CANCELLED = 6,      /* the cancel flag was raised */
-    ZENER_PERIODIC_FULL = 7            /* continuation: the output buffer is full */
-};
+ * in length units, as zener_solve takes them; amplitudes are in units of X0.
+ * Statuses are those of enum zener_status. */
 
 /* Special points met along a continued branch. */
 enum zener_special_kind {
@@ -169,7 +177,7 @@ typedef struct {
     int max_iter;          /* Newton iterations (> 0) */
     int max_halvings;      /* Newton step halvings when a trial orbit escapes or fails (>= 0) */
     int steps_per_period;  /* the step is at most T / steps_per_period, for the dense output (>= 8) */
-    long max_steps;        /* step budget per period (> 0) */
+    long max_steps;        /* step budget per period (> 0); exhausting it is ZENER_MAX_STEPS */
     double escape_factor;  /* as in zener_settings (> 1) */
     int coordinates;       /* enum zener_coordinates */
 } zener_periodic_settings;
@@ -188,17 +196,21 @@ typedef struct {
     int iterations;      /* Newton iterations (period maps evaluated) */
     double residual;     /* max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) at the end (see tol) */
     long steps;          /* accepted integrator steps, all iterations */
-    int status;          /* enum zener_periodic_status */
+    int status;          /* enum zener_status: ZENER_OK when Newton converged */
 } zener_orbit;
 
 typedef struct {
-    double Omega_min;     /* the branch is traced until Omega leaves [Omega_min, Omega_max] */
+    double Omega_min;     /* the branch is traced until Omega leaves [Omega_min, Omega_max]
+                             (0 < Omega_min < Omega_max) */
     double Omega_max;
-    double ds;            /* first step, arclength in ((x, x'/Omega, x''/Omega^2)/X0 at tau = 0, ln Omega) (> 0) */
+    double ds;            /* first step, arclength in ((x, x'/Omega, x''/Omega^2)/X0 at tau = 0,
+                             ln Omega) (>= ds_min) */
     double ds_min;        /* smallest step before giving up (> 0) */
     double ds_max;        /* largest step (>= ds) */
     double max_turn;      /* a step is retried shorter when the tangent turns by more (radians, > 0) */
     int max_iter;         /* corrector iterations per step (> 0) */
+    int direction;        /* first step towards increasing Omega if > 0, decreasing if < 0
+                             (not 0; default +1) */
 } zener_continuation_settings;
 
 typedef struct {
@@ -219,36 +231,49 @@ typedef struct {
     double mu_im;
 } zener_special_point;
 
+/* A traced branch: buffers the caller owns, and how much of them was filled. */
+typedef struct {
+    size_t max_points;              /* capacity of points (>= 1) */
+    zener_branch_point *points;     /* branch points in order along the branch */
+    size_t n_points;                /* set: points filled */
+    size_t max_special;             /* capacity of special (>= 0) */
+    zener_special_point *special;   /* special points in order along the branch (NULL allowed
+                                       when max_special is 0) */
+    size_t n_special;               /* set: special points filled */
+} zener_branch;
+
 void zener_periodic_settings_default(zener_periodic_settings *settings);
 int zener_periodic_settings_check(const zener_periodic_settings *settings);
 void zener_continuation_settings_default(zener_continuation_settings *settings);
 int zener_continuation_settings_check(const zener_continuation_settings *settings);
-const char *zener_periodic_status_name(int status);  /* "converged", ...; "unknown" otherwise */
 const char *zener_special_name(int kind);            /* "fold", ...; "unknown" otherwise */
 
 /* The periodic orbit at Omega by Newton iteration from the guess y0 ((z, z', z'')
- * at tau = 0, length units).  The orbit's status is also returned. */
+ * at tau = 0, length units).  The orbit's status is also returned: ZENER_OK,
+ * NOT_CONVERGED, ESCAPED (the first guess, or every halved step, escaped),
+ * MAX_STEPS (likewise, the step budget of a period ran out), GSL_FAILED,
+ * BAD_INPUT or NO_MEMORY. */
 int zener_shoot(const zener_params *params, const zener_periodic_settings *settings,
                 double Omega, const double *y0, zener_orbit *out);
 
 /* n frequencies one after another, guess i at y0[3 i .. 3 i + 2].  progress may
- * be NULL; its done counts finished points.  Returns ZENER_PERIODIC_CONVERGED
- * when every point ran (each has its own status), CANCELLED, NO_MEMORY or
- * BAD_INPUT (then every point has that status). */
+ * be NULL; its done counts finished points.  Returns ZENER_OK when every point
+ * ran (each has its own status), CANCELLED, NO_MEMORY or BAD_INPUT (then every
+ * point has that status). */
 int zener_shoot_many(const zener_params *params, const zener_periodic_settings *settings,
                      size_t n, const double *Omega, const double *y0, zener_orbit *out,
                      zener_progress *progress);
 
-/* Trace the branch through the orbit found from (Omega, y0), first towards
- * increasing Omega if direction > 0, else decreasing, until Omega leaves
- * [Omega_min, Omega_max] (the last point then lies on the bound).  Up to
- * max_points branch points in order and max_special special points go to the
- * buffers, their counts to *n_points and *n_special.  progress->done counts
- * branch points.  Returns the status of the trace. */
+/* Trace the branch through the orbit found from (Omega, y0), first in the
+ * direction continuation->direction, until Omega leaves [Omega_min, Omega_max]
+ * (the last point then lies on the bound).  Up to branch->max_points branch
+ * points in order and branch->max_special special points go to its buffers,
+ * their counts to branch->n_points and n_special.  progress->done counts branch
+ * points.  Returns the status of the trace: ZENER_OK (traced to the end of the
+ * range), NOT_CONVERGED (step below ds_min), FULL, CANCELLED, BAD_INPUT,
+ * NO_MEMORY, or the first orbit's status if it was not found. */
 int zener_continue(const zener_params *params, const zener_periodic_settings *settings,
                    const zener_continuation_settings *continuation, double Omega,
-                   const double *y0, int direction, size_t max_points,
-                   zener_branch_point *points, size_t *n_points, size_t max_special,
-                   zener_special_point *special, size_t *n_special, zener_progress *progress);
+                   const double *y0, zener_branch *branch, zener_progress *progress);
 
 #endif

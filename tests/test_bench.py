@@ -1,6 +1,7 @@
 """bench/: the RKF45 yardstick reproduces the engine's steps, and the script's quick mode runs."""
 import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -8,14 +9,19 @@ import pytest
 
 import zener
 
-BENCH_SCRIPT = Path(__file__).resolve().parent.parent / "bench" / "bench_sweep.py"
+BENCH_DIR = Path(__file__).resolve().parent.parent / "bench"
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("bench_sweep", BENCH_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    """bench/bench_sweep.py as a module, importing bench/_common.py as the script does."""
+    sys.path.insert(0, str(BENCH_DIR))
+    try:
+        spec = importlib.util.spec_from_file_location("bench_sweep", BENCH_DIR / "bench_sweep.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(BENCH_DIR))
     return module
 
 
@@ -54,19 +60,12 @@ def test_quick_mode_writes_every_result(bench, tmp_path, capsys):
     assert "| engine 1 thread |" in capsys.readouterr().out
 
 
-def test_zener_bench_forwards_its_arguments_to_the_script(capsys):
-    from zener import cli
-    with pytest.raises(SystemExit) as e:
-        cli.main(["bench", "--help"])
-    assert e.value.code == 0
-    assert "usage: zener bench" in capsys.readouterr().out
-
-
-def test_zener_bench_without_the_source_checkout_is_a_clear_error(monkeypatch, tmp_path,
-                                                                  capsys):
-    from zener import cli
-    monkeypatch.setattr(cli, "BENCH_SCRIPT", tmp_path / "bench" / "bench_sweep.py")
-    with pytest.raises(SystemExit) as e:
-        cli.main(["bench", "--quick"])
-    assert e.value.code == 2
-    assert "not found" in capsys.readouterr().err
+def test_every_script_takes_the_machine_and_timing_from_common(bench):
+    """One description of the machine and one timer for the whole suite (bench/_common.py)."""
+    import _common
+    calls = iter(range(3))
+    t = _common.median_time(lambda: next(calls), 3)
+    assert t.result == 2 and len(t.walls) == 3 and t.wall == sorted(t.walls)[1]
+    assert bench.cpu_model is _common.cpu_model and bench.load is _common.load
+    for script in sorted(BENCH_DIR.glob("bench_*.py")):
+        assert "from _common import" in script.read_text(), script.name

@@ -1,4 +1,5 @@
 """The zener command: CSV output, summary, errors, and Ctrl-C."""
+import re
 import signal
 import subprocess
 import sys
@@ -49,10 +50,27 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     assert not (tmp_path / "x.csv").exists()
 
 
-def test_help_lists_subcommands_and_columns(capsys):
-    with pytest.raises(SystemExit):
+SUBCOMMANDS = ["sweep", "figure", "figures", "grid"]
+
+
+def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):
+    """`zener --help` names the four subcommands of the package (benchmarks live in the
+    checkout, `make bench`), and each one's --help works, wherever the package is installed."""
+    monkeypatch.setenv("COLUMNS", "120")  # argparse wraps to the terminal: one entry per line
+    with pytest.raises(SystemExit) as e:
         cli.main(["--help"])
-    assert "sweep" in capsys.readouterr().out
+    assert e.value.code == 0
+    text = capsys.readouterr().out
+    listed = text.split("positional arguments:", 1)[1].split("\n\n", 1)[0]
+    assert re.findall(r"^    (\w+)\b", listed, flags=re.M) == SUBCOMMANDS
+    for name in SUBCOMMANDS:
+        with pytest.raises(SystemExit) as e:
+            cli.main([name, "--help"])
+        assert e.value.code == 0, name
+        assert capsys.readouterr().out.startswith(f"usage: zener {name} "), name
+
+
+def test_sweep_help_explains_the_columns(capsys):
     with pytest.raises(SystemExit):
         cli.main(["sweep", "--help"])
     text = capsys.readouterr().out

@@ -287,3 +287,16 @@ def test_default_tolerances_keep_the_small_isolated_amplitude_accurate():
     ref = zener.sweep(W, PAPER_SOFT, method="rk8pd", rtol=1e-12, atol=1e-14)
     r = zener.sweep(W, PAPER_SOFT)
     np.testing.assert_allclose(r.X, ref.X, rtol=1e-6)
+
+
+# Fig. 18(a) grid, recorded with the code before the consolidation of issue 10
+# (/work/baseline/before.npz): the sweep must give the same bits.
+FIG18_GRID = np.geomspace(0.1, 100.0, 200)
+SWEEP_X = {0: "0x1.0295a10784788p+0", 75: "0x1.96d63bbd1231cp-1", 90: "0x1.fcd39a196c707p-3",
+           100: "0x1.091a53152858ep-3", 120: "0x1.68113c5bb4f34p-5"}
+
+
+def test_sweep_is_bitwise_that_of_before_the_consolidation():
+    r = zener.sweep(FIG18_GRID[list(SWEEP_X)], PAPER_SOFT)
+    assert [x.hex() for x in r.X] == list(SWEEP_X.values())
+    assert zener.sweep(FIG18_GRID[[60]], PAPER_SOFT).status[0] == "escaped"

@@ -1,4 +1,5 @@
-"""The paper's figures: each renders headless with its series, Fig. 18 holds the physics."""
+"""The paper's figures: each renders headless with its series; Fig. 18's analysis
+(zener.compare) holds the physics."""
 import matplotlib
 
 matplotlib.use("Agg")
@@ -7,7 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from zener import cli, figures  # noqa: E402
+from zener import Params, cli, compare, figures  # noqa: E402
 
 FIG18_QUICK = np.geomspace(0.1, 100, 24)
 
@@ -59,16 +60,42 @@ def test_fig18_engine_agrees_with_stable_hbm_above_omega_2():
     """Where HBM is single-valued and Omega > 2, the rkf45 peak is within 2 % of the
     stable HBM branch (HBM drops higher harmonics, so not closer than that by design)."""
     W = np.geomspace(2.0, 100.0, 16)
-    for gamma in figures.FIG18_GAMMAS:
-        d = figures.fig18_data(gamma, Omega=W)
+    for p in compare.FIG18_PARAMS:
+        d = compare.fig18_data(p, Omega=W)
         sel = d.single & d.sweep.ok
         assert sel.sum() >= 8  # gamma = 0.01: HBM gains a far branch above Omega ~ 17
-        assert np.all(np.abs(d.rel_diff[sel]) < 0.02), (gamma, d.rel_diff[sel])
+        assert np.all(np.abs(d.rel_diff[sel]) < 0.02), (p.gamma, d.rel_diff[sel])
+
+
+def test_nearest_branch_holds_a_point_against_the_closest_existing_branch():
+    """Where HBM has several branches an engine peak is compared with the closest one;
+    where there is no branch, or no engine peak, there is nothing to compare (NaN)."""
+    branches = np.array([[1.0, 2.0, 3.0], [np.nan, 5.0, np.nan], [np.nan] * 3, [1.0, 2.0, 3.0]])
+    got = compare.nearest_branch(branches, [2.6, 1.0, 1.0, np.nan])
+    np.testing.assert_array_equal(got, [3.0, 5.0, np.nan, np.nan])
+
+
+def test_fig18_rel_diff_is_against_the_nearest_stable_branch():
+    """Fig. 18's bottom row: the engine peak over the stable HBM branch nearest it, minus 1;
+    the unstable middle branch of the jump region is never the reference."""
+    W = np.array([0.65, 0.7, 3.0])  # three HBM roots at the first two (gamma = -0.1)
+    d = compare.fig18_data(Params(3.0, 0.1, -0.1), Omega=W, t_end=200.0)
+    assert list(d.single) == [False, False, True] and d.sweep.ok.all()
+    X, hb, stable = d.sweep.X, d.at_sweep.X_over_X0, d.at_sweep.stable
+    reference = X / (1.0 + d.rel_diff)
+    for i in range(len(W)):
+        k = int(np.nanargmin(np.abs(hb[i] - reference[i])))
+        assert reference[i] == pytest.approx(hb[i, k], rel=1e-12) and stable[i, k]
+        assert abs(X[i] - hb[i, k]) == np.nanmin(np.abs(X[i] - hb[i][stable[i]]))
+
+
+def test_figures_are_listed_by_number():
+    assert figures.FIGURES == {n: getattr(figures, f"fig{n}") for n in range(2, 19)}
 
 
 def test_fig18_counts_what_it_cannot_plot():
     """Escaped points are not dropped: they are drawn and counted in the legend."""
-    d = figures.fig18_data(-0.1, Omega=[0.5, 0.9, 3.0], t_end=200.0)
+    d = compare.fig18_data(Params(3.0, 0.1, -0.1), Omega=[0.5, 0.9, 3.0], t_end=200.0)
     assert list(d.sweep.status) == ["ok", "escaped", "ok"]
     fig = figures.fig18(data=[d])
     try:
@@ -79,9 +106,9 @@ def test_fig18_counts_what_it_cannot_plot():
 
 
 def test_fig18_agreement_table_by_band():
-    d = figures.fig18_data(0.01, Omega=FIG18_QUICK)
-    rows = figures.fig18_agreement(d)
-    assert [r["band"] for r in rows] == list(figures.FIG18_BANDS)
+    d = compare.fig18_data(Params(3.0, 0.1, 0.01), Omega=FIG18_QUICK)
+    rows = compare.fig18_agreement(d)
+    assert [r["band"] for r in rows] == list(compare.FIG18_BANDS)
     assert sum(r["n"] for r in rows) >= 15
     for r in rows:
         if r["n"]:
@@ -118,11 +145,11 @@ def test_fig18_exact_marks_the_folds_that_the_hysteresis_sweeps_bracket():
     figure zooms there.  (Past the upper fold the jump can throw the mass over the
     barrier: such points count as apart too, and are drawn as escaped.)"""
     W = np.linspace(0.5, 0.9, 33)
-    d = figures.fig18_data(-0.1, Omega=W, exact=True, t_end=300.0)
+    d = compare.fig18_data(Params(3.0, 0.1, -0.1), Omega=W, exact=True, t_end=300.0)
     folds = np.sort(d.exact.folds.Omega)
     assert folds.size == 2
     both = d.up.ok & d.down.ok
-    apart = W[both & np.isin(W, figures.hysteresis_range(d))]
+    apart = W[both & np.isin(W, compare.hysteresis_range(d))]
     step = W[1] - W[0]
     assert apart.size >= 3
     assert folds[0] - step <= apart.min() and apart.max() <= folds[1] + step
@@ -144,13 +171,13 @@ def test_cli_exact_is_for_figure_18_only(tmp_path, capsys):
 def test_cli_fig18_writes_its_sweeps_as_csv(tmp_path, monkeypatch, capsys):
     """`zener figure 18 --csv PREFIX` (the demo) writes each panel's sweep; a small grid
     stands in for the 200 points."""
-    monkeypatch.setattr(figures, "FIG18_OMEGA", np.geomspace(0.5, 20, 6))
+    monkeypatch.setattr(compare, "FIG18_OMEGA", np.geomspace(0.5, 20, 6))
     out = tmp_path / "fig18.png"
     assert cli.main(["figure", "18", "--out", str(out), "--csv", str(tmp_path / "sweep"),
                      "--no-progress"]) == 0
     printed = capsys.readouterr().out
     assert "where HBM is single-valued" in printed
-    for g in figures.FIG18_GAMMAS:
+    for g in compare.FIG18_GAMMAS:
         rows = [l for l in (tmp_path / f"sweep_gamma{g:g}.csv").read_text().splitlines()
                 if not l.startswith("#")]
         assert len(rows) == 1 + 6 and rows[0].startswith("Omega,")

@@ -74,10 +74,10 @@ def test_gamma_zero_reproduces_the_linear_relative_and_absolute_transmissibility
         for gamma in [0.0, 1e-12]:
             p = Params(N=3.0, xi0=xi0, gamma=gamma, X0=1.0)
             hb = hbm.response(OMEGA, p)
-            Tz = linear.relative_transmissibility(OMEGA, 3.0, xi0)
+            Tz = linear.relative_transmissibility(OMEGA, p)
             np.testing.assert_allclose(hb.Z_over_X0[:, 0], np.abs(Tz), rtol=1e-9)
-            np.testing.assert_allclose(hb.X_over_X0[:, 0], linear.magnitude(OMEGA, 3.0, xi0), rtol=1e-8)
-            np.testing.assert_allclose(hb.beta[:, 0], linear.phase(OMEGA, 3.0, xi0), atol=1e-8)
+            np.testing.assert_allclose(hb.X_over_X0[:, 0], linear.magnitude(OMEGA, p), rtol=1e-8)
+            np.testing.assert_allclose(hb.beta[:, 0], linear.phase(OMEGA, p), atol=1e-8)
             phi = np.arctan2(OMEGA, p.alpha)
             dphase = np.angle(np.exp(1j * (hb.theta[:, 0] + phi)) / Tz)
             np.testing.assert_allclose(dphase, 0.0, atol=1e-8)
@@ -156,7 +156,7 @@ def test_X1_and_Z1_follow_from_eqs_2_and_12():
     np.testing.assert_allclose(stiff.X1[:, 0], stiff.X[:, 0], rtol=1e-7)
     # linear case: x1 from eq. 2 in phasors, (j 2 xi0 Omega X + N X0) / (N + j 2 xi0 Omega)
     lin = Params(N=3.0, xi0=0.3, gamma=0.0)
-    T = linear.transmissibility(OMEGA, 3.0, 0.3)
+    T = linear.transmissibility(OMEGA, lin)
     jw = 2j * 0.3 * OMEGA
     np.testing.assert_allclose(hbm.response(OMEGA, lin).X1[:, 0], np.abs((jw * T + 3.0) / (3.0 + jw)), rtol=1e-9)
 
@@ -176,7 +176,7 @@ def test_eq25_is_the_same_polynomial_as_eq24():
 
 @pytest.mark.parametrize("p", CASES[:4])
 def test_traced_curve_satisfies_eq24_and_is_one_connected_polyline(p):
-    W, Z = hbm.trace(p, Omega_max=8.0, ds=5e-3)
+    W, Z = hbm.trace(p, (1e-2, 8.0), ds=5e-3)
     f, scale = eq24_poly(W, Z, p)
     a, b, c, d = hbm.coefficients(W, p)
     terms = np.abs(a * Z**6) + np.abs(b * Z**4) + np.abs(c * Z**2) + scale
@@ -188,18 +188,19 @@ def test_traced_curve_satisfies_eq24_and_is_one_connected_polyline(p):
 
 
 def test_trace_of_the_linear_case_is_the_linear_relative_transmissibility():
-    W, Z = hbm.trace(Params(3.0, 0.1, 0.0), Omega_max=5.0, ds=1e-2)
-    np.testing.assert_allclose(Z, np.abs(linear.relative_transmissibility(W, 3.0, 0.1)), rtol=1e-12)
+    lin = Params(3.0, 0.1, 0.0)
+    W, Z = hbm.trace(lin, (1e-2, 5.0), ds=1e-2)
+    np.testing.assert_allclose(Z, np.abs(linear.relative_transmissibility(W, lin)), rtol=1e-12)
     assert np.all(np.diff(W) > 0)
 
 
 @pytest.mark.parametrize("p", CASES[:2])
 def test_trace_passes_through_every_fold_and_the_folds_are_where_eq38_vanishes(p):
     ds = 2e-3
-    W, Z = hbm.trace(p, Omega_max=2.0, ds=ds)
+    W, Z = hbm.trace(p, (1e-2, 2.0), ds=ds)
     dW = np.diff(W)
     turn = np.nonzero(dW[:-1] * dW[1:] < 0)[0] + 1
-    Wf, Zf = hbm.folds(p, 0.05, 8.0)
+    Wf, Zf = hbm.folds(p, (0.05, 8.0))
     assert turn.size == Wf.size == 2
     order = np.argsort(W[turn])
     np.testing.assert_allclose(W[turn][order], Wf, rtol=1e-5)
@@ -251,7 +252,7 @@ def test_backbones_are_eqs21_22_with_zero_forcing():
 
 def test_response_at_traced_points_matches_response_and_marks_the_middle_branch_unstable():
     p = CASES[0]
-    W, Z = hbm.trace(p, Omega_max=3.0, ds=5e-3)
+    W, Z = hbm.trace(p, (1e-2, 3.0), ds=5e-3)
     along = hbm.response_at(W, Z, p)
     assert along.X.shape == W.shape
     grid = hbm.response(W, p)
@@ -296,11 +297,84 @@ def test_response_arrays_have_branch_axis_last_and_ratios_divide_by_X0():
         (lambda: hbm.backbone(-1.0, Params(3.0, 0.1, -0.1)), "Z"),
         (lambda: hbm.response_at(1.0, -1.0, Params(3.0, 0.1, -0.1)), "Z"),
         (lambda: hbm.frequency_coefficients(0.0, Params(3.0, 0.1, -0.1)), "Z"),
+        (lambda: hbm.response(1.0, (3.0, 0.1, -0.1)), "p"),
+        (lambda: hbm.amplitudes(1.0, None), "p"),
+        (lambda: hbm.coefficients(1.0, "p"), "p"),
+        (lambda: hbm.slope(1.0, 3.0), "p"),
+        (lambda: hbm.backbone(1.0, {"N": 3.0}), "p"),
         (lambda: hbm.trace(Params(3.0, 0.1, -0.1), ds=0.0), "ds"),
-        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), Omega_max=1e-3), "Omega_max"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), Z_max=-1.0), "Z_max"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), max_points=1), "max_points"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), (1e-2, 1e-3)), "Omega_range"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), (0.0, 1.0)), "Omega_range"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), 10.0), "Omega_range"),
+        (lambda: hbm.trace(Params(3.0, 0.1, -0.1), direction="high"), "direction"),
+        (lambda: hbm.trace(None), "p"),
         (lambda: hbm.folds(Params(3.0, 0.1, -0.1), n=1), "n"),
+        (lambda: hbm.folds(Params(3.0, 0.1, -0.1), n=40.5), "n"),
+        (lambda: hbm.folds(Params(3.0, 0.1, -0.1), (5.0, 1.0)), "Omega_range"),
+        (lambda: hbm.folds("p", (0.1, 1.0)), "p"),
     ],
 )
 def test_bad_input_raises_valueerror_naming_the_parameter(call, name):
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()
+
+
+def _turns(W):
+    """Indices where a traced polyline reverses in Omega (its folds)."""
+    dW = np.diff(W)
+    return np.nonzero(dW[:-1] * dW[1:] < 0)[0] + 1
+
+
+def test_trace_down_starts_on_the_lowest_root_at_the_top_of_the_range_and_goes_down():
+    lo, hi, ds = 0.2, 4.0, 5e-3
+    # one connected curve in the range (Fig. 5a hardening): "down" is the "up" trace run backwards
+    p = CASES[1]
+    Wu, Zu = hbm.trace(p, (lo, hi), ds=ds, direction="up")
+    Wd, Zd = hbm.trace(p, (lo, hi), ds=ds, direction="down")
+    assert Wu[0] == lo and Zu[0] == hbm.amplitudes(lo, p)[0] and Wu[1] > lo
+    assert Wd[0] == hi and Zd[0] == hbm.amplitudes(hi, p)[0] and Wd[1] < hi
+    for W, Z in ((Wu, Zu), (Wd, Zd)):
+        assert np.max(np.abs(hbm.residual(W, Z, p))) < 1e-10
+    near = [np.min(np.hypot(Wu - w, (Zu - z) / p.X0)) for w, z in zip(Wd, Zd)]
+    assert np.max(near) < ds
+    np.testing.assert_allclose(np.sort(Wd[_turns(Wd)]), np.sort(Wu[_turns(Wu)]), rtol=1e-6)
+    # lighter damping: the upper branch leaves the range at the top, so "up" follows it out and
+    # never sees the fold; "down" follows the lower branch back to that fold and turns there
+    q = Params(N=3.0, xi0=0.05, gamma=0.05, X0=1.0)
+    Wf, _ = hbm.folds(q, (lo, hi))
+    Wu, Zu = hbm.trace(q, (lo, hi), ds=ds, direction="up")
+    Wd, Zd = hbm.trace(q, (lo, hi), ds=ds, direction="down")
+    assert Wf.size == 1 and _turns(Wu).size == 0 and Wu[-1] >= hi
+    assert Zu[-1] > 10 * Zd[0]
+    assert _turns(Wd).size == 1
+    np.testing.assert_allclose(Wd[_turns(Wd)], Wf, rtol=1e-5)
+
+
+def test_trace_and_folds_defaults_are_their_documented_ranges():
+    p = CASES[0]
+    W, Z = hbm.trace(p)
+    assert W[0] == 1e-2 and W[-1] >= 10.0 and np.all(W[:-1] <= 10.0)
+    assert np.array_equal(W, hbm.trace(p, (1e-2, 10.0), direction="up")[0])
+    np.testing.assert_array_equal(hbm.folds(p)[0], hbm.folds(p, (1e-2, 1e2), n=4000)[0])
+    assert hbm.folds(p)[0].size == 2 and hbm.folds(p.replace(gamma=0.0))[0].size == 0
+
+
+
+def test_response_curves_cover_the_range_in_one_polyline_or_two_where_a_branch_runs_off():
+    lo, hi = 0.2, 4.0
+    # softening Fig. 18(a): one polyline from lo through both folds to hi
+    p = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+    (one,) = hbm.response_curves(p, (lo, hi))
+    W = one.Omega
+    assert W[0] == lo and W[-1] >= hi and _turns(W).size == 2
+    assert np.max(np.abs(hbm.residual(W, one.Z, p))) < 1e-10
+    # light hardening: the upper branch leaves the range, a second polyline comes down from hi
+    q = Params(N=3.0, xi0=0.05, gamma=0.05, X0=1.0)
+    up, down = hbm.response_curves(q, (lo, hi))
+    assert up.Omega[0] == lo and down.Omega[0] == hi and _turns(down.Omega).size == 1
+    for r in (up, down):
+        assert np.max(np.abs(hbm.residual(r.Omega, r.Z, q))) < 1e-10
+    with pytest.raises(ValueError, match="Omega_range"):
+        hbm.response_curves(p, (4.0, 0.2))

@@ -5,6 +5,7 @@ import pytest
 from zener import Params, hbm, linear, optimum
 
 XI0_SWEEP = np.geomspace(1e-3, 100.0, 61)  # the range of Fig. 15
+FIG17 = Params(N=3.0, xi0=0.5, gamma=-0.1, X0=1.0)
 
 
 @pytest.mark.parametrize(
@@ -23,20 +24,21 @@ def test_every_response_curve_from_xi0_1e3_to_100_passes_through_the_invariant_p
 def test_invariant_point_tends_to_the_linear_relative_invariant_point():
     for N in [0.5, 3.0, 8.0]:
         Wc, Zc = optimum.invariant_point(Params(N, 1.0, 0.0, 2.0))
-        Wl, Zl = linear.relative_invariant_point(N)
-        assert Wc == pytest.approx(float(Wl), rel=1e-14)
-        assert Zc / 2.0 == pytest.approx(float(Zl), rel=1e-14)
+        Wl, Zl = linear.relative_invariant_point(Params(N, 1.0))
+        assert Wc == pytest.approx(Wl, rel=1e-14)
+        assert Zc / 2.0 == pytest.approx(Zl, rel=1e-14)
         Wg, Zg = optimum.invariant_point(Params(N, 1.0, -1e-9, 2.0))
-        assert Zg / 2.0 == pytest.approx(float(Zl), rel=1e-6)
+        assert Zg / 2.0 == pytest.approx(Zl, rel=1e-6)
 
 
 def test_optimal_damping_puts_the_peak_at_the_invariant_point_eq48():
     N, gamma, X0 = 3.0, -0.1, 1.0
-    xi = optimum.optimal_damping(N, gamma, X0)
+    xi = optimum.optimal_damping(Params(N, 1.0, gamma, X0))
     Wc, Zc = optimum.invariant_point(Params(N, xi, gamma, X0))
     # the cost of eq. 48 vanishes there and is positive on either side
-    J = optimum.cost([0.9 * xi, xi, 1.1 * xi], N, gamma, X0)
+    J = optimum.cost(Params(N, 1.0, gamma, X0), xi0=[0.9 * xi, xi, 1.1 * xi])
     assert J[1] < 1e-20 and J[0] > 1e-4 and J[2] > 1e-4
+    assert optimum.cost(Params(N, xi, gamma, X0)) < 1e-20
     # a single root at Omega_c (Delta < 0), given by eq. 44 (p > 0, as Appendix B's asinh
     # and sqrt(p) assume; the printed constraint p < 0 would select eq. 43 and has no solution)
     p = Params(N, xi, gamma, X0)
@@ -51,53 +53,93 @@ def test_optimal_damping_puts_the_peak_at_the_invariant_point_eq48():
 
 
 def test_optimal_damping_agrees_with_brute_force_minimum_peak():
-    N, gamma, X0 = 3.0, -0.1, 1.0
-    xi = optimum.optimal_damping(N, gamma, X0)
+    p = Params(3.0, 1.0, -0.1, 1.0)
+    xi = optimum.optimal_damping(p)
     grid = np.linspace(0.3, 0.7, 201)
-    best, pk = optimum.optimal_damping_bruteforce(N, gamma, X0, grid, np.linspace(0.05, 6.0, 6001))
+    best, pk = optimum.optimal_damping_bruteforce(np.linspace(0.05, 6.0, 6001), p, grid)
     assert abs(best - xi) <= grid[1] - grid[0]
-    _, Zc = optimum.invariant_point(Params(N, xi, gamma, X0))
+    _, Zc = optimum.invariant_point(p.replace(xi0=xi))
     assert pk >= Zc * (1 - 1e-6) and pk == pytest.approx(Zc, rel=1e-4)
 
 
 def test_optimal_damping_in_the_linear_limit_minimises_the_relative_transmissibility_peak():
     for N in [1.0, 3.0, 8.0]:
-        xi = optimum.optimal_damping(N, 0.0, 1.0)
+        p = Params(N, 1.0, 0.0, 1.0)
+        xi = optimum.optimal_damping(p)
         assert xi == pytest.approx(N / np.sqrt(2 * (N + 1) * (N + 2)), rel=1e-14)
         W = np.linspace(0.05, 2 * np.sqrt(N + 1), 8001)
         grid = np.linspace(0.8 * xi, 1.2 * xi, 81)
-        peaks = [np.max(np.abs(linear.relative_transmissibility(W, N, x))) for x in grid]
+        peaks = np.max(np.abs(linear.relative_transmissibility(W[None, :], p, xi0=grid[:, None])), axis=1)
         assert abs(grid[int(np.argmin(peaks))] - xi) <= grid[1] - grid[0]
 
 
 def test_fig16_band_of_damping_without_jumps_contains_the_optimum():
     N, gamma, X0 = 3.0, -0.1, 1.0
+    p = Params(N, 1.0, gamma, X0)
     W = np.geomspace(0.05, 20.0, 2000)
     xi = np.geomspace(1e-2, 20.0, 120)
-    lo, hi = optimum.jump_free_range(N, gamma, X0, W, xi)
-    assert lo < optimum.optimal_damping(N, gamma, X0) < hi
+    lo, hi = optimum.jump_free_range(W, p, xi)
+    assert lo < optimum.optimal_damping(p) < hi
     # inside the band one root everywhere; just outside, a three-root (jump) region
     assert np.all(hbm.response(W, Params(N, np.sqrt(lo * hi), gamma, X0)).n_roots == 1)
     below = xi[xi < lo].max()
     above = xi[xi > hi].min()
     assert np.any(hbm.response(W, Params(N, below, gamma, X0)).n_roots == 3)
     assert np.any(hbm.response(W, Params(N, above, gamma, X0)).n_roots == 3)
-    sign = optimum.discriminant_map(W, xi, N, gamma, X0)
+    sign = optimum.discriminant_map(W, p, xi)
     assert sign.shape == (xi.size, W.size)
+    # row i is the sign of eq. 42 at xi[i]: three roots (+1) exactly where a jump region is
+    for i in (0, int(np.argmin(np.abs(xi - lo))), xi.size - 1):
+        q = p.replace(xi0=xi[i])
+        np.testing.assert_array_equal(sign[i], np.sign(hbm.discriminant(W, q)))
+        assert np.array_equal(sign[i] > 0, hbm.response(W, q).n_roots == 3)
 
 
 @pytest.mark.parametrize(
     "call, name",
     [
         (lambda: optimum.invariant_point(Params(3.0, 1.0, 10.0)), "gamma"),
-        (lambda: optimum.optimal_damping(3.0, -2.0, 1.0), "gamma"),
-        (lambda: optimum.optimal_damping(-3.0, -0.1, 1.0), "N"),
-        (lambda: optimum.optimal_damping(3.0, -0.1, 0.0), "X0"),
-        (lambda: optimum.optimal_damping(3.0, "x", 1.0), "gamma"),
-        (lambda: optimum.cost([0.5, -1.0], 3.0, -0.1, 1.0), "xi0"),
-        (lambda: optimum.peak([0.5], 3.0, -0.1, 1.0, [0.0, 1.0]), "Omega"),
+        (lambda: optimum.optimal_damping(Params(3.0, 1.0, -2.0, 1.0)), "gamma"),
+        (lambda: optimum.optimal_damping((3.0, -0.1, 1.0)), "p"),
+        (lambda: optimum.invariant_point(None), "p"),
+        (lambda: optimum.cost(FIG17, xi0=[0.5, -1.0]), "xi0"),
+        (lambda: optimum.cost(FIG17, xi0=np.nan), "xi0"),
+        (lambda: optimum.cost("FIG17"), "p"),
+        (lambda: optimum.peak([0.0, 1.0], FIG17), "Omega"),
+        (lambda: optimum.peak([0.5, 1.0], FIG17, xi0=[0.5, 0.0]), "xi0"),
+        (lambda: optimum.peak([0.5, 1.0], 3.0, xi0=0.5), "p"),
+        (lambda: optimum.discriminant_map([0.5, 1.0], FIG17, [0.1, -0.1]), "xi0"),
+        (lambda: optimum.discriminant_map([0.5, -1.0], FIG17, [0.1]), "Omega"),
+        (lambda: optimum.discriminant_map([0.5, 1.0], {"N": 3.0}, [0.1]), "p"),
+        (lambda: optimum.jump_free_range([0.5, 1.0], FIG17, [0.1, "x"]), "xi0"),
+        (lambda: optimum.optimal_damping_bruteforce([0.5, 1.0], FIG17, [np.inf]), "xi0"),
     ],
 )
 def test_bad_input_raises_valueerror_naming_the_parameter(call, name):
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()
+
+
+def test_the_xi0_argument_of_cost_and_peak_is_p_replace_xi0_point_for_point():
+    W = np.linspace(0.05, 6.0, 601)
+    xi = np.array([[0.05, 0.3], [0.456, 2.0]])
+    J = optimum.cost(FIG17, xi0=xi)
+    pk = optimum.peak(W, FIG17, xi0=xi)
+    assert J.shape == pk.shape == xi.shape
+    for i, x in np.ndenumerate(xi):
+        q = FIG17.replace(xi0=x)
+        assert J[i] == optimum.cost(q)
+        assert pk[i] == optimum.peak(W, q) == np.nanmax(hbm.amplitudes(W, q))
+    # xi0=None is p.xi0
+    assert optimum.cost(FIG17) == optimum.cost(FIG17, xi0=FIG17.xi0)
+    assert optimum.peak(W, FIG17) == optimum.peak(W, FIG17, xi0=FIG17.xi0)
+    # the brute force picks the grid point of the lowest peak
+    best, Zp = optimum.optimal_damping_bruteforce(W, FIG17, xi)
+    assert (best, Zp) == (float(xi.flat[np.argmin(pk)]), float(pk.min()))
+
+
+def test_invariant_point_and_optimum_do_not_depend_on_p_xi0():
+    for xi0 in (1e-3, 0.5, 100.0):
+        q = FIG17.replace(xi0=xi0)
+        assert optimum.invariant_point(q) == optimum.invariant_point(FIG17)
+        assert optimum.optimal_damping(q) == optimum.optimal_damping(FIG17)

@@ -1,4 +1,4 @@
-"""Periodic orbits by shooting and continuation (zener.periodic, csrc/periodic.c)."""
+"""Periodic orbits by shooting and continuation (zener.periodic, csrc/shoot.c)."""
 import numpy as np
 import pytest
 
@@ -17,12 +17,12 @@ def paper_branch():
 def test_linear_orbit_matches_eq6():
     W = np.geomspace(0.1, 100.0, 9)
     r = periodic.solve(W, LINEAR)
-    assert np.all(r.status == "converged")
-    T = np.abs(linear.transmissibility(W, LINEAR.N, LINEAR.xi0))
+    assert np.all(r.status == "ok")
+    T = np.abs(linear.transmissibility(W, LINEAR))
     np.testing.assert_allclose(r.X, T, rtol=1e-9, atol=0)
     np.testing.assert_allclose(r.X_h[:, 0], T, rtol=1e-9, atol=0)
     assert np.all(r.X_h[:, 1:] < 1e-9 * T[:, None])  # a linear orbit has no higher harmonics
-    Zr = np.abs(linear.relative_transmissibility(W, LINEAR.N, LINEAR.xi0))
+    Zr = np.abs(linear.relative_transmissibility(W, LINEAR))
     np.testing.assert_allclose(r.Z, Zr, rtol=1e-9, atol=0)
 
 
@@ -81,7 +81,7 @@ def test_middle_branch_absent_outside_fold_region():
 
 def test_continuation_folds_at_tangent_sign_change(paper_branch):
     b = paper_branch
-    assert b.status == "converged"
+    assert b.status == "ok"
     assert b.Omega[0] == pytest.approx(0.3) and b.Omega[-1] == pytest.approx(3.0)
     folds = b.folds
     assert len(folds.Omega) == 2 and np.all(folds.located)
@@ -107,7 +107,7 @@ def test_continuation_folds_at_tangent_sign_change(paper_branch):
 
 def test_continuation_down_finds_the_same_folds(paper_branch):
     down = periodic.continuation(PAPER, (0.3, 3.0), direction="down")
-    assert down.status == "converged" and down.Omega[-1] == pytest.approx(0.3)
+    assert down.status == "ok" and down.Omega[-1] == pytest.approx(0.3)
     np.testing.assert_allclose(np.sort(down.folds.Omega), np.sort(paper_branch.folds.Omega),
                                rtol=1e-8)
 
@@ -115,7 +115,7 @@ def test_continuation_down_finds_the_same_folds(paper_branch):
 def test_continuation_follows_a_growing_hardening_branch():
     # amplitude and x'' grow along the branch; the arclength must still advance in Omega
     b = periodic.continuation(PAPER.replace(gamma=0.5), (0.1, 20.0), max_points=5000)
-    assert b.status == "converged" and b.Omega[-1] == pytest.approx(20.0)
+    assert b.status == "ok" and b.Omega[-1] == pytest.approx(20.0)
     assert np.all(np.diff(b.Omega) > 0) and len(b.folds.Omega) == 0
 
 
@@ -124,7 +124,7 @@ def test_period_doubling_flagged_where_a_multiplier_crosses_minus_one():
     # stability through mu = -1 as well as through folds
     b = periodic.continuation(zener.Params(N=1.0, xi0=0.1, gamma=-0.3), (0.3, 1.5),
                               max_points=5000)
-    assert b.status == "converged"
+    assert b.status == "ok"
     pd = b.special.select("period_doubling")
     assert len(pd.Omega) >= 2
 
@@ -178,7 +178,7 @@ def test_solve_bad_input_raises(kwargs, name):
 @pytest.mark.parametrize("kwargs, name", [
     (dict(Omega_range=(2.0, 1.0)), "Omega_range"),
     (dict(Omega_range=(0.0, 1.0)), "Omega_range"),
-    (dict(start=5.0), "start"),
+    (dict(Omega_start=5.0), "Omega_start"),
     (dict(direction="sideways"), "direction"),
     (dict(ds=1.0, ds_max=0.1), "ds"),
     (dict(max_points=1), "max_points"),
@@ -194,3 +194,23 @@ def test_continuation_bad_input_raises(kwargs, name):
 def test_params_must_be_params():
     with pytest.raises(ValueError, match="p must be"):
         periodic.solve(1.0, {"N": 3})
+
+
+# Fig. 18(a) grid, recorded with the code before the consolidation of issue 10
+# (/work/baseline/before.npz): shooting and continuation must give the same bits.
+FIG18_GRID = np.geomspace(0.1, 100.0, 200)
+SHOOT_LOWER_X = {0: "0x1.0295a107845a8p+0", 60: "0x1.07712d5bec809p+1",
+                 75: "0x1.96d63bbd2e063p-1", 90: "0x1.fcd39a19d2ff1p-3",
+                 120: "0x1.68113c5dcba74p-5"}
+FOLD_OMEGA = ("0x1.72a82d41b27b6p-1", "0x1.3911907a887e7p-1")
+FOLD_LAST_INDEX = 160   # the second fold lies between branch points 160 and 161
+
+
+def test_shooting_and_folds_are_bitwise_those_of_before_the_consolidation():
+    idx = list(SHOOT_LOWER_X)
+    r = periodic.solve(FIG18_GRID[idx], PAPER)
+    assert [x.hex() for x in r.X] == list(SHOOT_LOWER_X.values())
+    # the branch up to just past its second fold is the start of the whole Fig. 18 trace
+    b = periodic.continuation(PAPER, (0.1, 100.0), max_points=FOLD_LAST_INDEX + 2)
+    assert b.status == "full"
+    assert tuple(x.hex() for x in b.folds.Omega) == FOLD_OMEGA

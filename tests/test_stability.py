@@ -64,7 +64,7 @@ def test_boundary_curves_enclose_exactly_the_unstable_grid_points(p):
 @pytest.mark.parametrize("p", [SOFT, HARD])
 def test_boundary_meets_the_traced_response_where_its_tangent_is_vertical(p):
     ds = 2e-3
-    W, Z = hbm.trace(p, Omega_max=2.0, ds=ds)
+    W, Z = hbm.trace(p, (1e-2, 2.0), ds=ds)
     dW = np.diff(W)
     turn = np.nonzero(dW[:-1] * dW[1:] < 0)[0] + 1
     assert turn.size == 2
@@ -110,7 +110,7 @@ def test_light_and_heavy_damping_boundaries_are_the_limits_of_eq38():
     for xi0, damping in [(1e-7, "low"), (1e7, "high")]:
         p = Params(3.0, xi0, -0.1)
         lo, hi = stability.boundary(W, p)
-        ub, ui = stability.limit_boundaries(W, 3.0, -0.1, damping)
+        ub, ui = stability.limit_boundaries(W, p, damping)
         ok = np.isfinite(lo) & np.isfinite(ui) & np.isfinite(ub)
         assert ok.sum() > 50
         np.testing.assert_allclose(lo[ok], ui[ok], rtol=1e-4)
@@ -130,11 +130,16 @@ def test_linear_system_has_no_instability():
         (lambda: stability.determinant(-1.0, 1.0, SOFT), "Omega"),
         (lambda: stability.determinant(1.0, -1.0, SOFT), "U"),
         (lambda: stability.boundary(np.nan, SOFT), "Omega"),
-        (lambda: stability.limit_boundaries(1.0, 3.0, 0.0, "low"), "gamma"),
-        (lambda: stability.limit_boundaries(1.0, -3.0, 0.1, "low"), "N"),
-        (lambda: stability.limit_boundaries(1.0, 3.0, 0.1, "medium"), "damping"),
+        (lambda: stability.determinant(1.0, [0.5, np.inf], SOFT), "U"),
+        (lambda: stability.determinant(1.0, 1.0, (3.0, 0.1, -0.1)), "p"),
+        (lambda: stability.unstable(1.0, 1.0, None), "p"),
+        (lambda: stability.boundary(1.0, "SOFT"), "p"),
+        (lambda: stability.limit_boundaries(1.0, SOFT.replace(gamma=0.0), "low"), "gamma"),
+        (lambda: stability.limit_boundaries(-1.0, SOFT, "low"), "Omega"),
+        (lambda: stability.limit_boundaries(1.0, 3.0, "low"), "p"),
+        (lambda: stability.limit_boundaries(1.0, SOFT, "medium"), "damping"),
     ],
 )
 def test_bad_input_raises_valueerror_naming_the_parameter(call, name):
-    with pytest.raises(ValueError, match=name):
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()

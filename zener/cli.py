@@ -24,10 +24,9 @@ Subcommands:
   figures  draw all of them into a directory
   grid     sweep the product of frequencies and parameter ranges, locally or
            on a Dask cluster, into a resumable Zarr store
-  bench    time the engine against SciPy, pygslodeiv2 and an inlined RKF45
-           on the Fig. 18 sweep (needs the source checkout's bench/)
 
-Run 'zener SUBCOMMAND --help' for the options of each.
+Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
+source checkout with 'make bench' (see bench/README.md there).
 """
 
 SWEEP_EPILOG = """\
@@ -116,7 +115,6 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(run=run_sweep)
     add_figure_parsers(sub)
     add_grid_parser(sub)
-    add_bench_parser(sub)
     return parser
 
 
@@ -187,11 +185,12 @@ def _check_figure_path(path: str) -> Path:
 def _draw(number: int, out: Path, progress: bool, exact: bool = False, csv=None) -> None:
     """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement
     and, with ``csv``, writes its sweeps."""
-    from . import figures
-    plt = figures._plt()
+    from . import compare, figures
+    from ._plotting import pyplot
+    plt = pyplot()
     if number == 18:
-        data = [figures.fig18_data(g, progress=progress, exact=exact)
-                for g in figures.FIG18_GAMMAS]
+        data = [compare.fig18_data(p, progress=progress, exact=exact)
+                for p in compare.FIG18_PARAMS]
         fig = figures.fig18(data=data)
         for d in data:
             print(format_agreement(d))
@@ -211,7 +210,7 @@ def _draw(number: int, out: Path, progress: bool, exact: bool = False, csv=None)
 
 def format_agreement(data) -> str:
     """Fig. 18 panel: engine against HBM by frequency band, as text."""
-    from .figures import fig18_agreement
+    from .compare import fig18_agreement
     r, p = data.sweep, data.params
     lines = [f"Fig. 18, gamma = {p.gamma:g}: {r.summary()}",
              "  |X_rkf45 / X_HBM - 1| where HBM is single-valued:"]
@@ -225,10 +224,10 @@ def format_agreement(data) -> str:
 def format_folds(data) -> str:
     """Extended Fig. 18 panel: jump frequencies by shooting, HBM and the up/down sweeps."""
     from . import hbm
-    from .figures import hysteresis_range
+    from .compare import hysteresis_range
     W = data.sweep.Omega
     exact = ", ".join(f"{w:.6g}" for w in data.exact.folds.Omega) or "none"
-    hb = ", ".join(f"{w:.6g}" for w in hbm.folds(data.params, W.min(), W.max())[0]) or "none"
+    hb = ", ".join(f"{w:.6g}" for w in hbm.folds(data.params, (W.min(), W.max()))[0]) or "none"
     apart = hysteresis_range(data)
     sweeps = (f"up and down differ on Omega {apart.min():.4g}-{apart.max():.4g} "
               f"({apart.size} grid points)") if apart.size else "up and down agree everywhere"
@@ -407,32 +406,6 @@ def run_grid(args) -> int:
           f"{status.size} points: {counts}; {a['wall_time']:.2f} s")
     print(f"wrote {args.out}")
     return 0
-
-
-# ---------------------------------------------------------------- zener bench
-
-BENCH_SCRIPT = Path(__file__).resolve().parent.parent / "bench" / "bench_sweep.py"
-
-
-def add_bench_parser(sub) -> None:
-    """The ``zener bench`` subcommand: every argument goes to bench/bench_sweep.py."""
-    # no prefix characters: --help, --full, ... are all passed on, not parsed here
-    s = sub.add_parser("bench", add_help=False, prefix_chars="\0",
-                       help="benchmark the engine against its peers (bench/bench_sweep.py)")
-    s.add_argument("bench_args", nargs=argparse.REMAINDER)
-    s.set_defaults(run=run_bench)
-
-
-def run_bench(args) -> int:
-    if not BENCH_SCRIPT.is_file():
-        raise ValueError(f"{BENCH_SCRIPT} not found: the benchmark lives in the source "
-                         "checkout, not in the installed package; run it from a clone "
-                         "installed with 'pip install -e .'")
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("zener_bench_sweep", BENCH_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main(args.bench_args)
 
 
 def main(argv=None) -> int:

@@ -1,55 +1,41 @@
 """Python face of the C sweep engine: eq. 18 integrated by GSL, whole frequency grids at once.
 
-The physics lives in the C core (``csrc/``); this module validates input,
-hands NumPy buffers to ``zener._core`` (cffi, the GIL released for the call),
-shows progress, turns Ctrl-C into a clean cancel, and wraps the results.
+The physics lives in the C core (``csrc/``) and its Python side in
+:mod:`zener._binding`; this module checks the arguments, runs the sweep with
+progress and Ctrl-C, and wraps the results.
 """
 from __future__ import annotations
 
 import math
 import os
-import threading
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._core import ffi, lib
-from .params import Params, check_finite, check_positive
+from . import _binding, _checks
+from ._binding import COORDINATES, METHODS, STATUSES, ffi, lib
+from .params import Params
 
 __all__ = ["sweep", "simulate", "SweepResult", "TimeSeries", "METHODS", "COORDINATES",
-           "STATUSES"]
+           "STATUSES", "DIRECTIONS"]
 
-METHODS = ("rkf45", "rkck", "rk8pd", "rk4", "rk2")
-COORDINATES = {"absolute": lib.ZENER_ABSOLUTE, "relative": lib.ZENER_RELATIVE}
-STATUSES = tuple(ffi.string(lib.zener_status_name(i)).decode()
-                 for i in range(lib.ZENER_NO_MEMORY + 1))
-
-_C_DEFAULTS = ffi.new("zener_settings *")
-lib.zener_settings_default(_C_DEFAULTS)
-T_END = _C_DEFAULTS.t_end            # paper: 600 units of nondimensional time
-WINDOW = _C_DEFAULTS.window          # paper: the last 10 %
-RTOL = _C_DEFAULTS.rtol
-ATOL = _C_DEFAULTS.atol              # in units of X0
-MAX_STEPS = _C_DEFAULTS.max_steps
-ESCAPE_FACTOR = _C_DEFAULTS.escape_factor
+T_END = _binding.SWEEP_DEFAULTS.t_end            # paper: 600 units of nondimensional time
+WINDOW = _binding.SWEEP_DEFAULTS.window          # paper: the last 10 %
+RTOL = _binding.SWEEP_DEFAULTS.rtol
+ATOL = _binding.SWEEP_DEFAULTS.atol              # in units of X0
+MAX_STEPS = _binding.SWEEP_DEFAULTS.max_steps
+ESCAPE_FACTOR = _binding.SWEEP_DEFAULTS.escape_factor
 SAMPLES_PER_PERIOD = 64              # simulate(): default sampling of the time series
-PROGRESS_POLL_S = 0.1                # how often the waiting thread looks at the C counter
 
-DIRECTIONS = (None, "up", "down")
+#: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
+DIRECTIONS = (None,) + _binding.DIRECTIONS
 
-_POINT_FIELDS = ("X", "Z", "X_h1", "beta_h1", "periods", "settling", "t_settled", "steps",
-                 "status")
-_POINT_DTYPE = np.dtype({
-    "names": list(_POINT_FIELDS),
-    "formats": [np.float64] * 7 + [np.dtype(f"i{ffi.sizeof('long')}"), np.intc],
-    "offsets": [ffi.offsetof("zener_point", f) for f in _POINT_FIELDS],
-    "itemsize": ffi.sizeof("zener_point"),
-})
+_POINT_FIELDS = _binding.POINT.names   # per-point results, in the C struct's (and the CSV's) order
 
 
 @dataclass(frozen=True)
-class SweepResult:
+class SweepResult(_binding.StatusMask):
     """Steady state of eq. 18 at each frequency of a sweep.
 
     Attributes
@@ -99,11 +85,6 @@ class SweepResult:
     settings: dict = field(repr=False)
     wall_time: float = 0.0
 
-    @property
-    def ok(self) -> np.ndarray:
-        """Boolean mask of the points whose results are valid."""
-        return self.status == "ok"
-
     def counts(self) -> dict:
         """Number of points per status, in the order of ``STATUSES``."""
         return {s: int(np.count_nonzero(self.status == s)) for s in STATUSES
@@ -128,10 +109,9 @@ class SweepResult:
         tmp = f"{os.fspath(path)}.part"
         with open(tmp, "w", encoding="utf-8") as f:
             f.write("\n".join("# " + h for h in header[:-1]) + "\n" + header[-1] + "\n")
+            reals = [getattr(self, name) for name in ("Omega",) + _POINT_FIELDS[:-2]]
             for i in range(len(self.Omega)):
-                nums = [self.Omega[i], self.X[i], self.Z[i], self.X_h1[i], self.beta_h1[i],
-                        self.periods[i], self.settling[i], self.t_settled[i]]
-                f.write(",".join(f"{v:.17g}" for v in nums) +
+                f.write(",".join(f"{v[i]:.17g}" for v in reals) +
                         f",{int(self.steps[i])},{self.status[i]}\n")
         os.replace(tmp, path)
 
@@ -164,123 +144,6 @@ class TimeSeries:
     Z: float
     status: str
     steps: int
-
-
-def _check_omega(Omega) -> np.ndarray:
-    try:
-        W = np.array(Omega, dtype=np.float64, ndmin=1)
-    except (TypeError, ValueError):
-        raise ValueError(f"Omega must be an array of real numbers, got {Omega!r}") from None
-    if W.ndim != 1:
-        raise ValueError(f"Omega must be a scalar or 1-D array, got shape {W.shape}")
-    if W.size == 0:
-        raise ValueError("Omega must hold at least one frequency, got an empty array")
-    bad = ~(np.isfinite(W) & (W > 0))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"Omega must be finite and > 0, got Omega[{i}] = {W[i]!r}")
-    return np.ascontiguousarray(W)
-
-
-def _settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates,
-              settle=None):
-    """Validated settings as (dict for the result, filled zener_settings)."""
-    t_end = check_positive("t_end", t_end)
-    window = check_finite("window", window)
-    if not 0.0 < window <= 1.0:
-        raise ValueError(f"window must be in (0, 1], got {window!r}")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    rtol = check_positive("rtol", rtol)
-    atol = check_positive("atol", atol)
-    h0 = 0.0 if h0 is None else check_positive("h0", h0)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
-            or max_steps <= 0:
-        raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
-    escape_factor = check_finite("escape_factor", escape_factor)
-    if escape_factor <= 1.0:
-        raise ValueError(f"escape_factor must be > 1, got {escape_factor!r}")
-    if coordinates not in COORDINATES:
-        raise ValueError(f"coordinates must be one of {', '.join(COORDINATES)}; "
-                         f"got {coordinates!r}")
-    settle = 0.0 if settle is None else check_positive("settle", settle)
-    c = ffi.new("zener_settings *")
-    lib.zener_settings_default(c)
-    c.settle_tol = settle
-    c.t_end, c.window, c.method = t_end, window, METHODS.index(method)
-    c.rtol, c.atol, c.h0, c.max_steps = rtol, atol, h0, int(max_steps)
-    c.escape_factor, c.coordinates = escape_factor, COORDINATES[coordinates]
-    settings = dict(t_end=t_end, window=window, method=method, rtol=rtol, atol=atol,
-                    h0=None if h0 == 0.0 else h0, max_steps=int(max_steps),
-                    escape_factor=escape_factor, coordinates=coordinates,
-                    settle=None if settle == 0.0 else settle)
-    return settings, c
-
-
-def _check_params(p) -> Params:
-    if not isinstance(p, Params):
-        raise ValueError(f"p must be a zener.Params, got {type(p).__name__}")
-    return p
-
-
-def _c_params(p: Params):
-    c = ffi.new("zener_params *")
-    c.N, c.xi0, c.gamma, c.X0 = p.N, p.xi0, p.gamma, p.X0
-    return c
-
-
-def _c_initial_state(y0):
-    if y0 is None:
-        return ffi.NULL, None
-    v = np.array(y0, dtype=np.float64).ravel()
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"y0 must be three finite numbers (z, z', z'') at tau = 0, got {y0!r}")
-    return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
-
-
-def _check_threads(threads) -> int:
-    if threads is None:
-        return 0  # the C core takes every online core
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-    return int(threads)
-
-
-def _run(call, total: int, progress: bool, cancel, desc: str) -> int:
-    """Run ``call(zener_progress *)`` in a thread (the GIL is released inside
-    the C call) while this thread shows progress and watches for Ctrl-C.
-
-    On KeyboardInterrupt the C core is told to stop, which it does within about
-    a thousand steps; the worker is joined, then the interrupt re-raised.
-    ``cancel`` (a ``threading.Event``) stops it the same way without raising.
-    """
-    ctl = ffi.new("zener_progress *")
-    outcome = {}
-
-    def work():
-        outcome["rc"] = call(ctl)
-
-    worker = threading.Thread(target=work, name="zener-sweep", daemon=True)
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
-    worker.start()
-    try:
-        while worker.is_alive():
-            worker.join(PROGRESS_POLL_S)
-            if cancel is not None and cancel.is_set():
-                ctl.cancel = 1
-            if bar is not None:
-                bar.update(ctl.done - bar.n)
-    except BaseException:
-        ctl.cancel = 1
-        worker.join()
-        raise
-    finally:
-        if bar is not None:
-            bar.close()
-    return outcome["rc"]
 
 
 def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
@@ -357,22 +220,20 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     Eqs. 11-12 (initial state) and 18 (the ODE) of the source paper; Section 7
     (600 time units, last 10 %, rkf45).
     """
-    W = _check_omega(Omega)
-    p = _check_params(p)
-    settings, c_settings = _settings(t_end, window, method, rtol, atol, h0, max_steps,
-                                     escape_factor, coordinates, settle)
-    c_y0, y0_used = _c_initial_state(y0)
-    n_threads = _check_threads(threads)
-    if direction not in DIRECTIONS:
-        raise ValueError(f"direction must be None, 'up' or 'down'; got {direction!r}")
+    W = _checks.frequencies(Omega)
+    p = _checks.params(p)
+    settings, c_settings = _binding.sweep_settings(t_end, window, method, rtol, atol, h0,
+                                                   max_steps, escape_factor, coordinates, settle)
+    c_y0, y0_used = _binding.initial_state(y0)
+    n_threads = _checks.threads(threads)
+    direction = _checks.choice("direction", direction, DIRECTIONS)
     settings.update(y0=y0_used, direction=direction, threads=threads)
-    c_params = _c_params(p)
+    c_params = _binding.c_params(p)
     points = ffi.new("zener_point[]", len(W))
     order = np.arange(len(W)) if direction is None else np.argsort(W, kind="stable")
     if direction == "down":
         order = order[::-1]
-    W_run = np.ascontiguousarray(W[order])
-    c_W = ffi.from_buffer("double[]", W_run)
+    c_W = ffi.from_buffer("double[]", np.ascontiguousarray(W[order]))
     if direction is None:
         def call(ctl):
             return lib.zener_sweep(c_params, c_settings, len(W), c_W, c_y0, n_threads, points, ctl)
@@ -381,18 +242,18 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
             return lib.zener_sweep_sequential(c_params, c_settings, len(W), c_W, c_y0, points, ctl)
 
     start = time.perf_counter()
-    _run(call, len(W), progress, cancel, "sweep" if direction is None else f"sweep {direction}")
+    _binding.run(call, len(W), progress, cancel,
+                 "sweep" if direction is None else f"sweep {direction}")
     wall = time.perf_counter() - start
 
-    rec = np.empty(len(W), dtype=_POINT_DTYPE)
-    rec[order] = np.frombuffer(ffi.buffer(points), dtype=_POINT_DTYPE)
-    status = np.array(STATUSES + ("unknown",), dtype=object)[
-        np.clip(rec["status"], 0, len(STATUSES))].astype(str)
+    rec = np.empty(len(W), dtype=_binding.POINT)
+    rec[order] = _binding.records(points, _binding.POINT)
     return SweepResult(Omega=W, X=rec["X"], Z=rec["Z"], X_h1=rec["X_h1"],
                        beta_h1=rec["beta_h1"], periods=rec["periods"],
                        settling=rec["settling"], t_settled=rec["t_settled"],
                        steps=rec["steps"].astype(np.int64),
-                       status=status, params=p, settings=settings, wall_time=wall)
+                       status=_binding.status_names(rec["status"]), params=p, settings=settings,
+                       wall_time=wall)
 
 
 def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
@@ -428,17 +289,13 @@ def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
     ----------
     Eqs. 2 and 11-12 (x1), 18 (the ODE) of the source paper.
     """
-    W = check_positive("Omega", Omega)
-    p = _check_params(p)
-    _, c_settings = _settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor,
-                              coordinates)
-    c_y0, _ = _c_initial_state(y0)
+    W = _checks.positive("Omega", Omega)
+    p = _checks.params(p)
+    _, c_settings = _binding.sweep_settings(t_end, window, method, rtol, atol, h0, max_steps,
+                                            escape_factor, coordinates)
+    c_y0, _ = _binding.initial_state(y0)
     if t is None:
-        if isinstance(samples_per_period, bool) or not isinstance(samples_per_period,
-                                                                  (int, np.integer)) \
-                or samples_per_period < 2:
-            raise ValueError(f"samples_per_period must be an integer >= 2, "
-                             f"got {samples_per_period!r}")
+        samples_per_period = _checks.integer("samples_per_period", samples_per_period, 2)
         n = max(2, int(math.ceil(t_end * W / (2 * math.pi) * samples_per_period)) + 1)
         ts = np.linspace(0.0, float(t_end), n)
     else:
@@ -449,12 +306,12 @@ def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
         ts = np.ascontiguousarray(ts)
     x, z, x1 = (np.empty_like(ts) for _ in range(3))
     out = ffi.new("zener_point *")
-    c_params = _c_params(p)
+    c_params = _binding.c_params(p)
     buf = [ffi.from_buffer("double[]", a) for a in (ts, x, z, x1)]
-    _run(lambda ctl: lib.zener_simulate(c_params, c_settings, W, c_y0, len(ts), *buf, out,
-                                        ctl),
-         1, False, None, "simulate")
+    _binding.run(lambda ctl: lib.zener_simulate(c_params, c_settings, W, c_y0, len(ts), *buf,
+                                                out, ctl),
+                 1, False, None, "simulate")
     X0 = p.X0
     return TimeSeries(Omega=W, t=ts, x=X0 * x, z=X0 * z, x1=X0 * x1,
                       x0=X0 * np.cos(W * ts), X=out.X, Z=out.Z,
-                      status=STATUSES[out.status], steps=int(out.steps))
+                      status=str(_binding.status_names(out.status)), steps=int(out.steps))

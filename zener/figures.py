@@ -1,10 +1,14 @@
 """The paper's figures 2-18, each from one function returning a matplotlib Figure.
 
+Drawing only: the analysis each figure shows comes from the analytic modules
+(linear, hbm, stability, optimum) and, for Fig. 18, from :mod:`zener.compare`.
 Every function defaults to the parameters of its figure's caption; where the
-caption leaves a value out, the docstring says which was taken and why.
-Unstable harmonic-balance branches (eq. 38 negative) are dashed throughout.
-Fig. 18 is the meeting point of the two halves of the project: C-engine dots
-(eq. 18 integrated by GSL rkf45) on harmonic-balance curves.
+caption leaves a value out, the docstring says which was taken and why.  The
+functions take the caption's parameters as keywords (N, xi0, gamma, X0), a
+sequence where the panels or curves scan one of them.  Unstable
+harmonic-balance branches (eq. 38 negative) are dashed throughout.  Fig. 18 is
+the meeting point of the two halves of the project: C-engine dots (eq. 18
+integrated by GSL rkf45) on harmonic-balance curves.
 
 References
 ----------
@@ -12,45 +16,19 @@ Figs. 2-18 of the source paper.
 """
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
-
 import numpy as np
 
-from . import engine, hbm, linear, optimum, periodic, stability
+from . import compare, hbm, linear, optimum, stability
+from ._plotting import pyplot
+from .compare import FIG18_GAMMAS, FIG18_XI0, Fig18Data
 from .params import Params
 
-__all__ = ["FIGURES", "figure", "Fig18Data", "fig18_data", "fig18_agreement",
-           "hysteresis_range"] + [f"fig{n}" for n in range(2, 19)]
-
-#: Frequency grid of Fig. 18 (Section 7: 0.1 to 100).
-FIG18_OMEGA = np.geomspace(0.1, 100.0, 200)
-#: Fig. 18 caption gives N and gamma only; xi0 = 0.1 and X0 = 1 are the values of
-#: Figs. 5(a)-8, the paper's reference case.
-FIG18_XI0 = 0.1
-FIG18_GAMMAS = (-0.1, 0.01)
-#: A point counts as settled when the peak changed less than this between the
-#: two halves of the window.
-SETTLED = 1e-3
-#: Fig. 18's honest check: the engine peak against the stable HBM branch, where
-#: HBM is single-valued and Omega > 2 (HBM drops the higher harmonics).
-FIG18_AGREEMENT_OMEGA = 2.0
-FIG18_BANDS = ((0.1, 1.0), (1.0, 2.0), (2.0, 10.0), (10.0, 100.0))
+__all__ = ["FIGURES", "figure"] + [f"fig{n}" for n in range(2, 19)]
 
 LINEAR_STYLE = dict(color="0.35", lw=0.9, label="linear Zener (eq. 6)")
 STABLE_STYLE = dict(lw=1.6, ls="-")
 UNSTABLE_STYLE = dict(lw=1.4, ls="--")
 INVARIANT_STYLE = dict(marker="o", color="red", ms=7, ls="none", zorder=5)
-
-
-def _plt():
-    """pyplot on a non-interactive backend unless one was chosen already."""
-    import matplotlib
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo") and \
-            not matplotlib.is_interactive():
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def _loglog_labels(ax, xlabel=r"$\Omega$", ylabel=None):
@@ -69,11 +47,11 @@ def fig2(N: float = 3.0, xi0=(0.1, 4.0), Omega=None):
     the damper-blocked term ``Omega^2 (N + 1 - Omega^2)^2`` at sqrt(N + 1);
     whichever dominates sets the resonance.
     """
-    plt = _plt()
+    plt = pyplot()
     W = np.geomspace(0.1, 10.0, 800) if Omega is None else np.asarray(Omega, float)
     fig, axes = plt.subplots(1, len(xi0), figsize=(5.2 * len(xi0), 4.2), squeeze=False)
     for ax, xi, tag in zip(axes[0], xi0, "abcdef"):
-        damped, blocked, total = linear.denominator_terms(W, N, xi)
+        damped, blocked, total = linear.denominator_terms(W, Params(N, xi))
         ax.plot(W, damped, label=r"$\alpha^2(1-\Omega^2)^2$")
         ax.plot(W, blocked, label=r"$\Omega^2(N+1-\Omega^2)^2$")
         ax.plot(W, total, "k--", lw=1.2, label="denominator of eq. 6")
@@ -90,11 +68,11 @@ def fig3(N: float = 3.0, Omega=None, xi0=None):
 
     Axes are log10 of Omega, xi0 and |T| (the paper's surface spans decades).
     """
-    plt = _plt()
+    plt = pyplot()
     W = np.geomspace(0.1, 10.0, 160) if Omega is None else np.asarray(Omega, float)
     xi = np.geomspace(0.01, 10.0, 120) if xi0 is None else np.asarray(xi0, float)
     WW, XX = np.meshgrid(W, xi)
-    T = linear.magnitude(WW, N, XX)
+    T = linear.magnitude(WW, Params(N, 1.0), xi0=XX)
     fig = plt.figure(figsize=(7.5, 5.5))
     ax = fig.add_subplot(projection="3d")
     ax.plot_surface(np.log10(WW), np.log10(XX), np.log10(T), cmap="viridis",
@@ -108,21 +86,6 @@ def fig3(N: float = 3.0, Omega=None, xi0=None):
 
 
 # ---------------------------------------------------------------- helpers
-
-def _curves(p: Params, Omega_min: float = 0.1, Omega_max: float = 10.0):
-    """The HBM response curve of ``p`` in order, through its folds, with every quantity.
-
-    Usually one polyline; two when a branch runs off to large amplitude before
-    ``Omega_max`` (a hardening upper branch), the second traced from ``Omega_max`` down.
-    """
-    W, Z = hbm.trace(p, Omega_max=Omega_max, Omega_min=Omega_min)
-    curves = [hbm.response_at(W, Z, p)]
-    Z_end = hbm.amplitudes(np.array([Omega_max]), p)[0, 0]  # lowest root at the far end
-    if W[-1] < Omega_max or not np.isclose(Z[-1], Z_end, rtol=1e-3):
-        W, Z = hbm.trace(p, Omega_max=Omega_max, Omega_min=Omega_min, start="high")
-        curves.append(hbm.response_at(W, Z, p))
-    return curves
-
 
 def _plot_stability(ax, x, y, stable, color, label=None, lw_scale=1.0, legend=True):
     """A curve drawn solid where stable and dashed where not (one legend entry)."""
@@ -153,6 +116,16 @@ def _mark_invariant(ax, Omega_c, Y_c, text):
     ax.plot([Omega_c], [Y_c], **INVARIANT_STYLE, label=text)
 
 
+def _hbm_axes(ax, ylabel, title, ylim=None, fontsize=8, **legend):
+    """Finish log-log axes of HBM curves: labels, limits, title, the dashes' key, legend."""
+    _loglog_labels(ax, ylabel=ylabel)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
+    ax.set_title(title)
+    _unstable_key(ax)
+    ax.legend(fontsize=fontsize, **legend)
+
+
 # ---------------------------------------------------------------- backbones, responses
 
 def fig4(N: float = 3.0, gammas=(-0.1, 0.02), Z_max: float = 8.0):
@@ -162,7 +135,7 @@ def fig4(N: float = 3.0, gammas=(-0.1, 0.02), Z_max: float = 8.0):
     second, ``Omega^2 = N + 1 + 3/4 gamma Z^2``.  The caption gives no gamma
     values; -0.1 and 0.02 are those of Fig. 5.
     """
-    plt = _plt()
+    plt = pyplot()
     Z = np.linspace(1e-3, Z_max, 800)
     fig, axes = plt.subplots(1, len(gammas), figsize=(5.2 * len(gammas), 4.2), squeeze=False)
     for ax, g, tag in zip(axes[0], gammas, "abcd"):
@@ -184,19 +157,16 @@ def fig5(N: float = 3.0, xi0=(0.1, 10.0), gammas=(-0.1, 0.02), X0: float = 1.0):
     """Fig. 5: relative transmissibility Z/X0, N = 3, (a) xi0 = 0.1, (b) xi0 = 10,
     softening gamma = -0.1 (blue, bends left) and hardening 0.02 (red, bends right),
     against the linear model (thin black).  X0 = 1 (not in the caption; Fig. 6's value)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(xi0), figsize=(5.4 * len(xi0), 4.4), squeeze=False)
     W_lin = np.geomspace(0.1, 10.0, 1500)
     for ax, xi, tag in zip(axes[0], xi0, "abcd"):
-        ax.plot(W_lin, np.abs(linear.relative_transmissibility(W_lin, N, xi)), color="k", lw=0.7,
-                label="linear (γ = 0)")
+        ax.plot(W_lin, np.abs(linear.relative_transmissibility(W_lin, Params(N, xi))),
+                color="k", lw=0.7, label="linear (γ = 0)")
         for g, color in zip(gammas, ("tab:blue", "tab:red")):
-            _plot_hbm(ax, _curves(Params(N, xi, g, X0)), lambda r: r.Z_over_X0, color,
+            _plot_hbm(ax, hbm.response_curves(Params(N, xi, g, X0)), lambda r: r.Z_over_X0, color,
                       f"γ = {g:g}")
-        _loglog_labels(ax, ylabel=r"$Z/X_0$")
-        ax.set_title(f"({tag}) $\\xi_0$ = {xi:g}, N = {N:g}, $X_0$ = {X0:g}")
-        _unstable_key(ax)
-        ax.legend(fontsize=8)
+        _hbm_axes(ax, r"$Z/X_0$", f"({tag}) $\\xi_0$ = {xi:g}, N = {N:g}, $X_0$ = {X0:g}")
     fig.tight_layout()
     return fig
 
@@ -205,24 +175,21 @@ def fig6(N: float = 3.0, xi0: float = 0.1, gamma: float = -0.1, X0: float = 1.0)
     """Fig. 6: (a) X/X0 and beta, (b) Z/X0 and theta, gamma = -0.1, xi0 = 0.1, N = 3, X0 = 1;
     the unstable part of the curve dashed.  Phases from atan2 (eqs. 21-22, 28), unwrapped
     along the curve (eqs. 26 and 28 as printed use atan and lose the quadrant)."""
-    plt = _plt()
-    curves = _curves(Params(N, xi0, gamma, X0))
+    plt = pyplot()
+    curves = hbm.response_curves(Params(N, xi0, gamma, X0))
     fig, axes = plt.subplots(2, 2, figsize=(10.5, 7.0), sharex=True)
     for col, (amp, ph, name, phname) in enumerate((
             (lambda r: r.X_over_X0, lambda r: np.unwrap(r.beta), r"$X/X_0$", r"$\beta$ (rad)"),
             (lambda r: r.Z_over_X0, lambda r: np.unwrap(r.theta), r"$Z/X_0$",
              r"$\theta$ (rad)"))):
         _plot_hbm(axes[0, col], curves, amp, "tab:blue", "HBM")
-        _loglog_labels(axes[0, col], ylabel=name)
+        _hbm_axes(axes[0, col], name, f"({'ab'[col]}) γ = {gamma:g}, $\\xi_0$ = {xi0:g}, "
+                                      f"N = {N:g}, $X_0$ = {X0:g}")
         _plot_hbm(axes[1, col], curves, ph, "tab:blue")
         axes[1, col].set_xscale("log")
         axes[1, col].set_xlabel(r"$\Omega$")
         axes[1, col].set_ylabel(phname)
         axes[1, col].grid(alpha=0.25)
-        axes[0, col].set_title(f"({'ab'[col]}) γ = {gamma:g}, $\\xi_0$ = {xi0:g}, "
-                               f"N = {N:g}, $X_0$ = {X0:g}")
-        _unstable_key(axes[0, col])
-        axes[0, col].legend(fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -230,18 +197,15 @@ def fig6(N: float = 3.0, xi0: float = 0.1, gamma: float = -0.1, X0: float = 1.0)
 def fig7(N: float = 3.0, xi0: float = 0.1, gamma: float = -0.1, X0: float = 1.0):
     """Fig. 7: (a) X/X0 (thin) and X1/X0 (thick), (b) Z/X0 (thin) and Z1/X0 (thick),
     same case as Fig. 6.  X1 includes the base term eq. 29 drops (see docs/validation.md)."""
-    plt = _plt()
-    curves = _curves(Params(N, xi0, gamma, X0))
+    plt = pyplot()
+    curves = hbm.response_curves(Params(N, xi0, gamma, X0))
     fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.2))
     for ax, (thin, thick, a, b), tag in zip(axes, (
             (lambda r: r.X_over_X0, lambda r: r.X1_over_X0, r"$X/X_0$", r"$X_1/X_0$"),
             (lambda r: r.Z_over_X0, lambda r: r.Z1_over_X0, r"$Z/X_0$", r"$Z_1/X_0$")), "ab"):
         _plot_hbm(ax, curves, thin, "tab:blue", a, lw_scale=0.6)
         _plot_hbm(ax, curves, thick, "tab:orange", b, lw_scale=1.8)
-        _loglog_labels(ax, ylabel="transmissibility")
-        ax.set_title(f"({tag}) γ = {gamma:g}, $\\xi_0$ = {xi0:g}, N = {N:g}")
-        _unstable_key(ax)
-        ax.legend(fontsize=8)
+        _hbm_axes(ax, "transmissibility", f"({tag}) γ = {gamma:g}, $\\xi_0$ = {xi0:g}, N = {N:g}")
     fig.tight_layout()
     return fig
 
@@ -261,14 +225,14 @@ def fig8(N: float = 3.0, xi0: float = 0.1, gammas=(-0.1, 0.02), X0: float = 1.0)
     """Fig. 8: instability regions (red, eq. 38 < 0) in the (Omega, U) plane, (a) gamma < 0,
     (b) gamma > 0, N = 3, xi0 = 0.1, X0 = 1, with the response curve Z on top: the boundary
     meets it where it has vertical tangents.  gamma = -0.1 and 0.02 as in Fig. 5."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(gammas), figsize=(5.4 * len(gammas), 4.4), squeeze=False)
     W = np.linspace(0.05, 3.0, 500)
     U = np.linspace(0.01, 8.0, 400)
     for ax, g, tag in zip(axes[0], gammas, "ab"):
         p = Params(N, xi0, g, X0)
         _instability_map(ax, p, W, U)
-        _plot_hbm(ax, _curves(p, Omega_min=0.05, Omega_max=3.0), lambda r: r.Z, "tab:blue",
+        _plot_hbm(ax, hbm.response_curves(p, (0.05, 3.0)), lambda r: r.Z, "tab:blue",
                   "response Z (HBM)")
         ax.set_xlim(W[0], W[-1])
         ax.set_ylim(0, U[-1])
@@ -284,12 +248,12 @@ def fig8(N: float = 3.0, xi0: float = 0.1, gammas=(-0.1, 0.02), X0: float = 1.0)
 def fig9(N: float = 3.0, gamma: float = -0.1):
     """Fig. 9: instability regions in the light-damping (blue) and heavy-damping (red)
     limits of eq. 38, N = 3, gamma = -0.1, between the backbone (3/4) and the 9/4 curve."""
-    plt = _plt()
+    plt = pyplot()
     W = np.linspace(0.01, 2.5, 800)
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     for damping, color, name in (("low", "tab:blue", r"$\xi_0 \to 0$: $1-\Omega^2$"),
                                  ("high", "tab:red", r"$\xi_0 \to \infty$: $N+1-\Omega^2$")):
-        back, inner = stability.limit_boundaries(W, N, gamma, damping)
+        back, inner = stability.limit_boundaries(W, Params(N, 1.0, gamma), damping)
         ax.fill_between(W, np.nan_to_num(inner, nan=0.0), np.where(np.isnan(back), np.nan, back),
                         color=color, alpha=0.35, label=f"{name} $+\\frac{{9}}{{4}}\\gamma U^2$ … "
                                                        f"$+\\frac{{3}}{{4}}\\gamma U^2$")
@@ -306,7 +270,7 @@ def fig9(N: float = 3.0, gamma: float = -0.1):
 
 
 def _instability_family(xi0s, N, gamma, title, cmap, Omega_max, U_max):
-    plt = _plt()
+    plt = pyplot()
     W = np.linspace(0.01, Omega_max, 500)
     U = np.linspace(0.01, U_max, 500)
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -342,18 +306,15 @@ def fig11(xi0=(4.0, 6.0, 10.0, 20.0), N: float = 3.0, gamma: float = -0.1):
 # ---------------------------------------------------------------- base amplitude (Figs. 12-13)
 
 def _x0_family(N, xi0, gamma, X0s, tag):
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     W_lin = np.geomspace(0.1, 10.0, 1000)
-    ax.plot(W_lin, linear.magnitude(W_lin, N, xi0), **LINEAR_STYLE)
+    ax.plot(W_lin, linear.magnitude(W_lin, Params(N, xi0)), **LINEAR_STYLE)
     colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.85, len(X0s)))
     for X0, color in zip(X0s, colors):
-        _plot_hbm(ax, _curves(Params(N, xi0, gamma, X0)), lambda r: r.X_over_X0, color,
+        _plot_hbm(ax, hbm.response_curves(Params(N, xi0, gamma, X0)), lambda r: r.X_over_X0, color,
                   f"$X_0$ = {X0:g}")
-    _loglog_labels(ax, ylabel=r"$X/X_0$")
-    ax.set_title(f"{tag} $\\xi_0$ = {xi0:g}, γ = {gamma:g}, N = {N:g}")
-    _unstable_key(ax)
-    ax.legend(fontsize=8)
+    _hbm_axes(ax, r"$X/X_0$", f"{tag} $\\xi_0$ = {xi0:g}, γ = {gamma:g}, N = {N:g}")
     fig.tight_layout()
     return fig
 
@@ -376,13 +337,14 @@ def fig13(X0=(1.0, 2.0, 3.0, 4.0), N: float = 8.0, xi0: float = 1.0, gamma: floa
 def fig14(N: float = 3.0, xi0=(0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 5.0)):
     """Fig. 14: linear |T| for several damping ratios, N = 3; every curve passes through the
     invariant point |T_c| = (N+2)/N at Omega_c = sqrt(2(N+1)/(N+2)) (red dot)."""
-    plt = _plt()
+    plt = pyplot()
     W = np.geomspace(0.1, 10.0, 1200)
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     colors = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(xi0)))
+    p = Params(N, 1.0)  # the damping is scanned through xi0=
     for xi, color in zip(xi0, colors):
-        ax.plot(W, linear.magnitude(W, N, xi), color=color, lw=1.2, label=f"$\\xi_0$ = {xi:g}")
-    Wc, Tc = linear.invariant_point(N)
+        ax.plot(W, linear.magnitude(W, p, xi0=xi), color=color, lw=1.2, label=f"$\\xi_0$ = {xi:g}")
+    Wc, Tc = linear.invariant_point(p)
     _mark_invariant(ax, float(Wc), float(Tc), f"invariant point ({float(Wc):.3f}, {float(Tc):.3f})")
     ax.annotate("increasing $\\xi_0$", xy=(1.0, 2.0), xytext=(0.25, 8.0),
                 arrowprops=dict(arrowstyle="->"), fontsize=9)
@@ -397,20 +359,17 @@ def fig15(N: float = 3.0, gamma: float = -0.1, X0: float = 1.0, xi0=None):
     """Fig. 15: relative transmissibility Z/X0 for xi0 from 1e-3 to 100 (nine values),
     X0 = 1, N = 3, gamma = -0.1; all pass through the nonlinear invariant point (red dot,
     derived from eq. 23; the printed eq. 39 is misprinted, docs/validation.md)."""
-    plt = _plt()
+    plt = pyplot()
     xi0 = np.geomspace(1e-3, 100.0, 9) if xi0 is None else np.asarray(xi0, float)
     fig, ax = plt.subplots(figsize=(6.8, 5.0))
     colors = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(xi0)))
     for xi, color in zip(xi0, colors):
-        _plot_hbm(ax, _curves(Params(N, xi, gamma, X0)), lambda r: r.Z_over_X0, color,
+        _plot_hbm(ax, hbm.response_curves(Params(N, xi, gamma, X0)), lambda r: r.Z_over_X0, color,
                   f"$\\xi_0$ = {xi:.3g}", lw_scale=0.8)
     Wc, Zc = optimum.invariant_point(Params(N, 1.0, gamma, X0))
     _mark_invariant(ax, Wc, Zc / X0, f"invariant point ({Wc:.3f}, {Zc / X0:.3f})")
-    _loglog_labels(ax, ylabel=r"$Z/X_0$")
-    ax.set_ylim(1e-2, 1e2)
-    ax.set_title(f"γ = {gamma:g}, N = {N:g}, $X_0$ = {X0:g}")
-    _unstable_key(ax)
-    ax.legend(fontsize=7, ncol=2)
+    _hbm_axes(ax, r"$Z/X_0$", f"γ = {gamma:g}, N = {N:g}, $X_0$ = {X0:g}", ylim=(1e-2, 1e2),
+              fontsize=7, ncol=2)
     fig.tight_layout()
     return fig
 
@@ -420,29 +379,27 @@ def fig16(N: float = 3.0, gamma: float = -0.1, X0: float = 1.0,
     """Fig. 16: (a) relative transmissibility for several xi0 with red bars under the
     frequency ranges where the discriminant (eq. 42) is positive (three roots, jumps);
     (b) the sign of the discriminant over (Omega, xi0), with the jump-free band of xi0."""
-    plt = _plt()
+    plt = pyplot()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.6))
     W = np.geomspace(0.1, 10.0, 2000)
     colors = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(xi0)))
     for k, (xi, color) in enumerate(zip(xi0, colors)):
         p = Params(N, xi, gamma, X0)
-        _plot_hbm(ax, _curves(p), lambda r: r.Z_over_X0, color, f"$\\xi_0$ = {xi:g}",
+        _plot_hbm(ax, hbm.response_curves(p), lambda r: r.Z_over_X0, color, f"$\\xi_0$ = {xi:g}",
                   lw_scale=0.8)
         three = hbm.discriminant(W, p) > 0
         y = 1.3e-2 * 1.25**k
         ax.plot(np.where(three, W, np.nan), np.full_like(W, y), color="red", lw=3)
     ax.plot([], [], color="red", lw=3, label=r"$\Delta > 0$ (eq. 42)")
-    _loglog_labels(ax, ylabel=r"$Z/X_0$")
-    ax.set_ylim(1e-2, 1e2)
-    ax.set_title(f"(a) γ = {gamma:g}, N = {N:g}, $X_0$ = {X0:g}")
-    _unstable_key(ax)
-    ax.legend(fontsize=7, ncol=2)
+    _hbm_axes(ax, r"$Z/X_0$", f"(a) γ = {gamma:g}, N = {N:g}, $X_0$ = {X0:g}",
+              ylim=(1e-2, 1e2), fontsize=7, ncol=2)
 
     xi_grid = np.geomspace(1e-2, 1e2, 240)
     W_grid = np.geomspace(0.1, 10.0, 300)
-    sign = optimum.discriminant_map(W_grid, xi_grid, N, gamma, X0)
+    base = Params(N, 1.0, gamma, X0)  # the damping is scanned through xi0=
+    sign = optimum.discriminant_map(W_grid, base, xi_grid)
     bx.contourf(W_grid, xi_grid, sign, levels=[-1.5, 0.0, 1.5], colors=["#dfe8f5", "#f4a6a6"])
-    lo, hi = optimum.jump_free_range(N, gamma, X0, W_grid, xi_grid)
+    lo, hi = optimum.jump_free_range(W_grid, base, xi_grid)
     for v in (lo, hi):
         bx.axhline(v, color="k", lw=0.8, ls="--")
     bx.plot([], [], color="#f4a6a6", lw=8, label=r"$\Delta > 0$: three roots")
@@ -466,17 +423,18 @@ def fig17(N: float = 3.0, gamma: float = -0.1, X0: float = 1.0):
     """Fig. 17: relative displacement at the optimum damping of eq. 48 beside its
     neighbours, N = 3, gamma = -0.1, X0 = 1.  Ours is xi0_opt = 0.456 (the curve whose
     maximum sits at the invariant point); the paper prints 0.523, drawn for comparison."""
-    plt = _plt()
-    xi_opt = optimum.optimal_damping(N, gamma, X0)
+    plt = pyplot()
+    base = Params(N, 1.0, gamma, X0)  # xi0 is what eq. 48 chooses
+    xi_opt = optimum.optimal_damping(base)
     cases = [(0.5 * xi_opt, "tab:blue", 1.0), (xi_opt, "k", 2.2), (PAPER_XI0_OPT, "tab:orange", 1.0),
              (2.0 * xi_opt, "tab:green", 1.0)]
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     for xi, color, lw in cases:
         label = f"$\\xi_0$ = {xi:.3f}" + (" (optimum, eq. 48)" if xi == xi_opt else
                                            " (paper's optimum)" if xi == PAPER_XI0_OPT else "")
-        _plot_hbm(ax, _curves(Params(N, xi, gamma, X0), Omega_min=0.2, Omega_max=4.0),
+        _plot_hbm(ax, hbm.response_curves(base.replace(xi0=xi), (0.2, 4.0)),
                   lambda r: r.Z_over_X0, color, label, lw_scale=lw / 1.6)
-    Wc, Zc = optimum.invariant_point(Params(N, 1.0, gamma, X0))
+    Wc, Zc = optimum.invariant_point(base)
     _mark_invariant(ax, Wc, Zc / X0, f"invariant point ({Wc:.3f}, {Zc / X0:.3f})")
     ax.set_xlabel(r"$\Omega$")
     ax.set_ylabel(r"$Z/X_0$")
@@ -489,126 +447,6 @@ def fig17(N: float = 3.0, gamma: float = -0.1, X0: float = 1.0):
 
 
 # ---------------------------------------------------------------- Fig. 18: engine against HBM
-
-@dataclass(frozen=True)
-class Fig18Data:
-    """One panel of Fig. 18: the C-engine sweep and the HBM prediction it is held against.
-
-    Attributes
-    ----------
-    params : Params
-    sweep : engine.SweepResult
-        rkf45, 600 time units, last 10 % (the paper's setup, Section 7).
-    curves : list of hbm.Response
-        The traced HBM curve (ordered, through the folds; see ``_curves``).
-    at_sweep : hbm.Response
-        HBM branches at the sweep's frequencies.
-    rel_diff : ndarray
-        Engine X over the nearest stable HBM branch, minus 1 (NaN where either is missing).
-    single : ndarray of bool
-        Where HBM is single-valued.
-    settled : ndarray of bool
-        Engine points that are ok and changed less than ``SETTLED`` across the window.
-    exact : periodic.Branch or None
-        With ``exact=True``: the periodic solution of eq. 18 itself, by shooting and
-        continuation through the folds (stable and unstable parts).
-    up, down : engine.SweepResult or None
-        With ``exact=True``: slow sweeps up and down in frequency (each point from
-        the previous one's end state), which show the hysteresis.
-    """
-
-    params: Params
-    sweep: engine.SweepResult
-    curves: list
-    at_sweep: hbm.Response
-    rel_diff: np.ndarray
-    single: np.ndarray
-    settled: np.ndarray
-    exact: object = None
-    up: object = None
-    down: object = None
-
-
-def fig18_data(gamma: float, N: float = 3.0, xi0: float = FIG18_XI0, X0: float = 1.0,
-               Omega=None, progress: bool = False, exact: bool = False,
-               **sweep_options) -> Fig18Data:
-    """Run the engine sweep of one Fig. 18 panel and compare it with HBM.
-
-    Parameters
-    ----------
-    gamma, N, xi0, X0 : float
-        Isolator parameters (Fig. 18: N = 3, gamma = -0.1 or 0.01; xi0 and X0 are not in
-        the caption, see ``FIG18_XI0``).
-    Omega : array_like, optional
-        Frequencies; default ``FIG18_OMEGA`` (200 log-spaced, 0.1 to 100).
-    progress : bool
-        Progress bar for the sweep.
-    exact : bool
-        Also trace the exact periodic solution (:func:`zener.periodic.continuation`)
-        and run the up and down hysteresis sweeps (in parallel, one thread each).
-    **sweep_options
-        Passed to :func:`zener.sweep` (t_end, window, method, rtol, ...).
-    """
-    p = Params(N, xi0, gamma, X0)
-    W = FIG18_OMEGA if Omega is None else np.asarray(Omega, float)
-    r = engine.sweep(W, p, progress=progress, **sweep_options)
-    at = hbm.response(r.Omega, p)
-    hb = np.where(at.stable, at.X_over_X0, np.nan)
-    with np.errstate(invalid="ignore"):
-        nearest = np.nanargmin(np.where(np.isnan(hb), np.inf, np.abs(hb - r.X[:, None])), axis=1)
-    chosen = hb[np.arange(len(W)), nearest]
-    curves = _curves(p, Omega_min=float(W.min()), Omega_max=float(W.max()))
-    extra = {}
-    if exact:
-        extra["exact"] = periodic.continuation(p, (float(W.min()), float(W.max())))
-        with ThreadPoolExecutor(max_workers=2) as pool:
-            up, down = (pool.submit(engine.sweep, W, p, direction=d, **sweep_options)
-                        for d in ("up", "down"))
-            extra["up"], extra["down"] = up.result(), down.result()
-    return Fig18Data(params=p, sweep=r, curves=curves, at_sweep=at, rel_diff=r.X / chosen - 1.0,
-                     single=at.n_roots == 1, settled=r.ok & (r.settling < SETTLED), **extra)
-
-
-#: Up and down sweeps count as on different branches where their peaks differ by more.
-HYSTERESIS = 1e-2
-
-
-def hysteresis_range(data: Fig18Data):
-    """Frequencies where the up and down sweeps ended on different branches (or one escaped).
-
-    Returns
-    -------
-    Omega : ndarray
-        Sorted; the jump-up and jump-down frequencies lie at its ends, to within
-        the grid spacing.
-    """
-    up, down = data.up, data.down
-    with np.errstate(invalid="ignore"):
-        apart = np.abs(up.X / down.X - 1.0) > HYSTERESIS
-    apart |= up.ok != down.ok
-    return np.sort(up.Omega[apart])
-
-
-def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS):
-    """Median and worst |engine / HBM - 1| per frequency band, where HBM is single-valued.
-
-    Returns
-    -------
-    list of dict
-        One per band: ``band``, ``n`` (points compared), ``median``, ``worst``,
-        ``Omega_worst``.
-    """
-    rows = []
-    d = np.abs(data.rel_diff)
-    W = data.sweep.Omega
-    for lo, hi in bands:
-        sel = (W >= lo) & (W <= hi) & data.single & np.isfinite(d)
-        rows.append(dict(band=(lo, hi), n=int(sel.sum()),
-                         median=float(np.median(d[sel])) if sel.any() else np.nan,
-                         worst=float(d[sel].max()) if sel.any() else np.nan,
-                         Omega_worst=float(W[sel][np.argmax(d[sel])]) if sel.any() else np.nan))
-    return rows
-
 
 #: Markers of engine points that have no amplitude, by status.
 _FAILED_MARKERS = {"escaped": ("v", "red"), "max_steps": ("s", "purple"),
@@ -624,7 +462,7 @@ def _fig18_top(ax, data: Fig18Data):
     """Everything of the upper panel: linear, HBM, engine points (and the exact variant)."""
     p, r = data.params, data.sweep
     W_lin = np.geomspace(r.Omega.min(), r.Omega.max(), 1500)
-    ax.plot(W_lin, linear.magnitude(W_lin, p.N, p.xi0), **LINEAR_STYLE)
+    ax.plot(W_lin, linear.magnitude(W_lin, p), **LINEAR_STYLE)
     _plot_hbm(ax, data.curves, lambda c: c.X_over_X0, "tab:blue", "HBM (eq. 27)", lw_scale=1.3)
     ok_settled = data.settled
     ok_unsettled = r.ok & ~data.settled
@@ -648,7 +486,7 @@ def _fig18_top(ax, data: Fig18Data):
         if len(folds.Omega):
             ax.plot(folds.Omega, folds.X, "D", color="tab:green", ms=5,
                     label="folds: Ω = " + ", ".join(f"{w:.4g}" for w in folds.Omega))
-        apart = np.isin(data.up.Omega, hysteresis_range(data))
+        apart = np.isin(data.up.Omega, compare.hysteresis_range(data))
         for sw, marker, color, name in ((data.up, "^", "tab:purple", "up"),
                                         (data.down, "v", "tab:brown", "down")):
             sel = apart & sw.ok
@@ -660,7 +498,7 @@ def _fig18_top(ax, data: Fig18Data):
 
 def _fig18_zoom(ax, data: Fig18Data):
     """Inset over the jump region (extended figure), when there is one."""
-    region = np.concatenate([hysteresis_range(data), data.exact.folds.Omega])
+    region = np.concatenate([compare.hysteresis_range(data), data.exact.folds.Omega])
     if region.size == 0:
         return
     lo, hi = region.min() / ZOOM_MARGIN, region.max() * ZOOM_MARGIN
@@ -697,16 +535,11 @@ def _fig18_panel(ax, dx, data: Fig18Data, tag: str):
         dx.plot(r.Omega[many], np.maximum(d[many], 1e-16), "o", ms=4, mfc="none", color="tab:red",
                 label="|rkf45 / HBM − 1|, HBM multi-valued (nearest stable branch)")
     if data.exact is not None:
-        b = data.exact
-        hb = hbm.response(b.Omega, data.params)
-        X_hb = hb.X_over_X0  # every branch: the exact curve has an unstable part too
-        nearest = np.nanargmin(np.where(np.isnan(X_hb), np.inf, np.abs(X_hb - b.X[:, None])),
-                               axis=1)
-        gap = np.abs(X_hb[np.arange(len(b.Omega)), nearest] / b.X - 1.0)
-        dx.plot(b.Omega, np.maximum(gap, 1e-16), color="tab:green", lw=1.0,
+        gap = compare.exact_hbm_gap(data)
+        dx.plot(data.exact.Omega, np.maximum(gap, 1e-16), color="tab:green", lw=1.0,
                 label="|HBM / exact − 1| (nearest branch)")
     dx.axhline(0.02, color="0.5", ls=":", lw=1, label="2 %")
-    dx.axvline(FIG18_AGREEMENT_OMEGA, color="0.7", lw=0.8)
+    dx.axvline(compare.FIG18_AGREEMENT_OMEGA, color="0.7", lw=0.8)
     _loglog_labels(dx, ylabel="relative difference")
     dx.legend(fontsize=7, loc="upper right")
 
@@ -728,11 +561,12 @@ def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float
     N, xi0, X0 : float
         ``xi0`` and ``X0`` are not in the caption: 0.1 and 1, the paper's reference case.
     Omega : array_like, optional
-        Default ``FIG18_OMEGA``.
+        Default ``zener.compare.FIG18_OMEGA``.
     progress : bool
         Progress bar for each sweep.
-    data : sequence of Fig18Data, optional
-        Precomputed panels (from :func:`fig18_data`); then nothing is integrated.
+    data : sequence of zener.compare.Fig18Data, optional
+        Precomputed panels (from :func:`zener.compare.fig18_data`); then nothing is
+        integrated and the other arguments are not used.
     exact : bool
         The extended figure: also the exact periodic solution by shooting and
         continuation (stable solid, unstable dashed, folds marked), the up and down
@@ -741,10 +575,10 @@ def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float
     **sweep_options
         Passed to :func:`zener.sweep`.
     """
-    plt = _plt()
+    plt = pyplot()
     if data is None:
-        data = [fig18_data(g, N=N, xi0=xi0, X0=X0, Omega=Omega, progress=progress,
-                           exact=exact, **sweep_options) for g in gammas]
+        data = [compare.fig18_data(Params(N, xi0, g, X0), Omega=Omega, progress=progress,
+                                   exact=exact, **sweep_options) for g in gammas]
     fig, axes = plt.subplots(2, len(data), figsize=(6.2 * len(data), 8.0), squeeze=False,
                              gridspec_kw=dict(height_ratios=(2.2, 1.0)), sharex="col")
     for k, d in enumerate(data):
@@ -754,7 +588,10 @@ def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float
     return fig
 
 
-FIGURES = {n: globals()[f"fig{n}"] for n in range(2, 19) if f"fig{n}" in globals()}
+#: Every figure of the paper by number.
+FIGURES = {2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9, 10: fig10,
+           11: fig11, 12: fig12, 13: fig13, 14: fig14, 15: fig15, 16: fig16, 17: fig17,
+           18: fig18}
 
 
 def figure(n: int, **kwargs):

@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from . import engine
+from . import _binding, _checks, engine
 from .params import Params
 
 __all__ = ["grid", "AXES", "BLOCK", "RETRIES", "CLUSTER_THREADS", "STORE_FORMAT"]
@@ -96,12 +96,6 @@ def _check_axis(name: str, values, positive: bool) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _check_count(name: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
 def _sweep_defaults() -> dict:
     """The settings the grid forwards to :func:`zener.sweep`, with sweep's defaults.
 
@@ -124,10 +118,10 @@ def _check_settings(given: dict) -> dict:
             raise TypeError(f"grid() got an unexpected keyword argument {name!r}; "
                             f"sweep settings are {', '.join(defaults)}")
     settings = {**defaults, **{k: v for k, v in given.items() if k in defaults}}
-    core = inspect.signature(engine._settings).parameters
-    checked, _ = engine._settings(**{name: settings[name] for name in core})
+    core = inspect.signature(_binding.sweep_settings).parameters
+    checked, _ = _binding.sweep_settings(**{name: settings[name] for name in core})
     settings.update(checked)
-    settings["y0"] = engine._c_initial_state(settings["y0"])[1]
+    settings["y0"] = _binding.initial_state(settings["y0"])[1]
     return settings
 
 
@@ -424,10 +418,9 @@ def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: in
               "xi0": _check_axis("xi0", xi0, positive=True),
               "gamma": _check_axis("gamma", gamma, positive=False),
               "X0": _check_axis("X0", X0, positive=True)}
-    block = _check_count("block", block, 1)
-    retries = _check_count("retries", retries, 0)
-    if threads is not None:
-        engine._check_threads(threads)
+    block = _checks.integer("block", block, 1)
+    retries = _checks.integer("retries", retries, 0)
+    _checks.threads(threads)
     progress = _check_progress(progress)
     client = _check_client(client)
     path = _check_store(store)

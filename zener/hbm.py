@@ -25,18 +25,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linear import _check_positive_array
-from .params import check_positive
+from . import _checks
+from ._cubic import (DOUBLE_ROOT_TOL, NEWTON_STEPS, closed_form, cubic_roots, depressed,
+                     depressed_roots, newton)
 from .stability import determinant
 
 __all__ = [
     "HARMONIC_CUBIC",
+    "TRACE_DIRECTIONS",
     "NEWTON_STEPS",
     "DOUBLE_ROOT_TOL",
     "ROOT_RTOL",
     "TRACE_HALVINGS",
     "FOLD_BISECTIONS",
     "Response",
+    "response_curves",
     "coefficients",
     "frequency_coefficients",
     "cubic_roots",
@@ -53,10 +56,9 @@ __all__ = [
 
 #: First-harmonic weight of ``cos^3``: ``cos^3 x = 3/4 cos x + 1/4 cos 3x`` (eq. 19).
 HARMONIC_CUBIC = 0.75
-#: Newton steps polishing the closed-form roots of eqs. 43-47.
-NEWTON_STEPS = 2
-#: Relative size of ``4p^3 + 27q^2`` below which eq. 46 (three real roots) is used.
-DOUBLE_ROOT_TOL = 16.0 * np.finfo(float).eps
+#: Directions of :func:`trace`, as of :func:`zener.periodic.continuation`: up in Omega from
+#: the lowest root at the low end of the range, or down from the high end.
+TRACE_DIRECTIONS = ("up", "down")
 #: Largest relative residual of eq. 23, ``|F| / (X0^2 Omega^4 (alpha^2 + Omega^2))``,
 #: for which a polished root is reported.
 ROOT_RTOL = 1e-8
@@ -66,8 +68,19 @@ TRACE_HALVINGS = 30
 FOLD_BISECTIONS = 60
 
 
-def _omega(Omega):
-    return _check_positive_array("Omega", Omega)
+def _omega(Omega, p):
+    """Validated frequencies, after checking that ``p`` is a Params."""
+    _checks.params(p)
+    return _checks.positive_array("Omega", Omega)
+
+
+def _curve_amplitude(Z):
+    """Amplitudes on a curve: a float ndarray, each element > 0 or NaN, or ValueError naming ``Z``."""
+    Z = np.asarray(Z, dtype=float)
+    bad = np.isinf(Z) | (Z <= 0.0)
+    if np.any(bad):
+        raise ValueError(f"Z must be > 0 (or NaN), got {Z[bad].flat[0]!r}")
+    return Z
 
 
 def coefficients(Omega, p):
@@ -76,9 +89,9 @@ def coefficients(Omega, p):
     Parameters
     ----------
     Omega : array_like
-        Frequency ratio (> 0).
+        Frequency ratios (> 0), any shape.
     p : zener.Params
-        Model parameters.
+        All four fields enter: ``N``, ``xi0`` (through ``alpha``), ``gamma``, ``X0``.
 
     Returns
     -------
@@ -92,7 +105,7 @@ def coefficients(Omega, p):
     ----------
     Eqs. 23-24 and Appendix A of the source paper.
     """
-    W = _omega(Omega)
+    W = _omega(Omega, p)
     return _coefficients(W, p)
 
 
@@ -134,8 +147,8 @@ def frequency_coefficients(Z, p):
     ----------
     Eqs. 23, 25 and Appendix A of the source paper.
     """
-    Z = _check_positive_array("Z", Z)
-    return _frequency_coefficients(Z, p)
+    Z = _checks.positive_array("Z", Z)
+    return _frequency_coefficients(Z, _checks.params(p))
 
 
 def _frequency_coefficients(Z, p):
@@ -149,130 +162,6 @@ def _frequency_coefficients(Z, p):
     c1 = u * r**2 - 2.0 * a2 * u * s
     d1 = a2 * u * s**2
     return a1, b1, c1, d1
-
-
-def _depressed(a, b, c, d):
-    """Shift ``b/(3a)`` and ``p``, ``q`` of the depressed cubic (eq. 45)."""
-    B = b / a
-    C = c / a
-    D = d / a
-    shift = B / 3.0
-    pp = C - B * shift
-    qq = (2.0 * B * B * B - 9.0 * B * C) / 27.0 + D
-    return shift, pp, qq
-
-
-def _depressed_roots(pp, qq):
-    """Real roots of ``t^3 + p t + q = 0``, shape ``(..., 3)``, NaN where complex.
-
-    Three real roots (``4p^3 + 27q^2 < 0``, or zero to rounding) by eq. 46, in descending order;
-    otherwise the single real root by eq. 43 (``p < 0``), eq. 44 (``p > 0``)
-    or ``-cbrt(q)`` (``p = 0``, or where eqs. 43-44 overflow) in column 0.
-    Each formula is evaluated only on the elements it applies to.
-    """
-    # a double root (4p^3 + 27q^2 = 0 to rounding) is kept as a pair by eq. 46
-    t1, t2 = 4.0 * pp * pp * pp, 27.0 * qq * qq
-    three = t1 + t2 <= DOUBLE_ROOT_TOL * (np.abs(t1) + t2)
-    neg = (pp < 0.0) & ~three
-    pos = pp > 0.0
-    single = np.full(pp.shape, np.nan)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        # eq. 43
-        pn, qn = pp[neg], qq[neg]
-        single[neg] = -2.0 * np.sign(qn) * np.sqrt(-pn / 3.0) * np.cosh(
-            np.arccosh(-1.5 * np.abs(qn) / pn * np.sqrt(-3.0 / pn)) / 3.0
-        )
-        # eq. 44
-        pq, qp = pp[pos], qq[pos]
-        single[pos] = -2.0 * np.sqrt(pq / 3.0) * np.sinh(np.arcsinh(1.5 * qp / pq * np.sqrt(3.0 / pq)) / 3.0)
-        fix = ~three & ~np.isfinite(single)
-        single[fix] = -np.cbrt(qq[fix])
-        # eq. 46
-        p3, q3 = pp[three], qq[three]
-        m = 2.0 * np.sqrt(-p3 / 3.0)
-        ang = np.arccos(np.clip(1.5 * q3 / p3 * np.sqrt(-3.0 / p3), -1.0, 1.0)) / 3.0
-        t3 = m[:, None] * np.cos(ang[:, None] - np.arange(3) * (2.0 * np.pi / 3.0))
-    out = np.full(pp.shape + (3,), np.nan)
-    out[..., 0] = single
-    out[three] = t3
-    return out
-
-
-def _quadratic_roots(b, c, d):
-    """Real roots of ``b x^2 + c x + d`` (b may be 0), shape ``(..., 3)``, NaN-padded."""
-    out = np.full(np.shape(b) + (3,), np.nan)
-    disc = c * c - 4.0 * b * d
-    with np.errstate(invalid="ignore", divide="ignore"):
-        q = -0.5 * (c + np.copysign(np.sqrt(disc), c))
-        lin = b == 0.0
-        out[..., 0] = np.where(lin, -d / c, q / b)
-        out[..., 1] = np.where(lin | (disc < 0.0), np.nan, d / q)
-    out[..., 0] = np.where(~lin & (disc < 0.0), np.nan, out[..., 0])
-    return out
-
-
-def cubic_roots(a, b, c, d):
-    """Real roots of ``a x^3 + b x^2 + c x + d = 0``, vectorised (eqs. 41-47).
-
-    The closed forms of eqs. 43-46 are evaluated for every element at once;
-    elements with ``a == 0`` are solved as quadratics (or linear equations).
-    The roots are then polished by :data:`NEWTON_STEPS` safeguarded Newton steps
-    on the cubic itself (a step is kept only if it lowers ``|residual|``),
-    which removes the cancellation of ``x = t - b/(3a)`` (eq. 47) for roots
-    small compared with ``b/(3a)``.
-
-    Parameters
-    ----------
-    a, b, c, d : array_like
-        Real coefficients, broadcast against each other.
-
-    Returns
-    -------
-    x : ndarray, shape ``broadcast_shape + (3,)``
-        Real roots sorted ascending, NaN-padded where fewer than three are real.
-
-    References
-    ----------
-    Eqs. 41-47 of the source paper; Zwillinger, CRC Standard Mathematical
-    Tables and Formulae (2002) [18].
-    """
-    a, b, c, d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a, b, c, d)))
-    x = _closed_form(a, b, c, d)
-    x, _ = _newton(x, lambda v: _horner(v, a[..., None], b[..., None], c[..., None], d[..., None]))
-    return np.sort(x, axis=-1)
-
-
-def _closed_form(a, b, c, d):
-    cubic = a != 0.0
-    x = _quadratic_roots(b, c, d)
-    if np.any(cubic):
-        with np.errstate(invalid="ignore", divide="ignore"):
-            shift, pp, qq = _depressed(a[cubic], b[cubic], c[cubic], d[cubic])
-        x[cubic] = _depressed_roots(pp, qq) - shift[..., None]
-    return x
-
-
-def _horner(x, a, b, c, d):
-    f = ((a * x + b) * x + c) * x + d
-    df = (3.0 * a * x + 2.0 * b) * x + c
-    return f, df
-
-
-def _newton(x, fun):
-    """Safeguarded Newton polishing: keep a step only where it lowers ``|f|``.
-
-    Returns the polished ``x`` and the residual ``f`` there.
-    """
-    f, df = fun(x)
-    for _ in range(NEWTON_STEPS):
-        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            xn = x - f / df
-        fn, dfn = fun(xn)
-        better = np.abs(fn) < np.abs(f)
-        x = np.where(better, xn, x)
-        f = np.where(better, fn, f)
-        df = np.where(better, dfn, df)
-    return x, f
 
 
 def _balance(u, W2, p):
@@ -326,9 +215,9 @@ def amplitudes(Omega, p):
     Parameters
     ----------
     Omega : array_like
-        Frequency ratio (> 0).
+        Frequency ratios (> 0), any shape; the roots get a trailing axis.
     p : zener.Params
-        Model parameters.
+        Model parameters; for ``gamma == 0`` there is one (linear) root.
 
     Returns
     -------
@@ -339,7 +228,7 @@ def amplitudes(Omega, p):
     ----------
     Eqs. 23-24, 41-47 and Appendix A of the source paper.
     """
-    return _amplitudes(_omega(Omega), p)
+    return _amplitudes(_omega(Omega, p), p)
 
 
 def _amplitudes(W, p):
@@ -348,12 +237,12 @@ def _amplitudes(W, p):
         u = np.full(W.shape + (3,), np.nan)
         u[..., 0] = -d / c
         return np.sqrt(u)
-    shift, pp, qq = _depressed(a, b, c, d)
-    u = _depressed_roots(pp, qq) - shift[..., None]
+    shift, pp, qq = depressed(a, b, c, d)
+    u = depressed_roots(pp, qq) - shift[..., None]
     real = np.isfinite(u)
     W2 = np.broadcast_to((W**2)[..., None], u.shape)[real]
     R = np.broadcast_to(-d[..., None], u.shape)[real]
-    ur, f = _newton(u[real], lambda v: _balance_u(v, W2, R, p))
+    ur, f = newton(u[real], lambda v: _balance_u(v, W2, R, p))
     # a root that cannot be made to satisfy eq. 23 is a rounding artefact of a
     # near-double complex pair (seen only at amplitudes ~1e5 X0 and beyond)
     ur[np.abs(f) > ROOT_RTOL * R] = np.nan
@@ -371,10 +260,9 @@ def residual(Omega, Z, p):
 
     Parameters
     ----------
-    Omega : array_like
-        Frequency ratio (> 0).
-    Z : array_like
-        Amplitude (length), broadcast against ``Omega``; NaN propagates.
+    Omega, Z : array_like
+        Points of the ``(Omega, Z)`` plane, broadcast against each other:
+        frequency ratios (> 0) and amplitudes (lengths; NaN propagates).
     p : zener.Params
         Model parameters.
 
@@ -387,10 +275,15 @@ def residual(Omega, Z, p):
     ----------
     Eqs. 23-24 of the source paper.
     """
-    W = _omega(Omega)
+    W = _omega(Omega, p)
     Z = np.asarray(Z, dtype=float)
     F, _, _, scale = _balance(Z**2, W**2, p)
     return F / scale
+
+
+def _over_X0(field, doc):
+    """A read-only property ``field / X0`` of :class:`Response`."""
+    return property(lambda self: getattr(self, field) / self.X0, doc=doc)
 
 
 @dataclass(frozen=True)
@@ -437,25 +330,10 @@ class Response:
     stable: np.ndarray
     X0: float
 
-    @property
-    def Z_over_X0(self):
-        """Relative transmissibility ``Z / X0`` (the ``r.Z`` of :func:`zener.sweep`)."""
-        return self.Z / self.X0
-
-    @property
-    def X_over_X0(self):
-        """Absolute transmissibility ``X / X0`` (the ``r.X`` of :func:`zener.sweep`)."""
-        return self.X / self.X0
-
-    @property
-    def X1_over_X0(self):
-        """``X1 / X0`` (Fig. 7a)."""
-        return self.X1 / self.X0
-
-    @property
-    def Z1_over_X0(self):
-        """``Z1 / X0`` (Fig. 7b)."""
-        return self.Z1 / self.X0
+    Z_over_X0 = _over_X0("Z", "Relative transmissibility ``Z / X0`` (the ``r.Z`` of :func:`zener.sweep`).")
+    X_over_X0 = _over_X0("X", "Absolute transmissibility ``X / X0`` (the ``r.X`` of :func:`zener.sweep`).")
+    X1_over_X0 = _over_X0("X1", "``X1 / X0`` (Fig. 7a).")
+    Z1_over_X0 = _over_X0("Z1", "``Z1 / X0`` (Fig. 7b).")
 
     @property
     def n_roots(self):
@@ -469,7 +347,7 @@ def response(Omega, p):
     Parameters
     ----------
     Omega : array_like
-        Frequency ratios (> 0), any shape.
+        Frequency ratios (> 0), any shape; a branch axis of length 3 is appended.
     p : zener.Params
         Model parameters.
 
@@ -487,7 +365,7 @@ def response(Omega, p):
     ----------
     Eqs. 18-29 and 38 of the source paper.
     """
-    W = _omega(Omega)
+    W = _omega(Omega, p)
     Z = _amplitudes(W, p)
     return _response(np.broadcast_to(W[..., None], Z.shape), Z, p, W)
 
@@ -518,11 +396,8 @@ def response_at(Omega, Z, p):
     ----------
     Eqs. 21-22, 27-29 and 38 of the source paper.
     """
-    W = _omega(Omega)
-    Z = np.asarray(Z, dtype=float)
-    if np.any(Z[np.isfinite(Z)] <= 0.0) or np.any(np.isinf(Z)):
-        raise ValueError(f"Z must be > 0 (or NaN), got {Z[np.isinf(Z) | (Z <= 0.0)].flat[0]!r}")
-    W, Z = np.broadcast_arrays(W, Z)
+    W = _omega(Omega, p)
+    W, Z = np.broadcast_arrays(W, _curve_amplitude(Z))
     return _response(W, Z, p, W)
 
 
@@ -573,9 +448,9 @@ def discriminant(Omega, p):
     Parameters
     ----------
     Omega : array_like
-        Frequency ratio (> 0).
+        Frequency ratios (> 0), any shape.
     p : zener.Params
-        Model parameters.
+        Model parameters, through the coefficients of :func:`coefficients`.
 
     Returns
     -------
@@ -591,11 +466,11 @@ def discriminant(Omega, p):
 
 def _monic_discriminant(W, p):
     """``-(4p^3 + 27q^2)`` of eq. 45: eq. 42 divided by ``a^4`` (same sign)."""
-    _, pp, qq = _depressed(*_coefficients(W, p))
+    _, pp, qq = depressed(*_coefficients(W, p))
     return -(4.0 * pp * pp * pp + 27.0 * qq * qq)
 
 
-def folds(p, Omega_min=1e-2, Omega_max=1e2, n=4000):
+def folds(p, Omega_range=(1e-2, 1e2), n=4000):
     """Fold (jump) frequencies: where two positive roots of eq. 24 merge.
 
     The discriminant (eq. 42, scaled by ``a^-4``) is scanned on ``n``
@@ -607,10 +482,11 @@ def folds(p, Omega_min=1e-2, Omega_max=1e2, n=4000):
     Parameters
     ----------
     p : zener.Params
-        Model parameters (``gamma != 0``).
-    Omega_min, Omega_max : float
-        Frequency range searched (0 < Omega_min < Omega_max).
-    n : int
+        Model parameters; none are found for ``gamma == 0``.
+    Omega_range : (float, float), optional
+        Frequency range searched, ``(Omega_min, Omega_max)`` with
+        ``0 < Omega_min < Omega_max``.
+    n : int, optional
         Number of scan points (>= 2); folds closer than the scan spacing can
         be missed in pairs.
 
@@ -624,15 +500,12 @@ def folds(p, Omega_min=1e-2, Omega_max=1e2, n=4000):
     ----------
     Eqs. 38, 42, 45 of the source paper.
     """
-    lo = check_positive("Omega_min", Omega_min)
-    hi = check_positive("Omega_max", Omega_max)
-    if hi <= lo:
-        raise ValueError(f"Omega_max must be > Omega_min, got {hi!r} <= {lo!r}")
-    if int(n) != n or n < 2:
-        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    p = _checks.params(p)
+    lo, hi = _checks.frequency_range(Omega_range)
+    n = _checks.integer("n", n, 2)
     if p.gamma == 0.0:
         return np.empty(0), np.empty(0)
-    W = np.geomspace(lo, hi, int(n))
+    W = np.geomspace(lo, hi, n)
     s = np.sign(_monic_discriminant(W, p))
     i = np.nonzero(s[:-1] * s[1:] < 0.0)[0]
     a, b = W[i], W[i + 1]
@@ -643,7 +516,7 @@ def folds(p, Omega_min=1e-2, Omega_max=1e2, n=4000):
         a = np.where(same, m, a)
         b = np.where(same, b, m)
     Wf = 0.5 * (a + b)
-    shift, pp, qq = _depressed(*_coefficients(Wf, p))
+    shift, pp, qq = depressed(*_coefficients(Wf, p))
     u = -1.5 * qq / pp - shift
     keep = u > 0.0
     return Wf[keep], np.sqrt(u[keep])
@@ -674,8 +547,8 @@ def backbone(Z, p):
     ----------
     Eqs. 21-22 and Fig. 4 of the source paper.
     """
-    Z = _check_positive_array("Z", Z)
-    g = HARMONIC_CUBIC * p.gamma * Z**2
+    Z = _checks.positive_array("Z", Z)
+    g = HARMONIC_CUBIC * _checks.params(p).gamma * Z**2
     with np.errstate(invalid="ignore"):
         return np.sqrt(1.0 + g), np.sqrt(p.N + 1.0 + g)
 
@@ -690,9 +563,9 @@ def slope(Omega, p):
     Parameters
     ----------
     Omega : array_like
-        Frequency ratio (> 0).
+        Frequency ratios (> 0), any shape.
     p : zener.Params
-        Model parameters.
+        Model parameters; the branches are those of :func:`amplitudes`.
 
     Returns
     -------
@@ -703,7 +576,7 @@ def slope(Omega, p):
     ----------
     Eqs. 23-24, 38 and 48 of the source paper.
     """
-    W = _omega(Omega)
+    W = _omega(Omega, p)
     Z = _amplitudes(W, p)
     Wb = W[..., None]
     _, Fu, Fw, _ = _balance(Z**2, Wb**2, p)
@@ -714,13 +587,13 @@ def slope(Omega, p):
 def _frequencies_at(Z, p):
     """Positive roots ``Omega`` of eq. 25 at one amplitude ``Z`` (length), polished."""
     a1, b1, c1, d1 = _frequency_coefficients(np.asarray([Z]), p)
-    w = _closed_form(a1, b1, c1, d1)
+    w = closed_form(a1, b1, c1, d1)
 
     def fun(v):
         F, _, Fw, _ = _balance(Z * Z, v, p)
         return F, Fw
 
-    w = _newton(w, fun)[0][0]
+    w = newton(w, fun)[0][0]
     return np.sqrt(w[w > 0.0])
 
 
@@ -754,41 +627,42 @@ def _step(W, Z, t, h, p):
     return None
 
 
-def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200_000,
-          start="low"):
+def trace(p, Omega_range=(1e-2, 10.0), Z_max=None, ds=1e-2, max_points=200_000,
+          direction="up"):
     """Trace the response curve through its folds as one ordered polyline.
 
     Natural-parameter continuation with parameter switching: from the
-    lowest root of eq. 24 at ``Omega_min``, each step predicts along the
-    tangent of ``F(Omega, Z) = 0`` (eq. 23), in the plane ``(Omega, Z/X0)``
-    with step ``ds``, and corrects exactly on the curve: where the curve is
-    flatter than 45 degrees ``Omega`` is fixed and eq. 24 is solved for ``Z``,
-    elsewhere ``Z`` is fixed and eq. 25 is solved for ``Omega`` (if that has
-    no root near the prediction, the other one is tried, then the step is
-    halved, so sharp peaks next to folds are followed).  Near a fold
-    (vertical tangent) the parameter is ``Z``, so folds are passed smoothly;
-    near a peak it is ``Omega``.  Only the connected curve through the
-    starting point is followed (isolated branches are not); where a branch
-    runs off past ``Z_max`` (a hardening upper branch at light effective
-    damping), ``start="high"`` traces the rest from the other end.
+    lowest root of eq. 24 at one end of ``Omega_range``, each step predicts
+    along the tangent of ``F(Omega, Z) = 0`` (eq. 23), in the plane
+    ``(Omega, Z/X0)`` with step ``ds``, and corrects exactly on the curve:
+    where the curve is flatter than 45 degrees ``Omega`` is fixed and eq. 24
+    is solved for ``Z``, elsewhere ``Z`` is fixed and eq. 25 is solved for
+    ``Omega`` (if that has no root near the prediction, the other one is
+    tried, then the step is halved, so sharp peaks next to folds are
+    followed).  Near a fold (vertical tangent) the parameter is ``Z``, so
+    folds are passed smoothly; near a peak it is ``Omega``.  Only the
+    connected curve through the starting point is followed (isolated
+    branches are not); where a branch runs off past ``Z_max`` (a hardening
+    upper branch at light effective damping), ``direction="down"`` traces
+    the rest from the other end.
 
     Parameters
     ----------
     p : zener.Params
         Model parameters.
-    Omega_max : float
-        Stop once the curve passes this frequency.
-    Omega_min : float
-        Starting frequency; the trace also stops if the curve returns below it.
+    Omega_range : (float, float), optional
+        ``(Omega_min, Omega_max)``, ``0 < Omega_min < Omega_max``: the trace
+        starts at one end and stops once the curve leaves the range.
     Z_max : float, optional
-        Stop once ``Z`` exceeds this length; default ``100 X0``.
-    ds : float
+        Stop once ``Z`` exceeds this length (> 0); default ``100 X0``.
+    ds : float, optional
         Step length in the ``(Omega, Z/X0)`` plane (> 0).
-    max_points : int
-        Upper bound on the number of points.
-    start : {"low", "high"}
-        Start from the lowest root at ``Omega_min`` and go up in frequency
-        (default), or from the lowest root at ``Omega_max`` and go down.
+    max_points : int, optional
+        Upper bound on the number of points (>= 2).
+    direction : {"up", "down"}, optional
+        Start from the lowest root at ``Omega_range[0]`` and go up in
+        frequency (default), or from the lowest root at ``Omega_range[1]``
+        and go down; as in :func:`zener.periodic.continuation`.
 
     Returns
     -------
@@ -800,21 +674,17 @@ def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200
     ----------
     Eqs. 23-25 and Appendix A of the source paper.
     """
-    hi = check_positive("Omega_max", Omega_max)
-    lo = check_positive("Omega_min", Omega_min)
-    if hi <= lo:
-        raise ValueError(f"Omega_max must be > Omega_min, got {hi!r} <= {lo!r}")
-    zmax = 100.0 * p.X0 if Z_max is None else check_positive("Z_max", Z_max)
-    h = check_positive("ds", ds)
-    if int(max_points) != max_points or max_points < 2:
-        raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
-    if start not in ("low", "high"):
-        raise ValueError(f"start must be 'low' or 'high', got {start!r}")
+    p = _checks.params(p)
+    lo, hi = _checks.frequency_range(Omega_range)
+    zmax = 100.0 * p.X0 if Z_max is None else _checks.positive("Z_max", Z_max)
+    h = _checks.positive("ds", ds)
+    max_points = _checks.integer("max_points", max_points, 2)
+    up = _checks.choice("direction", direction, TRACE_DIRECTIONS) == "up"
     X0 = p.X0
-    W = lo if start == "low" else hi
+    W = lo if up else hi
     Z = float(_amplitudes(np.asarray([W]), p)[0, 0])
     pts = [(W, Z)]
-    prev = np.array([1.0 if start == "low" else -1.0, 0.0])
+    prev = np.array([1.0 if up else -1.0, 0.0])
     while len(pts) < max_points and lo <= W <= hi and Z <= zmax:
         _, Fu, Fw, _ = _balance(Z * Z, W * W, p)
         t = np.array([-(2.0 * Z * X0) * Fu, 2.0 * W * Fw])  # (dOmega, d(Z/X0)) up to scale
@@ -829,3 +699,31 @@ def trace(p, Omega_max=10.0, Omega_min=1e-2, Z_max=None, ds=1e-2, max_points=200
         pts.append(nxt)
     out = np.array(pts)
     return out[:, 0], out[:, 1]
+
+
+def response_curves(p, Omega_range=(0.1, 10.0)):
+    """The response curve of ``p`` in order, through its folds, with every quantity (eqs. 23-29).
+
+    Usually one polyline, traced up in frequency from ``Omega_range[0]``; two when a
+    branch runs off to large amplitude before ``Omega_range[1]`` (a hardening upper
+    branch), the second traced down from ``Omega_range[1]``.
+
+    Parameters
+    ----------
+    p : zener.Params
+    Omega_range : (float, float)
+        Frequencies ``(Omega_min, Omega_max)`` the curve spans.
+
+    Returns
+    -------
+    list of Response
+        One or two curves, each along its polyline (eqs. 23-29).
+    """
+    Omega_max = _checks.frequency_range(Omega_range)[1]
+    W, Z = trace(p, Omega_range)
+    curves = [response_at(W, Z, p)]
+    Z_end = amplitudes(np.array([Omega_max]), p)[0, 0]  # lowest root at the far end
+    if W[-1] < Omega_max or not np.isclose(Z[-1], Z_end, rtol=1e-3):
+        W, Z = trace(p, Omega_range, direction="down")
+        curves.append(response_at(W, Z, p))
+    return curves

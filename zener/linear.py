@@ -7,9 +7,14 @@ second spring ``N k``.  With ``alpha = N / (2 xi0)`` and the frequency ratio
 
     T = X / X0 = (alpha + j Omega (N + 1)) / (alpha (1 - Omega^2) + j Omega (N + 1 - Omega^2)).
 
-Every function accepts NumPy arrays for ``Omega`` (and for ``N`` and ``xi0``
-where stated) and broadcasts.  Frequencies must be finite and > 0, ``N`` and
-``xi0`` finite and > 0; a bad value raises ValueError naming the parameter.
+Every function takes the frequencies first (an array of any shape, finite and
+> 0), then ``p``, a :class:`zener.Params`, of which only ``N`` and ``xi0`` are
+used: the linear model ignores ``p.gamma`` and ``p.X0`` (the ratios ``X/X0``,
+``Z/X0`` do not depend on ``X0``).  A damping scan goes through the
+broadcasting keyword ``xi0`` (``None`` means ``p.xi0``):
+``magnitude(Omega[None, :], p, xi0=xi[:, None])`` is, row by row,
+``magnitude(Omega, p.replace(xi0=x))``.  A scan over ``N`` is
+``p.replace(N=...)``.  A bad value raises ValueError naming the parameter.
 
 References
 ----------
@@ -20,6 +25,8 @@ Eqs. 5-10 and Section 6 (linear invariant point) of the source paper
 from __future__ import annotations
 
 import numpy as np
+
+from . import _checks
 
 __all__ = [
     "ISOLATION_FREQUENCY_SPRING_DAMPER",
@@ -40,65 +47,59 @@ __all__ = [
 ISOLATION_FREQUENCY_SPRING_DAMPER = np.sqrt(2.0)
 
 
-def _check_positive_array(name, value):
-    """Return ``value`` as a float ndarray, or raise ValueError naming ``name``.
-
-    Every element must be finite and > 0.  Shared by the analytic modules for
-    frequencies, amplitudes and array-valued parameters.
-    """
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be real numbers, got {value!r}") from None
-    bad = ~np.isfinite(arr) | (arr <= 0.0)
-    if np.any(bad):
-        first = arr[bad].flat[0]
-        raise ValueError(f"{name} must be finite and > 0, got {first!r}")
-    return arr
+def _ratio(p):
+    """Stiffness ratio ``N`` of a validated ``p`` as a float array."""
+    return np.asarray(_checks.params(p).N, dtype=float)
 
 
-def _alpha(N, xi0):
-    """``alpha = N / (2 xi0)`` (eq. 5) after validating ``N`` and ``xi0``."""
-    N = _check_positive_array("N", N)
-    xi0 = _check_positive_array("xi0", xi0)
-    return N, N / (2.0 * xi0)
+def _group(p, xi0):
+    """``N`` and ``alpha = N / (2 xi0)`` (eq. 5), ``xi0`` by the rule of :func:`_checks.damping`."""
+    xi = np.asarray(_checks.damping(p, xi0), dtype=float)
+    N = _ratio(p)
+    return N, N / (2.0 * xi)
 
 
-def transmissibility(Omega, N, xi0):
+def _inputs(Omega, p, xi0):
+    """Validated ``Omega`` and the ``N``, ``alpha`` of eq. 5."""
+    W = _checks.positive_array("Omega", Omega)
+    return (W,) + _group(p, xi0)
+
+
+def transmissibility(Omega, p, xi0=None):
     """Complex absolute displacement transmissibility ``X/X0`` (eq. 5).
 
     Parameters
     ----------
     Omega : array_like
         Frequency ratio ``omega / omega0`` (> 0).
-    N : array_like
-        Stiffness ratio ``k2 / k`` (> 0).
-    xi0 : array_like
-        Damping ratio ``c / (2 m omega0)`` (> 0).
+    p : zener.Params
+        ``N`` (stiffness ratio ``k2 / k``) and ``xi0`` are used.
+    xi0 : array_like, optional
+        Damping ratios ``c / (2 m omega0)`` (> 0) to use instead of ``p.xi0``,
+        broadcast against ``Omega``.
 
     Returns
     -------
     T : ndarray of complex
-        ``X e^{j beta} / X0``, broadcast over the inputs.
+        ``X e^{j beta} / X0``, of the broadcast shape of ``Omega`` and ``xi0``.
 
     References
     ----------
     Eq. 5 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N, alpha = _alpha(N, xi0)
+    W, N, alpha = _inputs(Omega, p, xi0)
     num = alpha + 1j * W * (N + 1.0)
     den = alpha * (1.0 - W**2) + 1j * W * (N + 1.0 - W**2)
     return num / den
 
 
-def magnitude(Omega, N, xi0):
+def magnitude(Omega, p, xi0=None):
     """Magnitude ``|T|`` of the absolute transmissibility (eq. 6).
 
     Parameters
     ----------
-    Omega, N, xi0 : array_like
-        As in :func:`transmissibility`.
+    Omega, p, xi0 :
+        As in :func:`transmissibility`, whose modulus this is.
 
     Returns
     -------
@@ -109,14 +110,13 @@ def magnitude(Omega, N, xi0):
     ----------
     Eq. 6 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N, alpha = _alpha(N, xi0)
+    W, N, alpha = _inputs(Omega, p, xi0)
     num = W**2 * (N + 1.0) ** 2 + alpha**2
     den = alpha**2 * (1.0 - W**2) ** 2 + W**2 * (N + 1.0 - W**2) ** 2
     return np.sqrt(num / den)
 
 
-def phase(Omega, N, xi0):
+def phase(Omega, p, xi0=None):
     """Phase ``beta`` of ``x`` relative to the base ``x0``, in (-pi, pi] (eq. 7).
 
     Eq. 7 prints ``beta = atan(num / den)`` with ``num = -alpha N Omega^3`` and
@@ -126,8 +126,8 @@ def phase(Omega, N, xi0):
 
     Parameters
     ----------
-    Omega, N, xi0 : array_like
-        As in :func:`transmissibility`.
+    Omega, p, xi0 :
+        As in :func:`transmissibility`.  The phase is ``angle(T)``.
 
     Returns
     -------
@@ -139,14 +139,13 @@ def phase(Omega, N, xi0):
     ----------
     Eqs. 5 and 7 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N, alpha = _alpha(N, xi0)
+    W, N, alpha = _inputs(Omega, p, xi0)
     num = -alpha * W**3 * N
     den = -(N + 1.0) * W**4 + ((N + 1.0) ** 2 - alpha**2) * W**2 + alpha**2
     return np.arctan2(num, den)
 
 
-def relative_transmissibility(Omega, N, xi0):
+def relative_transmissibility(Omega, p, xi0=None):
     """Complex relative transmissibility ``Z/X0 = (X - X0)/X0`` (eq. 5 minus 1).
 
     ``Z / X0 = Omega^2 (alpha + j Omega) / (alpha (1 - Omega^2) + j Omega (N + 1 - Omega^2))``,
@@ -154,8 +153,8 @@ def relative_transmissibility(Omega, N, xi0):
 
     Parameters
     ----------
-    Omega, N, xi0 : array_like
-        As in :func:`transmissibility`.
+    Omega, p, xi0 :
+        As in :func:`transmissibility` (``Tz = T - 1``).
 
     Returns
     -------
@@ -166,19 +165,19 @@ def relative_transmissibility(Omega, N, xi0):
     ----------
     Eqs. 5 and 23 (gamma = 0) of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N, alpha = _alpha(N, xi0)
+    W, N, alpha = _inputs(Omega, p, xi0)
     den = alpha * (1.0 - W**2) + 1j * W * (N + 1.0 - W**2)
     return W**2 * (alpha + 1j * W) / den
 
 
-def denominator_terms(Omega, N, xi0):
+def denominator_terms(Omega, p, xi0=None):
     """The terms of the denominator of eq. 6, as plotted in Fig. 2.
 
     Parameters
     ----------
-    Omega, N, xi0 : array_like
-        As in :func:`transmissibility`.
+    Omega, p, xi0 :
+        As in :func:`transmissibility`; each term broadcasts on its own:
+        ``blocked`` does not contain ``xi0`` and keeps the shape of ``Omega``.
 
     Returns
     -------
@@ -195,14 +194,13 @@ def denominator_terms(Omega, N, xi0):
     ----------
     Eq. 6 and Fig. 2 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N, alpha = _alpha(N, xi0)
+    W, N, alpha = _inputs(Omega, p, xi0)
     damped = alpha**2 * (1.0 - W**2) ** 2
     blocked = W**2 * (N + 1.0 - W**2) ** 2
     return damped, blocked, damped + blocked
 
 
-def optimal_damping(N):
+def optimal_damping(p):
     """Damping ratio that minimises the peak of ``|T|`` (eq. 8).
 
     ``xi_opt = N sqrt(2 (N + 2)) / (4 (N + 1))``: the curve whose maximum sits
@@ -210,23 +208,23 @@ def optimal_damping(N):
 
     Parameters
     ----------
-    N : array_like
-        Stiffness ratio (> 0).
+    p : zener.Params
+        Only ``N`` is used (``p.xi0`` is what this replaces).
 
     Returns
     -------
-    xi_opt : ndarray
+    xi_opt : float
         Optimal damping ratio.
 
     References
     ----------
     Eq. 8 of the source paper; [16], [17].
     """
-    N = _check_positive_array("N", N)
-    return N * np.sqrt(2.0 * (N + 2.0)) / (4.0 * (N + 1.0))
+    N = _ratio(p)
+    return float(N * np.sqrt(2.0 * (N + 2.0)) / (4.0 * (N + 1.0)))
 
 
-def isolation_frequency(N, xi0):
+def isolation_frequency(p, xi0=None):
     """Frequency above which ``|T| < 1`` (eq. 9).
 
     ``Omega_iso^2 = (2(N+1) - alpha^2 + sqrt(D)) / 2`` with
@@ -237,19 +235,22 @@ def isolation_frequency(N, xi0):
 
     Parameters
     ----------
-    N, xi0 : array_like
-        Stiffness and damping ratios (> 0).
+    p : zener.Params
+        ``N`` and ``xi0`` are used.
+    xi0 : array_like, optional
+        Damping ratios (> 0) to use instead of ``p.xi0``.
 
     Returns
     -------
-    Omega_iso : ndarray
-        Between ``sqrt(2)`` (``xi0 -> 0``) and ``sqrt(2 (N + 1))`` (``xi0 -> inf``).
+    Omega_iso : float or ndarray
+        Of the shape of ``xi0`` (a scalar for ``xi0=None``); between
+        ``sqrt(2)`` (``xi0 -> 0``) and ``sqrt(2 (N + 1))`` (``xi0 -> inf``).
 
     References
     ----------
     Eq. 9 of the source paper.
     """
-    N, alpha = _alpha(N, xi0)
+    N, alpha = _group(p, xi0)
     a2 = alpha**2
     s = np.sqrt((a2 + 2.0) ** 2 + 4.0 * N * (N + 2.0 - a2))
     k = a2 - 2.0 * (N + 1.0)
@@ -258,52 +259,51 @@ def isolation_frequency(N, xi0):
     return np.sqrt(w)
 
 
-def isolation_frequency_bounds(N):
+def isolation_frequency_bounds(p):
     """Limits of eq. 9: ``(sqrt(2), sqrt(2 (N + 1)))`` for ``xi0 -> 0`` and ``xi0 -> inf``.
 
     Parameters
     ----------
-    N : array_like
-        Stiffness ratio (> 0).
+    p : zener.Params
+        Only ``N`` is used; ``xi0`` is what the limits are taken over.
 
     Returns
     -------
-    Omega_low, Omega_high : ndarray
+    Omega_low, Omega_high : float
         Lower and upper bound of the isolation frequency.
 
     References
     ----------
     Eq. 9 and the text after it in the source paper.
     """
-    N = _check_positive_array("N", N)
-    return np.full_like(N, ISOLATION_FREQUENCY_SPRING_DAMPER), np.sqrt(2.0 * (N + 1.0))
+    N = _ratio(p)
+    return float(ISOLATION_FREQUENCY_SPRING_DAMPER), float(np.sqrt(2.0 * (N + 1.0)))
 
 
-def asymptote(Omega, N):
+def asymptote(Omega, p):
     """High-frequency asymptote ``|T| ~ (1 + N) / Omega^2`` (eq. 10).
 
     Parameters
     ----------
     Omega : array_like
         Frequency ratio (> 0).
-    N : array_like
-        Stiffness ratio (> 0).
+    p : zener.Params
+        Only ``N`` is used: the asymptote does not depend on damping.
 
     Returns
     -------
     absT : ndarray
-        The asymptote, independent of damping.
+        The asymptote, of the shape of ``Omega``.
 
     References
     ----------
     Eq. 10 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N = _check_positive_array("N", N)
-    return (1.0 + N) / W**2
+    W = _checks.positive_array("Omega", Omega)
+    return (1.0 + _ratio(p)) / W**2
 
 
-def invariant_point(N):
+def invariant_point(p):
     """Point through which ``|T|`` passes for every damping ratio (Section 6).
 
     ``|T|^2`` of eq. 6 is a ratio of two affine functions of ``alpha^2``; it is
@@ -313,23 +313,25 @@ def invariant_point(N):
 
     Parameters
     ----------
-    N : array_like
-        Stiffness ratio (> 0).
+    p : zener.Params
+        Only ``N`` is used (``xi0`` is not: that is the point).
 
     Returns
     -------
-    Omega_c, T_c : ndarray
-        Frequency and absolute transmissibility of the invariant point.
+    Omega_c : float
+        Frequency of the invariant point.
+    T_c : float
+        Absolute transmissibility ``|X / X0|`` there.
 
     References
     ----------
     Section 6 (text before eq. 39) and Fig. 14 of the source paper; [16], [17].
     """
-    N = _check_positive_array("N", N)
-    return np.sqrt(2.0 * (N + 1.0) / (N + 2.0)), (N + 2.0) / N
+    N = _ratio(p)
+    return float(np.sqrt(2.0 * (N + 1.0) / (N + 2.0))), float((N + 2.0) / N)
 
 
-def relative_invariant_point(N):
+def relative_invariant_point(p):
     """Point through which ``|Z/X0|`` passes for every damping ratio.
 
     Eq. 23 with ``gamma = 0`` is independent of ``alpha`` where
@@ -338,17 +340,20 @@ def relative_invariant_point(N):
 
     Parameters
     ----------
-    N : array_like
-        Stiffness ratio (> 0).
+    p : zener.Params
+        Only ``N`` is used; the point lies on the ``Z/X0`` curve of every
+        ``xi0`` (and any ``X0``, the model being linear).
 
     Returns
     -------
-    Omega_c, Zc_over_X0 : ndarray
-        Frequency and relative transmissibility of the invariant point.
+    Omega_c : float
+        Frequency of the invariant point of the relative motion.
+    Zc_over_X0 : float
+        Relative transmissibility ``|Z / X0|`` there.
 
     References
     ----------
     Eqs. 23 and 39-40 (gamma -> 0) of the source paper.
     """
-    N = _check_positive_array("N", N)
-    return np.sqrt((N + 2.0) / 2.0), (N + 2.0) / N
+    N = _ratio(p)
+    return float(np.sqrt((N + 2.0) / 2.0)), float((N + 2.0) / N)

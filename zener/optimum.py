@@ -24,6 +24,11 @@ curve there, from implicit differentiation of eq. 23, vanishes for
 
 the zero of the cost function of eq. 48.  ``Z`` is a length (unit of ``X0``).
 
+Every function takes the frequencies first (where it has any), then ``p``, a
+:class:`zener.Params`; damping scans go through a broadcasting ``xi0``
+argument, evaluated point for point as ``p.replace(xi0=...)`` (``None``, where
+it is optional, means ``p.xi0``).
+
 References
 ----------
 Eqs. 23, 39-40, 48 and Appendix B of the source paper.
@@ -32,8 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import hbm
-from .params import Params, check_finite, check_positive
+from . import _checks, hbm
 
 __all__ = [
     "invariant_point",
@@ -46,8 +50,9 @@ __all__ = [
 ]
 
 
-def _invariant(N, gamma, X0):
-    """``(Omega_c, Z_c)`` from validated scalars; ValueError if none exists."""
+def _invariant(p):
+    """``(Omega_c, Z_c)`` of a validated ``p``; ValueError if none exists."""
+    N, gamma, X0 = p.N, p.gamma, p.X0
     disc = N * N - 6.0 * gamma * X0 * X0 * (N + 2.0)
     if disc < 0.0:
         raise ValueError(
@@ -56,6 +61,22 @@ def _invariant(N, gamma, X0):
         )
     Zc = 2.0 * (N + 2.0) * X0 / (N + np.sqrt(disc))
     return float(np.sqrt(N * Zc / (2.0 * X0))), float(Zc)
+
+
+def _each_damping(p, xi0, fun):
+    """``fun(p.replace(xi0=x))`` for each ``x`` of ``xi0`` (``None``: ``p.xi0``), shaped like ``xi0``."""
+    xi = _checks.damping(p, xi0)
+    if xi0 is None:
+        return np.asarray(fun(p), dtype=float)
+    out = np.empty(xi.shape)
+    for i, x in np.ndenumerate(xi):
+        out[i] = fun(p.replace(xi0=x))
+    return out
+
+
+def _damping_grid(xi0):
+    """A damping-ratio grid as a flat float array, each element > 0."""
+    return _checks.positive_array("xi0", xi0).ravel()
 
 
 def invariant_point(p):
@@ -84,10 +105,10 @@ def invariant_point(p):
     Eqs. 23 and 39-40 of the source paper (derived here from eq. 23; the
     printed eqs. 39-40 differ, see docs/validation.md).
     """
-    return _invariant(p.N, p.gamma, p.X0)
+    return _invariant(_checks.params(p))
 
 
-def optimal_damping(N, gamma, X0):
+def optimal_damping(p):
     """Damping ratio for which the response has zero slope at the invariant point (eq. 48).
 
     Every curve passes through ``(Omega_c, Z_c)``, so its peak is at least
@@ -106,12 +127,8 @@ def optimal_damping(N, gamma, X0):
 
     Parameters
     ----------
-    N : float
-        Stiffness ratio (> 0).
-    gamma : float
-        Cubic stiffness ratio.
-    X0 : float
-        Base amplitude (> 0).
+    p : zener.Params
+        ``N``, ``gamma`` and ``X0`` are used; ``p.xi0`` is what this replaces.
 
     Returns
     -------
@@ -129,26 +146,23 @@ def optimal_damping(N, gamma, X0):
     ----------
     Eqs. 39-40, 42, 45, 48 and Appendix B of the source paper.
     """
-    N = check_positive("N", N)
-    gamma = check_finite("gamma", gamma)
-    X0 = check_positive("X0", X0)
-    Wc, Zc = _invariant(N, gamma, X0)
+    p = _checks.params(p)
+    N, gamma, X0 = p.N, p.gamma, p.X0
+    Wc, Zc = _invariant(p)
     if Zc <= X0:
         raise ValueError(f"gamma * X0^2 must be > -4/3 for an optimum to exist, got {gamma * X0 * X0!r}")
     alpha = np.sqrt(Zc * (0.5 * N + Wc * Wc) / (Zc - X0))
     xi0 = float(N / (2.0 * alpha))
-    if gamma != 0.0:
-        p = Params(N, xi0, gamma, X0)
-        if hbm.discriminant(Wc, p) >= 0.0:
-            raise ValueError(
-                f"for N={N!r}, gamma={gamma!r}, X0={X0!r} the zero-slope curve has three roots at "
-                f"Omega_c={Wc!r} (Delta >= 0): the paper's constraint Delta < 0 fails"
-            )
+    if gamma != 0.0 and hbm.discriminant(Wc, p.replace(xi0=xi0)) >= 0.0:
+        raise ValueError(
+            f"for N={N!r}, gamma={gamma!r}, X0={X0!r} the zero-slope curve has three roots at "
+            f"Omega_c={Wc!r} (Delta >= 0): the paper's constraint Delta < 0 fails"
+        )
     return xi0
 
 
-def cost(xi0, N, gamma, X0):
-    """Cost function of eq. 48: ``J = (dZ_0/dOmega)^2`` at ``Omega_c``, for each ``xi0``.
+def cost(p, xi0=None):
+    """Cost function of eq. 48: ``J = (dZ_0/dOmega)^2`` at ``Omega_c``.
 
     ``Z_0`` is the branch through the invariant point; its slope is computed
     by implicit differentiation of eq. 23 (:func:`zener.hbm.slope`) instead of
@@ -156,45 +170,41 @@ def cost(xi0, N, gamma, X0):
 
     Parameters
     ----------
-    xi0 : array_like
-        Damping ratios (> 0).
-    N, gamma, X0 : float
-        As in :func:`optimal_damping`.
+    p : zener.Params
+        Model parameters.
+    xi0 : array_like, optional
+        Damping ratios (> 0) at which to evaluate ``J`` instead of ``p.xi0``.
 
     Returns
     -------
     J : ndarray
-        Same shape as ``xi0``; zero at :func:`optimal_damping`.
+        Of the shape of ``xi0`` (0-d for ``xi0=None``); zero at
+        :func:`optimal_damping`.
 
     References
     ----------
     Eq. 48 and Appendix B of the source paper.
     """
-    xi = np.asarray(xi0, dtype=float)
-    N = check_positive("N", N)
-    gamma = check_finite("gamma", gamma)
-    X0 = check_positive("X0", X0)
-    Wc, Zc = _invariant(N, gamma, X0)
-    out = np.empty(xi.shape)
-    for i, x in np.ndenumerate(xi):
-        p = Params(N, x, gamma, X0)
-        Z = hbm.amplitudes(Wc, p)
-        s = hbm.slope(Wc, p)
-        out[i] = s[np.nanargmin(np.abs(Z - Zc))] ** 2
-    return out
+    Wc, Zc = invariant_point(p)
+
+    def slope_squared(q):
+        Z = hbm.amplitudes(Wc, q)
+        return hbm.slope(Wc, q)[np.nanargmin(np.abs(Z - Zc))] ** 2
+
+    return _each_damping(p, xi0, slope_squared)
 
 
-def discriminant_map(Omega, xi0, N, gamma, X0):
+def discriminant_map(Omega, p, xi0):
     """Sign of the discriminant of eq. 24 on an (xi0, Omega) grid (Fig. 16b).
 
     Parameters
     ----------
     Omega : array_like
-        1-D frequency grid (> 0).
+        Frequency grid (> 0), flattened.
+    p : zener.Params
+        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is scanned.
     xi0 : array_like
-        1-D damping-ratio grid (> 0).
-    N, gamma, X0 : float
-        Model parameters.
+        Damping-ratio grid (> 0), flattened.
 
     Returns
     -------
@@ -206,12 +216,12 @@ def discriminant_map(Omega, xi0, N, gamma, X0):
     ----------
     Eqs. 41-42 and Fig. 16 of the source paper.
     """
-    xi = np.asarray(xi0, dtype=float).ravel()
-    W = np.asarray(Omega, dtype=float).ravel()
-    return np.array([np.sign(hbm.discriminant(W, Params(N, x, gamma, X0))) for x in xi])
+    W = _checks.positive_array("Omega", Omega).ravel()
+    p = _checks.params(p)
+    return np.array([np.sign(hbm.discriminant(W, p.replace(xi0=x))) for x in _damping_grid(xi0)])
 
 
-def jump_free_range(N, gamma, X0, Omega, xi0):
+def jump_free_range(Omega, p, xi0):
     """Damping ratios for which eq. 24 has a single root at every frequency of a grid.
 
     The paper (Section 6, Fig. 16b) notes a band of ``xi0`` where the
@@ -220,12 +230,12 @@ def jump_free_range(N, gamma, X0, Omega, xi0):
 
     Parameters
     ----------
-    N, gamma, X0 : float
-        Model parameters.
     Omega : array_like
-        1-D frequency grid (> 0) to check.
+        Frequency grid (> 0) to check.
+    p : zener.Params
+        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is scanned.
     xi0 : array_like
-        1-D ascending damping-ratio grid (> 0).
+        Ascending damping-ratio grid (> 0).
 
     Returns
     -------
@@ -237,53 +247,49 @@ def jump_free_range(N, gamma, X0, Omega, xi0):
     ----------
     Eq. 42 and Fig. 16 of the source paper.
     """
-    xi = np.asarray(xi0, dtype=float).ravel()
-    ok = np.all(discriminant_map(Omega, xi, N, gamma, X0) < 0, axis=1)
+    xi = _damping_grid(xi0)
+    ok = np.all(discriminant_map(Omega, p, xi) < 0, axis=1)
     if not ok.any():
         return np.nan, np.nan
     return float(xi[ok].min()), float(xi[ok].max())
 
 
-def peak(xi0, N, gamma, X0, Omega):
-    """Peak relative amplitude ``max_Omega Z`` over all branches, for each ``xi0``.
+def peak(Omega, p, xi0=None):
+    """Peak amplitude ``max_Omega Z`` over all branches of eq. 24.
 
     Parameters
     ----------
-    xi0 : array_like
-        Damping ratios (> 0).
-    N, gamma, X0 : float
-        Model parameters.
     Omega : array_like
         Frequency grid (> 0) on which the peak is sought.
+    p : zener.Params
+        Model parameters.
+    xi0 : array_like, optional
+        Damping ratios (> 0) at which to find the peak instead of ``p.xi0``.
 
     Returns
     -------
     Z_peak : ndarray
-        Same shape as ``xi0``; a length.
+        Of the shape of ``xi0`` (0-d for ``xi0=None``); a length.
 
     References
     ----------
     Eqs. 24 and 48 of the source paper.
     """
-    xi = np.asarray(xi0, dtype=float)
-    W = np.asarray(Omega, dtype=float)
-    out = np.empty(xi.shape)
-    for i, x in np.ndenumerate(xi):
-        out[i] = np.nanmax(hbm.amplitudes(W, Params(N, x, gamma, X0)))
-    return out
+    W = _checks.positive_array("Omega", Omega)
+    return _each_damping(p, xi0, lambda q: np.nanmax(hbm.amplitudes(W, q)))
 
 
-def optimal_damping_bruteforce(N, gamma, X0, xi0, Omega):
+def optimal_damping_bruteforce(Omega, p, xi0):
     """Brute-force cross-check of eq. 48: the ``xi0`` of the grid with the lowest peak.
 
     Parameters
     ----------
-    N, gamma, X0 : float
-        Model parameters.
-    xi0 : array_like
-        1-D grid of damping ratios (> 0).
     Omega : array_like
         Frequency grid (> 0) on which each peak is sought.
+    p : zener.Params
+        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is scanned.
+    xi0 : array_like
+        Grid of damping ratios (> 0), flattened.
 
     Returns
     -------
@@ -296,7 +302,7 @@ def optimal_damping_bruteforce(N, gamma, X0, xi0, Omega):
     ----------
     Eq. 48 of the source paper.
     """
-    xi = np.asarray(xi0, dtype=float).ravel()
-    pk = peak(xi, N, gamma, X0, Omega)
+    xi = _damping_grid(xi0)
+    pk = peak(Omega, p, xi)
     i = int(np.argmin(pk))
     return float(xi[i]), float(pk[i])

@@ -8,31 +8,11 @@ Section 3.1 of the paper: frequency ratio ``Omega = omega / omega0``, time
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-__all__ = ["Params", "check_positive", "check_finite"]
+from . import _checks
 
-
-def check_finite(name: str, value) -> float:
-    """Return ``value`` as a float, or raise ValueError naming ``name``."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {v!r}")
-    return v
-
-
-def check_positive(name: str, value) -> float:
-    """Return ``value`` as a finite float > 0, or raise ValueError naming ``name``."""
-    v = check_finite(name, value)
-    if v <= 0.0:
-        raise ValueError(f"{name} must be > 0, got {v!r}")
-    return v
+__all__ = ["Params"]
 
 
 @dataclass(frozen=True)
@@ -75,10 +55,10 @@ class Params:
 
     def __post_init__(self):
         # frozen dataclass: validated values are stored through object.__setattr__
-        object.__setattr__(self, "N", check_positive("N", self.N))
-        object.__setattr__(self, "xi0", check_positive("xi0", self.xi0))
-        object.__setattr__(self, "gamma", check_finite("gamma", self.gamma))
-        object.__setattr__(self, "X0", check_positive("X0", self.X0))
+        object.__setattr__(self, "N", _checks.positive("N", self.N))
+        object.__setattr__(self, "xi0", _checks.positive("xi0", self.xi0))
+        object.__setattr__(self, "gamma", _checks.real("gamma", self.gamma))
+        object.__setattr__(self, "X0", _checks.positive("X0", self.X0))
 
     @property
     def alpha(self) -> float:
@@ -93,3 +73,4 @@ class Params:
             raise TypeError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
         fields.update(changes)
         return Params(**fields)
+

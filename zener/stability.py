@@ -32,12 +32,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linear import _check_positive_array
-from .params import check_finite, check_positive
+from . import _checks
 
 __all__ = [
     "STABILITY_U4",
     "STABILITY_U2",
+    "DAMPING_LIMITS",
     "determinant",
     "unstable",
     "boundary",
@@ -48,6 +48,17 @@ __all__ = [
 STABILITY_U4 = 27.0 / 16.0
 #: Coefficient of ``gamma (...) U^2`` in eq. 38: ``4 (3/4)``.
 STABILITY_U2 = 3.0
+#: The two damping limits of :func:`limit_boundaries`: ``xi0 -> 0`` and ``xi0 -> inf`` (Fig. 9).
+DAMPING_LIMITS = ("low", "high")
+
+
+def _amplitude(U):
+    """``U`` as a float ndarray, every element finite and >= 0, or ValueError naming ``U``."""
+    U = np.asarray(U, dtype=float)
+    bad = ~np.isfinite(U) | (U < 0.0)
+    if np.any(bad):
+        raise ValueError(f"U must be finite and >= 0, got {U[bad].flat[0]!r}")
+    return U
 
 
 def _quadratic_coefficients(Omega, p):
@@ -63,15 +74,15 @@ def _quadratic_coefficients(Omega, p):
 
 
 def determinant(Omega, U, p):
-    """Determinant of eqs. 36-37, the left side of eq. 38.
+    """Eq. 38: the determinant of the linearised balance, eqs. 36-37.
 
     Parameters
     ----------
     Omega : array_like
         Frequency ratio (> 0).
     U : array_like
-        Response amplitude (>= 0), a length in the unit of ``X0``; broadcast
-        against ``Omega``.
+        Amplitude of the response whose stability is asked (>= 0), a length
+        in the unit of ``X0``; broadcast against ``Omega``.
     p : zener.Params
         ``N``, ``xi0`` and ``gamma`` are used; ``X0`` is not (eq. 38 does not
         contain it).
@@ -85,11 +96,9 @@ def determinant(Omega, U, p):
     ----------
     Eqs. 36-38 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    U = np.asarray(U, dtype=float)
-    if np.any(~np.isfinite(U) | (U < 0.0)):
-        raise ValueError(f"U must be finite and >= 0, got {U[~np.isfinite(U) | (U < 0.0)].flat[0]!r}")
-    qa, qb, qc = _quadratic_coefficients(W, p)
+    W = _checks.positive_array("Omega", Omega)
+    U = _amplitude(U)
+    qa, qb, qc = _quadratic_coefficients(W, _checks.params(p))
     U2 = U**2
     return (qa * U2 + qb) * U2 + qc
 
@@ -143,8 +152,8 @@ def boundary(Omega, p):
     ----------
     Eq. 38 and Figs. 8-11 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    qa, qb, qc = _quadratic_coefficients(W, p)
+    W = _checks.positive_array("Omega", Omega)
+    qa, qb, qc = _quadratic_coefficients(W, _checks.params(p))
     nan = np.full(W.shape, np.nan)
     if p.gamma == 0.0:
         return nan, nan.copy()
@@ -160,7 +169,7 @@ def boundary(Omega, p):
     return np.where(ok, np.sqrt(np.where(ok, lo, 1.0)), nan), np.where(ok, np.sqrt(np.where(ok, hi, 1.0)), nan)
 
 
-def limit_boundaries(Omega, N, gamma, damping):
+def limit_boundaries(Omega, p, damping):
     """Instability boundaries in the light- and heavy-damping limits (Fig. 9).
 
     Eq. 38 divided by ``alpha^2`` factorises for ``xi0 -> 0`` (``alpha -> inf``)
@@ -174,12 +183,11 @@ def limit_boundaries(Omega, N, gamma, damping):
     ----------
     Omega : array_like
         Frequency ratio (> 0).
-    N : float
-        Stiffness ratio (> 0).
-    gamma : float
-        Cubic stiffness ratio (nonzero).
+    p : zener.Params
+        ``N`` and ``gamma`` (nonzero) are used; ``xi0`` is not (the limit
+        replaces it), nor is ``X0``.
     damping : {"low", "high"}
-        Which limit.
+        Which limit: ``xi0 -> 0`` or ``xi0 -> inf``.
 
     Returns
     -------
@@ -192,18 +200,13 @@ def limit_boundaries(Omega, N, gamma, damping):
     ----------
     Eq. 38 and Fig. 9 of the source paper.
     """
-    W = _check_positive_array("Omega", Omega)
-    N = check_positive("N", N)
-    gamma = check_finite("gamma", gamma)
-    if gamma == 0.0:
-        raise ValueError("gamma must be nonzero for an instability boundary, got 0.0")
-    if damping == "low":
-        w0 = 1.0
-    elif damping == "high":
-        w0 = N + 1.0
-    else:
-        raise ValueError(f"damping must be 'low' or 'high', got {damping!r}")
+    W = _checks.positive_array("Omega", Omega)
+    p = _checks.params(p)
+    if p.gamma == 0.0:
+        raise ValueError("p.gamma must be nonzero for an instability boundary, got 0.0")
+    # squared frequency of the resonance the limit bends: 1 (damper free) or N + 1 (blocked)
+    w0 = 1.0 if _checks.choice("damping", damping, DAMPING_LIMITS) == "low" else p.N + 1.0
     with np.errstate(invalid="ignore"):
-        u_bb = np.sqrt((W**2 - w0) / (0.75 * gamma))
-        u_in = np.sqrt((W**2 - w0) / (2.25 * gamma))
+        u_bb = np.sqrt((W**2 - w0) / (0.75 * p.gamma))
+        u_in = np.sqrt((W**2 - w0) / (2.25 * p.gamma))
     return u_bb, u_in

@@ -1,0 +1,406 @@
+/* continue.c: pseudo-arclength continuation of a residual F(u) = 0 through folds.
+ *
+ * u = (v, ln Omega) with dim + 1 components and F has dim: its solutions form
+ * a curve, a branch, traced by an Euler predictor along the unit tangent and a
+ * Newton corrector on F(u) = 0 bordered by the arclength condition
+ * t . (u - u_p) = 0.  What v is and which orbit a solution stands for is the
+ * residual's business (continue.h); here nothing depends on it.  Folds are
+ * located where the tangent's ln Omega component changes sign; period
+ * doublings and Neimark-Sacker points are interpolated from the orbits'
+ * Floquet multipliers. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "continue.h"
+
+/* Step control: grow after an easy corrector, shrink after a hard one. */
+#define EASY_ITER 3
+#define HARD_ITER 6
+#define STEP_GROW 1.5
+#define STEP_SHRINK 0.5
+/* Fold refinement (Illinois on the Omega component of the tangent). */
+#define FOLD_ITER 60
+#define FOLD_TANGENT_TOL 1e-11
+
+#define MAX_UNKNOWNS (ZENER_CONTINUE_MAX_DIM + 1)
+#define N_MULTIPLIERS ((int)(sizeof(((zener_orbit *)0)->mu_re) / sizeof(double)))
+
+static const char *const SPECIAL_NAMES[] = {"fold", "period_doubling", "neimark_sacker"};
+#define N_SPECIALS ((int)(sizeof SPECIAL_NAMES / sizeof SPECIAL_NAMES[0]))
+
+void zener_continuation_settings_default(zener_continuation_settings *c)
+{
+    c->Omega_min = 0.1;
+    c->Omega_max = 100.0;
+    c->ds = 0.01;
+    c->ds_min = 1e-7;
+    c->ds_max = 0.05;
+    c->max_turn = 0.2;
+    c->max_iter = 8;
+    c->direction = 1;
+}
+
+int zener_continuation_settings_check(const zener_continuation_settings *c)
+{
+    if (c == NULL)
+        return ZENER_BAD_INPUT;
+    if (!(isfinite(c->Omega_min) && c->Omega_min > 0.0) ||
+        !(isfinite(c->Omega_max) && c->Omega_max > c->Omega_min) ||
+        !(isfinite(c->ds_min) && c->ds_min > 0.0) ||
+        !(isfinite(c->ds) && c->ds >= c->ds_min) || !(isfinite(c->ds_max) && c->ds_max >= c->ds) ||
+        !(isfinite(c->max_turn) && c->max_turn > 0.0) || c->max_iter <= 0 || c->direction == 0)
+        return ZENER_BAD_INPUT;
+    return ZENER_OK;
+}
+
+const char *zener_special_name(int kind)
+{
+    return (kind >= 0 && kind < N_SPECIALS) ? SPECIAL_NAMES[kind] : "unknown";
+}
+
+int zener_continue_check(const zener_continuation_settings *cs, const zener_branch *b)
+{
+    if (zener_continuation_settings_check(cs) != ZENER_OK || b == NULL || b->max_points < 1 ||
+        b->points == NULL || (b->max_special > 0 && b->special == NULL))
+        return ZENER_BAD_INPUT;
+    return ZENER_OK;
+}
+
+/* A continued point with what special-point detection needs of it. */
+typedef struct {
+    double u[MAX_UNKNOWNS];
+    double t[MAX_UNKNOWNS];  /* unit tangent */
+    double s;                /* arclength */
+} branch_node;
+
+/* The driver's working memory: the last evaluation and the bordered system. */
+typedef struct {
+    const zener_residual *r;
+    const zener_continuation_settings *cs;
+    size_t n;                                          /* unknowns, r->dim + 1, ln Omega last */
+    double u[MAX_UNKNOWNS];                            /* the last evaluated point */
+    double F[ZENER_CONTINUE_MAX_DIM];                  /* F(u) */
+    double J[ZENER_CONTINUE_MAX_DIM * MAX_UNKNOWNS];   /* dF/du, row-major, dim x n */
+    double norm;                                       /* the residual's size of F(u) */
+    double A[MAX_UNKNOWNS * MAX_UNKNOWNS];             /* the bordered matrix, n x n */
+} tracer;
+
+/* A = (J; c), the Jacobian bordered by the row c. */
+static void border(tracer *tr, const double *c)
+{
+    const size_t n = tr->n, rows = n - 1;
+    memcpy(tr->A, tr->J, rows * n * sizeof tr->J[0]);
+    memcpy(tr->A + rows * n, c, n * sizeof c[0]);
+}
+
+/* Newton on F(u) = 0 with c . (u - u_p) = 0, from u_p, leaving the solution in
+ * tr->u; *iterations counts evaluations, *steps adds their work. */
+static int correct(tracer *tr, int max_iter, const double *u_p, const double *c, int *iterations,
+                   long *steps)
+{
+    const size_t n = tr->n, last = n - 1;
+    double b[MAX_UNKNOWNS];
+    memcpy(tr->u, u_p, n * sizeof u_p[0]);
+    for (*iterations = 1; *iterations <= max_iter; (*iterations)++) {
+        const int rc = tr->r->type->evaluate(tr->r->state, tr->u, tr->F, tr->J, &tr->norm, steps);
+        if (rc != ZENER_OK)
+            return rc;
+        if (tr->norm <= tr->r->tol)
+            return ZENER_OK;
+        border(tr, c);
+        b[last] = 0.0;
+        for (size_t i = 0; i < n; i++)
+            b[last] -= c[i] * (tr->u[i] - u_p[i]);
+        for (size_t i = 0; i < last; i++)
+            b[i] = -tr->F[i];
+        if (zener_linear_solve(n, tr->A, b) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        for (size_t i = 0; i < n; i++)
+            tr->u[i] += b[i];
+    }
+    *iterations = max_iter;
+    return ZENER_NOT_CONVERGED;
+}
+
+/* Unit tangent at tr->u: J t = 0 with t_old . t > 0. */
+static int tangent(tracer *tr, const double *t_old, double *t)
+{
+    const size_t n = tr->n, last = n - 1;
+    border(tr, t_old);
+    for (size_t i = 0; i < last; i++)
+        t[i] = 0.0;
+    t[last] = 1.0;
+    if (zener_linear_solve(n, tr->A, t) != ZENER_OK)
+        return ZENER_GSL_FAILED;
+    double norm = 0.0;
+    for (size_t i = 0; i < n; i++)
+        norm += t[i] * t[i];
+    norm = sqrt(norm);
+    for (size_t i = 0; i < n; i++)
+        t[i] /= norm;
+    return ZENER_OK;
+}
+
+/* The branch point of the last evaluation, node being its place on the branch. */
+static int point_fill(tracer *tr, const branch_node *node, int iterations, long steps,
+                      zener_branch_point *out)
+{
+    const int rc = tr->r->type->orbit(tr->r->state, &out->orbit);
+    out->orbit.iterations = iterations;
+    out->orbit.residual = tr->norm;
+    out->orbit.steps = steps;
+    out->orbit.status = rc;
+    out->s = node->s;
+    out->dOmega_ds = exp(tr->u[tr->n - 1]) * node->t[tr->n - 1];
+    return rc;
+}
+
+/* The multiplier nearest `target` (+1 or -1). */
+static int nearest_multiplier(const zener_orbit *o, double target)
+{
+    int best = 0;
+    for (int i = 1; i < N_MULTIPLIERS; i++)
+        if (hypot(o->mu_re[i] - target, o->mu_im[i]) <
+            hypot(o->mu_re[best] - target, o->mu_im[best]))
+            best = i;
+    return best;
+}
+
+/* prod (1 + mu) = det(M + I): changes sign when a real multiplier crosses -1. */
+static double period_doubling_test(const zener_orbit *o)
+{
+    double re = 1.0, im = 0.0;
+    for (int i = 0; i < N_MULTIPLIERS; i++) {
+        const double a = 1.0 + o->mu_re[i], b = o->mu_im[i];
+        const double r = re * a - im * b;
+        im = re * b + im * a;
+        re = r;
+    }
+    return re;
+}
+
+/* |mu| - 1 of the complex pair, NaN when all multipliers are real. */
+static double neimark_sacker_test(const zener_orbit *o)
+{
+    for (int i = 0; i < N_MULTIPLIERS; i++)
+        if (o->mu_im[i] != 0.0)
+            return hypot(o->mu_re[i], o->mu_im[i]) - 1.0;
+    return NAN;
+}
+
+static void special_interpolated(int kind, long index, double ga, double gb,
+                                 const zener_branch_point *a, const zener_branch_point *b,
+                                 double target, zener_special_point *sp)
+{
+    const double f = ga / (ga - gb);
+    const zener_orbit *near = (f < 0.5) ? &a->orbit : &b->orbit;
+    sp->kind = kind;
+    sp->index = index;
+    sp->located = 0;
+    sp->s = a->s + f * (b->s - a->s);
+    sp->Omega = a->orbit.Omega + f * (b->orbit.Omega - a->orbit.Omega);
+    sp->X = a->orbit.X + f * (b->orbit.X - a->orbit.X);
+    sp->Z = a->orbit.Z + f * (b->orbit.Z - a->orbit.Z);
+    int k;
+    if (kind == ZENER_NEIMARK_SACKER) {
+        for (k = 0; k < N_MULTIPLIERS - 1 && near->mu_im[k] == 0.0; k++)
+            ;
+    } else {
+        k = nearest_multiplier(near, target);
+    }
+    sp->mu_re = near->mu_re[k];
+    sp->mu_im = near->mu_im[k];
+}
+
+/* The fold between nodes a and b (b reached from a with step ds): Illinois
+ * on sigma for the Omega component of the tangent at the point corrected from
+ * a + sigma t_a.  Returns ZENER_OK if located. */
+static int fold_locate(tracer *tr, const branch_node *a, const branch_node *b, double ds,
+                       zener_special_point *sp, long *steps)
+{
+    const size_t n = tr->n, last = n - 1;
+    double lo = 0.0, f_lo = a->t[last], hi = ds, f_hi = b->t[last];
+    int side = 0, iterations;
+    double t[MAX_UNKNOWNS], u_p[MAX_UNKNOWNS];
+    for (int it = 0; it < FOLD_ITER; it++) {
+        const double sigma = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        for (size_t i = 0; i < n; i++)
+            u_p[i] = a->u[i] + sigma * a->t[i];
+        if (correct(tr, tr->cs->max_iter, u_p, a->t, &iterations, steps) != ZENER_OK ||
+            tangent(tr, a->t, t) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        if (fabs(t[last]) <= FOLD_TANGENT_TOL || hi - lo <= 1e-12 * ds) {
+            zener_orbit o;
+            if (tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
+                return ZENER_GSL_FAILED;
+            const int k = nearest_multiplier(&o, 1.0);
+            sp->kind = ZENER_FOLD;
+            sp->located = 1;
+            sp->s = a->s + sigma;
+            sp->Omega = o.Omega;
+            sp->X = o.X;
+            sp->Z = o.Z;
+            sp->mu_re = o.mu_re[k];
+            sp->mu_im = o.mu_im[k];
+            return ZENER_OK;
+        }
+        if ((t[last] < 0.0) == (f_hi < 0.0)) {
+            hi = sigma;
+            f_hi = t[last];
+            if (side == -1)
+                f_lo *= 0.5;
+            side = -1;
+        } else {
+            lo = sigma;
+            f_lo = t[last];
+            if (side == 1)
+                f_hi *= 0.5;
+            side = 1;
+        }
+    }
+    return ZENER_NOT_CONVERGED;
+}
+
+/* Special points between branch points k - 1 and k (nodes a, b). */
+static void detect_special(tracer *tr, const branch_node *a, const branch_node *b, double ds,
+                           zener_branch *br, size_t k, long *steps)
+{
+    const size_t last = tr->n - 1;
+    const zener_branch_point *pa = &br->points[k - 1], *pb = &br->points[k];
+    if (br->n_special < br->max_special && (a->t[last] < 0.0) != (b->t[last] < 0.0)) {
+        zener_special_point *sp = &br->special[br->n_special];
+        if (fold_locate(tr, a, b, ds, sp, steps) != ZENER_OK)
+            special_interpolated(ZENER_FOLD, (long)k - 1, a->t[last], b->t[last], pa, pb, 1.0, sp);
+        sp->index = (long)k - 1;
+        br->n_special++;
+    }
+    const double pd_a = period_doubling_test(&pa->orbit), pd_b = period_doubling_test(&pb->orbit);
+    if (br->n_special < br->max_special && (pd_a < 0.0) != (pd_b < 0.0))
+        special_interpolated(ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, pa, pb, -1.0,
+                             &br->special[br->n_special++]);
+    const double ns_a = neimark_sacker_test(&pa->orbit), ns_b = neimark_sacker_test(&pb->orbit);
+    if (br->n_special < br->max_special && isfinite(ns_a) && isfinite(ns_b) &&
+        (ns_a < 0.0) != (ns_b < 0.0))
+        special_interpolated(ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, pa, pb, 0.0,
+                             &br->special[br->n_special++]);
+}
+
+static void progress_set(zener_progress *progress, size_t done)
+{
+    if (progress != NULL)
+        __atomic_store_n(&progress->done, (long)done, __ATOMIC_RELAXED);
+}
+
+static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress *progress)
+{
+    const zener_continuation_settings *cs = tr->cs;
+    const size_t n = tr->n, last = n - 1;
+    const double ln_min = log(cs->Omega_min), ln_max = log(cs->Omega_max);
+    branch_node node, next;
+    int iterations;
+    long steps = 0;
+
+    /* the first point at fixed Omega, its tangent pointing in the direction asked for */
+    double u_p[MAX_UNKNOWNS], fix_omega[MAX_UNKNOWNS] = {0.0}, t_dir[MAX_UNKNOWNS] = {0.0};
+    fix_omega[last] = 1.0;
+    t_dir[last] = (cs->direction > 0) ? 1.0 : -1.0;
+    memcpy(u_p, u0, n * sizeof u0[0]);
+    int rc = correct(tr, tr->r->max_iter, u_p, fix_omega, &iterations, &steps);
+    if (rc == ZENER_OK)
+        rc = tangent(tr, t_dir, node.t);
+    if (rc != ZENER_OK)
+        return rc;
+    memcpy(node.u, tr->u, n * sizeof tr->u[0]);
+    node.s = 0.0;
+    if (point_fill(tr, &node, iterations, steps, &br->points[0]) != ZENER_OK)
+        return ZENER_GSL_FAILED;
+    br->n_points = 1;
+
+    double ds = cs->ds;
+    const double min_turn_cos = cos(cs->max_turn);
+    for (;;) {
+        progress_set(progress, br->n_points);
+        if (zener_cancelled(progress))
+            return ZENER_CANCELLED;
+        if (br->n_points >= br->max_points)
+            return ZENER_FULL;
+        if (ds < cs->ds_min)
+            return ZENER_NOT_CONVERGED;
+        steps = 0;
+        for (size_t i = 0; i < n; i++)
+            u_p[i] = node.u[i] + ds * node.t[i];
+        rc = correct(tr, cs->max_iter, u_p, node.t, &iterations, &steps);
+        if (rc == ZENER_OK)
+            rc = tangent(tr, node.t, next.t);
+        double turn_cos = 0.0;
+        for (size_t i = 0; rc == ZENER_OK && i < n; i++)
+            turn_cos += node.t[i] * next.t[i];
+        if (rc != ZENER_OK || turn_cos < min_turn_cos) {
+            ds *= STEP_SHRINK;
+            continue;
+        }
+        double step = ds;
+        int at_end = 0;
+        if (tr->u[last] < ln_min || tr->u[last] > ln_max) {
+            /* past the end of the range: the last point on the bound itself */
+            const double ln_b = (tr->u[last] > ln_max) ? ln_max : ln_min;
+            const double f = (ln_b - node.u[last]) / (tr->u[last] - node.u[last]);
+            for (size_t i = 0; i < n; i++)
+                u_p[i] = node.u[i] + f * (tr->u[i] - node.u[i]);
+            u_p[last] = ln_b;
+            rc = correct(tr, cs->max_iter, u_p, fix_omega, &iterations, &steps);
+            if (rc == ZENER_OK)
+                rc = tangent(tr, node.t, next.t);
+            if (rc != ZENER_OK) {
+                ds *= STEP_SHRINK;
+                continue;
+            }
+            step = f * ds;
+            at_end = 1;
+        }
+        memcpy(next.u, tr->u, n * sizeof tr->u[0]);
+        next.s = node.s + step;
+        const size_t k = br->n_points;
+        if (point_fill(tr, &next, iterations, steps, &br->points[k]) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        br->n_points = k + 1;
+        detect_special(tr, &node, &next, step, br, k, &br->points[k].orbit.steps);
+        if (at_end) {
+            progress_set(progress, br->n_points);
+            return ZENER_OK;
+        }
+        node = next;
+        if (iterations <= EASY_ITER)
+            ds = fmin(ds * STEP_GROW, cs->ds_max);
+        else if (iterations >= HARD_ITER)
+            ds *= STEP_SHRINK;
+    }
+}
+
+int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
+                zener_branch *branch, zener_progress *progress)
+{
+    if (branch == NULL)
+        return ZENER_BAD_INPUT;
+    branch->n_points = branch->n_special = 0;
+    if (zener_continue_check(cs, branch) != ZENER_OK || r == NULL || r->type == NULL ||
+        r->dim < 1 || r->dim > ZENER_CONTINUE_MAX_DIM || !(r->tol > 0.0) || r->max_iter <= 0 ||
+        u0 == NULL)
+        return ZENER_BAD_INPUT;
+    for (size_t i = 0; i <= r->dim; i++)
+        if (!isfinite(u0[i]))
+            return ZENER_BAD_INPUT;
+    if (!(u0[r->dim] >= log(cs->Omega_min) && u0[r->dim] <= log(cs->Omega_max)))
+        return ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    tracer *tr = malloc(sizeof *tr);
+    if (tr == NULL)
+        return ZENER_NO_MEMORY;
+    tr->r = r;
+    tr->cs = cs;
+    tr->n = r->dim + 1;
+    const int status = trace(tr, u0, branch, progress);
+    free(tr);
+    return status;
+}

@@ -1,0 +1,51 @@
+/* continue.h: the pseudo-arclength driver and the residual interface it
+ * continues (internal; see continue.c).
+ *
+ * A residual is a problem F(u) = 0 in u = (v_0 .. v_{dim-1}, ln Omega), dim
+ * equations, whose solutions stand for periodic orbits: shooting's period map
+ * (shoot.c) is one, with v the scaled initial state; harmonic balance, with v
+ * the Fourier coefficients, is the next.  As with GSL's gsl_odeiv2_step_type,
+ * a residual is a table of functions (the type, one static instance per kind)
+ * and the state one problem of that kind carries. */
+#ifndef ZENER_CONTINUE_H
+#define ZENER_CONTINUE_H
+
+#include "model.h"
+
+/* Most unknowns besides ln Omega a residual may have: the driver's bordered
+ * systems have dim + 1 unknowns and are solved by zener_linear_solve. */
+#define ZENER_CONTINUE_MAX_DIM (ZENER_LINEAR_MAX - 1)
+
+typedef struct {
+    const char *name;
+    /* F (dim components) and its Jacobian J (dim x (dim + 1), row-major, the
+     * last column dF/dln Omega) at u (dim + 1 components); *norm the size of F
+     * that is compared with the residual's tol; *steps increased by the work
+     * done (integrator steps; 0 for a residual without time integration).  The
+     * state keeps what orbit needs of this last evaluated point.  Returns
+     * ZENER_OK or a zener_status saying why F could not be evaluated. */
+    int (*evaluate)(void *state, const double *u, double *F, double *J, double *norm, long *steps);
+    /* The orbit of the last evaluated point: every field but iterations,
+     * residual, steps and status, which the driver sets.  Returns ZENER_OK or
+     * a zener_status (the orbit's fields then may be NaN). */
+    int (*orbit)(void *state, zener_orbit *out);
+} zener_residual_type;
+
+typedef struct {
+    const zener_residual_type *type;
+    void *state;        /* the problem, passed to type's functions */
+    size_t dim;         /* unknowns besides ln Omega (1 .. ZENER_CONTINUE_MAX_DIM) */
+    double tol;         /* a point is converged once evaluate's norm <= tol (> 0) */
+    int max_iter;       /* corrector iterations for the first point, at fixed Omega (> 0) */
+} zener_residual;
+
+/* ZENER_OK if the settings and the branch's buffers are valid, else ZENER_BAD_INPUT. */
+int zener_continue_check(const zener_continuation_settings *cs, const zener_branch *branch);
+
+/* Trace the branch of r through the point corrected from u0 at fixed Omega
+ * (dim + 1 components, ln Omega last, inside the range of cs), as zener_continue
+ * describes: the same statuses, the same output. */
+int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
+                zener_branch *branch, zener_progress *progress);
+
+#endif

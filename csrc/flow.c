@@ -1,0 +1,273 @@
+/* flow.c: the period map of eq. 18, its monodromy and Floquet multipliers.
+ *
+ * The period map phi_T is integrated together with its variational equations:
+ * the 3 x 3 monodromy dphi_T/dy0 (9 components, for Newton and the Floquet
+ * multipliers) and, for continuation, dphi_T/dOmega (3 more), with the forcing
+ * carried as a 2-component oscillator.  Orbit peaks and harmonics are read
+ * off the dense output of the same integration. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_matrix.h>
+
+#include "dense.h"
+#include "flow.h"
+
+_Static_assert(sizeof(((zener_orbit *)0)->X_h) == ZENER_N_HARMONICS * sizeof(double),
+               "zener_orbit holds ZENER_N_HARMONICS harmonics");
+#define MAX_DIM ZENER_DIM_SENSITIVITY
+
+void zener_flow_model_init(zener_flow_model *fm, const zener_params *p,
+                           const zener_periodic_settings *s, double Omega, size_t dim)
+{
+    zener_model_init(&fm->m, p, Omega, s->coordinates, s->escape_factor);
+    fm->dim = dim;
+    /* Below resonance x, x', x'' are all O(1) in units of X0 (the free motion
+     * has frequency ~1); above it x ~ Omega^-2, x' ~ Omega^-1, x'' ~ 1, while
+     * z ~ 1, z' ~ Omega, z'' ~ Omega^2: k = 2 in absolute coordinates, 0 in relative. */
+    const double base = fmax(1.0, Omega);
+    const int k = (s->coordinates == ZENER_ABSOLUTE) ? 2 : 0;
+    for (int i = 0; i < 3; i++)
+        fm->scale[i] = pow(base, i - k);
+}
+
+/* State y[0..2]; monodromy Phi (row-major) y[3..11], Phi' = J Phi; with
+ * ZENER_DIM_SENSITIVITY also v = dy/dOmega at fixed t, y[12..14], v' = J v + df/dOmega.
+ * The last two components carry the forcing (cos, sin)(Omega t) as the
+ * oscillator c' = -Omega s, s' = Omega c: the stepper's 13 stages then need no
+ * sincos (which otherwise takes a third of the time) and the forcing is exact
+ * to far below the tolerance (steps of at most 1/steps_per_period of a period).
+ * J has rows (0 1 0), (0 0 1), (j0 j1 j2), see zener_jerk_gradient. */
+static int rhs_variational(double t, const double y[], double f[], void *data)
+{
+    const zener_flow_model *fm = data;
+    const zener_model *m = &fm->m;
+    const double a = m->alpha, W = m->Omega, g = m->g;
+    const size_t osc = fm->dim - 2;
+    const double c = y[osc], s = y[osc + 1];
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    const double z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
+    const double z2 = z * z;
+    double j[3];
+    zener_jerk_gradient(m, z, dz, j);
+    f[0] = y[1];
+    f[1] = y[2];
+    f[2] = zener_jerk(m, y, c, s, g * z2);
+    for (int k = 0; k < 3; k++) {
+        f[3 + k] = y[6 + k];
+        f[6 + k] = y[9 + k];
+        f[9 + k] = j[0] * y[3 + k] + j[1] * y[6 + k] + j[2] * y[9 + k];
+    }
+    if (fm->dim == ZENER_DIM_SENSITIVITY) {
+        double fW;
+        if (absolute) {
+            /* z = x - cos(W t), z' = x' + W sin(W t): dz/dW = t s, dz'/dW = s + W t c */
+            const double zW = t * s, dzW = s + W * t * c;
+            fW = -g * ((6.0 * z * dz + 3.0 * a * z2) * zW + 3.0 * z2 * dzW) - a * t * s -
+                 (m->N + 1.0) * dzW;
+        } else {
+            /* forcing W^2 (alpha cos(W t) - W sin(W t)) */
+            fW = 2.0 * a * W * c - 3.0 * W * W * s - a * W * W * t * s - W * W * W * t * c;
+        }
+        f[12] = y[13];
+        f[13] = y[14];
+        f[14] = j[0] * y[12] + j[1] * y[13] + j[2] * y[14] + fW;
+    }
+    f[osc] = -W * s;
+    f[osc + 1] = W * c;
+    return GSL_SUCCESS;
+}
+
+static void stats_add(zener_orbit_stats *st, const dense_quintic *q, const dense_signal *x,
+                      const dense_signal *z, double period)
+{
+    const double W = x->Omega;
+    st->X = fmax(st->X, dense_scan_peak(x, 0.0, 1.0, period));
+    st->Z = fmax(st->Z, dense_scan_peak(z, 0.0, 1.0, period));
+    const double half = 0.5 * q->h, mid = q->t0 + half;
+    for (int i = 0; i < 5; i++) {
+        const double t = mid + half * DENSE_GL_X[i], wt = half * DENSE_GL_W[i];
+        const double c1 = cos(W * t), s1 = sin(W * t);
+        const double xv = dense_signal_value(x, (t - q->t0) / q->h), zv = xv - c1;
+        double ck = c1, sk = s1;
+        for (int k = 0; k < ZENER_N_HARMONICS; k++) {
+            st->xa[k] += wt * xv * ck;
+            st->xb[k] += wt * xv * sk;
+            st->za[k] += wt * zv * ck;
+            st->zb[k] += wt * zv * sk;
+            const double c_next = ck * c1 - sk * s1;
+            sk = sk * c1 + ck * s1;
+            ck = c_next;
+        }
+    }
+}
+
+zener_flow *zener_flow_alloc(const zener_periodic_settings *s, size_t dim)
+{
+    zener_flow *f = calloc(1, sizeof *f);
+    if (f == NULL)
+        return NULL;
+    f->control_Omega = NAN;
+    f->ws = zener_workspace_alloc(s->method, dim, s->atol, s->rtol);
+    f->eigen = gsl_eigen_nonsymm_alloc(3);
+    if (f->ws == NULL || f->eigen == NULL) {
+        zener_flow_free(f);
+        return NULL;
+    }
+    gsl_eigen_nonsymm_params(0, 1, f->eigen);  /* balance: the multipliers span many decades */
+    return f;
+}
+
+void zener_flow_free(zener_flow *f)
+{
+    if (f == NULL)
+        return;
+    gsl_eigen_nonsymm_free(f->eigen);  /* accepts NULL, as zener_workspace_free */
+    zener_workspace_free(f->ws);
+    free(f);
+}
+
+/* Step control with the absolute tolerance of each component scaled to its
+ * size at this frequency (monodromy entry ij: scale_i / scale_j): a small x''
+ * below resonance or a small x above it is held to its own size, not to X0. */
+static int flow_set_control(zener_flow *f, const zener_flow_model *fm)
+{
+    if (f->control_Omega == fm->m.Omega)
+        return ZENER_OK;
+    double scale[MAX_DIM];
+    for (int i = 0; i < 3; i++) {
+        scale[i] = fm->scale[i];
+        for (int j = 0; j < 3; j++)
+            scale[3 + 3 * i + j] = fm->scale[i] / fm->scale[j];
+        scale[12 + i] = fm->scale[i];
+    }
+    scale[fm->dim - 2] = scale[fm->dim - 1] = 1.0;
+    if (zener_workspace_scale(f->ws, scale) != ZENER_OK)
+        return ZENER_NO_MEMORY;
+    f->control_Omega = fm->m.Omega;
+    return ZENER_OK;
+}
+
+int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                      const double y0[3], zener_period_map *pm)
+{
+    pm->steps = 0;
+    if (flow_set_control(f, fm) != ZENER_OK)
+        return ZENER_NO_MEMORY;
+    const zener_model *m = &fm->m;
+    zener_workspace *ws = f->ws;
+    const double W = m->Omega, T = 2.0 * M_PI / W, h_max = T / s->steps_per_period;
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    double y[MAX_DIM] = {0.0}, y_prev[3];
+    memcpy(y, y0, 3 * sizeof y[0]);
+    y[3] = y[7] = y[11] = 1.0;  /* Phi(0) = I; v(0) = 0 */
+    y[fm->dim - 2] = 1.0;       /* forcing (cos, sin)(0) */
+    gsl_odeiv2_system sys = {rhs_variational, NULL, fm->dim, fm};
+    gsl_odeiv2_step_reset(ws->step);
+    gsl_odeiv2_evolve_reset(ws->evolve);
+
+    dense_quintic q;
+    const dense_signal x = {&q, absolute ? 0.0 : 1.0, W}, z = {&q, absolute ? -1.0 : 0.0, W};
+    memset(&pm->stats, 0, sizeof pm->stats);
+    double t = 0.0, h = h_max;
+    while (t < T) {
+        if (pm->steps >= s->max_steps)
+            return ZENER_MAX_STEPS;
+        const double t_prev = t;
+        memcpy(y_prev, y, sizeof y_prev);
+        h = fmin(h, h_max);
+        const int rc =
+            gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t, T, &h, y);
+        if (rc != GSL_SUCCESS)
+            return zener_escaped(m, t, y, fm->dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+        pm->steps++;
+        if (zener_escaped(m, t, y, fm->dim))
+            return ZENER_ESCAPED;
+        dense_quintic_fit(&q, t_prev, y_prev, t, y);
+        stats_add(&pm->stats, &q, &x, &z, T);
+    }
+    memcpy(pm->y, y, sizeof pm->y);
+    memcpy(pm->M, y + 3, sizeof pm->M);
+    if (fm->dim == ZENER_DIM_SENSITIVITY) {
+        double dy[MAX_DIM];
+        rhs_variational(T, y, dy, fm);
+        for (int i = 0; i < 3; i++)  /* d/dOmega of y(T(Omega); Omega), dT/dOmega = -T / Omega */
+            pm->dW[i] = y[12 + i] - (T / W) * dy[i];
+    }
+    return ZENER_OK;
+}
+
+/* Absolute for orbits smaller than the component sizes, relative for larger ones. */
+double zener_flow_residual(const double r[3], const double y[3], const zener_flow_model *fm)
+{
+    double norm = 0.0;
+    for (int i = 0; i < 3; i++)
+        norm = fmax(norm, fabs(r[i]) / (fm->scale[i] + fabs(y[i])));
+    return norm;
+}
+
+/* Floquet multipliers of the monodromy M, sorted by modulus, descending. */
+static int multipliers(zener_flow *f, const double M[9], double re[3], double im[3])
+{
+    double A[9], ev[6];
+    memcpy(A, M, sizeof A);
+    gsl_matrix_view Av = gsl_matrix_view_array(A, 3, 3);
+    gsl_vector_complex_view ev_v = gsl_vector_complex_view_array(ev, 3);
+    if (gsl_eigen_nonsymm(&Av.matrix, &ev_v.vector, f->eigen) != GSL_SUCCESS)
+        return ZENER_GSL_FAILED;
+    int order[3] = {0, 1, 2};
+    for (int i = 1; i < 3; i++)
+        for (int j = i; j > 0 && hypot(ev[2 * order[j]], ev[2 * order[j] + 1]) >
+                                     hypot(ev[2 * order[j - 1]], ev[2 * order[j - 1] + 1]); j--) {
+            const int k = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = k;
+        }
+    for (int i = 0; i < 3; i++) {
+        re[i] = ev[2 * order[i]];
+        im[i] = ev[2 * order[i] + 1];
+    }
+    return ZENER_OK;
+}
+
+void zener_orbit_clear(zener_orbit *out, double Omega, int status)
+{
+    out->Omega = Omega;
+    out->X = out->Z = out->residual = NAN;
+    for (int i = 0; i < 3; i++)
+        out->y0[i] = out->mu_re[i] = out->mu_im[i] = NAN;
+    for (int k = 0; k < ZENER_N_HARMONICS; k++)
+        out->X_h[k] = out->Z_h[k] = NAN;
+    out->stable = 0;
+    out->iterations = 0;
+    out->steps = 0;
+    out->status = status;
+}
+
+int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const double y[3],
+                     const zener_period_map *pm, zener_orbit *out)
+{
+    const zener_model *m = &fm->m;
+    const double W = m->Omega, T = 2.0 * M_PI / W;
+    out->Omega = W;
+    if (m->coordinates == ZENER_ABSOLUTE) {  /* z = x - x0, x0 = cos(W t) at t = 0 */
+        out->y0[0] = X0 * (y[0] - 1.0);
+        out->y0[1] = X0 * y[1];
+        out->y0[2] = X0 * (y[2] + W * W);
+    } else {
+        for (int i = 0; i < 3; i++)
+            out->y0[i] = X0 * y[i];
+    }
+    const zener_orbit_stats *st = &pm->stats;
+    out->X = st->X;
+    out->Z = st->Z;
+    for (int k = 0; k < ZENER_N_HARMONICS; k++) {
+        out->X_h[k] = 2.0 / T * hypot(st->xa[k], st->xb[k]);
+        out->Z_h[k] = 2.0 / T * hypot(st->za[k], st->zb[k]);
+    }
+    const int rc = multipliers(f, pm->M, out->mu_re, out->mu_im);
+    out->stable = (rc == ZENER_OK && hypot(out->mu_re[0], out->mu_im[0]) < 1.0);
+    return rc;
+}

@@ -1,0 +1,65 @@
+/* flow.h: the period map of eq. 18 with its variational equations (internal, see flow.c). */
+#ifndef ZENER_FLOW_H
+#define ZENER_FLOW_H
+
+#include <gsl/gsl_eigen.h>
+
+#include "model.h"
+
+#define ZENER_N_HARMONICS 5
+#define ZENER_DIM_MONODROMY 14    /* state, monodromy, forcing */
+#define ZENER_DIM_SENSITIVITY 17  /* state, monodromy, dy/dOmega, forcing */
+
+/* Eq. 18 at one frequency, with what the flow integrates and how it weighs the state. */
+typedef struct {
+    zener_model m;
+    size_t dim;              /* ZENER_DIM_MONODROMY or ZENER_DIM_SENSITIVITY */
+    double scale[3];         /* sizes of the state components, see zener_flow_model_init */
+} zener_flow_model;
+
+void zener_flow_model_init(zener_flow_model *fm, const zener_params *p,
+                           const zener_periodic_settings *s, double Omega, size_t dim);
+
+/* Peak and Fourier sums over one period, from the dense output of each step. */
+typedef struct {
+    double X, Z;
+    double xa[ZENER_N_HARMONICS], xb[ZENER_N_HARMONICS];
+    double za[ZENER_N_HARMONICS], zb[ZENER_N_HARMONICS];
+} zener_orbit_stats;
+
+/* One period map from y0 (the integrator's coordinates). */
+typedef struct {
+    double y[3];        /* phi_T(y0) */
+    double M[9];        /* monodromy dphi_T/dy0, row-major */
+    double dW[3];       /* dphi_T/dOmega, T = 2 pi / Omega included (ZENER_DIM_SENSITIVITY only) */
+    zener_orbit_stats stats;
+    long steps;
+} zener_period_map;
+
+/* The flow's GSL objects, reused from period map to period map. */
+typedef struct {
+    zener_workspace *ws;                /* dimension fixed at allocation */
+    double control_Omega;               /* frequency ws's control is scaled to (NaN: none) */
+    gsl_eigen_nonsymm_workspace *eigen; /* for the Floquet multipliers */
+} zener_flow;
+
+/* dim: ZENER_DIM_MONODROMY or ZENER_DIM_SENSITIVITY, as the flow models it will serve. */
+zener_flow *zener_flow_alloc(const zener_periodic_settings *s, size_t dim);
+void zener_flow_free(zener_flow *f);
+
+/* Integrate one period from y0.  Returns ZENER_OK, ESCAPED, MAX_STEPS (s->max_steps),
+ * GSL_FAILED or NO_MEMORY. */
+int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                      const double y0[3], zener_period_map *pm);
+
+/* The Newton residual max_i |r_i| / (scale_i + |y_i|) of r = phi_T(y) - y. */
+double zener_flow_residual(const double r[3], const double y[3], const zener_flow_model *fm);
+
+/* An orbit with no results yet: NaN, no iterations or steps, the status given. */
+void zener_orbit_clear(zener_orbit *out, double Omega, int status);
+/* The orbit through y (integrator coordinates) from its period map: start, peaks,
+ * harmonics, multipliers, stability.  Returns ZENER_OK or GSL_FAILED (eigensolver). */
+int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const double y[3],
+                     const zener_period_map *pm, zener_orbit *out);
+
+#endif

@@ -1,0 +1,211 @@
+/* shoot.c: periodic orbits of eq. 18 by Newton shooting on the period map,
+ * and shooting as a residual of the continuation driver (zener_continue). */
+#include <math.h>
+#include <string.h>
+
+#include "continue.h"
+#include "flow.h"
+
+static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_settings *s,
+                 double Omega, const double *y0, zener_orbit *out)
+{
+    zener_orbit_clear(out, Omega, ZENER_BAD_INPUT);
+    if (!(isfinite(Omega) && Omega > 0.0) || y0 == NULL ||
+        !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
+        return ZENER_BAD_INPUT;
+    zener_flow_model fm;
+    zener_flow_model_init(&fm, p, s, Omega, ZENER_DIM_MONODROMY);
+    double y[3], y_base[3], dy[3] = {0.0, 0.0, 0.0};
+    zener_initial_state(&fm.m, y0, p->X0, y);
+    memcpy(y_base, y, sizeof y);
+
+    /* Newton with backtracking: a step whose trial orbit escapes, fails or
+     * raises the residual is halved (up to max_halvings times running) */
+    zener_period_map pm;
+    int status = ZENER_NOT_CONVERGED, mapped = 0, halvings = 0;
+    double base_residual = INFINITY;  /* at y_base, the last accepted iterate */
+    while (out->iterations < s->max_iter) {
+        out->iterations++;
+        const int rc = zener_flow_period(f, &fm, s, y, &pm);
+        out->steps += pm.steps;
+        mapped = (rc == ZENER_OK);
+        double r[3], A[9], residual = INFINITY;
+        if (mapped) {
+            for (int i = 0; i < 3; i++)
+                r[i] = pm.y[i] - y[i];
+            residual = zener_flow_residual(r, y, &fm);
+            out->residual = residual;
+        }
+        if (mapped && residual <= s->tol) {
+            status = ZENER_OK;
+            break;
+        }
+        if (!mapped || residual > base_residual) {
+            if (out->iterations == 1 || halvings >= s->max_halvings) {
+                if (!mapped) {  /* the first guess, or a step that keeps failing */
+                    status = rc;
+                    break;
+                }
+            } else {
+                halvings++;
+                for (int i = 0; i < 3; i++) {
+                    dy[i] *= 0.5;
+                    y[i] = y_base[i] + dy[i];
+                }
+                continue;
+            }
+        }
+        halvings = 0;
+        base_residual = residual;
+        if (out->iterations == s->max_iter)
+            break;
+        /* Newton: (M - I) dy = -r */
+        for (int i = 0; i < 9; i++)
+            A[i] = pm.M[i] - ((i % 4 == 0) ? 1.0 : 0.0);
+        for (int i = 0; i < 3; i++)
+            dy[i] = -r[i];
+        if (zener_linear_solve(3, A, dy) != ZENER_OK) {
+            status = ZENER_GSL_FAILED;
+            break;
+        }
+        memcpy(y_base, y, sizeof y);
+        for (int i = 0; i < 3; i++)
+            y[i] += dy[i];
+    }
+    if (mapped && (status == ZENER_OK || status == ZENER_NOT_CONVERGED) &&
+        zener_orbit_fill(f, &fm, p->X0, y, &pm, out) != ZENER_OK)
+        status = ZENER_GSL_FAILED;
+    out->status = status;
+    return status;
+}
+
+int zener_shoot(const zener_params *p, const zener_periodic_settings *s, double Omega,
+                const double *y0, zener_orbit *out)
+{
+    if (out == NULL)
+        return ZENER_BAD_INPUT;
+    if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK) {
+        zener_orbit_clear(out, Omega, ZENER_BAD_INPUT);
+        return ZENER_BAD_INPUT;
+    }
+    zener_gsl_handler_off();
+    zener_flow *f = zener_flow_alloc(s, ZENER_DIM_MONODROMY);
+    if (f == NULL) {
+        zener_orbit_clear(out, Omega, ZENER_NO_MEMORY);
+        return ZENER_NO_MEMORY;
+    }
+    const int status = shoot(f, p, s, Omega, y0, out);
+    zener_flow_free(f);
+    return status;
+}
+
+int zener_shoot_many(const zener_params *p, const zener_periodic_settings *s, size_t n,
+                     const double *Omega, const double *y0, zener_orbit *out,
+                     zener_progress *progress)
+{
+    if (out == NULL)
+        return ZENER_BAD_INPUT;
+    int status = ZENER_OK;
+    if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK ||
+        (n > 0 && (Omega == NULL || y0 == NULL)))
+        status = ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    zener_flow *f = (status == ZENER_OK) ? zener_flow_alloc(s, ZENER_DIM_MONODROMY) : NULL;
+    if (status == ZENER_OK && f == NULL)
+        status = ZENER_NO_MEMORY;
+    for (size_t i = 0; i < n; i++) {
+        if (status == ZENER_OK && zener_cancelled(progress))
+            status = ZENER_CANCELLED;
+        if (status == ZENER_OK)
+            shoot(f, p, s, Omega[i], &y0[3 * i], &out[i]);
+        else
+            zener_orbit_clear(&out[i], (Omega != NULL) ? Omega[i] : NAN, status);
+        zener_progress_advance(progress);
+    }
+    zener_flow_free(f);
+    return status;
+}
+
+/* ---- shooting as a residual of the continuation driver ----
+ *
+ * The unknowns are u = (y0_0, y0_1 / Omega, y0_2 / Omega^2, ln Omega): for a
+ * near-harmonic orbit the first three are all of the size of its amplitude,
+ * so the arclength follows the amplitude and the frequency alike.  With
+ * y = D(Omega)^-1 u_012 = (u_0, Omega u_1, Omega^2 u_2), the extended map is
+ * F(u) = phi_T(y) - y and its Jacobian (3 x 4, row-major) is
+ *   dF/du_j     = (M - I)_j Omega^j,
+ *   dF/dln Omega = Omega dphi_T/dOmega + (M - I) (0, y_1, 2 y_2). */
+typedef struct {
+    zener_flow *flow;
+    const zener_params *p;
+    const zener_periodic_settings *s;
+    double y[3];           /* the last evaluated point: the integrator's state at tau = 0, */
+    zener_flow_model fm;   /* its model */
+    zener_period_map pm;   /* and its period map */
+} shooting;
+
+static int shooting_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                             long *steps)
+{
+    shooting *sh = state;
+    const double W = exp(u[3]), power[3] = {1.0, W, W * W};
+    for (int i = 0; i < 3; i++)
+        sh->y[i] = power[i] * u[i];
+    zener_flow_model_init(&sh->fm, sh->p, sh->s, W, ZENER_DIM_SENSITIVITY);
+    const int rc = zener_flow_period(sh->flow, &sh->fm, sh->s, sh->y, &sh->pm);
+    *steps += sh->pm.steps;
+    if (rc != ZENER_OK)
+        return rc;
+    const double dy_dlnW[3] = {0.0, sh->y[1], 2.0 * sh->y[2]};
+    for (int i = 0; i < 3; i++) {
+        F[i] = sh->pm.y[i] - sh->y[i];
+        J[4 * i + 3] = W * sh->pm.dW[i];
+        for (int j = 0; j < 3; j++) {
+            const double A = sh->pm.M[3 * i + j] - (i == j ? 1.0 : 0.0);
+            J[4 * i + j] = A * power[j];
+            J[4 * i + 3] += A * dy_dlnW[j];
+        }
+    }
+    *norm = zener_flow_residual(F, sh->y, &sh->fm);
+    return ZENER_OK;
+}
+
+static int shooting_orbit(void *state, zener_orbit *out)
+{
+    shooting *sh = state;
+    zener_orbit_clear(out, sh->fm.m.Omega, ZENER_OK);
+    return zener_orbit_fill(sh->flow, &sh->fm, sh->p->X0, sh->y, &sh->pm, out);
+}
+
+static const zener_residual_type shooting_type = {"shooting", shooting_evaluate, shooting_orbit};
+
+int zener_continue(const zener_params *p, const zener_periodic_settings *s,
+                   const zener_continuation_settings *cs, double Omega, const double *y0,
+                   zener_branch *branch, zener_progress *progress)
+{
+    if (branch == NULL)
+        return ZENER_BAD_INPUT;
+    branch->n_points = branch->n_special = 0;
+    if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK ||
+        zener_continue_check(cs, branch) != ZENER_OK ||
+        !(isfinite(Omega) && Omega >= cs->Omega_min && Omega <= cs->Omega_max) || y0 == NULL ||
+        !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
+        return ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    zener_flow *f = zener_flow_alloc(s, ZENER_DIM_SENSITIVITY);
+    if (f == NULL)
+        return ZENER_NO_MEMORY;
+    shooting sh = {.flow = f, .p = p, .s = s};
+    const zener_residual r = {&shooting_type, &sh, 3, s->tol, s->max_iter};
+    /* the first point's unknowns from (Omega, y0) */
+    zener_model m;
+    zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
+    double u0[4];
+    zener_initial_state(&m, y0, p->X0, u0);
+    u0[1] /= Omega;
+    u0[2] /= Omega * Omega;
+    u0[3] = log(Omega);
+    const int status = zener_trace(&r, cs, u0, branch, progress);
+    zener_flow_free(f);
+    return status;
+}

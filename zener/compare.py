@@ -1,0 +1,209 @@
+"""Fig. 18 analysis: the C engine held against harmonic balance, and the agreement bands.
+
+Fig. 18 of the paper is where the two halves of the project meet: the
+steady-state peaks of eq. 18 integrated by the C engine (GSL rkf45, 600 time
+units, the last 10 % read) on the single-harmonic balance curves (eqs. 19-29).
+This module computes what that figure shows and what the command line reports:
+the engine sweep of a panel beside the HBM prediction (:func:`fig18_data`), the
+relative difference from the nearest stable HBM branch, its median and worst
+value per frequency band (:func:`fig18_agreement`), and, for the extended
+figure, the exact periodic solution by shooting and continuation with the
+frequencies where slow up and down sweeps part (:func:`hysteresis_range`).
+Drawing is :func:`zener.figures.fig18`.
+
+References
+----------
+Section 7 and Fig. 18 of the source paper.
+"""
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks, engine, hbm, periodic
+from .params import Params
+
+__all__ = ["FIG18_OMEGA", "FIG18_XI0", "FIG18_GAMMAS", "FIG18_PARAMS", "SETTLED",
+           "FIG18_AGREEMENT_OMEGA", "FIG18_BANDS", "HYSTERESIS", "Fig18Data", "fig18_data",
+           "nearest_branch", "exact_hbm_gap", "hysteresis_range", "fig18_agreement"]
+
+#: Frequency grid of Fig. 18 (Section 7: 0.1 to 100).
+FIG18_OMEGA = np.geomspace(0.1, 100.0, 200)
+#: Fig. 18 caption gives N and gamma only; xi0 = 0.1 and X0 = 1 are the values of
+#: Figs. 5(a)-8, the paper's reference case.
+FIG18_XI0 = 0.1
+FIG18_GAMMAS = (-0.1, 0.01)
+#: The isolator of each panel of Fig. 18: N = 3, (a) gamma = -0.1, (b) gamma = 0.01.
+FIG18_PARAMS = tuple(Params(N=3.0, xi0=FIG18_XI0, gamma=g, X0=1.0) for g in FIG18_GAMMAS)
+#: A point counts as settled when the peak changed less than this between the
+#: two halves of the window.
+SETTLED = 1e-3
+#: Fig. 18's honest check: the engine peak against the stable HBM branch, where
+#: HBM is single-valued and Omega > 2 (HBM drops the higher harmonics).
+FIG18_AGREEMENT_OMEGA = 2.0
+FIG18_BANDS = ((0.1, 1.0), (1.0, 2.0), (2.0, 10.0), (10.0, 100.0))
+#: Up and down sweeps count as on different branches where their peaks differ by more.
+HYSTERESIS = 1e-2
+
+
+@dataclass(frozen=True)
+class Fig18Data:
+    """One panel of Fig. 18: the C-engine sweep and the HBM prediction it is held against.
+
+    Attributes
+    ----------
+    params : Params
+    sweep : engine.SweepResult
+        rkf45, 600 time units, last 10 % (the paper's setup, Section 7).
+    curves : list of hbm.Response
+        The traced HBM curve (ordered, through the folds; one or two polylines).
+    at_sweep : hbm.Response
+        HBM branches at the sweep's frequencies.
+    rel_diff : ndarray
+        Engine X over the nearest stable HBM branch, minus 1 (NaN where either is missing).
+    single : ndarray of bool
+        Where HBM is single-valued.
+    settled : ndarray of bool
+        Engine points that are ok and changed less than ``SETTLED`` across the window.
+    exact : periodic.Branch or None
+        With ``exact=True``: the periodic solution of eq. 18 itself, by shooting and
+        continuation through the folds (stable and unstable parts).
+    up, down : engine.SweepResult or None
+        With ``exact=True``: slow sweeps up and down in frequency (each point from
+        the previous one's end state), which show the hysteresis.
+    """
+
+    params: Params
+    sweep: engine.SweepResult
+    curves: list
+    at_sweep: hbm.Response
+    rel_diff: np.ndarray
+    single: np.ndarray
+    settled: np.ndarray
+    exact: object = None
+    up: object = None
+    down: object = None
+
+
+def nearest_branch(branches, X):
+    """Per frequency, the value of the branch nearest ``X``.
+
+    Parameters
+    ----------
+    branches : array_like, shape (n, k)
+        Up to ``k`` branch values at each of ``n`` frequencies, NaN where a
+        branch does not exist (as the arrays of :func:`zener.hbm.response`).
+    X : array_like, shape (n,)
+        The value to match at each frequency.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``branches[i, j]`` with ``j`` minimising ``|branches[i, j] - X[i]|``; NaN
+        where no branch exists or ``X[i]`` is NaN.
+    """
+    branches = np.asarray(branches, dtype=float)
+    X = np.asarray(X, dtype=float)
+    distance = np.abs(branches - X[:, None])
+    k = np.argmin(np.where(np.isnan(distance), np.inf, distance), axis=1)
+    return np.where(np.isnan(X), np.nan, branches[np.arange(len(X)), k])
+
+
+def fig18_data(p: Params, Omega=None, progress: bool = False, exact: bool = False,
+               **sweep_options) -> Fig18Data:
+    """Run the engine sweep of one Fig. 18 panel and compare it with HBM.
+
+    Parameters
+    ----------
+    p : Params
+        The isolator (Fig. 18: ``FIG18_PARAMS``, N = 3, gamma = -0.1 or 0.01; xi0 and
+        X0 are not in the caption, see ``FIG18_XI0``).
+    Omega : array_like, optional
+        Frequencies; default ``FIG18_OMEGA`` (200 log-spaced, 0.1 to 100).
+    progress : bool
+        Progress bar for the sweep.
+    exact : bool
+        Also trace the exact periodic solution (:func:`zener.periodic.continuation`)
+        and run the up and down hysteresis sweeps (in parallel, one thread each).
+    **sweep_options
+        Passed to :func:`zener.sweep` (t_end, window, method, rtol, ...).
+
+    Returns
+    -------
+    Fig18Data
+
+    References
+    ----------
+    Eqs. 18, 27 and 38, Section 7 and Fig. 18 of the source paper.
+    """
+    p = _checks.params(p)
+    W = FIG18_OMEGA if Omega is None else np.asarray(Omega, float)
+    r = engine.sweep(W, p, progress=progress, **sweep_options)
+    at = hbm.response(r.Omega, p)
+    chosen = nearest_branch(np.where(at.stable, at.X_over_X0, np.nan), r.X)
+    Omega_range = (float(W.min()), float(W.max()))
+    extra = {}
+    if exact:
+        extra["exact"] = periodic.continuation(p, Omega_range)
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            up, down = (pool.submit(engine.sweep, W, p, direction=d, **sweep_options)
+                        for d in ("up", "down"))
+            extra["up"], extra["down"] = up.result(), down.result()
+    return Fig18Data(params=p, sweep=r, curves=hbm.response_curves(p, Omega_range), at_sweep=at,
+                     rel_diff=r.X / chosen - 1.0, single=at.n_roots == 1,
+                     settled=r.ok & (r.settling < SETTLED), **extra)
+
+
+def exact_hbm_gap(data: Fig18Data) -> np.ndarray:
+    """|HBM / exact - 1| along the exact periodic solution of an extended panel.
+
+    HBM X (eq. 27) from the nearest branch, stable or not (the exact curve has an
+    unstable part too), at each point of ``data.exact``.
+
+    Returns
+    -------
+    ndarray
+        One value per point of ``data.exact.Omega``.
+    """
+    b = data.exact
+    X_hb = hbm.response(b.Omega, data.params).X_over_X0
+    return np.abs(nearest_branch(X_hb, b.X) / b.X - 1.0)
+
+
+def hysteresis_range(data: Fig18Data) -> np.ndarray:
+    """Frequencies where the up and down sweeps ended on different branches (or one escaped).
+
+    Returns
+    -------
+    Omega : ndarray
+        Sorted; the jump-up and jump-down frequencies lie at its ends, to within
+        the grid spacing.
+    """
+    up, down = data.up, data.down
+    with np.errstate(invalid="ignore"):
+        apart = np.abs(up.X / down.X - 1.0) > HYSTERESIS
+    apart |= up.ok != down.ok
+    return np.sort(up.Omega[apart])
+
+
+def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS) -> list:
+    """Median and worst |engine / HBM - 1| per frequency band, where HBM is single-valued.
+
+    Returns
+    -------
+    list of dict
+        One per band: ``band``, ``n`` (points compared), ``median``, ``worst``,
+        ``Omega_worst``.
+    """
+    rows = []
+    d = np.abs(data.rel_diff)
+    W = data.sweep.Omega
+    for lo, hi in bands:
+        sel = (W >= lo) & (W <= hi) & data.single & np.isfinite(d)
+        rows.append(dict(band=(lo, hi), n=int(sel.sum()),
+                         median=float(np.median(d[sel])) if sel.any() else np.nan,
+                         worst=float(d[sel].max()) if sel.any() else np.nan,
+                         Omega_worst=float(W[sel][np.argmax(d[sel])]) if sel.any() else np.nan))
+    return rows
