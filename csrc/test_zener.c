@@ -339,7 +339,7 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
     cs.Omega_min = exp(-3.0);
     cs.Omega_max = exp(3.0);
     cs.direction = direction;
-    double u0[ZENER_CONTINUE_MAX_DIM + 1];
+    double u0[ZENER_CONTINUE_MAX_DIM + 2];  /* room for the too-large dim that must be refused */
     for (size_t i = 0; i < dim; i++)
         u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
     u0[dim] = (direction > 0) ? -3.0 : 3.0;
