@@ -45,8 +45,8 @@ int zener_continuation_settings_check(const zener_continuation_settings *c)
 {
     if (c == NULL)
         return ZENER_BAD_INPUT;
-    if (!(isfinite(c->Omega_min) && c->Omega_min > 0.0) ||
-        !(isfinite(c->Omega_max) && c->Omega_max > c->Omega_min) ||
+    if (!zener_omega_check(c->Omega_min) || !zener_omega_check(c->Omega_max) ||
+        !(c->Omega_max > c->Omega_min) ||
         !(isfinite(c->ds_min) && c->ds_min > 0.0) ||
         !(isfinite(c->ds) && c->ds >= c->ds_min) || !(isfinite(c->ds_max) && c->ds_max >= c->ds) ||
         !(isfinite(c->max_turn) && c->max_turn > 0.0) || c->max_iter <= 0 || c->direction == 0)

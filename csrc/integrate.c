@@ -139,8 +139,8 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
 {
     out->steps = 0;
     out->t_settled = NAN;
-    out->periods = (isfinite(Omega) && Omega > 0.0) ? s->t_end * s->window * Omega / (2.0 * M_PI) : NAN;
-    if (!(isfinite(Omega) && Omega > 0.0) ||
+    out->periods = zener_omega_check(Omega) ? s->t_end * s->window * Omega / (2.0 * M_PI) : NAN;
+    if (!zener_omega_check(Omega) ||
         !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2]))) {
         zener_point_invalid(out, ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;

@@ -109,6 +109,19 @@ const char *zener_method_name(int method)
     return (method >= 0 && method < N_METHODS) ? METHOD_NAMES[method] : NULL;
 }
 
+/* See zener_omega_max in zener.h. */
+#define OMEGA_MAX 1e8
+
+double zener_omega_max(void)
+{
+    return OMEGA_MAX;
+}
+
+int zener_omega_check(double Omega)
+{
+    return isfinite(Omega) && Omega > 0.0 && Omega <= OMEGA_MAX;
+}
+
 const char *zener_coordinates_name(int coordinates)
 {
     return (coordinates >= 0 && coordinates < N_COORDINATES) ? COORDINATE_NAMES[coordinates] : NULL;

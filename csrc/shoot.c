@@ -10,7 +10,7 @@ static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_sett
                  double Omega, const double *y0, zener_orbit *out)
 {
     zener_orbit_clear(out, Omega, ZENER_BAD_INPUT);
-    if (!(isfinite(Omega) && Omega > 0.0) || y0 == NULL ||
+    if (!zener_omega_check(Omega) || y0 == NULL ||
         !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
         return ZENER_BAD_INPUT;
     zener_flow_model fm;
@@ -188,7 +188,8 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
     branch->n_points = branch->n_special = 0;
     if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK ||
         zener_continue_check(cs, branch) != ZENER_OK ||
-        !(isfinite(Omega) && Omega >= cs->Omega_min && Omega <= cs->Omega_max) || y0 == NULL ||
+        !(zener_omega_check(Omega) && Omega >= cs->Omega_min && Omega <= cs->Omega_max) ||
+        y0 == NULL ||
         !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();

@@ -34,7 +34,7 @@ static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_s
     zener_state own;
     if (st == NULL)
         st = &own;
-    if (previous != NULL && isfinite(Omega) && Omega > 0.0)
+    if (previous != NULL && zener_omega_check(Omega))
         zener_state_continue(*previous, &m, st);
     else
         zener_rest_state(&m, y0, p->X0, st);

@@ -39,6 +39,27 @@ static zener_settings short_run(void)
         CHECK(check(&bad_) == ZENER_BAD_INPUT);          \
     } while (0)
 
+static void test_omega_bound_is_one_for_every_entry_point(void)
+{
+    const double W_max = zener_omega_max();
+    CHECK(W_max == 1e8);
+    CHECK(zener_omega_check(W_max) && zener_omega_check(1e-300));
+    CHECK(!zener_omega_check(nextafter(W_max, INFINITY)) && !zener_omega_check(0.0) &&
+          !zener_omega_check(-1.0) && !zener_omega_check(NAN) && !zener_omega_check(INFINITY));
+    zener_settings s = short_run();
+    zener_point pt;
+    CHECK(zener_solve(&PAPER, &s, 2.0 * W_max, NULL, &pt, NULL) == ZENER_BAD_INPUT);
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    zener_orbit o;
+    const double y0[3] = {0.0, 0.0, 0.0};
+    CHECK(zener_shoot(&PAPER, &ps, 2.0 * W_max, y0, &o) == ZENER_BAD_INPUT);
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_max = 2.0 * W_max;
+    CHECK(zener_continuation_settings_check(&cs) == ZENER_BAD_INPUT);
+}
+
 static void test_params_are_checked(void)
 {
     CHECK(zener_params_check(&PAPER) == ZENER_OK);
@@ -393,6 +414,7 @@ static void test_driver_stops_as_told(void)
 
 int main(void)
 {
+    test_omega_bound_is_one_for_every_entry_point();
     test_params_are_checked();
     test_settings_are_checked();
     test_names();

@@ -111,6 +111,12 @@ int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if un
 const char *zener_method_name(int method);     /* NULL if unknown */
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
 const char *zener_status_name(int status);     /* "ok", "escaped", ... "full"; "unknown" otherwise */
+/* The largest frequency ratio any function takes (ZENER_BAD_INPUT above it):
+ * there |x|/X0 ~ (N + 1) / Omega^2 is below the rounding of the base motion, and
+ * Omega^3 in eq. 18 nears overflow long before Omega^2 does. */
+double zener_omega_max(void);
+/* 1 if Omega is a frequency ratio the functions take: finite, > 0, <= zener_omega_max(). */
+int zener_omega_check(double Omega);
 
 /* One frequency.  y0: NULL for the physical rest state (eqs. 11-12 with
  * z = z' = z1 = 0, hence z''(0) = X0 Omega^2), or (z, z', z'') at tau = 0 in
