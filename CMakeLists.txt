@@ -35,10 +35,16 @@ if(SKBUILD)
   install(TARGETS _core DESTINATION zener)
 endif()
 
-# C tests of the public surface (ctest).
+# C tests of the public surface (ctest), and the fuzz harness over it, which runs for
+# a time budget (`make fuzz`, under ASan + UBSan) rather than as a ctest test.
 include(CTest)
 if(BUILD_TESTING)
   add_executable(test_zener csrc/test_zener.c)
   target_link_libraries(test_zener PRIVATE zener_core)
   add_test(NAME test_zener COMMAND test_zener)
+  # a regression of the bounded-work tests hangs rather than fails: cut it short
+  set_tests_properties(test_zener PROPERTIES TIMEOUT 300)
+  add_executable(fuzz_zener csrc/fuzz_zener.c)
+  target_link_libraries(fuzz_zener PRIVATE zener_core)
+  target_compile_options(fuzz_zener PRIVATE -Wall -Wextra)
 endif()

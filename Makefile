@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.zener-installed
 
-.PHONY: demo test setup gsl ctest pytest clean
+.PHONY: demo test setup gsl ctest pytest fuzz sanitizers clean
 
 # The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
@@ -39,6 +39,31 @@ ctest: setup
 
 pytest: setup
 	$(BIN)/python -m pytest -q
+
+# The C tests and the fuzz harness (csrc/fuzz_zener.c) under AddressSanitizer and
+# UndefinedBehaviorSanitizer, with float-cast-overflow, which gcc leaves out of
+# "undefined" (a double beyond INT_MAX converted to int): any report stops the run and
+# fails it.  The harness runs for FUZZ_SECONDS (FUZZ_SEED replays a run; it prints its seed).
+FUZZ_SECONDS ?= 60
+FUZZ_SEED ?=
+SANITIZE := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+            -fno-omit-frame-pointer
+SAN_ENV := ASAN_OPTIONS=abort_on_error=0:halt_on_error=1:detect_leaks=1 \
+           UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+fuzz: setup sanitizers
+	$(BIN)/cmake -S . -B build/fuzz -G Ninja -DCMAKE_MAKE_PROGRAM=$(CURDIR)/$(BIN)/ninja \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS="$(SANITIZE)" \
+	  -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE)" >/dev/null
+	$(BIN)/cmake --build build/fuzz
+	$(SAN_ENV) $(BIN)/ctest --test-dir build/fuzz --output-on-failure
+	$(SAN_ENV) build/fuzz/fuzz_zener $(FUZZ_SECONDS) $(FUZZ_SEED)
+
+# gcc's sanitizer runtimes (libasan, libubsan) come with Debian's libgcc-N-dev.
+sanitizers:
+	@echo 'int main(void){return 0;}' | $(CC) -x c $(SANITIZE) -o /dev/null - 2>/dev/null || { \
+	  echo "gcc cannot link $(SANITIZE): installing its sanitizer runtimes"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	    libgcc-$$($(CC) -dumpversion | cut -d. -f1)-dev; }
 
 # The benchmark suite of bench/ (bench/README.md), from this checkout, each script in
 # its default mode (about 5 minutes on 2 cores); writes bench/results/.  The bench extra

@@ -15,6 +15,10 @@
 /* Extremum search: each step is scanned in pieces no longer than this
  * fraction of a forcing period, so harmonics up to about the 8th are seen. */
 #define DENSE_SCAN_PER_PERIOD 16
+/* The callers keep their steps within a period / 8 (the flow's smallest
+ * steps_per_period, and integrate.c's bound), two pieces; whatever reaches the
+ * scan, it does no more than this many. */
+#define DENSE_SCAN_MAX_PIECES 4
 /* Newton steps on the slope, kept inside the sign-change bracket (bisection
  * when a step would leave it); converges in 3-5 steps, quadratically. */
 #define DENSE_ROOT_ITER 40
@@ -40,6 +44,16 @@ static inline void dense_quintic_fit(dense_quintic *q, double t0, const double y
     q->c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
     q->c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
     q->c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
+}
+
+/* 0 when the fit overflowed: a state near DBL_MAX, or a step beyond 1e154 time
+ * units (Omega and t_end both astronomically far from 1); nothing can be read off it. */
+static inline int dense_quintic_finite(const dense_quintic *q)
+{
+    int finite = isfinite(q->h);
+    for (int i = 0; i < 6; i++)
+        finite &= isfinite(q->c[i]);
+    return finite;
 }
 
 static inline double dense_quintic_value(const dense_quintic *q, double s)
@@ -116,9 +130,10 @@ static inline double dense_slope_root(const dense_signal *g, double a, double b,
 static inline double dense_scan_peak(const dense_signal *g, double sa, double sb, double period)
 {
     double peak = fmax(fabs(dense_signal_value(g, sa)), fabs(dense_signal_value(g, sb)));
-    int pieces = (int)ceil((sb - sa) * g->q->h * DENSE_SCAN_PER_PERIOD / period);
-    if (pieces < 1)
-        pieces = 1;
+    /* counted in double: the conversion to int stays defined (NaN gives one piece) */
+    const double span = (sb - sa) * g->q->h * DENSE_SCAN_PER_PERIOD / period;
+    const int pieces = !(span > 1.0) ? 1
+                       : (span < DENSE_SCAN_MAX_PIECES) ? (int)ceil(span) : DENSE_SCAN_MAX_PIECES;
     double s_lo = sa, d_lo = dense_signal_slope(g, sa);
     for (int k = 1; k <= pieces; k++) {
         const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;

@@ -175,6 +175,8 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
     while (t < T) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
+        if (zener_cancelled(f->progress))
+            return ZENER_CANCELLED;
         const double t_prev = t;
         memcpy(y_prev, y, sizeof y_prev);
         h = fmin(h, h_max);
@@ -186,6 +188,8 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
         if (zener_escaped(m, t, y, fm->dim))
             return ZENER_ESCAPED;
         dense_quintic_fit(&q, t_prev, y_prev, t, y);
+        if (!dense_quintic_finite(&q))
+            return ZENER_ESCAPED;
         stats_add(&pm->stats, &q, &x, &z, T);
     }
     memcpy(pm->y, y, sizeof pm->y);
@@ -260,6 +264,8 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
         for (int i = 0; i < 3; i++)
             out->y0[i] = X0 * y[i];
     }
+    if (multipliers(f, pm->M, out->mu_re, out->mu_im) != ZENER_OK)
+        return ZENER_GSL_FAILED;  /* the amplitudes stay NaN */
     const zener_orbit_stats *st = &pm->stats;
     out->X = st->X;
     out->Z = st->Z;
@@ -267,7 +273,6 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
         out->X_h[k] = 2.0 / T * hypot(st->xa[k], st->xb[k]);
         out->Z_h[k] = 2.0 / T * hypot(st->za[k], st->zb[k]);
     }
-    const int rc = multipliers(f, pm->M, out->mu_re, out->mu_im);
-    out->stable = (rc == ZENER_OK && hypot(out->mu_re[0], out->mu_im[0]) < 1.0);
-    return rc;
+    out->stable = (hypot(out->mu_re[0], out->mu_im[0]) < 1.0);
+    return ZENER_OK;
 }

@@ -41,6 +41,7 @@ typedef struct {
     zener_workspace *ws;                /* dimension fixed at allocation */
     double control_Omega;               /* frequency ws's control is scaled to (NaN: none) */
     gsl_eigen_nonsymm_workspace *eigen; /* for the Floquet multipliers */
+    const zener_progress *progress;     /* the caller's cancel flag, read every step (NULL: none) */
 } zener_flow;
 
 /* dim: ZENER_DIM_MONODROMY or ZENER_DIM_SENSITIVITY, as the flow models it will serve. */
@@ -48,7 +49,7 @@ zener_flow *zener_flow_alloc(const zener_periodic_settings *s, size_t dim);
 void zener_flow_free(zener_flow *f);
 
 /* Integrate one period from y0.  Returns ZENER_OK, ESCAPED, MAX_STEPS (s->max_steps),
- * GSL_FAILED or NO_MEMORY. */
+ * GSL_FAILED, NO_MEMORY or CANCELLED (f->progress). */
 int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
                       const double y0[3], zener_period_map *pm);
 
@@ -58,7 +59,8 @@ double zener_flow_residual(const double r[3], const double y[3], const zener_flo
 /* An orbit with no results yet: NaN, no iterations or steps, the status given. */
 void zener_orbit_clear(zener_orbit *out, double Omega, int status);
 /* The orbit through y (integrator coordinates) from its period map: start, peaks,
- * harmonics, multipliers, stability.  Returns ZENER_OK or GSL_FAILED (eigensolver). */
+ * harmonics, multipliers, stability, into an orbit zener_orbit_clear cleared.
+ * Returns ZENER_OK or GSL_FAILED (eigensolver; the amplitudes then stay NaN). */
 int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const double y[3],
                      const zener_period_map *pm, zener_orbit *out);
 

@@ -1,5 +1,6 @@
 /* integrate.c: one frequency point, from the initial state to t_end, with the
  * steady state read off the continuous solution over the window. */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -8,8 +9,16 @@
 #include "dense.h"
 #include "model.h"
 
-/* Cancel flag polled every this many steps (a step costs ~0.1-1 us). */
-#define CANCEL_POLL_MASK 1023
+/* Every step is at most a forcing period / this (see zener_settings), as the
+ * flow's smallest steps_per_period: over 45 degrees of the forcing the error
+ * estimate cannot be fooled by aliasing, and the peak scan does two pieces.  The
+ * controller's own proposals stay below a period / 15 on the Fig. 18 grids
+ * (rkf45, rtol 1e-8), where the bound never binds. */
+#define STEPS_PER_PERIOD_MIN 8
+/* A peak X below this many absolute tolerances is not resolved (ZENER_UNRESOLVED):
+ * the global error of a point is tens of local errors (gamma = 0, Omega = 1000,
+ * rtol = atol = 1e-4 gives X = 12 atol where eq. 6 has 0.04 atol). */
+#define RESOLVED_ATOLS 100.0
 /* Early steady state (settle_tol > 0): Poincare sections a whole number of
  * forcing periods apart, spanning at least SETTLE_SPAN time units (a free
  * period at the unit natural frequency, so that the transient has visibly
@@ -54,7 +63,7 @@ static void window_add(window_stats *w, const dense_quintic *q, const dense_sign
             w->peak_z = fmax(w->peak_z, dense_scan_peak(z, sa, sb, w->period));
         }
     }
-    const double lo = fmax(t0, w->t_h1), hi = t1;  /* false when t_h1 is NaN */
+    const double lo = fmax(t0, w->t_h1), hi = fmin(t1, w->t_end);  /* false when t_h1 is NaN */
     if (hi > lo) {
         const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
         for (int i = 0; i < 5; i++) {
@@ -95,19 +104,17 @@ static void sample_state(const zener_model *m, double shift_x, double t, const d
     *x1s = c - (xdd + zv + m->g * zv * zv * zv) / m->N;
 }
 
-static void sample_step(const zener_model *m, const dense_quintic *q, double shift_x, double t,
-                        double *xs, double *zs, double *x1s)
+/* The state (q, q', q'') at time t inside the step fitted from y0 to y1.  A step
+ * so short that h^2 underflows (t_end ~ 1e-300) leaves no second derivative in
+ * the quintic: then the nearer end's state, which differs by far below rounding. */
+static void quintic_state(const dense_quintic *q, const double y0[3], const double y1[3],
+                          double t, double state[3])
 {
     const double s = (t - q->t0) / q->h;
-    const double qd[3] = {dense_quintic_value(q, s), dense_quintic_slope(q, s) / q->h,
-                          dense_quintic_curvature(q, s) / (q->h * q->h)};
-    sample_state(m, shift_x, t, qd, xs, zs, x1s);
-}
-
-/* The state (q, q', q'') at time t inside the fitted step. */
-static void quintic_state(const dense_quintic *q, double t, double state[3])
-{
-    const double s = (t - q->t0) / q->h;
+    if (!(q->h * q->h >= DBL_MIN)) {
+        memcpy(state, (s < 0.5) ? y0 : y1, 3 * sizeof state[0]);
+        return;
+    }
     state[0] = dense_quintic_value(q, s);
     state[1] = dense_quintic_slope(q, s) / q->h;
     state[2] = dense_quintic_curvature(q, s) / (q->h * q->h);
@@ -141,7 +148,8 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     out->t_settled = NAN;
     out->periods = zener_omega_check(Omega) ? s->t_end * s->window * Omega / (2.0 * M_PI) : NAN;
     if (!zener_omega_check(Omega) ||
-        !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2]))) {
+        !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2])) ||
+        !zener_window_resolvable(st->t, s->t_end, s->window)) {
         zener_point_invalid(out, ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
@@ -162,7 +170,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     for (; k < n_samples && t_samples[k] <= 0.0; k++)
         sample_state(&m, x.shift, t0, y, &xs[k], &zs[k], &x1s[k]);
 
-    const double period = 2.0 * M_PI / Omega;
+    const double period = 2.0 * M_PI / Omega, h_max = period / STEPS_PER_PERIOD_MIN;
     const double spacing = period * ceil(SETTLE_SPAN / period * (1.0 - 1e-12));
     double t_stop = t0 + s->t_end;
     window_stats w;
@@ -181,7 +189,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
             status = ZENER_MAX_STEPS;
             break;
         }
-        if ((out->steps & CANCEL_POLL_MASK) == 0 && zener_cancelled(progress)) {
+        if (zener_cancelled(progress)) {  /* a relaxed load: nothing beside a step */
             status = ZENER_CANCELLED;
             break;
         }
@@ -189,6 +197,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         y_prev[0] = y[0];
         y_prev[1] = y[1];
         y_prev[2] = y[2];
+        h = fmin(h, h_max);
         const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
                                                t_stop, &h, y);
         if (rc != GSL_SUCCESS) {
@@ -202,11 +211,16 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         }
         const int want_sections = settling && isnan(out->t_settled);
         const int in_window = (t > w.t_window);
-        if (in_window || want_sections || k < n_samples)
+        if (in_window || want_sections || k < n_samples) {
             dense_quintic_fit(&q, t_prev, y_prev, t, y);
+            if (!dense_quintic_finite(&q)) {
+                status = ZENER_ESCAPED;
+                break;
+            }
+        }
         for (double t_sec = t0 + n_section * spacing; want_sections && t_sec <= t;
              t_sec = t0 + (++n_section) * spacing) {
-            quintic_state(&q, t_sec, section);
+            quintic_state(&q, y_prev, y, t_sec, section);
             /* a transient decaying by rho per section, changing by d now, is still
                about d rho / (1 - rho) from the steady state */
             const double change = (n_section > 1) ? section_change(section, section_prev, Omega) : NAN;
@@ -226,8 +240,13 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         }
         if (t > w.t_window)
             window_add(&w, &q, &x, &z);
-        for (; k < n_samples && t0 + t_samples[k] <= t; k++)
-            sample_step(&m, &q, x.shift, t0 + t_samples[k], &xs[k], &zs[k], &x1s[k]);
+        for (; k < n_samples && t0 + t_samples[k] <= t; k++) {
+            double qd[3];
+            quintic_state(&q, y_prev, y, t0 + t_samples[k], qd);
+            sample_state(&m, x.shift, t0 + t_samples[k], qd, &xs[k], &zs[k], &x1s[k]);
+        }
+        if (t >= t_stop && k < n_samples)  /* settled early: on to the last sample */
+            t_stop = t0 + t_samples[n_samples - 1];
     }
     for (; k < n_samples; k++)
         xs[k] = zs[k] = x1s[k] = NAN;
@@ -236,9 +255,11 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     if (status == ZENER_OK) {
         window_finish(&w, out);
         out->periods = (w.t_end - w.t_window) / period;
-    } else {
-        zener_point_invalid(out, status);
+        if (!(out->X >= RESOLVED_ATOLS * s->atol))
+            status = ZENER_UNRESOLVED;
     }
+    if (status != ZENER_OK)
+        zener_point_invalid(out, status);
     out->status = status;
     return status;
 }

@@ -19,9 +19,17 @@ static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
 
 static const char *const STATUS_NAMES[] = {"ok",        "escaped",   "max_steps",
                                            "failed",    "bad_input", "cancelled",
-                                           "no_memory", "not_converged", "full"};
+                                           "no_memory", "not_converged", "full",
+                                           "unresolved"};
 #define N_STATUSES ((int)(sizeof STATUS_NAMES / sizeof STATUS_NAMES[0]))
-_Static_assert(N_STATUSES == ZENER_FULL + 1, "a name for every enum zener_status");
+_Static_assert(N_STATUSES == ZENER_UNRESOLVED + 1, "a name for every enum zener_status");
+
+/* See zener_tolerance_max in zener.h. */
+#define TOLERANCE_MAX 1e-2
+/* See zener_window_check in zener.h: the window spans at least this many units
+ * in the last place of its end time, so that each of its halves holds hundreds
+ * of representable times (a step needs one). */
+#define WINDOW_MIN_ULPS 1024.0
 
 void zener_settings_default(zener_settings *s)
 {
@@ -47,21 +55,39 @@ int zener_params_check(const zener_params *p)
     return ZENER_OK;
 }
 
+double zener_tolerance_max(void)
+{
+    return TOLERANCE_MAX;
+}
+
 /* The checks zener_settings and zener_periodic_settings share: 1 if all hold. */
 static int integration_valid(int method, double rtol, double atol, double escape_factor,
                              int coordinates)
 {
-    return zener_method_name(method) != NULL && isfinite(rtol) && rtol > 0.0 && isfinite(atol) &&
-           atol > 0.0 && isfinite(escape_factor) && escape_factor > 1.0 &&
-           zener_coordinates_name(coordinates) != NULL;
+    return zener_method_name(method) != NULL && rtol > 0.0 && rtol <= TOLERANCE_MAX &&
+           atol > 0.0 && atol <= TOLERANCE_MAX && isfinite(escape_factor) &&
+           escape_factor > 1.0 && zener_coordinates_name(coordinates) != NULL;
+}
+
+int zener_window_resolvable(double t0, double t_end, double window)
+{
+    const double t_window = t0 + t_end * (1.0 - window), t_stop = t0 + t_end;
+    const double t_mid = 0.5 * (t_window + t_stop);
+    return t_window < t_mid && t_mid < t_stop &&
+           t_stop - t_window >= WINDOW_MIN_ULPS * (nextafter(t_stop, INFINITY) - t_stop);
+}
+
+int zener_window_check(double t_end, double window)
+{
+    return isfinite(t_end) && t_end > 0.0 && isfinite(window) && window > 0.0 && window <= 1.0 &&
+           zener_window_resolvable(0.0, t_end, window);
 }
 
 int zener_settings_check(const zener_settings *s)
 {
     if (s == NULL)
         return ZENER_BAD_INPUT;
-    if (!(isfinite(s->t_end) && s->t_end > 0.0) ||
-        !(isfinite(s->window) && s->window > 0.0 && s->window <= 1.0) ||
+    if (!zener_window_check(s->t_end, s->window) ||
         !integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !(isfinite(s->h0) && s->h0 >= 0.0) || s->max_steps <= 0 ||
         !(isfinite(s->settle_tol) && s->settle_tol >= 0.0))

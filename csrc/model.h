@@ -65,6 +65,10 @@ void zener_initial_state(const zener_model *m, const double *y0_length, double X
 int zener_escaped(const zener_model *m, double t, const double *y, size_t dim);
 const gsl_odeiv2_step_type *zener_stepper(int method);
 
+/* 1 if the window [t0 + t_end (1 - window), t0 + t_end] is resolved in floating point at
+ * these times (see zener_window_check, which is this at t0 = 0 with the ranges checked). */
+int zener_window_resolvable(double t0, double t_end, double window);
+
 /* Whether the caller raised the cancel flag (progress may be NULL). */
 int zener_cancelled(const zener_progress *progress);
 /* One more point finished (progress may be NULL). */

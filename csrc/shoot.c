@@ -29,6 +29,10 @@ static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_sett
         const int rc = zener_flow_period(f, &fm, s, y, &pm);
         out->steps += pm.steps;
         mapped = (rc == ZENER_OK);
+        if (rc == ZENER_CANCELLED) {
+            status = rc;
+            break;
+        }
         double r[3], A[9], residual = INFINITY;
         if (mapped) {
             for (int i = 0; i < 3; i++)
@@ -113,13 +117,15 @@ int zener_shoot_many(const zener_params *p, const zener_periodic_settings *s, si
     zener_flow *f = (status == ZENER_OK) ? zener_flow_alloc(s, ZENER_DIM_MONODROMY) : NULL;
     if (status == ZENER_OK && f == NULL)
         status = ZENER_NO_MEMORY;
+    if (f != NULL)
+        f->progress = progress;
     for (size_t i = 0; i < n; i++) {
         if (status == ZENER_OK && zener_cancelled(progress))
             status = ZENER_CANCELLED;
-        if (status == ZENER_OK)
-            shoot(f, p, s, Omega[i], &y0[3 * i], &out[i]);
-        else
+        if (status != ZENER_OK)
             zener_orbit_clear(&out[i], (Omega != NULL) ? Omega[i] : NAN, status);
+        else if (shoot(f, p, s, Omega[i], &y0[3 * i], &out[i]) == ZENER_CANCELLED)
+            status = ZENER_CANCELLED;
         zener_progress_advance(progress);
     }
     zener_flow_free(f);
@@ -196,6 +202,7 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
     zener_flow *f = zener_flow_alloc(s, ZENER_DIM_SENSITIVITY);
     if (f == NULL)
         return ZENER_NO_MEMORY;
+    f->progress = progress;
     shooting sh = {.flow = f, .p = p, .s = s};
     const zener_residual r = {&shooting_type, &sh, 3, s->tol, s->max_iter};
     /* the first point's unknowns from (Omega, y0) */

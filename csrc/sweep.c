@@ -12,6 +12,10 @@
 
 #include "model.h"
 
+/* Threads beyond this are not started: points are shared out one at a time,
+ * so more workers than cores only cost stacks. */
+#define SWEEP_THREADS_MAX 1024
+
 typedef struct {
     const zener_params *params;
     const zener_settings *settings;
@@ -108,6 +112,8 @@ int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const 
         const long cores = sysconf(_SC_NPROCESSORS_ONLN);
         threads = (cores > 0) ? (int)cores : 1;
     }
+    if (threads > SWEEP_THREADS_MAX)
+        threads = SWEEP_THREADS_MAX;
     if ((size_t)threads > n)
         threads = (n > 0) ? (int)n : 1;
 
@@ -141,8 +147,9 @@ int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_
             carry = 0;
         } else {
             const double from = (carry) ? Omega[i - 1] : NAN;
-            carry = (sweep_point(ws, p, s, Omega[i], y0, carry ? &from : NULL, &out[i],
-                                 progress, &carried) == ZENER_OK);
+            const int status = sweep_point(ws, p, s, Omega[i], y0, carry ? &from : NULL, &out[i],
+                                           progress, &carried);
+            carry = (status == ZENER_OK || status == ZENER_UNRESOLVED);  /* reached t_end */
         }
         zener_progress_advance(progress);
     }

@@ -32,7 +32,8 @@
 enum zener_status {
     ZENER_OK = 0,             /* done: integrated to t_end, Newton converged, or the branch
                                  traced to the end of its range */
-    ZENER_ESCAPED = 1,        /* |z|/X0 passed the escape bound, or the state became non-finite */
+    ZENER_ESCAPED = 1,        /* |z|/X0 passed the escape bound, or the state (or its
+                                 interpolant on a step) became non-finite */
     ZENER_MAX_STEPS = 2,      /* a step budget ran out (zener_settings.max_steps per point,
                                  zener_periodic_settings.max_steps per period) */
     ZENER_GSL_FAILED = 3,     /* "failed": a GSL stepper, controller or eigensolver returned an
@@ -42,7 +43,9 @@ enum zener_status {
     ZENER_NO_MEMORY = 6,      /* a GSL workspace could not be allocated */
     ZENER_NOT_CONVERGED = 7,  /* Newton: no convergence in max_iter;
                                  continuation: the step fell below ds_min */
-    ZENER_FULL = 8            /* continuation: the branch's output buffer is full */
+    ZENER_FULL = 8,           /* continuation: the branch's output buffer is full */
+    ZENER_UNRESOLVED = 9      /* integrated to t_end, but the peak X is below 100 atol: the
+                                 step control does not resolve it (tighten atol) */
 };
 
 /* Explicit GSL steppers, selectable by name (zener_method_from_name). */
@@ -68,13 +71,20 @@ typedef struct {
     double X0;     /* base amplitude (> 0) */
 } zener_params;
 
+/* Every step is at most T / 8 (T = 2 pi / Omega): an explicit stepper's error
+ * estimate is fooled by a forcing it steps over, and the dense output, a quintic
+ * per step, is read on it.  The work of one step is bounded, and the cancel
+ * flag is read at every step. */
 typedef struct {
     double t_end;          /* nondimensional end time (paper: 600) */
-    double window;         /* fraction of t_end, at the end, kept for the steady state (paper: 0.1) */
+    double window;         /* fraction of t_end, at the end, kept for the steady state (paper: 0.1);
+                              in (0, 1] and resolvable, see zener_window_check */
     int method;            /* enum zener_method */
-    double rtol;           /* relative tolerance of the step controller (> 0) */
-    double atol;           /* absolute tolerance, in units of X0 (> 0) */
-    double h0;             /* first step; 0 chooses min(1e-2, 1e-2 T) with T = 2 pi / Omega */
+    double rtol;           /* relative tolerance of the step controller
+                              (0 < rtol <= zener_tolerance_max()) */
+    double atol;           /* absolute tolerance, in units of X0 (0 < atol <= zener_tolerance_max());
+                              a peak X below 100 atol is not resolved: ZENER_UNRESOLVED */
+    double h0;             /* first step (at most T / 8 is taken); 0 chooses min(1e-2, 1e-2 T) */
     long max_steps;        /* step budget per point (> 0) */
     double escape_factor;  /* gamma < 0: escape when |z|/X0 > escape_factor * sqrt((N+1) / (-gamma X0^2)) (> 1) */
     int coordinates;       /* enum zener_coordinates */
@@ -83,7 +93,12 @@ typedef struct {
                               state over 4 periods; 0: the fixed window (the paper's setup) */
 } zener_settings;
 
-/* The steady state of one frequency point, taken over the window. */
+/* The steady state of one frequency point, taken over the window (the
+ * amplitudes, settling and t_settled NaN unless status is ZENER_OK).  ZENER_OK
+ * says the integration kept its tolerances, not how accurate X is: above
+ * resonance the small peak carries the slow drift of the global error (gamma = 0,
+ * Omega = 1000, rtol = 1e-4, atol = 1e-12: X 11 times eq. 6, X_h1 right to 1e-4);
+ * compare with X_h1, or with a run at a smaller rtol. */
 typedef struct {
     double X;         /* peak |x|/X0 on the continuous (interpolated) solution */
     double Z;         /* peak |z|/X0, likewise */
@@ -97,8 +112,9 @@ typedef struct {
 } zener_point;
 
 /* Memory shared with the caller while a sweep, shooting or continuation runs:
- * done counts finished points; setting cancel non-zero stops a sweep within
- * ~1000 steps, shooting and continuation before their next orbit. */
+ * done counts finished points; setting cancel non-zero stops the work at the
+ * next integrator step (well within a millisecond).  Status ZENER_OK after a
+ * cancel means the work had finished. */
 typedef struct {
     long done;
     int cancel;
@@ -110,13 +126,23 @@ int zener_settings_check(const zener_settings *settings);
 int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if unknown */
 const char *zener_method_name(int method);     /* NULL if unknown */
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
-const char *zener_status_name(int status);     /* "ok", "escaped", ... "full"; "unknown" otherwise */
+const char *zener_status_name(int status);     /* "ok", ... "unresolved"; "unknown" otherwise */
 /* The largest frequency ratio any function takes (ZENER_BAD_INPUT above it):
  * there |x|/X0 ~ (N + 1) / Omega^2 is below the rounding of the base motion, and
  * Omega^3 in eq. 18 nears overflow long before Omega^2 does. */
 double zener_omega_max(void);
 /* 1 if Omega is a frequency ratio the functions take: finite, > 0, <= zener_omega_max(). */
 int zener_omega_check(double Omega);
+/* The largest rtol and atol the settings take (1e-2): a controller allowed more
+ * error per step than a percent of the state, or of X0, controls nothing the
+ * window could measure. */
+double zener_tolerance_max(void);
+/* 1 if t_end (finite, > 0) and window (in (0, 1]) leave a window that can be
+ * measured: it spans at least 1024 units in the last place of t_end, so that
+ * each half holds steps.  A shorter one is refused (ZENER_BAD_INPUT), as is,
+ * for a point continued from its predecessor (zener_sweep_sequential), a window
+ * that the continued start time leaves unresolved. */
+int zener_window_check(double t_end, double window);
 
 /* One frequency.  y0: NULL for the physical rest state (eqs. 11-12 with
  * z = z' = z1 = 0, hence z''(0) = X0 Omega^2), or (z, z', z'') at tau = 0 in
@@ -125,7 +151,8 @@ int zener_solve(const zener_params *params, const zener_settings *settings,
                 double Omega, const double *y0, zener_point *out,
                 zener_progress *progress);
 
-/* n frequencies over threads (0: all online cores).  Points are independent
+/* n frequencies over threads (0: all online cores; more than n, or than 1024,
+ * are not started: points are shared out one at a time).  Points are independent
  * and integrated identically, so results are bitwise the same for any thread
  * count.  Returns ZENER_OK when every point ran (each has its own status),
  * ZENER_CANCELLED if cancelled (unfinished points have that status),
@@ -138,7 +165,8 @@ int zener_sweep(const zener_params *params, const zener_settings *settings,
  * previous one's end state with the base motion's phase continued: a slow
  * experimental sweep, which shows hysteresis (jumps up and down) where the
  * independent sweep from rest cannot.  After a point that is not ok the next
- * starts from rest.  Returns as zener_sweep. */
+ * starts from rest (an unresolved one, integrated to the end, is gone on from).
+ * Returns as zener_sweep. */
 int zener_sweep_sequential(const zener_params *params, const zener_settings *settings,
                            size_t n, const double *Omega, const double *y0,
                            zener_point *out, zener_progress *progress);
@@ -146,7 +174,10 @@ int zener_sweep_sequential(const zener_params *params, const zener_settings *set
 /* One frequency with the solution sampled at n ascending times in [0, t_end]:
  * x/X0, z/X0 and x1/X0 (x1 the internal coordinate between damper and second
  * spring, eqs. 2 and 12).  The steady-state summary goes to *out as in
- * zener_solve; samples past a failure are NaN. */
+ * zener_solve; samples past a failure (escape, step budget, cancel) are NaN,
+ * all others are filled.  With settle_tol > 0 the summary is read over the four
+ * periods after settling, as zener_solve reads it, and the integration then goes
+ * on to the last sample time within the same step budget. */
 int zener_simulate(const zener_params *params, const zener_settings *settings,
                    double Omega, const double *y0, size_t n, const double *t,
                    double *x, double *z, double *x1, zener_point *out,
@@ -176,8 +207,10 @@ enum zener_special_kind {
 
 typedef struct {
     int method;            /* enum zener_method; default rk8pd */
-    double rtol;           /* step control over all components (> 0) */
-    double atol;           /* likewise, in units of X0, for component i times its size s_i (> 0) */
+    double rtol;           /* step control over all components
+                              (0 < rtol <= zener_tolerance_max()) */
+    double atol;           /* likewise, in units of X0, for component i times its size s_i
+                              (0 < atol <= zener_tolerance_max()) */
     double tol;            /* Newton converged once max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) <= tol (> 0);
                               sizes s_i = max(1, Omega)^(i - 2) for (x, x', x''), max(1, Omega)^i for (z, z', z'') */
     int max_iter;          /* Newton iterations (> 0) */
@@ -202,7 +235,8 @@ typedef struct {
     int iterations;      /* Newton iterations (period maps evaluated) */
     double residual;     /* max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) at the end (see tol) */
     long steps;          /* accepted integrator steps, all iterations */
-    int status;          /* enum zener_status: ZENER_OK when Newton converged */
+    int status;          /* enum zener_status: ZENER_OK when Newton converged; amplitudes
+                            NaN unless OK or NOT_CONVERGED (the last iterate's, if mapped) */
 } zener_orbit;
 
 typedef struct {
@@ -263,9 +297,10 @@ int zener_shoot(const zener_params *params, const zener_periodic_settings *setti
                 double Omega, const double *y0, zener_orbit *out);
 
 /* n frequencies one after another, guess i at y0[3 i .. 3 i + 2].  progress may
- * be NULL; its done counts finished points.  Returns ZENER_OK when every point
- * ran (each has its own status), CANCELLED, NO_MEMORY or BAD_INPUT (then every
- * point has that status). */
+ * be NULL; its done counts finished points; a cancel stops inside the period map
+ * (zener_shoot, without progress, runs to its end: bound it by max_steps).
+ * Returns ZENER_OK when every point ran (each has its own status), CANCELLED,
+ * NO_MEMORY or BAD_INPUT (then every point has that status). */
 int zener_shoot_many(const zener_params *params, const zener_periodic_settings *settings,
                      size_t n, const double *Omega, const double *y0, zener_orbit *out,
                      zener_progress *progress);

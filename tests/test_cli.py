@@ -8,10 +8,11 @@ import time
 import numpy as np
 import pytest
 
-from zener import cli
+from zener import cli, engine
 
+# A sweep of several seconds; its progress bar (on stderr) shows when it has started.
 LONG_SWEEP = ["sweep", "--N", "3", "--xi0", "0.1", "--gamma", "-0.1", "--omega", "80:90:40",
-              "--t-end", "20000", "--threads", "2", "--no-progress"]
+              "--t-end", "20000", "--threads", "2"]
 
 
 def test_sweep_writes_one_row_per_frequency_with_status(tmp_path, capsys):
@@ -77,29 +78,198 @@ def test_sweep_help_explains_the_columns(capsys):
     assert "--omega" in text and "escaped" in text and "settling" in text
 
 
-def _start_and_interrupt(argv):
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(1.5)  # past start-up (imports), well inside the multi-second sweep
-    assert proc.poll() is None, proc.communicate()
-    sent = time.perf_counter()
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=10)
-    return proc.returncode, time.perf_counter() - sent, out, err
+def _default_sigint():
+    """In the child: SIGINT back to its default disposition.  A job started in the
+    background by a non-interactive shell (as `make test` may run) inherits SIGINT
+    ignored, and Python then installs no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def test_ctrl_c_stops_the_cli_cleanly_and_writes_nothing(tmp_path):
+def _start(argv, **kwargs):
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint, **kwargs)
+
+
+def _start_and_interrupt(argv, sig=signal.SIGINT):
+    """Start ``argv``, wait until its progress bar appears (the sweep has started, however
+    long the imports took on a loaded machine), then send ``sig``."""
+    proc = _start(argv)
+    try:
+        first = proc.stderr.read(1)  # the bar's first character
+        time.sleep(0.3)  # well inside the multi-second sweep
+        assert proc.poll() is None, proc.communicate()
+        sent = time.perf_counter()
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+        proc.wait()
+    return proc.returncode, time.perf_counter() - sent, out, first + err
+
+
+@pytest.mark.parametrize("sig, code, word", [
+    (signal.SIGINT, cli.EXIT_INTERRUPTED, "interrupted"),
+    (signal.SIGTERM, cli.EXIT_TERMINATED, "terminated (SIGTERM)"),
+])
+def test_ctrl_c_or_sigterm_stops_the_cli_cleanly_and_writes_nothing(tmp_path, sig, code, word):
     out = tmp_path / "long.csv"
     rc, latency, _, err = _start_and_interrupt(
-        [sys.executable, "-m", "zener.cli", *LONG_SWEEP, "--out", str(out)])
-    assert rc == cli.EXIT_INTERRUPTED, err
-    assert "interrupted; nothing written" in err
+        [sys.executable, "-m", "zener.cli", *LONG_SWEEP, "--out", str(out)], sig)
+    assert rc == code, err
+    assert f"{word}; nothing written" in err
     assert latency < 0.5 + 0.5  # the promise, plus slack for a loaded machine
     assert list(tmp_path.iterdir()) == []
 
 
 def test_ctrl_c_in_python_raises_keyboard_interrupt():
     code = ("import numpy as np, zener\n"
-            "zener.sweep(np.full(40, 85.0), zener.Params(3, 0.1, -0.1), t_end=20000.0)\n")
+            "zener.sweep(np.full(40, 85.0), zener.Params(3, 0.1, -0.1), t_end=20000.0,\n"
+            "            progress=True)\n")
     rc, latency, _, err = _start_and_interrupt([sys.executable, "-c", code])
     assert rc != 0 and "KeyboardInterrupt" in err
     assert latency < 1.0
+
+
+def test_help_documents_the_exit_codes_and_the_signals(capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["--help"])
+    text = capsys.readouterr().out
+    for code, meaning in ((2, "bad arguments"), (75, "another run"), (130, "SIGINT"),
+                          (143, "SIGTERM")):
+        assert re.search(rf"^\s+{code}\s+.*{meaning}", text, flags=re.M), code
+
+
+# ---------------------------------------------------------------- output paths, atomic writes
+
+def _no_work(monkeypatch):
+    """Make any computation fail the test: the path checks must come first."""
+    def computed(*args, **kwargs):
+        raise AssertionError("work started before the output path was checked")
+    from zener import compare
+    monkeypatch.setattr(engine, "sweep", computed)
+    monkeypatch.setattr(compare, "fig18_data", computed)
+
+
+SWEEP = ["sweep", "--N", "3", "--xi0", "0.1", "--omega", "1,2", "--t-end", "20",
+         "--no-progress"]
+
+
+@pytest.mark.parametrize("argv, message", [
+    (SWEEP + ["--out", "{tmp}/missing/a.csv"], "--out: directory '{tmp}/missing' does not exist"),
+    (SWEEP + ["--out", "{tmp}"], "--out: '{tmp}' is a directory, not a file"),
+    (SWEEP + ["--out", ""], "--out must be a path, got an empty string"),
+    (SWEEP + ["--out", "/dev/null"], "--out: '/dev/null' exists and is not a regular file"),
+    (["figure", "18", "--out", "{tmp}/f.png", "--csv", "{tmp}/missing/pre", "--no-progress"],
+     "--csv: directory '{tmp}/missing' does not exist"),
+    (["figure", "18", "--out", "{tmp}/missing/f.png", "--no-progress"],
+     "--out: directory '{tmp}/missing' does not exist"),
+    (["figure", "2", "--out", "{tmp}"], "--out: '{tmp}' is a directory"),
+    (["figures", "--outdir", "/proc/nope", "--no-progress"],
+     "--outdir: cannot write in directory '/proc'"),
+    (["figures", "--outdir", "{tmp}/a/b", "--no-progress"],
+     "--outdir: directory '{tmp}/a' does not exist"),
+    (["grid", "--omega", "1,2", "--N", "3", "--xi0", "0.1", "--no-progress", "--out",
+      "{tmp}/a/g.zarr"], "--out: directory '{tmp}/a' does not exist"),
+])
+def test_unusable_output_path_exits_2_naming_the_option_before_any_work(
+        tmp_path, capsys, monkeypatch, argv, message):
+    _no_work(monkeypatch)
+    (tmp_path / "keep").write_text("")
+    with pytest.raises(SystemExit) as e:
+        cli.main([a.format(tmp=tmp_path) for a in argv])
+    assert e.value.code == cli.EXIT_USAGE
+    assert message.format(tmp=tmp_path) in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["keep"]  # no .part, no tree, no store
+
+
+@pytest.mark.parametrize("argv, message", [
+    (SWEEP + ["--threads", "99999999999"], "threads must be a positive integer"),
+    (SWEEP + ["--max-steps", str(2 ** 63)], "max_steps must be an integer in"),
+])
+def test_oversized_integer_exits_2_with_the_message(tmp_path, capsys, argv, message):
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv + ["--out", str(tmp_path / "a.csv")])
+    assert e.value.code == cli.EXIT_USAGE
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figure_is_written_atomically_and_an_old_one_kept_if_drawing_fails(tmp_path,
+                                                                          monkeypatch):
+    import matplotlib.figure
+    out = tmp_path / "fig2.png"
+    assert cli.main(["figure", "2", "--out", str(out)]) == 0
+    good = out.read_bytes()
+    assert good.startswith(b"\x89PNG") and [p.name for p in tmp_path.iterdir()] == ["fig2.png"]
+
+    def broken_savefig(self, fname, **kwargs):
+        with open(fname, "wb") as f:
+            f.write(b"\x89PNG half")
+        raise KeyboardInterrupt
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", broken_savefig)
+    assert cli.main(["figure", "2", "--out", str(out)]) == cli.EXIT_INTERRUPTED
+    assert out.read_bytes() == good
+    assert [p.name for p in tmp_path.iterdir()] == ["fig2.png"]
+
+
+# A child that runs `zener sweep` on a made-up 200,000-point result (no integration),
+# so that its CSV write lasts long enough (~1.5 s) to be interrupted.
+WRITE_CHILD = """
+import dataclasses, sys
+import numpy as np
+from zener import cli, engine
+n = 200_000
+def sweep(Omega, p, **kwargs):
+    W = np.linspace(1.0, 2.0, n)
+    made = {"steps": np.zeros(n, dtype=np.int64), "status": np.full(n, "ok"), "params": p,
+            "settings": {}, "wall_time": 0.0}
+    return engine.SweepResult(**{f.name: made.get(f.name, W)
+                                 for f in dataclasses.fields(engine.SweepResult)})
+engine.sweep = sweep
+to_csv = engine.SweepResult.to_csv
+def announced(self, path):
+    print("writing", flush=True)
+    to_csv(self, path)
+engine.SweepResult.to_csv = announced
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, cli.EXIT_INTERRUPTED),
+                                       (signal.SIGTERM, cli.EXIT_TERMINATED)])
+def test_signal_during_the_csv_write_leaves_no_partial_file_and_the_old_one(tmp_path, sig,
+                                                                           code):
+    out = tmp_path / "sweep.csv"
+    out.write_text("old\n")
+    proc = _start([sys.executable, "-c", WRITE_CHILD, *SWEEP, "--out", str(out)])
+    try:
+        assert proc.stdout.readline().strip() == "writing", proc.communicate()
+        time.sleep(0.3)  # inside the write
+        assert proc.poll() is None, "the write ended before the signal: make it longer"
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == code, err
+    assert "nothing written" in err  # true now: no partial file left
+    assert [p.name for p in tmp_path.iterdir()] == ["sweep.csv"]
+    assert out.read_text() == "old\n"
+
+
+def test_interrupt_after_some_files_names_the_complete_ones(tmp_path, capsys, monkeypatch):
+    from zener import figures
+    real = figures.figure
+
+    def figure(number):
+        if number == 4:
+            raise KeyboardInterrupt
+        return real(number)
+    monkeypatch.setattr(figures, "figure", figure)
+    outdir = tmp_path / "figs"
+    assert cli.main(["figures", "--outdir", str(outdir), "--no-progress"]) == \
+        cli.EXIT_INTERRUPTED
+    err = capsys.readouterr().err
+    assert f"interrupted; wrote only {outdir / 'fig2.png'}, {outdir / 'fig3.png'} (complete)" \
+        in err
+    assert sorted(p.name for p in outdir.iterdir()) == ["fig2.png", "fig3.png"]

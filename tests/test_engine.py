@@ -1,4 +1,7 @@
 """The C engine through its Python face: physics checks that can fail, statuses, input checks."""
+import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -7,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import zener
-from zener import engine
+from zener import _binding, engine
 
 PAPER_SOFT = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
 
@@ -300,3 +303,195 @@ def test_sweep_is_bitwise_that_of_before_the_consolidation():
     r = zener.sweep(FIG18_GRID[list(SWEEP_X)], PAPER_SOFT)
     assert [x.hex() for x in r.X] == list(SWEEP_X.values())
     assert zener.sweep(FIG18_GRID[[60]], PAPER_SOFT).status[0] == "escaped"
+
+
+# ---- issue 11: hardening of the Python boundary -------------------------------------------
+
+CHILD_SWEEP = """
+import signal, sys, threading, time
+import numpy as np
+import zener
+p = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+print("ready", flush=True)
+try:
+    try:
+        zener.sweep(np.full(8, 80.0), p, t_end=1e7, threads=2)
+        print("finished uninterrupted", flush=True)
+        sys.exit(3)
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+except KeyboardInterrupt:   # the second Ctrl-C landed in the first handler
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+alive = [t.name for t in threading.enumerate() if t.name.startswith("zener-")]
+cpu = time.process_time(); time.sleep(0.3); cpu = time.process_time() - cpu
+print(f"alive={alive} cpu={cpu:.3f}", flush=True)
+"""
+
+
+def test_ctrl_c_twice_returns_only_after_the_c_worker_has_stopped():
+    """Issue 11 item 3: a child runs a long sweep and gets SIGINT twice.  The
+    KeyboardInterrupt reaches the caller only once the worker thread is gone
+    (on f537282, Python 3.11's interrupted join marked the worker stopped, the
+    second join returned at once and the C core went on), no core stays busy
+    after it, and the process exits within a few seconds."""
+    child = subprocess.Popen([sys.executable, "-c", CHILD_SWEEP], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True,
+                             # a background job inherits SIGINT ignored: restore the default
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        time.sleep(0.5)                       # well inside the C sweep
+        child.send_signal(signal.SIGINT)
+        time.sleep(0.01)
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=5)
+    finally:
+        child.kill()
+    assert child.returncode == 0, err
+    assert "alive=[]" in out, out
+    assert float(out.split("cpu=")[1]) < 0.1, out   # nothing left integrating
+
+
+def test_runner_waits_for_a_slow_worker_whatever_interrupts_arrive():
+    """The runner's contract, with a worker that takes 1.2 s to honour cancel:
+    interrupts at 0.2 s and 0.4 s (real SIGINTs to the main thread) make the
+    runner set cancel at once, wait for the worker's end, then raise the first
+    KeyboardInterrupt; no worker thread is left."""
+    seen = {}
+
+    def slow(ctl):
+        end = time.monotonic() + 1.2
+        while time.monotonic() < end:
+            time.sleep(0.01)
+        seen["cancel"] = ctl.cancel
+        return 0
+
+    main = threading.main_thread().ident
+    kicks = [threading.Timer(t, signal.pthread_kill, (main, signal.SIGINT)) for t in (0.2, 0.4)]
+    raised = []
+    start = time.monotonic()
+    for k in kicks:
+        k.start()
+    try:
+        try:
+            _binding.run(slow, 1, False, None, "slow")
+        except KeyboardInterrupt:
+            raised.append(time.monotonic() - start)
+            alive = [t for t in threading.enumerate() if t.name == "zener-slow"]
+        for k in kicks:
+            k.join()
+    except KeyboardInterrupt:   # a runner that returned early meets the second one here
+        raised.append("late")
+    time.sleep(0.05)
+    assert len(raised) == 1 and raised[0] >= 1.2, raised
+    assert seen["cancel"] == 1
+    assert alive == []
+
+
+def test_an_exception_in_the_worker_is_raised_as_itself():
+    """Issue 11 item 4: the worker's failure surfaces as that exception (it was KeyError 'rc')."""
+    def broken(ctl):
+        raise OverflowError("from the worker")
+    with pytest.raises(OverflowError, match="from the worker"):
+        _binding.run(broken, 1, False, None, "broken")
+
+
+@pytest.mark.parametrize("change, name", [
+    ({"threads": 2**31}, "threads"),
+    ({"threads": 10**30}, "threads"),
+    ({"max_steps": 2**63}, "max_steps"),
+    ({"max_steps": -(2**70)}, "max_steps"),
+    ({"max_steps": 1e6}, "max_steps"),
+    ({"max_steps": True}, "max_steps"),
+])
+def test_integers_beyond_their_c_type_are_a_value_error_naming_them(change, name):
+    """Issue 11 item 4: threads (C int) and max_steps (C long) are range-checked
+    at the boundary, with the range in the message (was a crash in the worker
+    thread, KeyError 'rc', or OverflowError)."""
+    with pytest.raises(ValueError, match=name) as e:
+        zener.sweep([1.0], PAPER_SOFT, t_end=1.0, **change)
+    value = change[name]
+    if type(value) is int and value > 0:   # too large: the message gives the C type's bound
+        top = _binding.C_INT_MAX if name == "threads" else _binding.C_LONG_MAX
+        assert str(top) in str(e.value)
+
+
+@pytest.mark.parametrize("Omega", [np.array([1 + 2j]), np.complex128(1.0), [1.0, 2 + 0j], "2",
+                                   ["2"], b"2", True, [True, 2.0], np.array([True]),
+                                   [1.0, None], np.array(["1.0"])])
+def test_sweep_rejects_non_real_frequencies(Omega):
+    """Issue 11 item 5: complex input was run at its real part (Omega = 1 for
+    1+2j), strings and bools were numbers; each is now a ValueError naming Omega."""
+    with pytest.raises(ValueError, match="Omega"):
+        zener.sweep(Omega, PAPER_SOFT, t_end=1.0)
+
+
+@pytest.mark.parametrize("change, name", [({"rtol": "1e-6"}, "rtol"), ({"t_end": 1 + 0j}, "t_end"),
+                                          ({"h0": True}, "h0"), ({"y0": [0, 0, 1j]}, "y0"),
+                                          ({"y0": ["0", "0", "0"]}, "y0"),
+                                          ({"window": np.array([0.1])}, "window")])
+def test_sweep_settings_reject_non_real_values(change, name):
+    with pytest.raises(ValueError, match=name):
+        zener.sweep([1.0], PAPER_SOFT, **change)
+
+
+@pytest.mark.parametrize("field, value", [("N", np.complex128(3 + 1j)), ("xi0", "0.1"),
+                                          ("gamma", True), ("X0", np.array([1.0])),
+                                          ("gamma", 10**400), ("N", 1e200), ("xi0", 1e-160),
+                                          ("gamma", -1e155)])
+def test_params_reject_non_real_and_unrepresentable_values(field, value):
+    """Issue 11 items 5 and Lesser: complex, string, bool and array values, and values
+    whose squares (N, gamma, X0, alpha = N / (2 xi0)) cannot be finite, are ValueErrors
+    naming the field (10**400 was an OverflowError; xi0 = 1e-160 passed and overflowed
+    alpha^2 in hbm and periodic)."""
+    kwargs = {"N": 3.0, "xi0": 0.1, "gamma": -0.1, "X0": 1.0, field: value}
+    with pytest.raises(ValueError, match=field):
+        zener.Params(**kwargs)
+
+
+def test_params_near_the_square_bound_are_usable():
+    """alpha = 1.5e150 (xi0 = 1e-150, just inside the bound): alpha^2 is finite, and
+    linear, hbm and the periodic guesses give finite answers (xi0 = 1e-160 was an
+    OverflowError in hbm and periodic; it is now refused by Params)."""
+    p = zener.Params(N=3.0, xi0=1e-150, gamma=-0.1)
+    assert np.isfinite(p.alpha**2) and p.alpha <= zener.params.SQUARE_MAX
+    W = [0.5, 2.0]
+    assert np.isfinite(zener.linear.magnitude(W, p)).all()
+    assert np.isfinite(zener.hbm.response(W, p).Z[:, 0]).all()
+
+
+@pytest.mark.parametrize("Omega", [1e5, 1e200, 1.7e308])
+def test_simulate_names_omega_and_bounds_the_samples(Omega):
+    """Issue 11 item 12: simulate(1e5) asked for 6.1e8 samples (4.55 GiB per array);
+    1e200 and 1.7e308 failed without naming Omega.  Above the C core's bound the
+    message names Omega; below it, too many samples are refused with the way to ask
+    for fewer."""
+    with pytest.raises(ValueError) as e:
+        zener.simulate(Omega, PAPER_SOFT)
+    msg = str(e.value)
+    if Omega > engine.OMEGA_MAX:
+        assert "Omega" in msg and "1e+08" in msg
+    else:
+        assert "MAX_SAMPLES" in msg and "t=" in msg and "samples_per_period" in msg \
+            and "t_end" in msg
+
+
+def test_simulate_at_high_omega_with_fewer_samples_runs():
+    ts = zener.simulate(1e5, PAPER_SOFT, t_end=0.01, samples_per_period=4)
+    assert ts.t.size <= engine.MAX_SAMPLES and ts.status == "ok"
+    with pytest.raises(ValueError, match="samples_per_period"):
+        zener.simulate(1.0, PAPER_SOFT, samples_per_period=2**40)
+    with pytest.raises(ValueError, match="t must"):
+        zener.simulate(1.0, PAPER_SOFT, t=np.zeros(engine.MAX_SAMPLES + 1))
+
+
+def test_omega_above_the_c_bound_is_refused_naming_it():
+    """Lesser: Omega above zener_omega_max() (1e8) passed Python's checks and came back
+    bad_input from C; now it is a ValueError naming Omega, its index and the bound,
+    and the bound is the C core's own."""
+    assert engine.OMEGA_MAX == _binding.lib.zener_omega_max() == 1e8
+    assert _binding.lib.zener_omega_check(engine.OMEGA_MAX)
+    assert zener.sweep([engine.OMEGA_MAX], zener.Params(3.0, 0.1), t_end=1e-6).status[0] != \
+        "bad_input"
+    with pytest.raises(ValueError, match=r"Omega\[1\] = 150000000\.0"):
+        zener.sweep([1.0, 1.5e8], PAPER_SOFT, t_end=1.0)

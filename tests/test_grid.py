@@ -82,10 +82,11 @@ def file_snapshot(path):
 
 
 def stored_tasks(path, block):
-    status = zarr.open_group(path, mode="r")["status"][...]
-    n = status.shape[0]
-    return sum(int(np.all(status[s:s + block, i, j, k, l] >= 0))
-               for s in range(0, n, block) for i, j, k, l in np.ndindex(*status.shape[1:]))
+    """Tasks whose digest (written after their values) is in the store."""
+    digest = zarr.open_group(path, mode="r")["digest"][...]
+    n = digest.shape[0]
+    return sum(int(np.all(digest[s:s + block, i, j, k, l] != 0))
+               for s in range(0, n, block) for i, j, k, l in np.ndindex(*digest.shape[1:]))
 
 
 def test_grid_column_is_the_plain_sweep_at_those_parameters(local):
@@ -255,6 +256,12 @@ def test_directory_that_is_not_a_grid_store_is_refused_and_untouched(tmp_path):
     (dict(y0=[0.0, 1.0]), "y0 must be three finite numbers"),
     (dict(settle=-1.0), "settle must be > 0"),
     (dict(direction="up"), "direction is not supported by grid"),
+    (dict(threads=2 ** 31), "threads must be a positive integer <= 2147483647"),
+    (dict(threads=99999999999), "threads must be a positive integer"),
+    (dict(max_steps=2 ** 63), "max_steps must be an integer in"),
+    (dict(Omega=[1.0, 1e9]), r"Omega must be <= 1e\+08"),
+    (dict(gamma=[1 + 2j]), "gamma must be a real number"),
+    (dict(N=1e100, xi0=[0.1, 1e-100]), "alpha"),
     (dict(store=3), "store must be a path"),
     (dict(client="tcp://127.0.0.1:8786"), "client must be a dask.distributed.Client"),
     (dict(progress="yes"), "progress must be True, False or a callable"),
@@ -263,7 +270,7 @@ def test_bad_input_raises_valueerror_naming_the_parameter(tmp_path, change, mess
     store = tmp_path / "never.zarr"
     with pytest.raises(ValueError, match=message):
         grid(**{**GRID, "store": store, **change})
-    assert not store.exists()
+    assert list(tmp_path.iterdir()) == []  # no store, no lock file: checked before anything
 
 
 def test_zener_and_its_cli_import_without_the_grid_extra():
@@ -341,3 +348,246 @@ def test_cli_grid_bad_input_exits_2_with_a_message(tmp_path, capsys, args, messa
     assert e.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.zarr").exists()
+
+
+# ---------------------------------------------------------------- store integrity (issue 11)
+
+def chunk_file(store, name, task_chunk):
+    """The file of one chunk: ``task_chunk`` = (frequency block, i_N, i_xi0, i_gamma, i_X0)."""
+    return Path(store, name, "c", *map(str, task_chunk))
+
+
+# Two tasks of GRID: the middle frequency block at (xi0=0.5, gamma=0.05), all ok, and the
+# last block at (xi0=0.1, gamma=-0.1).
+TASK_A, TASK_B = (1, 0, 1, 1, 0), (2, 0, 0, 0, 0)
+TASK_A_NAME = "N=3.0 xi0=0.5 gamma=0.05 X0=1.0 Omega[4:8]"
+TASK_B_NAME = "N=3.0 xi0=0.1 gamma=-0.1 X0=1.0 Omega[8:12]"
+DATA_ARRAYS = ("X", "Z", "X_h1", "beta_h1", "periods", "settling", "t_settled", "steps",
+               "status", "digest")
+
+
+@pytest.fixture(scope="module")
+def reference_store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("reference") / "grid.zarr"
+    grid(**GRID, store=path)
+    return path
+
+
+@pytest.fixture
+def stored(tmp_path, reference_store):
+    """A fresh copy of a complete store, to damage."""
+    import shutil
+    path = tmp_path / "grid.zarr"
+    shutil.copytree(reference_store, path)
+    return path
+
+
+def flip_a_byte(path):
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    path.write_bytes(bytes(data))
+
+
+def truncate(path):
+    path.write_bytes(path.read_bytes()[:7])
+
+
+def zero(path):
+    path.write_bytes(bytes(len(path.read_bytes())))
+
+
+def empty(path):
+    path.write_bytes(b"")
+
+
+def resume_expecting_damage(store, *names):
+    """Rerun on a damaged store: one StoreDamageWarning naming ``names``; the rerun computes
+    exactly those tasks and ends with the store and Dataset of an undamaged run."""
+    with pytest.warns(grid_module.StoreDamageWarning) as caught:
+        ds = grid(**GRID, store=store)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    for name in names:
+        assert name in message, message
+    assert f"{len(names)} stored task(s) failed verification" in message
+    assert ds.attrs["tasks_run"] == ds.attrs["tasks_damaged"] == len(names)
+    assert ds.attrs["tasks_reused"] == N_TASKS - len(names)
+    return ds, message
+
+
+def test_every_chunk_carries_a_crc32c_checksum(reference_store):
+    g = zarr.open_group(reference_store, mode="r")
+    for name, array in g.arrays():
+        codecs = [c["name"] for c in array.metadata.to_dict()["codecs"]]
+        assert codecs[-1] == "crc32c", (name, codecs)  # last: it covers the compressed bytes
+
+
+@pytest.mark.parametrize("damage", [flip_a_byte, truncate, zero, empty])
+@pytest.mark.parametrize("name", ["X", "status", "digest"])
+def test_damaged_chunk_fails_its_checksum_and_the_task_is_recomputed_with_a_warning(
+        stored, reference_store, local, damage, name):
+    damage(chunk_file(stored, name, TASK_A))
+    ds, message = resume_expecting_damage(stored, TASK_A_NAME)
+    assert f"{name} chunk: checksum mismatch" in message
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)
+
+
+def test_deleted_chunk_with_its_status_kept_does_not_pass_as_nan(stored, reference_store, local):
+    chunk_file(stored, "X", TASK_A).unlink()  # on f537282: "ok" with X = NaN
+    ds, message = resume_expecting_damage(stored, TASK_A_NAME)
+    assert "do not match its digest" in message
+    assert not np.isnan(ds.X.sel(xi0=0.5, gamma=0.05)).any()
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)
+
+
+@pytest.mark.parametrize("names", [("X",), DATA_ARRAYS], ids=["one variable", "whole task"])
+def test_chunks_swapped_between_two_tasks_are_detected(stored, reference_store, local, names):
+    for name in names:
+        a, b = chunk_file(stored, name, TASK_A), chunk_file(stored, name, TASK_B)
+        data_a, data_b = a.read_bytes(), b.read_bytes()
+        a.write_bytes(data_b)
+        b.write_bytes(data_a)  # each file still passes its checksum: it is a valid chunk
+    ds, _ = resume_expecting_damage(stored, TASK_A_NAME, TASK_B_NAME)
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)
+
+
+def test_damaged_coordinate_is_refused_with_the_command_to_fix_it(stored):
+    flip_a_byte(chunk_file(stored, "Omega", (0,)))
+    with pytest.raises(ValueError, match="coordinate Omega is damaged") as e:
+        grid(**GRID, store=stored)
+    assert f"rm -r {stored}" in str(e.value)
+
+
+HOLD_THE_STORE = """
+import sys, time, numpy as np
+from zener.grid import grid
+def tick(done, total):
+    print(done, flush=True)
+    time.sleep(30)  # holds the store (and its lock) until killed
+grid(np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5], gamma=[-0.1, 0.05], t_end=30.0,
+     block=4, store=sys.argv[1], progress=tick)
+"""
+
+
+def test_second_writer_is_refused_naming_the_holder_and_a_killed_holder_frees_the_store(
+        tmp_path, reference_store, capsys):
+    store = tmp_path / "grid.zarr"
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_THE_STORE, str(store)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "1", "the holder ended early"
+        before = file_snapshot(store)
+        with pytest.raises(grid_module.StoreLockedError) as e:
+            grid(**GRID, store=store)
+        assert f"store {str(store)!r} is being written by another zener grid run " \
+               f"(pid {holder.pid};" in str(e.value)
+        argv = ["grid", "--omega", "0.5:5:12", "--log", "--N", "3", "--xi0", "0.1,0.5",
+                "--gamma", "-0.1,0.05", "--t-end", "30", "--block", "4", "--no-progress",
+                "--out", str(store)]
+        with pytest.raises(SystemExit) as e:
+            cli.main(argv)
+        assert e.value.code == cli.EXIT_BUSY == 75
+        assert f"(pid {holder.pid};" in capsys.readouterr().err
+        assert file_snapshot(store) == before  # the loser touched nothing
+        holder.kill()  # SIGKILL: the kernel releases its flock
+    finally:
+        holder.kill()
+        holder.wait(30)
+        holder.stdout.close()
+    ds = grid(**GRID, store=store)
+    assert ds.attrs["tasks_reused"] == 1 and ds.attrs["tasks_run"] == N_TASKS - 1
+    assert_same_store(store, reference_store)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.zarr"]  # lock file removed
+
+
+def test_two_runs_started_together_compute_each_task_once(tmp_path, reference_store):
+    store = tmp_path / "grid.zarr"
+    script = textwrap.dedent(f"""
+        import numpy as np
+        from zener.grid import grid, StoreLockedError
+        try:
+            ds = grid(np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5], gamma=[-0.1, 0.05],
+                      t_end=30.0, block=4, store={str(store)!r})
+            print("ran", ds.attrs["tasks_run"])
+        except StoreLockedError as e:
+            print("locked")
+    """)
+    procs = [subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    results = [p.communicate(timeout=60) for p in procs]
+    outs = sorted(out.strip() for out, _ in results)
+    assert all(p.returncode == 0 for p in procs), results
+    # Either the second found the store locked, or it started after the first had finished.
+    assert outs in (["locked", f"ran {N_TASKS}"], ["ran 0", f"ran {N_TASKS}"]), results
+    assert_same_store(store, reference_store)
+
+
+def test_store_killed_during_creation_is_created_again_on_the_rerun(tmp_path, reference_store):
+    store = tmp_path / "grid.zarr"
+    script = textwrap.dedent(f"""
+        import importlib, os, signal, numpy as np
+        grid_module = importlib.import_module("zener.grid")
+        # SIGKILL at the last step of creation: every array there, the store not marked done
+        grid_module._complete = lambda group, fingerprint: os.kill(os.getpid(), signal.SIGKILL)
+        grid_module.grid(np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5],
+                         gamma=[-0.1, 0.05], t_end=30.0, block=4, store={str(store)!r})
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True)
+    assert proc.returncode == -signal.SIGKILL
+    assert "zener_grid" not in zarr.open_group(store, mode="r").attrs
+    with pytest.warns(grid_module.StoreDamageWarning, match="its creation had been "
+                                                            "interrupted"):
+        ds = grid(**GRID, store=store)  # on f537282: refused, every time
+    assert ds.attrs["tasks_run"] == N_TASKS
+    assert_same_store(store, reference_store)
+
+
+def test_interrupted_creation_holding_other_files_is_reported_with_the_command(tmp_path):
+    store = tmp_path / "grid.zarr"
+    g = zarr.create_group(store, attributes={grid_module.PENDING_ATTR: {}})
+    g.create_array("mine", shape=(2,), dtype="f8")
+    with pytest.raises(ValueError, match="its creation was interrupted") as e:
+        grid(**GRID, store=store)
+    assert "'mine' (not a part of a grid store)" in str(e.value)
+    assert f"rm -r {store}" in str(e.value)
+    assert (store / "mine").is_dir()
+
+
+def test_zarr_group_of_someone_else_is_refused_and_untouched(tmp_path):
+    store = tmp_path / "other.zarr"
+    zarr.create_group(store, attributes={"owner": "someone"})
+    before = file_snapshot(store)
+    with pytest.raises(ValueError, match="is not a zener grid store"):
+        grid(**GRID, store=store)
+    assert file_snapshot(store) == before
+
+
+def test_store_whose_parent_is_missing_is_refused_and_no_tree_created(tmp_path):
+    with pytest.raises(ValueError, match="store: directory .* does not exist"):
+        grid(**GRID, store=tmp_path / "a" / "b" / "grid.zarr")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_grid_oversized_threads_exits_2_and_creates_no_store(tmp_path, capsys):
+    out = tmp_path / "g.zarr"
+    with pytest.raises(SystemExit) as e:
+        cli.main(["grid", "--omega", "1,2", "--N", "3", "--xi0", "0.1", "--t-end", "30",
+                  "--threads", "99999999999", "--no-progress", "--out", str(out)])
+    assert e.value.code == 2
+    assert "threads must be a positive integer" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_grid_reports_damaged_tasks_on_stderr(stored, capsys):
+    flip_a_byte(chunk_file(stored, "X", TASK_A))
+    argv = ["grid", "--omega", "0.5:5:12", "--log", "--N", "3", "--xi0", "0.1,0.5",
+            "--gamma", "-0.1,0.05", "--t-end", "30", "--block", "4", "--no-progress",
+            "--out", str(stored)]
+    assert cli.main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "12 tasks: 1 run (1 of them found damaged in the store), 11 already stored" in out
+    assert f"zener grid: warning: store {str(stored)!r}: 1 stored task(s) failed" in err
+    assert TASK_A_NAME in err and "X chunk: checksum mismatch" in err

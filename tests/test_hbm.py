@@ -1,4 +1,6 @@
 """Harmonic balance, Section 4 and Appendix A of the paper (eqs. 19-29, 41-47)."""
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -378,3 +380,86 @@ def test_response_curves_cover_the_range_in_one_polyline_or_two_where_a_branch_r
         assert np.max(np.abs(hbm.residual(r.Omega, r.Z, q))) < 1e-10
     with pytest.raises(ValueError, match="Omega_range"):
         hbm.response_curves(p, (4.0, 0.2))
+
+
+# ---- issue 11 -------------------------------------------------------------------------------
+
+def _exact_eq23(u, W, p):
+    """Eq. 23 multiplied out, ``u S(u) - X0^2 W^4 (alpha^2 + W^2)``, in exact rational
+    arithmetic on the double inputs (the reference the float roots are judged by)."""
+    u, W = Fraction(u), Fraction(W)
+    N, xi0, g, X0 = (Fraction(v) for v in (p.N, p.xi0, p.gamma, p.X0))
+    g *= Fraction(3, 4)
+    a2 = (N / (2 * xi0)) ** 2
+    W2 = W * W
+    e1 = 1 - W2 + g * u
+    return u * (a2 * e1 * e1 + W2 * (e1 + N) ** 2) - X0 * X0 * W2 * W2 * (a2 + W2)
+
+
+def test_near_coincident_far_roots_are_all_found_and_are_roots_of_eq23():
+    """Issue 11 Lesser: at Omega = 760 this hardening case has a near-double pair of
+    far roots (Z ~ 9.94e5 X0, 5e-8 apart relative) besides the physical one; the
+    sign of 4p^3 + 27q^2 was rounding noise there and two roots were dropped.
+    The count now comes from the critical points of the factored eq. 23.  Each
+    reported Z^2 brackets a sign change of the exact eq. 23 within 1e-9 relative,
+    the three brackets are disjoint, and numpy.roots agrees to 1e-6."""
+    p = Params(1.3526, 2.3403, 7.8e-7, 0.0525)
+    W = 760.0
+    Z = hbm.amplitudes([W], p)[0]
+    assert np.isfinite(Z).all()
+    u = Z**2
+    for k in range(3):
+        lo, hi = u[k] * (1 - 1e-9), u[k] * (1 + 1e-9)
+        assert _exact_eq23(lo, W, p) * _exact_eq23(hi, W, p) < 0, k
+    assert np.all(u[1:] * (1 - 1e-9) > u[:-1] * (1 + 1e-9))
+    ref = np.sort(np.roots(hbm.coefficients(W, p)).real)
+    np.testing.assert_allclose(u, ref, rtol=1e-6)
+
+
+@pytest.mark.parametrize("gamma", [1e-30, -4e-62, 1e-200, -5e-324])
+def test_tiny_gamma_gives_the_linear_root(gamma):
+    """|gamma| far below rounding: eq. 24 in Z^2 has a ~gamma^2 leading coefficient
+    whose monic form overflows; the root must still be the linear one (eq. 23 with
+    gamma = 0), with no other branch and no warning."""
+    import warnings
+    p = Params(3.0, 0.1, gamma, 1.0)
+    W = np.geomspace(0.01, 1000.0, 301)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Z = hbm.amplitudes(W, p)
+        Wf, _ = hbm.folds(p)
+    np.testing.assert_allclose(Z[:, 0], np.abs(linear.relative_transmissibility(W, p)),
+                               rtol=1e-12)
+    assert np.isnan(Z[:, 1:]).all() and Wf.size == 0
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: hbm.response(np.array([1 + 1j]), Params(3.0, 0.1, -0.1)), "Omega"),
+    (lambda: hbm.response("1", Params(3.0, 0.1, -0.1)), "Omega"),
+    (lambda: hbm.response([True, 2.0], Params(3.0, 0.1, -0.1)), "Omega"),
+    (lambda: hbm.residual(1.0, 1 + 1j, Params(3.0, 0.1, -0.1)), "Z"),
+    (lambda: hbm.response_at(1.0, np.array([1j]), Params(3.0, 0.1, -0.1)), "Z"),
+    (lambda: hbm.cubic_roots(1.0, 2j, 0.0, 1.0), "b"),
+    (lambda: hbm.folds(Params(3.0, 0.1, -0.1), n=10**12), "n"),
+    (lambda: hbm.trace(Params(3.0, 0.1, -0.1), ("0.1", 1.0)), "Omega_range"),
+])
+def test_non_real_and_oversized_input_is_a_value_error_naming_it(call, name):
+    """Issue 11 item 5: complex values were silently truncated (1+1j ran at 1)."""
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
+        call()
+
+
+def test_discriminant_keeps_its_sign_where_the_printed_form_overflows():
+    """Eq. 42 printed has terms ~Omega^20: at Omega = 1e17 they overflow.  The
+    evaluation through the cubic in w equals the printed form where that is finite
+    and gives a signed value there (+-inf once beyond the float range), not NaN."""
+    p = Params(3.0, 0.1, -0.1, 1.0)
+    W = np.geomspace(0.3, 3.0, 9)
+    a, b, c, d = hbm.coefficients(W, p)
+    printed = 18 * a * b * c * d - 4 * b**3 * d + b**2 * c**2 - 4 * a * c**3 - 27 * a**2 * d**2
+    np.testing.assert_allclose(hbm.discriminant(W, p), printed, rtol=1e-10)
+    with np.errstate(over="ignore", invalid="ignore"):
+        a, b, c, d = hbm.coefficients([1e17], p)
+        assert not np.isfinite(18 * a * b * c * d - 4 * b**3 * d + b**2 * c**2 - 4 * a * c**3
+                        - 27 * a**2 * d**2)
+    assert not np.isnan(hbm.discriminant([1e17], p)[0])   # +-inf: beyond the float range

@@ -183,3 +183,19 @@ def test_functions_broadcast_frequencies_against_xi0():
 def test_bad_input_raises_valueerror_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()
+
+
+@pytest.mark.parametrize("Omega", [np.array([1 + 2j]), np.complex64(1.0), "2", [b"2"], True,
+                                   np.array([True, False]), [0.5, True], [1.0, None]])
+def test_non_real_frequencies_are_a_value_error_naming_omega(Omega):
+    """Issue 11 item 5: complex Omega was evaluated at its real part (|T| at 1 for
+    1+2j), strings and bools were numbers."""
+    p = Params(N=3.0, xi0=0.1)
+    for f in (linear.transmissibility, linear.magnitude, linear.phase, linear.asymptote):
+        with pytest.raises(ValueError, match="Omega"):
+            f(Omega, p)
+
+
+def test_non_real_damping_scan_is_a_value_error_naming_xi0():
+    with pytest.raises(ValueError, match="xi0"):
+        linear.magnitude([1.0], Params(N=3.0, xi0=0.1), xi0=np.array([0.1 + 1j]))

@@ -143,3 +143,31 @@ def test_invariant_point_and_optimum_do_not_depend_on_p_xi0():
         q = FIG17.replace(xi0=xi0)
         assert optimum.invariant_point(q) == optimum.invariant_point(FIG17)
         assert optimum.optimal_damping(q) == optimum.optimal_damping(FIG17)
+
+
+PAPER = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: optimum.peak([], PAPER), "Omega"),
+    (lambda: optimum.optimal_damping_bruteforce([], PAPER, [0.1, 0.2]), "Omega"),
+    (lambda: optimum.optimal_damping_bruteforce([1.0], PAPER, []), "xi0"),
+    (lambda: optimum.jump_free_range([], PAPER, [0.1, 0.2]), "Omega"),
+    (lambda: optimum.peak(np.array([1.0 + 1j]), PAPER), "Omega"),
+    (lambda: optimum.cost(PAPER, xi0=["0.1"]), "xi0"),
+    (lambda: optimum.cost(PAPER.replace(N=1e100)), "N"),
+])
+def test_empty_non_real_and_out_of_range_input_names_the_right_parameter(call, name):
+    """Issue 11 Lesser: peak(Omega=[]) said "zero-size array", cost with a huge N named
+    Omega (the invariant point's frequency, which the caller never gave) or failed
+    with "All-NaN slice"; complex values were truncated."""
+    with pytest.raises(ValueError, match=rf"\b{name}\b"):
+        call()
+
+
+def test_optimum_holds_for_a_stiff_second_spring():
+    """N = 1e14: Z_c - X0 ~ 2 X0 / N cancels in the difference; the cancellation-free
+    form still gives the zero-slope optimum (eq. 48: the cost vanishes there)."""
+    p = PAPER.replace(N=1e14)
+    xi = optimum.optimal_damping(p)
+    assert optimum.cost(p, xi0=xi) < 1e-12 * optimum.cost(p, xi0=2 * xi)

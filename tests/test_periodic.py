@@ -214,3 +214,64 @@ def test_shooting_and_folds_are_bitwise_those_of_before_the_consolidation():
     b = periodic.continuation(PAPER, (0.1, 100.0), max_points=FOLD_LAST_INDEX + 2)
     assert b.status == "full"
     assert tuple(x.hex() for x in b.folds.Omega) == FOLD_OMEGA
+
+
+# ---- issue 11 -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(max_iter=2**31), "max_iter"),
+    (dict(steps_per_period=2**31), "steps_per_period"),
+    (dict(max_iter=np.int64(2**40)), "max_iter"),
+    (dict(steps_per_period=True), "steps_per_period"),
+])
+def test_shooting_integers_beyond_c_int_are_a_value_error_naming_them(kwargs, name):
+    """Issue 11 item 4: max_iter and steps_per_period are C ints; 2**31 was an
+    OverflowError from cffi, now a ValueError with the range."""
+    with pytest.raises(ValueError, match=rf"{name} must be an integer.*2147483647|{name}"):
+        periodic.solve([1.0], PAPER, **kwargs)
+
+
+@pytest.mark.parametrize("Omega", [np.array([1 + 2j]), "1.0", [True], np.array([1.0, 2.0], dtype=object) + 1j])
+def test_shooting_rejects_non_real_frequencies(Omega):
+    """Issue 11 item 5: complex frequencies were shot at their real part."""
+    with pytest.raises(ValueError, match="Omega"):
+        periodic.solve(Omega, PAPER)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(Omega_range=(0.5, 2e8)), "Omega_range"),
+    (dict(Omega_range=(0.5, 2e8), Omega_start=1e9), "Omega"),
+    (dict(Omega_range=(0.5, "2")), "Omega_range"),
+    (dict(Omega_range=(0.5, 2 + 0j)), "Omega_range"),
+    (dict(max_points=10**12), "max_points"),
+    (dict(max_special=2**64), "max_special"),
+    (dict(y0=[0.0, 1j, 0.0]), "y0"),
+])
+def test_continuation_bounds_are_checked_at_the_boundary(kwargs, name):
+    """Omega above the C core's zener_omega_max() is refused before any work (it came
+    back "bad_input" from C); the branch buffers' capacity is bounded (10**12 points
+    would be allocated and zeroed up front)."""
+    args = dict(p=PAPER, Omega_range=(0.5, 2.0))
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=name):
+        periodic.continuation(**args)
+
+
+def test_shooting_above_the_c_frequency_bound_names_omega():
+    with pytest.raises(ValueError, match=r"Omega\[0\] = 200000000\.0.*|Omega.*1e\+08"):
+        periodic.solve([2e8], PAPER)
+
+
+def test_tiny_softening_shoots_the_linear_orbit_without_warnings():
+    """Issue 11 Lesser: at gamma = -4e-62 the HBM guess overflowed 4p^3 of the cubic in
+    Z^2 (leading coefficient ~gamma^2) and leaked RuntimeWarnings; the cubic is now
+    solved in w = 3/4 gamma Z^2, whose coefficients do not carry gamma.  The orbit is
+    the linear one (eq. 6)."""
+    import warnings
+    p = PAPER.replace(gamma=-4e-62)
+    W = np.array([0.5, 1.0, 3.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = periodic.solve(W, p)
+    assert r.ok.all()
+    np.testing.assert_allclose(r.X, np.abs(linear.transmissibility(W, p)), rtol=1e-9)

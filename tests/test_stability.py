@@ -143,3 +143,11 @@ def test_linear_system_has_no_instability():
 def test_bad_input_raises_valueerror_naming_the_parameter(call, name):
     with pytest.raises(ValueError, match=rf"\b{name}\b"):
         call()
+
+
+def test_complex_amplitudes_are_a_value_error_naming_U():
+    """Issue 11 item 5: U = 1+1j was evaluated at U = 1."""
+    with pytest.raises(ValueError, match="U"):
+        stability.determinant(1.0, np.array([1 + 1j]), SOFT)
+    with pytest.raises(ValueError, match="Omega"):
+        stability.boundary(np.array([1 + 1j]), SOFT)

@@ -10,6 +10,7 @@ written again here; arguments are checked with :mod:`zener._checks`.
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 
@@ -18,12 +19,13 @@ from ._core import ffi, lib
 
 __all__ = ["ffi", "lib", "METHODS", "COORDINATES", "STATUSES", "SPECIAL_KINDS", "DIRECTIONS",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
-           "BRANCH_POINT", "SPECIAL_POINT", "dtype", "records", "status_names", "StatusMask",
-           "c_params",
-           "initial_state", "sweep_settings", "periodic_settings", "continuation_settings",
-           "new_branch", "run"]
+           "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
+           "dtype", "records", "status_names", "StatusMask", "c_params", "c_int", "c_long",
+           "frequencies", "frequency", "initial_state", "sweep_settings", "periodic_settings",
+           "continuation_settings", "new_branch", "run"]
 
 PROGRESS_POLL_S = 0.1   # how often the waiting thread looks at the C counter
+JOIN_POLL_S = 0.05      # how often a thread waiting for the cancelled worker looks again
 DIRECTIONS = ("up", "down")   # continuation and sequential sweeps: ascending, descending Omega
 
 
@@ -70,6 +72,50 @@ def _continuation_default():
 SWEEP_DEFAULTS = _sweep_default()
 PERIODIC_DEFAULTS = _periodic_default()
 CONTINUATION_DEFAULTS = _continuation_default()
+
+#: The largest frequency ratio the C core takes (``zener_omega_max()``; bad_input above it).
+OMEGA_MAX = float(lib.zener_omega_max())
+#: Loosest rtol and atol the core takes (ZENER_BAD_INPUT above).
+TOLERANCE_MAX = float(lib.zener_tolerance_max())
+#: Ranges of the C integer types the settings are passed in.
+C_INT_MAX = 2 ** (8 * ffi.sizeof("int") - 1) - 1
+C_LONG_MAX = 2 ** (8 * ffi.sizeof("long") - 1) - 1
+C_SIZE_MAX = 2 ** (8 * ffi.sizeof("size_t")) - 1
+
+
+def c_int(name: str, value, minimum: int) -> int:
+    """An integer argument passed to C as ``int``: in ``[minimum, INT_MAX]``."""
+    return _checks.integer(name, value, minimum, C_INT_MAX)
+
+
+def c_long(name: str, value, minimum: int) -> int:
+    """An integer argument passed to C as ``long``: in ``[minimum, LONG_MAX]``."""
+    return _checks.integer(name, value, minimum, C_LONG_MAX)
+
+
+def _omega_bound(W: np.ndarray, name: str) -> None:
+    """ValueError naming ``name`` if a frequency is above the C core's :data:`OMEGA_MAX`."""
+    high = W > OMEGA_MAX
+    if np.any(high):
+        i = int(np.flatnonzero(high)[0])
+        where = name if W.ndim == 0 else f"{name}[{i}]"
+        raise ValueError(f"{name} must be <= {OMEGA_MAX:g} (the C core's bound, "
+                         f"zener_omega_max()), got {where} = {float(W.flat[i])!r}")
+
+
+def frequencies(value, name: str = "Omega") -> np.ndarray:
+    """Frequencies handed to C: as :func:`zener._checks.frequencies`, each <= :data:`OMEGA_MAX`."""
+    W = _checks.frequencies(value, name)
+    _omega_bound(W, name)
+    return W
+
+
+def frequency(name: str, value) -> float:
+    """One frequency handed to C: finite, > 0 and <= :data:`OMEGA_MAX`."""
+    W = _checks.positive(name, value)
+    _omega_bound(np.asarray(W), name)
+    return W
+
 
 _SCALARS = {"double": np.dtype(np.float64), "int": np.dtype(np.intc),
             "long": np.dtype(f"i{ffi.sizeof('long')}")}
@@ -136,9 +182,11 @@ def initial_state(y0):
     """
     if y0 is None:
         return ffi.NULL, None
-    v = np.array(y0, dtype=np.float64).ravel()
+    v = np.array(_checks.real_array("y0", y0, "three real numbers (z, z', z'')"),
+                 dtype=np.float64).ravel()
     if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"y0 must be three finite numbers (z, z', z'') at tau = 0, got {y0!r}")
+        raise ValueError(f"y0 must be three finite numbers (z, z', z'') at tau = 0, got "
+                         f"{_checks.show(y0)}")
     return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
 
 
@@ -147,8 +195,13 @@ def _integration(method, rtol, atol, escape_factor, coordinates) -> dict:
     escape_factor = _checks.real("escape_factor", escape_factor)
     if escape_factor <= 1.0:
         raise ValueError(f"escape_factor must be > 1, got {escape_factor!r}")
-    return dict(method=_checks.choice("method", method, METHODS),
-                rtol=_checks.positive("rtol", rtol), atol=_checks.positive("atol", atol),
+    tolerances = {}
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        tolerances[name] = _checks.positive(name, value)
+        if tolerances[name] > TOLERANCE_MAX:
+            raise ValueError(f"{name} must be <= {TOLERANCE_MAX!r} (looser tolerances give "
+                             f"results that mean nothing), got {value!r}")
+    return dict(method=_checks.choice("method", method, METHODS), **tolerances,
                 escape_factor=escape_factor,
                 coordinates=_checks.choice("coordinates", coordinates, COORDINATES))
 
@@ -172,10 +225,14 @@ def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_fact
     window = _checks.real("window", window)
     if not 0.0 < window <= 1.0:
         raise ValueError(f"window must be in (0, 1], got {window!r}")
+    if not lib.zener_window_check(t_end, window):
+        raise ValueError(f"window must be long enough to resolve in floating point at "
+                         f"t_end = {t_end!r} (window * t_end at least 1024 units in the last "
+                         f"place of t_end), got {window!r}")
     shared = _integration(method, rtol, atol, escape_factor, coordinates)
     settings = dict(t_end=t_end, window=window, method=shared["method"], rtol=shared["rtol"],
                     atol=shared["atol"], h0=None if h0 is None else _checks.positive("h0", h0),
-                    max_steps=_checks.integer("max_steps", max_steps, 1),
+                    max_steps=c_long("max_steps", max_steps, 1),
                     escape_factor=shared["escape_factor"], coordinates=shared["coordinates"],
                     settle=None if settle is None else _checks.positive("settle", settle))
     c = _sweep_default()
@@ -194,8 +251,8 @@ def periodic_settings(method, rtol, atol, tol, max_iter, steps_per_period, escap
     shared = _integration(method, rtol, atol, escape_factor, coordinates)
     settings = dict(method=shared["method"], rtol=shared["rtol"], atol=shared["atol"],
                     tol=_checks.positive("tol", tol),
-                    max_iter=_checks.integer("max_iter", max_iter, 1),
-                    steps_per_period=_checks.integer("steps_per_period", steps_per_period, 8),
+                    max_iter=c_int("max_iter", max_iter, 1),
+                    steps_per_period=c_int("steps_per_period", steps_per_period, 8),
                     escape_factor=shared["escape_factor"], coordinates=shared["coordinates"])
     c = _periodic_default()
     _fill(c, settings, settings)
@@ -209,6 +266,7 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     is ``"up"`` or ``"down"``.
     """
     lo, hi = _checks.frequency_range(Omega_range)
+    _omega_bound(np.asarray(hi), "Omega_range[1]")
     direction = _checks.choice("direction", direction, DIRECTIONS)
     ds_min = _checks.positive("ds_min", ds_min)
     ds = _checks.positive("ds", ds)
@@ -241,35 +299,78 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     """Run ``call(zener_progress *)`` in a thread (the GIL is released inside
     the C call) while this thread shows progress and watches for Ctrl-C.
 
-    On KeyboardInterrupt the C core is told to stop, which it does within about
-    a thousand steps; the worker is joined, then the interrupt re-raised.
-    ``cancel`` (a ``threading.Event``) stops it the same way without raising.
-    Returns the C call's return code.
+    On KeyboardInterrupt (or any other exception raised in this thread while
+    it waits) the C core is told to stop, which it does within a fraction of
+    a second; this thread then waits until the worker has really finished,
+    whatever further interrupts arrive meanwhile, and re-raises the first one.
+    No C work outlives the call.  ``cancel`` (a ``threading.Event``) stops the
+    core the same way without raising.  An exception inside the worker (the
+    call itself failing) is raised here, as itself.  Returns the C call's
+    return code.
+
+    The waiting never uses ``Thread.join`` while the worker runs: on Python
+    3.11 a join interrupted by a signal marks the thread stopped although it
+    is still running (bpo-45274), after which ``join`` and ``is_alive`` lie.
+    The worker reports its end through a flag and a lock of its own.
     """
+    cancel = _checks.event("cancel", cancel)
     ctl = ffi.new("zener_progress *")
-    outcome = {}
+    state = {"finished": False}
+    done = threading.Lock()   # held while the worker runs; released by it at the very end
+    done.acquire()
 
     def work():
-        outcome["rc"] = call(ctl)
+        try:
+            state["rc"] = call(ctl)
+        except BaseException as e:  # surfaces in the caller as itself
+            state["error"] = e
+        finally:
+            state["finished"] = True
+            done.release()
 
     worker = threading.Thread(target=work, name=f"zener-{desc}", daemon=True)
     bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
-    worker.start()
     try:
-        while worker.is_alive():
-            worker.join(PROGRESS_POLL_S)
+        if progress:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
+        worker.start()
+        while not state["finished"]:
+            done.acquire(timeout=PROGRESS_POLL_S)
             if cancel is not None and cancel.is_set():
                 ctl.cancel = 1
             if bar is not None:
                 bar.update(ctl.done - bar.n)
     except BaseException:
         ctl.cancel = 1
-        worker.join()
+        if worker.ident is not None:
+            _wait_for(worker, state)
         raise
     finally:
         if bar is not None:
             bar.close()
-    return outcome["rc"]
+    late = _wait_for(worker, state)
+    if "error" in state:
+        raise state["error"]
+    if late is not None:  # Ctrl-C in the instant the worker ended: still honoured
+        raise late
+    return state["rc"]
+
+
+def _wait_for(worker: threading.Thread, state: dict):
+    """Wait until ``worker`` has run to its end, whatever exceptions arrive in this
+    thread meanwhile (a second Ctrl-C: the C core has been told to cancel, so the
+    wait is short).  Returns the first such exception, or None."""
+    first = None
+    while not state["finished"]:
+        try:
+            time.sleep(JOIN_POLL_S)
+        except BaseException as e:
+            first = first or e
+    # the C call has returned; the thread only has its Python epilogue left
+    while True:
+        try:
+            worker.join()
+            return first
+        except BaseException as e:
+            first = first or e

@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["NEWTON_STEPS", "DOUBLE_ROOT_TOL", "depressed", "depressed_roots",
-           "quadratic_roots", "closed_form", "horner", "newton", "cubic_roots"]
+from . import _checks
+
+__all__ = ["NEWTON_STEPS", "DOUBLE_ROOT_TOL", "depressed", "scaled_discriminant",
+           "depressed_roots", "quadratic_roots", "closed_form", "horner", "newton",
+           "bracketed_newton", "cubic_roots"]
 
 #: Newton steps polishing the closed-form roots of eqs. 43-47.
 NEWTON_STEPS = 2
@@ -33,17 +36,37 @@ def depressed(a, b, c, d):
     return shift, pp, qq
 
 
-def depressed_roots(pp, qq):
+def scaled_discriminant(pp, qq):
+    """``4p^3`` and ``27q^2`` of eq. 45 after the exact rescaling ``t -> t / k``.
+
+    ``k`` is a power of two near ``max(|p|^(1/2), |q|^(1/3))``, so ``p / k^2`` and
+    ``q / k^3`` are O(1) and exact: the sign of ``4p^3 + 27q^2`` (eq. 42 up to a
+    positive factor) is kept where the unscaled cubes would overflow (``|p| > 1e102``).
+    """
+    pp, qq = np.asarray(pp, dtype=float), np.asarray(qq, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        size = np.fmax(np.sqrt(np.abs(pp)), np.cbrt(np.abs(qq)))
+    _, e = np.frexp(np.where(np.isfinite(size) & (size > 0.0), size, 1.0))
+    ps, qs = np.ldexp(pp, -2 * e), np.ldexp(qq, -3 * e)
+    return 4.0 * ps * ps * ps, 27.0 * qs * qs
+
+
+def depressed_roots(pp, qq, three=None):
     """Real roots of ``t^3 + p t + q = 0``, shape ``(..., 3)``, NaN where complex.
 
     Three real roots (``4p^3 + 27q^2 < 0``, or zero to rounding) by eq. 46, in descending order;
     otherwise the single real root by eq. 43 (``p < 0``), eq. 44 (``p > 0``)
     or ``-cbrt(q)`` (``p = 0``, or where eqs. 43-44 overflow) in column 0.
-    Each formula is evaluated only on the elements it applies to.
+    Each formula is evaluated only on the elements it applies to.  ``three``
+    (a boolean array) gives the classification instead, for a caller that can
+    decide it more accurately than the sign of ``4p^3 + 27q^2`` (near a double
+    root that sign is rounding noise).
     """
-    # a double root (4p^3 + 27q^2 = 0 to rounding) is kept as a pair by eq. 46
-    t1, t2 = 4.0 * pp * pp * pp, 27.0 * qq * qq
-    three = t1 + t2 <= DOUBLE_ROOT_TOL * (np.abs(t1) + t2)
+    if three is None:
+        # a double root (4p^3 + 27q^2 = 0 to rounding) is kept as a pair by eq. 46
+        t1, t2 = scaled_discriminant(pp, qq)
+        three = t1 + t2 <= DOUBLE_ROOT_TOL * (np.abs(t1) + t2)
+    three = np.asarray(three, dtype=bool)
     neg = (pp < 0.0) & ~three
     pos = pp > 0.0
     single = np.full(pp.shape, np.nan)
@@ -106,10 +129,24 @@ def newton(x, fun):
     ``fun(x)`` returns ``(f, df/dx)``.  Returns the polished ``x`` and the
     residual ``f`` there, after :data:`NEWTON_STEPS` steps.
     """
+    return bracketed_newton(x, -np.inf, np.inf, fun, NEWTON_STEPS)
+
+
+def bracketed_newton(x, lo, hi, fun, steps):
+    """Safeguarded Newton kept inside ``(lo, hi)`` (either bound may be infinite).
+
+    A step that would leave the bracket goes halfway to the bound it crosses
+    instead; a step is kept only where it lowers ``|f|``.
+    Used for roots whose bracket is known (between the critical points of a
+    cubic), so that the two roots of a near-double pair never merge.
+    Returns the polished ``x`` and ``f`` there.
+    """
     f, df = fun(x)
-    for _ in range(NEWTON_STEPS):
+    for _ in range(steps):
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             xn = x - f / df
+            xn = np.where(xn <= lo, 0.5 * (x + lo), np.where(xn >= hi, 0.5 * (x + hi), xn))
+        xn = np.where(np.isfinite(xn), xn, x)
         fn, dfn = fun(xn)
         better = np.abs(fn) < np.abs(f)
         x = np.where(better, xn, x)
@@ -143,7 +180,9 @@ def cubic_roots(a, b, c, d):
     Eqs. 41-47 of the source paper; Zwillinger, CRC Standard Mathematical
     Tables and Formulae (2002) [18].
     """
-    a, b, c, d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (a, b, c, d)))
+    # real coefficients only: a complex one would lose its imaginary part
+    a, b, c, d = np.broadcast_arrays(*(_checks.real_array(name, v)
+                                       for name, v in zip("abcd", (a, b, c, d))))
     x = closed_form(a, b, c, d)
     x, _ = newton(x, lambda v: horner(v, a[..., None], b[..., None], c[..., None], d[..., None]))
     return np.sort(x, axis=-1)

@@ -2,15 +2,22 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import signal
 import sys
-from pathlib import Path
+import warnings
 
 import numpy as np
 
-from . import engine
+from . import _output, engine
+from ._output import Terminated
 from .params import Params
 
-EXIT_INTERRUPTED = 130  # the shell's code for a process ended by SIGINT
+EXIT_USAGE = 2          # bad arguments or an unusable output path: nothing was done
+EXIT_BUSY = 75          # EX_TEMPFAIL: the grid store is being written by another run
+EXIT_INTERRUPTED = 130  # the shell's code for a process ended by SIGINT (128 + 2)
+EXIT_TERMINATED = 143   # ... and by SIGTERM (128 + 15)
 
 DESCRIPTION = """\
 zener: the nonlinear Zener vibration isolator (a mass on a main spring with
@@ -27,6 +34,22 @@ Subcommands:
 
 Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
+
+Output: every path is checked before any work starts (its directory must
+exist and be writable; a file path must not be a directory).  Every file is
+written to a temporary file beside it and renamed into place only once
+complete, so an output is either complete or untouched, never truncated.
+
+Exit status:
+    0  done
+    2  bad arguments, an unusable output path, or a grid store that is not this
+       grid's (nothing was computed or written)
+   75  zener grid: the store is being written by another run (its pid is named)
+  130  interrupted by Ctrl-C (SIGINT)
+  143  stopped by SIGTERM
+  On 130 and 143 the computation stops within a fraction of a second and no
+  partial file is left behind; the message says which files, if any, were
+  completed; zener grid keeps every finished task for a rerun to resume.
 """
 
 SWEEP_EPILOG = """\
@@ -104,7 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--omega", required=True,
                    help="frequency ratios: START:STOP:NUM or a comma-separated list")
     g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
-    g.add_argument("--out", required=True, help="CSV file to write (only once complete)")
+    g.add_argument("--out", required=True,
+                   help="CSV file to write; checked before the sweep, written only once "
+                        "complete (its directory must exist)")
     g = add_integration_options(s)
     g.add_argument("--direction", choices=("up", "down"), default=None,
                    help="slow sweep: each frequency starts from the previous one's end state "
@@ -121,12 +146,13 @@ def build_parser() -> argparse.ArgumentParser:
 def run_sweep(args) -> int:
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
     Omega = parse_omega(args.omega, args.log)
+    out = _output.check_file("--out", args.out)
     r = engine.sweep(Omega, p, t_end=args.t_end, window=args.window, method=args.method,
                      rtol=args.rtol, atol=args.atol, max_steps=args.max_steps,
                      coordinates=args.coordinates, direction=args.direction,
                      settle=args.settle, threads=args.threads,
                      progress=not args.no_progress)
-    r.to_csv(args.out)
+    write_csv(args, r, out)
     print(r.summary())
     bad = ~r.ok
     if bad.any():
@@ -155,10 +181,11 @@ def add_figure_parsers(sub) -> None:
     s.add_argument("number", type=int, choices=sorted(FIGURES), metavar="N",
                    help=f"figure number, {numbers}")
     s.add_argument("--out", required=True, help="output file; format from the extension "
-                                                "(.png, .pdf, .svg)")
+                                                "(.png, .pdf, .svg); its directory must exist")
     s.add_argument("--csv", metavar="PREFIX", default=None,
                    help="Fig. 18 only: also write each panel's engine sweep to "
-                        "PREFIX_gammaG.csv (the columns of 'zener sweep')")
+                        "PREFIX_gammaG.csv, G each panel's gamma (the columns of "
+                        "'zener sweep'); the paths are checked before the work starts")
     s.add_argument("--exact", action="store_true",
                    help="Fig. 18 only: add the exact periodic solution (shooting and "
                         "continuation, unstable part dashed, folds marked) and the up/down "
@@ -168,23 +195,35 @@ def add_figure_parsers(sub) -> None:
     s = sub.add_parser("figures", help="draw all the paper's figures into a directory",
                        description=f"Draw figures {numbers} of the paper into DIR as "
                                    "figN.FORMAT, with the time each took.")
-    s.add_argument("--outdir", required=True, help="directory (created if missing)")
+    s.add_argument("--outdir", required=True,
+                   help="directory (created if missing; its parent must exist)")
     s.add_argument("--format", choices=[f[1:] for f in FIGURE_FORMATS], default="png",
                    help="file format (default %(default)s)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_figures)
 
 
-def _check_figure_path(path: str) -> Path:
-    out = Path(path)
-    if out.suffix.lower() not in FIGURE_FORMATS:
-        raise ValueError(f"--out must end in {', '.join(FIGURE_FORMATS)}, got {path!r}")
-    return out
+def wrote(args, path) -> None:
+    """Record a completed output file (for the message if the run is then interrupted)."""
+    args.written.append(os.fspath(path))
 
 
-def _draw(number: int, out: Path, progress: bool, exact: bool = False, csv=None) -> None:
-    """Draw one figure to ``out`` (written only once complete); Fig. 18 reports agreement
-    and, with ``csv``, writes its sweeps."""
+def write_csv(args, result, path) -> None:
+    """A sweep's CSV, written atomically (:meth:`zener.SweepResult.to_csv`), then recorded."""
+    result.to_csv(path)
+    wrote(args, path)
+
+
+def fig18_csv_paths(prefix: str) -> list:
+    """The CSV files ``--csv PREFIX`` of Fig. 18 writes, one per panel, in panel order."""
+    from .compare import FIG18_PARAMS
+    return [f"{prefix}_gamma{p.gamma:g}.csv" for p in FIG18_PARAMS]
+
+
+def _draw(args, number: int, out: str, progress: bool, exact: bool = False,
+          csv_paths=None) -> None:
+    """Draw one figure to ``out`` (written atomically); Fig. 18 reports agreement and,
+    with ``csv_paths`` (checked ones, one per panel), writes its sweeps."""
     from . import compare, figures
     from ._plotting import pyplot
     plt = pyplot()
@@ -192,20 +231,21 @@ def _draw(number: int, out: Path, progress: bool, exact: bool = False, csv=None)
         data = [compare.fig18_data(p, progress=progress, exact=exact)
                 for p in compare.FIG18_PARAMS]
         fig = figures.fig18(data=data)
-        for d in data:
+        for i, d in enumerate(data):
             print(format_agreement(d))
             if exact:
                 print(format_folds(d))
-            if csv is not None:
-                path = f"{csv}_gamma{d.params.gamma:g}.csv"
-                d.sweep.to_csv(path)
-                print(f"  wrote {path}")
+            if csv_paths is not None:
+                write_csv(args, d.sweep, csv_paths[i])
+                print(f"  wrote {csv_paths[i]}")
     else:
         fig = figures.figure(number)
-    tmp = out.with_name(out.stem + ".part" + out.suffix)
-    fig.savefig(tmp, dpi=FIGURE_DPI)
-    plt.close(fig)
-    tmp.replace(out)
+    try:
+        with _output.atomic_path(out, "--out", FIGURE_FORMATS) as tmp:
+            fig.savefig(tmp, dpi=FIGURE_DPI, format=os.path.splitext(out)[1][1:].lower())
+    finally:
+        plt.close(fig)
+    wrote(args, out)
 
 
 def format_agreement(data) -> str:
@@ -236,25 +276,34 @@ def format_folds(data) -> str:
 
 
 def run_figure(args) -> int:
-    out = _check_figure_path(args.out)
     for flag, value in (("--exact", args.exact), ("--csv", args.csv)):
         if value and args.number != 18:
             raise ValueError(f"{flag} is for figure 18 only, got figure {args.number}")
-    _draw(args.number, out, progress=not args.no_progress, exact=args.exact, csv=args.csv)
-    print(f"wrote {out}")
+    out = _output.check_file("--out", args.out, FIGURE_FORMATS)
+    csv_paths = None
+    if args.csv is not None:
+        csv_paths = fig18_csv_paths(args.csv)
+        if out in [_output.check_file("--csv", path) for path in csv_paths]:
+            raise ValueError(f"--csv {args.csv!r} would overwrite the figure {args.out!r}")
+    _draw(args, args.number, args.out, progress=not args.no_progress, exact=args.exact,
+          csv_paths=csv_paths)
+    print(f"wrote {args.out}")
     return 0
 
 
 def run_figures(args) -> int:
     import time
     from .figures import FIGURES
-    outdir = Path(args.outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir = _output.check_directory("--outdir", args.outdir)
+    outs = {n: os.path.join(args.outdir, f"fig{n}.{args.format}") for n in sorted(FIGURES)}
+    for out in outs.values():
+        if os.path.isdir(out):
+            raise ValueError(f"--outdir: {out!r} is a directory, not a file")
+    os.makedirs(outdir, exist_ok=True)  # its parent exists: check_directory made sure
     total = time.perf_counter()
-    for n in sorted(FIGURES):
+    for n, out in outs.items():
         start = time.perf_counter()
-        out = outdir / f"fig{n}.{args.format}"
-        _draw(n, out, progress=not args.no_progress)
+        _draw(args, n, out, progress=not args.no_progress)
         print(f"wrote {out} ({time.perf_counter() - start:.1f} s)")
     print(f"{len(FIGURES)} figures in {time.perf_counter() - total:.1f} s")
     return 0
@@ -273,10 +322,16 @@ both, '--omega 1:3:3 --xi0 0.01:1:3 --log' only in xi0.  Negative values may
 follow the option directly ('--gamma -0.1,0.01').
 
 Every finished task (one parameter set x --block frequencies) is written to the
-Zarr store --out as it completes.  Rerunning the same command after an
-interruption computes only the missing tasks; a store made with other ranges
-or settings is refused and left as it is.  Statuses: ok, escaped, max_steps,
-failed, bad_input, cancelled.
+Zarr store --out as it completes (the parent directory of --out must exist).
+Rerunning the same command after an interruption computes only the missing
+tasks; a store made with other ranges or settings is refused and left as it is.
+Every chunk carries a CRC32C checksum and every task a digest of its values:
+a stored task that fails either is named in a warning and computed again.
+One run writes a store at a time (flock on the file OUT.lock beside it, which
+the kernel releases when the run ends, however it ends): a second run exits
+with status 75, naming the first one's pid.  A store whose creation was
+interrupted is created again.  Statuses: ok, escaped, max_steps, failed,
+bad_input, cancelled.
 
 Example (damping x frequency maps for two cubic stiffnesses, on a cluster):
   zener grid --omega 0.1:100:200 --log --xi0 0.001:100:50 --log --N 3 \\
@@ -380,44 +435,98 @@ def _connect(address: str):
         raise ValueError(f"--scheduler: cannot connect to {address!r}: {e}") from None
 
 
+@contextlib.contextmanager
+def _warnings_to_stderr(command: str, category):
+    """Show warnings of ``category`` as ``zener COMMAND: warning: ...`` lines, each one."""
+    def show(message, cat, filename, lineno, file=None, line=None):
+        print(f"zener {command}: warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", category)
+        warnings.showwarning = show
+        yield
+
+
 def run_grid(args) -> int:
-    from .grid import STATUS_NAMES, grid
+    from .grid import STATUS_NAMES, StoreDamageWarning, check, grid
     axes = {dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
             for option, dest in GRID_RANGES.items()}
+    kwargs = dict(N=axes["N"], xi0=axes["xi0"], gamma=axes["gamma"], X0=axes["X0"],
+                  store=args.out, block=args.block, retries=args.retries,
+                  threads=args.threads, progress=not args.no_progress, t_end=args.t_end,
+                  window=args.window, method=args.method, rtol=args.rtol, atol=args.atol,
+                  max_steps=args.max_steps, coordinates=args.coordinates, settle=args.settle)
+    _output.check_parent("--out", args.out)
+    check(axes["omega"], **kwargs)  # everything, before connecting or creating anything
     client = None if args.scheduler is None else _connect(args.scheduler)
+    args.grid_store = args.out
     try:
-        ds = grid(axes["omega"], N=axes["N"], xi0=axes["xi0"], gamma=axes["gamma"],
-                  X0=axes["X0"], store=args.out, client=client, block=args.block,
-                  retries=args.retries, threads=args.threads, progress=not args.no_progress,
-                  t_end=args.t_end, window=args.window, method=args.method, rtol=args.rtol,
-                  atol=args.atol, max_steps=args.max_steps, coordinates=args.coordinates,
-                  settle=args.settle)
-    except KeyboardInterrupt:
-        print(f"zener grid: interrupted; the finished tasks are in {args.out}: rerun the "
-              f"same command to compute only the rest", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        with _warnings_to_stderr("grid", StoreDamageWarning):
+            ds = grid(axes["omega"], client=client, **kwargs)
     finally:
         if client is not None:
             client.close()
     status, a = ds.status.values, ds.attrs
     counts = ", ".join(f"{np.count_nonzero(status == s)} {s}" for s in STATUS_NAMES
                        if np.any(status == s))
-    print(f"{a['tasks']} tasks: {a['tasks_run']} run, {a['tasks_reused']} already stored; "
-          f"{status.size} points: {counts}; {a['wall_time']:.2f} s")
+    damaged = (f" ({a['tasks_damaged']} of them found damaged in the store)"
+               if a["tasks_damaged"] else "")
+    print(f"{a['tasks']} tasks: {a['tasks_run']} run{damaged}, {a['tasks_reused']} already "
+          f"stored; {status.size} points: {counts}; {a['wall_time']:.2f} s")
     print(f"wrote {args.out}")
     return 0
+
+
+def _after_interrupt(args) -> str:
+    """What an interrupted command leaves behind, for its last message."""
+    store = getattr(args, "grid_store", None)
+    if store is not None and os.path.isdir(store):
+        return (f"the finished tasks are in {store}: rerun the same command to compute "
+                f"only the rest")
+    if not args.written:
+        return "nothing written"
+    return (f"wrote only {', '.join(args.written)} (complete); no partial file left")
+
+
+def _raise_terminated(signum, frame):
+    """SIGTERM handler: stop as on Ctrl-C (a second SIGTERM kills at once)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_as_exception():
+    """SIGTERM raises :class:`zener._output.Terminated` (a KeyboardInterrupt) while inside,
+    unless SIGTERM is ignored, or this is not the main thread (where handlers live)."""
+    import threading
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) == signal.SIG_IGN):
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(attach_dash_values(sys.argv[1:] if argv is None else argv))
+    args.written = []  # output files completed so far
+    from .grid import StoreLockedError
     try:
-        return args.run(args)
+        with _sigterm_as_exception():
+            return args.run(args)
     except ValueError as e:
-        parser.exit(2, f"zener {args.command}: error: {e}\n")
-    except KeyboardInterrupt:
-        print(f"zener {args.command}: interrupted; nothing written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        parser.exit(EXIT_USAGE, f"zener {args.command}: error: {e}\n")
+    except StoreLockedError as e:
+        parser.exit(EXIT_BUSY, f"zener {args.command}: error: {e}\n")
+    except KeyboardInterrupt as e:
+        terminated = isinstance(e, Terminated)
+        print(f"zener {args.command}: {'terminated (SIGTERM)' if terminated else 'interrupted'}"
+              f"; {_after_interrupt(args)}", file=sys.stderr)
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -7,7 +7,6 @@ progress and Ctrl-C, and wraps the results.
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field
 
@@ -18,7 +17,7 @@ from ._binding import COORDINATES, METHODS, STATUSES, ffi, lib
 from .params import Params
 
 __all__ = ["sweep", "simulate", "SweepResult", "TimeSeries", "METHODS", "COORDINATES",
-           "STATUSES", "DIRECTIONS"]
+           "STATUSES", "DIRECTIONS", "MAX_SAMPLES", "OMEGA_MAX"]
 
 T_END = _binding.SWEEP_DEFAULTS.t_end            # paper: 600 units of nondimensional time
 WINDOW = _binding.SWEEP_DEFAULTS.window          # paper: the last 10 %
@@ -26,7 +25,12 @@ RTOL = _binding.SWEEP_DEFAULTS.rtol
 ATOL = _binding.SWEEP_DEFAULTS.atol              # in units of X0
 MAX_STEPS = _binding.SWEEP_DEFAULTS.max_steps
 ESCAPE_FACTOR = _binding.SWEEP_DEFAULTS.escape_factor
+OMEGA_MAX = _binding.OMEGA_MAX                   # the C core's largest frequency ratio
 SAMPLES_PER_PERIOD = 64              # simulate(): default sampling of the time series
+#: simulate(): most samples of one time series (each of t, x, z, x1, x0 is an array this long:
+#: 80 MB each at the limit; the default sampling reaches it at Omega ~ 1600 with t_end = 600,
+#: and at Omega = 1e5 would ask for 6.1e8).
+MAX_SAMPLES = 10_000_000
 
 #: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
 DIRECTIONS = (None,) + _binding.DIRECTIONS
@@ -61,9 +65,11 @@ class SweepResult(_binding.StatusMask):
     steps : ndarray
         Accepted integrator steps per point.
     status : ndarray of str
-        ``"ok"``, ``"escaped"`` (thrown past the softening barrier),
-        ``"max_steps"``, ``"failed"`` (GSL error), ``"bad_input"``,
-        ``"cancelled"``, ``"no_memory"``.
+        ``"ok"``, ``"escaped"`` (thrown past the softening barrier, or the
+        solution became non-finite), ``"max_steps"``, ``"failed"`` (GSL error),
+        ``"bad_input"``, ``"cancelled"``, ``"no_memory"``, ``"unresolved"``
+        (integrated, but the peak X is below 100 atol: the tolerance cannot
+        resolve it; amplitudes NaN).
     params : Params
     settings : dict
         Every integration setting used (t_end, window, method, tolerances, ...).
@@ -99,21 +105,24 @@ class SweepResult(_binding.StatusMask):
     def to_csv(self, path) -> None:
         """Write one row per frequency, with status, and the settings as ``#`` comments.
 
-        The file appears only when complete (written beside it, then renamed).
+        The write is atomic (:func:`zener._output.atomic_file`): a temporary
+        file in the target's directory, renamed onto ``path`` once complete and
+        removed on any failure or interrupt, so ``path`` is either the complete
+        CSV or as it was before.  ValueError, naming ``path``, if it is empty, a
+        directory, or its directory does not exist or cannot be written.
         """
+        from ._output import atomic_file
         p = self.params
         header = [f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
                   " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
                   "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic of x",
                   ",".join(("Omega",) + _POINT_FIELDS)]
-        tmp = f"{os.fspath(path)}.part"
-        with open(tmp, "w", encoding="utf-8") as f:
+        with atomic_file(path, option="path") as f:
             f.write("\n".join("# " + h for h in header[:-1]) + "\n" + header[-1] + "\n")
             reals = [getattr(self, name) for name in ("Omega",) + _POINT_FIELDS[:-2]]
             for i in range(len(self.Omega)):
                 f.write(",".join(f"{v[i]:.17g}" for v in reals) +
                         f",{int(self.steps[i])},{self.status[i]}\n")
-        os.replace(tmp, path)
 
 
 @dataclass(frozen=True)
@@ -156,7 +165,8 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     Parameters
     ----------
     Omega : array_like
-        Frequency ratios (finite, > 0), 1-D.
+        Frequency ratios (finite, > 0, at most ``zener_omega_max()`` = 1e8, the
+        C core's bound), scalar or 1-D.
     p : Params
         Isolator parameters.
     t_end : float, optional
@@ -171,7 +181,8 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     h0 : float, optional
         First step; default ``min(0.01, 0.01 T)`` with ``T = 2 pi / Omega``.
     max_steps : int, optional
-        Step budget per point; a point that exhausts it has status ``"max_steps"``.
+        Step budget per point (a C ``long``); a point that exhausts it has status
+        ``"max_steps"``.
     y0 : sequence of 3 floats, optional
         ``(z, z', z'')`` at ``tau = 0`` in length units, the same for every
         frequency.  Default: the physical rest state of eqs. 11-12 (no spring
@@ -198,7 +209,8 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
         running, then read the steady state over 4 periods (``t_settled`` says
         when).  Default None: the paper's fixed ``t_end`` and ``window``.
     threads : int, optional
-        Worker threads; default all online cores.  Results do not depend on it.
+        Worker threads (a C ``int``; the core uses at most one per point);
+        default all online cores.  Results do not depend on it.
     progress : bool, optional
         Show a tqdm progress bar.
     cancel : threading.Event, optional
@@ -213,19 +225,20 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     ValueError
         For any bad argument, naming it and its value, before anything runs.
     KeyboardInterrupt
-        On Ctrl-C, after the C core has stopped (within about a thousand steps).
+        On Ctrl-C, only once the C core has stopped (it is told to at the first
+        Ctrl-C; further ones while it stops are ignored).
 
     References
     ----------
     Eqs. 11-12 (initial state) and 18 (the ODE) of the source paper; Section 7
     (600 time units, last 10 %, rkf45).
     """
-    W = _checks.frequencies(Omega)
+    W = _binding.frequencies(Omega)
     p = _checks.params(p)
     settings, c_settings = _binding.sweep_settings(t_end, window, method, rtol, atol, h0,
                                                    max_steps, escape_factor, coordinates, settle)
     c_y0, y0_used = _binding.initial_state(y0)
-    n_threads = _checks.threads(threads)
+    n_threads = _checks.threads(threads, _binding.C_INT_MAX)
     direction = _checks.choice("direction", direction, DIRECTIONS)
     settings.update(y0=y0_used, direction=direction, threads=threads)
     c_params = _binding.c_params(p)
@@ -266,15 +279,18 @@ def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
     Parameters
     ----------
     Omega : float
-        Frequency ratio (> 0).
+        Frequency ratio (> 0, at most ``zener_omega_max()`` = 1e8).
     p : Params
     t_end : float, optional
         Nondimensional end time.
     t : array_like, optional
-        Ascending sample times in ``[0, t_end]``.  Default: ``samples_per_period``
-        per forcing period over ``[0, t_end]``.
+        Ascending sample times in ``[0, t_end]``, at most :data:`MAX_SAMPLES`.
+        Default: ``samples_per_period`` per forcing period over ``[0, t_end]``,
+        which must come to at most :data:`MAX_SAMPLES` samples (at high Omega
+        or long ``t_end`` ask for fewer: pass ``t``, a smaller
+        ``samples_per_period`` or a shorter ``t_end``).
     samples_per_period : int, optional
-        Sampling density when ``t`` is not given.
+        Sampling density when ``t`` is not given (>= 2).
     window, method, rtol, atol, h0, max_steps, y0, coordinates, escape_factor
         As in :func:`sweep`.
 
@@ -289,20 +305,33 @@ def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
     ----------
     Eqs. 2 and 11-12 (x1), 18 (the ODE) of the source paper.
     """
-    W = _checks.positive("Omega", Omega)
+    W = _binding.frequency("Omega", Omega)
     p = _checks.params(p)
-    _, c_settings = _binding.sweep_settings(t_end, window, method, rtol, atol, h0, max_steps,
-                                            escape_factor, coordinates)
+    settings, c_settings = _binding.sweep_settings(t_end, window, method, rtol, atol, h0,
+                                                   max_steps, escape_factor, coordinates)
+    t_end = settings["t_end"]
     c_y0, _ = _binding.initial_state(y0)
     if t is None:
-        samples_per_period = _checks.integer("samples_per_period", samples_per_period, 2)
-        n = max(2, int(math.ceil(t_end * W / (2 * math.pi) * samples_per_period)) + 1)
-        ts = np.linspace(0.0, float(t_end), n)
+        samples_per_period = _checks.integer("samples_per_period", samples_per_period, 2,
+                                             MAX_SAMPLES)
+        periods = t_end * W / (2 * math.pi)   # a float: may be inf, or far beyond any int
+        wanted = periods * samples_per_period + 2.0
+        if not wanted <= MAX_SAMPLES:
+            raise ValueError(
+                f"simulate: {periods:.4g} forcing periods (Omega={W!r}, t_end={t_end!r}) at "
+                f"samples_per_period={samples_per_period} would be {wanted:.4g} samples, more "
+                f"than MAX_SAMPLES = {MAX_SAMPLES}; ask for fewer: sample times t=..., a "
+                f"smaller samples_per_period or a shorter t_end")
+        n = max(2, int(math.ceil(periods * samples_per_period)) + 1)
+        ts = np.linspace(0.0, t_end, n)
     else:
-        ts = np.array(t, dtype=np.float64, ndmin=1)
+        ts = np.array(_checks.real_array("t", t), dtype=np.float64, ndmin=1)
         if ts.ndim != 1 or ts.size == 0 or not np.all(np.isfinite(ts)) \
                 or ts[0] < 0 or ts[-1] > t_end or np.any(np.diff(ts) < 0):
             raise ValueError(f"t must be a non-empty ascending array in [0, t_end={t_end!r}]")
+        if ts.size > MAX_SAMPLES:
+            raise ValueError(f"t must hold at most MAX_SAMPLES = {MAX_SAMPLES} samples, got "
+                             f"{ts.size}")
         ts = np.ascontiguousarray(ts)
     x, z, x1 = (np.empty_like(ts) for _ in range(3))
     out = ffi.new("zener_point *")

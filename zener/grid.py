@@ -8,36 +8,53 @@ each on all cores of the C core; with a ``dask.distributed.Client`` they run
 on that cluster as futures, each on one thread of its worker.
 
 With a store, the process that called :func:`grid` writes every finished task
-into a Zarr store as its result arrives: one writer, and each task fills
-exactly one chunk of every variable, so no two writes ever touch the same
-file.  Workers need no access to the store, and a worker that dies loses only
-the task it was running.  A rerun with the same arguments reads what is
-there and computes only the missing tasks.
+into a Zarr store as its result arrives, each task exactly one chunk of every
+variable.  Workers need no access to the store, and a worker that dies loses
+only the task it was running.  One process writes a store at a time: a lock
+file beside it, held with ``flock`` (the kernel drops it when its holder dies).
+Every chunk carries a CRC32C checksum, and every task a digest of its
+coordinates, the grid's settings and its values, written last: a rerun with
+the same arguments reads what is there, keeps the tasks that verify, and
+computes the rest, naming in a warning any stored task that failed.
 
 Dask, xarray and Zarr (the ``grid`` extra) are imported only when used.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import fcntl
+import hashlib
 import importlib
 import inspect
+import itertools
 import json
 import os
+import re
+import shlex
+import shutil
 import time
+import warnings
 
 import numpy as np
 
-from . import _binding, _checks, engine
+from . import _binding, _checks, _output, engine
 from .params import Params
 
-__all__ = ["grid", "AXES", "BLOCK", "RETRIES", "CLUSTER_THREADS", "STORE_FORMAT"]
+__all__ = ["grid", "check", "AXES", "BLOCK", "RETRIES", "CLUSTER_THREADS", "STORE_FORMAT",
+           "StoreDamageWarning", "StoreLockedError"]
 
 AXES = ("Omega", "N", "xi0", "gamma", "X0")   # dimensions of the Dataset and the store
 BLOCK = 25               # frequencies per task: ~0.5 s of one core at the paper's t_end = 600
 RETRIES = 2              # extra attempts for a task that raised on a worker
 CLUSTER_THREADS = 1      # C threads per task on a cluster: one task per worker thread
-STORE_FORMAT = 1         # version of the store layout below
+STORE_FORMAT = 2         # version of the store layout below (2: checksums, digests)
 STORE_ATTR = "zener_grid"  # group attribute with the fingerprint; written last at creation
+PENDING_ATTR = "zener_grid_creating"  # group attribute while the store is being created
+DIGEST = "digest"        # store-only variable: each task's digest, written after its values
+DIGEST_MISSING = 0       # digest fill value: no task stored in that chunk (never a digest)
+LOCK_SUFFIX = ".lock"    # the lock file is the store's path plus this, beside the store
+REPORT_TASKS = 10        # damaged tasks named one by one in a warning
 STATUS_NAMES = engine.STATUSES + ("unknown",)  # status codes in the store index this
 STATUS_MISSING = -1      # status fill value: the task of that chunk is not stored yet
 DEFAULT = "default"      # Dataset attribute value of a setting left at sweep's default
@@ -76,11 +93,8 @@ def _extra(name: str):
 
 def _check_axis(name: str, values, positive: bool) -> np.ndarray:
     """``values`` as a 1-D float array of distinct finite numbers (> 0 if ``positive``)."""
-    try:
-        a = np.array(values, dtype=np.float64, ndmin=1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number or a 1-D array of them, "
-                         f"got {values!r}") from None
+    a = _checks.real_array(name, values, "a real number or a 1-D array of them")
+    a = np.array(a, dtype=np.float64, ndmin=1)
     if a.ndim != 1:
         raise ValueError(f"{name} must be a scalar or 1-D array, got shape {a.shape}")
     if a.size == 0:
@@ -94,6 +108,15 @@ def _check_axis(name: str, values, positive: bool) -> np.ndarray:
         raise ValueError(f"{name} must not repeat a value (it labels a grid axis), "
                          f"got {a.tolist()!r}")
     return np.ascontiguousarray(a)
+
+
+def _check_coords(coords: dict) -> dict:
+    """The axes checked as the engine will check them: the frequencies against the C core's
+    bound, and every parameter set as a :class:`zener.Params` (which bounds ``N / xi0``)."""
+    _binding.frequencies(coords["Omega"], "Omega")
+    for values in itertools.product(*(coords[axis] for axis in AXES[1:])):
+        Params(**{axis: float(v) for axis, v in zip(AXES[1:], values)})
+    return coords
 
 
 def _sweep_defaults() -> dict:
@@ -143,9 +166,16 @@ def _check_client(client):
 
 
 def _check_store(store):
-    if store is not None and not isinstance(store, (str, os.PathLike)):
+    """The store's absolute path (or None): its parent an existing writable directory (for
+    the store and its lock file), the path itself a directory or absent."""
+    if store is None:
+        return None
+    if not isinstance(store, (str, os.PathLike)):
         raise ValueError(f"store must be a path (str or os.PathLike) or None, got {store!r}")
-    return None if store is None else os.fspath(store)
+    path = _output.check_parent("store", store)
+    if os.path.lexists(path) and not os.path.isdir(path):
+        raise ValueError(f"store {path!r} exists and is not a directory; refusing to touch it")
+    return path
 
 
 # ---------------------------------------------------------------- tasks
@@ -162,6 +192,8 @@ def _field_dtype(name: str):
         return np.dtype(np.int8), STATUS_MISSING
     if name == "steps":
         return np.dtype(np.int64), -1
+    if name == DIGEST:
+        return np.dtype(np.uint64), DIGEST_MISSING
     return np.dtype(np.float64), np.nan
 
 
@@ -210,7 +242,83 @@ def _task_args(task, coords: dict, settings: dict, threads, fields: tuple) -> tu
     return (coords["Omega"][omega],) + values + (settings, threads, fields)
 
 
-# ---------------------------------------------------------------- store
+# ---------------------------------------------------------------- store: lock
+
+class StoreLockedError(RuntimeError):
+    """The store is being written by another process (its lock is held)."""
+
+
+class StoreDamageWarning(UserWarning):
+    """Stored tasks that failed verification; they are computed again."""
+
+
+def _lock_path(path: str) -> str:
+    """The lock file of the store at ``path``: beside it, so the store holds only Zarr nodes
+    (xarray and zarr warn about any other file in a group); symbolic links resolved, so
+    every path to one store names one lock."""
+    return os.path.realpath(path) + LOCK_SUFFIX
+
+
+def _holder(fd: int) -> str:
+    """The pid a lock holder wrote into the lock file, as text for a message."""
+    try:
+        text = os.pread(fd, 64, 0).decode("ascii", "replace").strip()
+    except OSError:
+        text = ""
+    return f"pid {text}" if text.isdigit() else "a process that has not written its pid yet"
+
+
+@contextlib.contextmanager
+def _store_lock(path: str):
+    """Hold the store's lock (``flock`` on its lock file) for the duration; or raise.
+
+    The kernel releases an ``flock`` when its holder exits, however it exits,
+    so a killed run never leaves the store locked.  A second writer does not
+    wait: it gets :class:`StoreLockedError` at once, naming the store and the
+    holder's pid.  The holder deletes the lock file when it is done; a process
+    that locked a file just deleted that way sees that the path no longer
+    names its file, and starts over.
+    """
+    lock = _lock_path(path)
+    while True:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise StoreLockedError(
+                f"store {path!r} is being written by another zener grid run ({holder}; "
+                f"lock file {lock!r}); one writer at a time: wait for it to finish (or stop "
+                f"it), then run this again to resume") from None
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
+            here, ours = os.stat(lock), os.fstat(fd)
+            current = (here.st_dev, here.st_ino) == (ours.st_dev, ours.st_ino)
+        except FileNotFoundError:
+            current = False
+        if current:
+            break
+        os.close(fd)  # locked a file its previous holder had just removed
+    try:
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+        yield
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(lock)
+        os.close(fd)
+
+
+# ---------------------------------------------------------------- store: layout
+
+def _codecs() -> tuple:
+    """Chunk codecs: zstd, then a CRC32C of the compressed bytes (checked on every read)."""
+    codecs = _extra("zarr").codecs
+    return codecs.ZstdCodec(), codecs.Crc32cCodec()
+
 
 def _fingerprint(settings: dict, block: int, fields: tuple) -> dict:
     """What must match for a store to be resumed (besides its coordinates), as JSON."""
@@ -232,64 +340,264 @@ def _mismatches(found: dict, wanted: dict) -> list:
     return diffs
 
 
-def _check_existing(path: str, coords: dict, fingerprint: dict) -> None:
-    """Raise ValueError unless the store at ``path`` is this grid's; only reads it."""
+def _short(error: BaseException) -> str:
+    """A chunk or metadata read error in a few words."""
+    text = str(error)
+    if "checksum" in text.lower():
+        return "checksum mismatch"
+    text = f"{type(error).__name__}: {text}" if text else type(error).__name__
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _delete_hint(path: str) -> str:
+    return f"delete it and run again: rm -r {shlex.quote(path)}"
+
+
+def _store_state(path: str) -> str:
+    """``"absent"``, ``"empty"`` (a directory), ``"pending"`` (creation interrupted) or
+    ``"complete"``; ValueError for anything that is not a zener grid store.  Only reads."""
+    if not os.path.lexists(path):
+        return "absent"
+    if not os.path.isdir(path):
+        raise ValueError(f"store {path!r} exists and is not a directory; refusing to touch it")
+    if not os.listdir(path):
+        return "empty"
     zarr = _extra("zarr")
     try:
         group = zarr.open_group(path, mode="r")
+        attrs = group.attrs.asdict()
     except Exception as e:  # zarr raises several types for "not a group here"
-        raise ValueError(f"store {path!r} exists and is not a Zarr group ({e}); "
+        raise ValueError(f"store {path!r} exists and is not a Zarr group ({_short(e)}); "
                          f"refusing to touch it") from None
-    found = group.attrs.get(STORE_ATTR)
-    if found is None:
-        raise ValueError(f"store {path!r} is not a zener grid store (no {STORE_ATTR!r} "
-                         f"attribute; was its creation interrupted?); refusing to touch it")
-    diffs = _mismatches(found, fingerprint)
-    for axis, values in coords.items():
-        stored = group[axis][...] if axis in group else None
-        if stored is None or not np.array_equal(stored, values):
-            diffs.append(f"coordinate {axis} differs from the store's")
-    if diffs:
-        raise ValueError(f"store {path!r} was made with different settings or coordinates: "
-                         + "; ".join(diffs) + ". Refusing to touch it: use another store "
-                         "or delete this one")
+    if STORE_ATTR in attrs:
+        return "complete"
+    if PENDING_ATTR in attrs:
+        return "pending"
+    raise ValueError(f"store {path!r} is not a zener grid store (no {STORE_ATTR!r} "
+                     f"attribute); refusing to touch it. If it is one whose creation was "
+                     f"interrupted (by a zener older than store format {STORE_FORMAT}), "
+                     + _delete_hint(path))
+
+
+_ZARR_TEMP = re.compile(r".*\.[0-9a-f]{32}\.partial$")  # zarr's own temporary files
+
+
+def _repair_pending(path: str, fields: tuple) -> None:
+    """Empty a store whose creation was interrupted, so it can be created afresh.
+
+    Such a store holds no task (tasks are written only once creation is
+    complete); anything else in it -- a chunk of a variable, a file zarr did
+    not make -- and it is reported, not deleted.
+    """
+    ours = {"zarr.json", *AXES, *fields, DIGEST}
+    entries = os.listdir(path)
+    foreign = [e for e in entries if e not in ours and not _ZARR_TEMP.match(e)]
+    chunks = [name for name in (*fields, DIGEST)
+              if any(files for _, _, files in os.walk(os.path.join(path, name, "c")))]
+    if foreign or chunks:
+        what = ", ".join([f"{e!r} (not a part of a grid store)" for e in foreign] +
+                         [f"chunks of {name}" for name in chunks])
+        raise ValueError(f"store {path!r}: its creation was interrupted ({STORE_ATTR!r} "
+                         f"attribute missing) but it holds {what}; not repairing it "
+                         f"automatically: " + _delete_hint(path))
+    for entry in entries:
+        full = os.path.join(path, entry)
+        if os.path.isdir(full) and not os.path.islink(full):
+            shutil.rmtree(full)
+        else:
+            os.unlink(full)
 
 
 def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
-    """A new store: coordinates, empty variables chunked one task per chunk, fingerprint last."""
+    """A new store: coordinates, empty variables chunked one task per chunk, then the
+    fingerprint, which replaces the "being created" mark in one write."""
     zarr = _extra("zarr")
-    group = zarr.open_group(path, mode="w-", zarr_format=3)
+    group = zarr.create_group(path, zarr_format=3, attributes={PENDING_ATTR: fingerprint})
     for axis, values in coords.items():
-        group.create_array(axis, data=values, chunks=values.shape, dimension_names=(axis,))
+        group.create_array(axis, data=values, chunks=values.shape, dimension_names=(axis,),
+                           compressors=_codecs())
     shape = tuple(len(coords[axis]) for axis in AXES)
     chunks = (block,) + (1,) * (len(AXES) - 1)
-    for name in fields:
+    for name in fields + (DIGEST,):
         dtype, fill = _field_dtype(name)
         attrs = dict(_VAR_ATTRS.get(name, {}))
         if name == "status":
             attrs.update(flag_values=list(range(len(STATUS_NAMES))),
                          flag_meanings=" ".join(STATUS_NAMES), missing_value=STATUS_MISSING)
         group.create_array(name, shape=shape, chunks=chunks, dtype=dtype, fill_value=fill,
-                           dimension_names=AXES, attributes=attrs)
-    group.attrs[STORE_ATTR] = fingerprint
+                           dimension_names=AXES, attributes=attrs, compressors=_codecs())
+    _complete(group, fingerprint)
     return group
 
 
-def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
-    """This grid's store at ``path``, created if absent; a foreign one raises ValueError."""
+def _writable(array):
+    """``array`` set to write every chunk, even one all at the fill value (an all-NaN X of
+    a task that escaped everywhere): every stored task has a file in every variable."""
+    return array.with_config({"write_empty_chunks": True})
+
+
+def _complete(group, fingerprint: dict) -> None:
+    """Mark a store complete (the last step of its creation)."""
+    group.attrs.put({STORE_ATTR: fingerprint})
+
+
+def _check_existing(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
+    """This grid's arrays in the complete store at ``path``, or ValueError; only reads."""
     zarr = _extra("zarr")
-    if not os.path.exists(path):
-        return _create_store(path, coords, fingerprint, fields, block)
-    _check_existing(path, coords, fingerprint)
-    return zarr.open_group(path, mode="r+")
+    group = zarr.open_group(path, mode="r")
+    diffs = _mismatches(group.attrs[STORE_ATTR], fingerprint)
+    if not diffs:
+        for axis, values in coords.items():
+            try:
+                stored = group[axis][...]
+            except KeyError:
+                stored = None
+            except Exception as e:
+                raise ValueError(f"store {path!r}: coordinate {axis} is damaged ({_short(e)}); "
+                                 f"without it the stored tasks cannot be placed: "
+                                 + _delete_hint(path)) from None
+            if stored is None or not np.array_equal(stored, values):
+                diffs.append(f"coordinate {axis} differs from the store's")
+    if diffs:
+        raise ValueError(f"store {path!r} was made with different settings or coordinates: "
+                         + "; ".join(diffs) + ". Refusing to touch it: use another store "
+                         "or delete this one")
+    shape = tuple(len(coords[axis]) for axis in AXES)
+    chunks = (block,) + (1,) * (len(AXES) - 1)
+    group = zarr.open_group(path, mode="r+")
+    arrays = {}
+    for name in fields + (DIGEST,):
+        try:
+            array = group[name]
+            ok = (array.shape, array.chunks, array.dtype) == (shape, chunks,
+                                                              _field_dtype(name)[0])
+        except Exception as e:
+            ok, why = False, _short(e)
+        else:
+            why = f"shape {array.shape}, chunks {array.chunks}, dtype {array.dtype}"
+        if not ok:
+            raise ValueError(f"store {path!r}: variable {name} is missing or damaged ({why}); "
+                             + _delete_hint(path))
+        arrays[name] = _writable(array)
+    return arrays
 
 
-def _write_task(arrays: dict, task, result: dict) -> None:
-    """Write a task's chunk of every variable, status last: a stored status marks it done."""
+def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
+    """(arrays, new) of this grid's store at ``path``, created if absent or if its creation
+    was interrupted; ValueError for a foreign or damaged one.  Call with the lock held."""
+    state = _store_state(path)
+    if state == "pending":
+        _repair_pending(path, fields)
+        warnings.warn(f"store {path!r}: its creation had been interrupted (no task was "
+                      f"stored); created it again", StoreDamageWarning, stacklevel=4)
+        state = "empty"
+    if state in ("absent", "empty"):
+        group = _create_store(path, coords, fingerprint, fields, block)
+        return {name: _writable(group[name]) for name in fields + (DIGEST,)}, True
+    return _check_existing(path, coords, fingerprint, fields, block), False
+
+
+# ---------------------------------------------------------------- store: tasks
+
+def _digest_key(fingerprint: dict):
+    """The hash state every task digest starts from: the grid's fingerprint."""
+    text = json.dumps(fingerprint, sort_keys=True, separators=(",", ":"))
+    return hashlib.blake2b(text.encode("utf-8"), digest_size=8, person=b"zener-grid")
+
+
+def _digest(key, task, coords: dict, values: dict, fields: tuple) -> int:
+    """A task's digest: its coordinates and every field's values (little-endian bytes, one
+    NaN bit pattern), hashed on top of ``key``; never ``DIGEST_MISSING``."""
+    h = key.copy()
+    omega, index = task
+    h.update(np.ascontiguousarray(coords["Omega"][omega], dtype="<f8").tobytes())
+    h.update(np.array([coords[axis][i] for axis, i in zip(AXES[1:], index)],
+                      dtype="<f8").tobytes())
+    for name in fields:
+        v = np.ravel(values[name])
+        if v.dtype.kind == "f":
+            v = np.where(np.isnan(v), np.nan, v)
+        h.update(name.encode("ascii") + b"\0")
+        h.update(np.ascontiguousarray(v, dtype=v.dtype.newbyteorder("<")).tobytes())
+    return int.from_bytes(h.digest(), "little") or 1
+
+
+def _read_store(arrays: dict, tasks: list, shape: tuple) -> tuple:
+    """(values of every variable, {index in ``tasks``: [unreadable chunks]}).
+
+    Each variable is read whole; if that fails (a chunk whose checksum does
+    not match, or that does not decode), it is read again task by task, and
+    the chunks that fail are listed by task, their points left at the fill value.
+    """
+    values, unreadable = {}, {}
+    for name, array in arrays.items():
+        try:
+            values[name] = array[...]
+            continue
+        except Exception:
+            pass
+        dtype, fill = _field_dtype(name)
+        buffer = np.full(shape, fill, dtype=dtype)
+        for i, task in enumerate(tasks):
+            region = _region(task)
+            try:
+                buffer[region] = array[region]
+            except Exception as e:
+                unreadable.setdefault(i, []).append(f"{name} chunk: {_short(e)}")
+        values[name] = buffer
+    return values, unreadable
+
+
+def _verify(values: dict, unreadable: dict, tasks: list, coords: dict, key,
+            fields: tuple) -> tuple:
+    """(stored, {damaged: reason}), tasks by index in ``tasks``: a task is stored when
+    every chunk of it decodes and its digest is that of its coordinates and values."""
+    stored, damaged = set(), {}
+    for i, task in enumerate(tasks):
+        region = _region(task)
+        digest = values[DIGEST][region].ravel()
+        if i in unreadable:
+            damaged[i] = "; ".join(unreadable[i])
+        elif np.all(digest == DIGEST_MISSING):
+            if np.any(values["status"][region] != STATUS_MISSING):
+                damaged[i] = ("incomplete: values but no digest (a run stopped between "
+                                 "two chunk writes, or the digest chunk was deleted)")
+        elif np.any(digest != digest[0]) or int(digest[0]) != _digest(
+                key, task, coords, {name: values[name][region] for name in fields}, fields):
+            damaged[i] = ("its chunks do not match its digest (a chunk altered, deleted, "
+                             "or copied from another task)")
+        else:
+            stored.add(i)
+    return stored, damaged
+
+
+def _describe_task(task, coords: dict) -> str:
+    """A task as its parameter values and frequency block."""
+    omega, index = task
+    W = coords["Omega"][omega]
+    params = " ".join(f"{axis}={float(coords[axis][i])!r}" for axis, i in zip(AXES[1:], index))
+    return (f"{params} Omega[{omega.start}:{omega.stop}] "
+            f"({float(W[0])!r} to {float(W[-1])!r})")
+
+
+def _damage_report(path: str, tasks: list, damaged: dict, coords: dict) -> str:
+    """The warning for damaged tasks (by index in ``tasks``): which, and why."""
+    listed = [f"{_describe_task(tasks[i], coords)}: {why}"
+              for i, why in sorted(damaged.items())[:REPORT_TASKS]]
+    more = (f"; and {len(damaged) - REPORT_TASKS} more" if len(damaged) > REPORT_TASKS
+            else "")
+    return (f"store {path!r}: {len(damaged)} stored task(s) failed verification and are "
+            f"computed again: " + "; ".join(listed) + more)
+
+
+def _write_task(arrays: dict, task, values: dict, digest: int) -> None:
+    """Write a task's chunk of every variable, its digest last: the digest marks it stored."""
     region = _region(task)
     shape = (region[0].stop - region[0].start,) + (1,) * (len(AXES) - 1)
-    for name in sorted(arrays, key=lambda n: n == "status"):
-        arrays[name][region] = np.reshape(result[name], shape)
+    for name, array in arrays.items():
+        if name != DIGEST:
+            array[region] = np.reshape(values[name], shape)
+    arrays[DIGEST][region] = np.full(shape, digest, dtype=np.uint64)
 
 
 # ---------------------------------------------------------------- running
@@ -358,15 +666,20 @@ def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: in
         Base amplitude(s) (finite, > 0, distinct).  Default 1.
     store : str or os.PathLike, optional
         Zarr store (a local directory) to write every finished task into as it
-        completes.  If it exists it must come from a grid with the same
-        coordinates, settings and ``block``; only its missing tasks are then
-        computed.  A store from different arguments raises ValueError and is
-        not modified.
+        completes; its parent directory must exist.  If it exists it must come
+        from a grid with the same coordinates, settings and ``block``; the
+        tasks stored in it that verify (every chunk's CRC32C checksum, and the
+        task's digest of its coordinates, settings and values) are reused, the
+        others computed, with a :class:`StoreDamageWarning` naming any stored
+        task that failed.  A store from different arguments raises ValueError
+        and is not modified.  One process writes a store at a time: the run
+        holds ``flock`` on ``STORE.lock`` beside it.
     client : dask.distributed.Client, optional
         Run the tasks on this cluster.  Default: in this process, one task
         after another, each on all cores.
     block : int, optional
-        Frequencies per task (default ``BLOCK`` = 25).  A task should take well
+        Frequencies per task (default ``BLOCK`` = 25; more than ``len(Omega)``
+        counts as ``len(Omega)``).  A task should take well
         over the ~1 ms a Dask task costs, and there should be several tasks per
         worker thread.  Tasks run longest first (cost estimated from Omega and
         ``alpha = N / (2 xi0)``), which keeps the tail of a cluster run short.
@@ -398,60 +711,115 @@ def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: in
         :class:`zener.SweepResult`) and any further per-point field of the
         engine.  Attributes: every setting (``"default"`` where sweep's own
         default applies), ``block``, and for this call ``tasks`` (total),
-        ``tasks_run`` (computed now), ``tasks_reused`` (found in the store),
-        ``wall_time`` (s).
+        ``tasks_run`` (computed now), ``tasks_reused`` (found in the store and
+        verified), ``tasks_damaged`` (found but failed verification, so among
+        ``tasks_run``), ``wall_time`` (s).
 
     Raises
     ------
     ValueError
         For a bad argument, naming it and its value, or a store that belongs to
-        another grid; before anything runs or is written.
+        another grid, or is damaged beyond its tasks (coordinates, metadata);
+        before anything runs or is written.
+    StoreLockedError
+        If another process is writing the store (its pid in the message).
     KeyboardInterrupt
         On Ctrl-C; every task finished before it is in the store.
+
+    Warns
+    -----
+    StoreDamageWarning
+        For stored tasks that failed verification (each named by its parameter
+        values and frequency block, with the reason), and for a store whose
+        creation had been interrupted, which is created again.
 
     References
     ----------
     Eq. 18 of the source paper, integrated by :func:`zener.sweep` (Section 7 setup).
     """
-    coords = {"Omega": _check_axis("Omega", Omega, positive=True),
-              "N": _check_axis("N", N, positive=True),
-              "xi0": _check_axis("xi0", xi0, positive=True),
-              "gamma": _check_axis("gamma", gamma, positive=False),
-              "X0": _check_axis("X0", X0, positive=True)}
-    block = _checks.integer("block", block, 1)
-    retries = _checks.integer("retries", retries, 0)
-    _checks.threads(threads)
-    progress = _check_progress(progress)
-    client = _check_client(client)
-    path = _check_store(store)
-    settings = _check_settings(settings)
-    _extra("xarray")  # the result needs it: fail now, not after the computation
+    a = _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
+                   settings)
+    coords, block, path, settings = a["coords"], a["block"], a["path"], a["settings"]
     fields = _point_fields()
-
     shape = tuple(len(coords[axis]) for axis in AXES)
     tasks = _tasks(shape, block)
+    with contextlib.nullcontext() if path is None else _store_lock(path):
+        return _compute(coords, tasks, shape, fields, block, path, settings, a["client"],
+                        a["progress"], threads, a["retries"])
+
+
+def _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
+               settings: dict) -> dict:
+    """Every argument of :func:`grid` checked, before anything runs or is written."""
+    coords = _check_coords({"Omega": _check_axis("Omega", Omega, positive=True),
+                            "N": _check_axis("N", N, positive=True),
+                            "xi0": _check_axis("xi0", xi0, positive=True),
+                            "gamma": _check_axis("gamma", gamma, positive=False),
+                            "X0": _check_axis("X0", X0, positive=True)})
+    block = _checks.integer("block", block, 1)
+    checked = dict(coords=coords,
+                   block=min(block, len(coords["Omega"])),  # one task per parameter set at most
+                   retries=_checks.integer("retries", retries, 0),
+                   threads=_checks.threads(threads, _binding.C_INT_MAX),
+                   progress=_check_progress(progress),
+                   client=_check_client(client),
+                   path=_check_store(store),
+                   settings=_check_settings(settings))
+    _extra("xarray")  # the result needs it: fail now, not after the computation
+    if checked["path"] is not None:
+        _extra("zarr")
+    return checked
+
+
+def check(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: int = BLOCK,
+          progress=False, threads=None, retries: int = RETRIES, **settings) -> None:
+    """Raise what :func:`grid` would raise for these arguments, without running or writing.
+
+    The checks :func:`grid` makes first (values, settings, the store's path);
+    the store's contents and its lock are examined by :func:`grid` itself.
+    The ``zener grid`` command calls this before it connects to a scheduler.
+    """
+    _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
+               settings)
+
+
+def _compute(coords, tasks, shape, fields, block, path, settings, client, progress, threads,
+             retries):
+    """The body of :func:`grid` once its arguments are checked (and the store locked)."""
     buffers = {}
     for name in fields:
         dtype, fill = _field_dtype(name)
         buffers[name] = np.full(shape, fill, dtype=dtype)
-    arrays = {}
+    arrays, stored, damaged = {}, set(), {}
+    fingerprint = _fingerprint(settings, block, fields)
+    key = _digest_key(fingerprint)
     if path is not None:
-        group = _open_store(path, coords, _fingerprint(settings, block, fields), fields, block)
-        arrays = {name: group[name] for name in fields}
-        buffers = {name: arrays[name][...] for name in fields}
-    todo = sorted((t for t in tasks if not np.all(buffers["status"][_region(t)] >= 0)),
+        arrays, new = _open_store(path, coords, fingerprint, fields, block)
+        if not new:
+            values, unreadable = _read_store(arrays, tasks, shape)
+            stored, damaged = _verify(values, unreadable, tasks, coords, key, fields)
+            for i in stored:
+                region = _region(tasks[i])
+                for name in fields:
+                    buffers[name][region] = values[name][region]
+            if damaged:
+                warnings.warn(_damage_report(path, tasks, damaged, coords), StoreDamageWarning,
+                              stacklevel=3)
+    todo = sorted((t for i, t in enumerate(tasks) if i not in stored),
                   key=lambda t: -_cost(t, coords))
-    n_reused = len(tasks) - len(todo)
+    n_reused = len(stored)
 
     update, close = _progress_hook(progress, len(tasks), n_reused)
     done = [n_reused]
 
     def on_result(task, result):
-        if arrays:
-            _write_task(arrays, task, result)
         region = _region(task)
+        values = {name: np.reshape(np.asarray(result[name], dtype=buffers[name].dtype),
+                                   buffers[name][region].shape) for name in fields}
+        if arrays:
+            _write_task(arrays, task, values, _digest(key, task, coords, values, fields))
         for name in fields:
-            buffers[name][region] = np.reshape(result[name], buffers[name][region].shape)
+            buffers[name][region] = values[name]
         done[0] += 1
         update(done[0])
 
@@ -469,5 +837,5 @@ def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: in
         close()
     attrs = _attrs(settings, block)
     attrs.update(tasks=len(tasks), tasks_run=len(todo), tasks_reused=n_reused,
-                 wall_time=time.perf_counter() - start)
+                 tasks_damaged=len(damaged), wall_time=time.perf_counter() - start)
     return _dataset(coords, buffers, attrs)

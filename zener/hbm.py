@@ -26,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from ._cubic import (DOUBLE_ROOT_TOL, NEWTON_STEPS, closed_form, cubic_roots, depressed,
-                     depressed_roots, newton)
+from ._cubic import (DOUBLE_ROOT_TOL, NEWTON_STEPS, bracketed_newton, closed_form, cubic_roots,
+                     depressed, depressed_roots, newton, scaled_discriminant)
 from .stability import determinant
 
 __all__ = [
@@ -38,6 +38,8 @@ __all__ = [
     "ROOT_RTOL",
     "TRACE_HALVINGS",
     "FOLD_BISECTIONS",
+    "FOLD_SCAN_MAX",
+    "ROOT_ULPS",
     "Response",
     "response_curves",
     "coefficients",
@@ -60,12 +62,20 @@ HARMONIC_CUBIC = 0.75
 #: the lowest root at the low end of the range, or down from the high end.
 TRACE_DIRECTIONS = ("up", "down")
 #: Largest relative residual of eq. 23, ``|F| / (X0^2 Omega^4 (alpha^2 + Omega^2))``,
-#: for which a polished root is reported.
+#: for which a polished root is reported, beyond the residual that rounding ``Z^2`` to
+#: the nearest double alone can cause (``ROOT_ULPS`` ulps times ``|dF/d(Z^2)|``).
 ROOT_RTOL = 1e-8
+#: Ulps of ``Z^2`` whose change of ``F`` a reported root's residual may also reach: at the
+#: far-off hardening branches (``Z ~ 1e6 X0``) one ulp of ``Z^2`` moves eq. 23 by ~1e-7.
+ROOT_ULPS = 8.0
+#: Bracketed Newton steps on the cubic in ``w = 3/4 gamma Z^2`` (after the closed form).
+BRACKET_STEPS = 4
 #: Step halvings allowed in one continuation step of :func:`trace`.
 TRACE_HALVINGS = 30
 #: Bisection steps locating a sign change of the discriminant (eq. 42) in :func:`folds`.
 FOLD_BISECTIONS = 60
+#: Most scan points of :func:`folds` (its grid is allocated at once).
+FOLD_SCAN_MAX = 10_000_000
 
 
 def _omega(Omega, p):
@@ -76,7 +86,7 @@ def _omega(Omega, p):
 
 def _curve_amplitude(Z):
     """Amplitudes on a curve: a float ndarray, each element > 0 or NaN, or ValueError naming ``Z``."""
-    Z = np.asarray(Z, dtype=float)
+    Z = _checks.real_array("Z", Z)
     bad = np.isinf(Z) | (Z <= 0.0)
     if np.any(bad):
         raise ValueError(f"Z must be > 0 (or NaN), got {Z[bad].flat[0]!r}")
@@ -202,15 +212,25 @@ def _balance_u(u, W2, R, p):
 def amplitudes(Omega, p):
     """Real positive roots ``Z`` of eq. 24 at each frequency, sorted ascending.
 
-    Closed-form roots of the cubic in ``Z^2`` (eqs. 41-47; for ``gamma == 0``,
-    where ``a = b = 0``, the linear root ``Z^2 = -d / c``), polished by Newton
-    steps on the factored form of eq. 23.  A root whose relative residual
-    stays above :data:`ROOT_RTOL` is dropped.  Accuracy: the relative
+    Eq. 24 is solved as the cubic in ``w = 3/4 gamma Z^2`` (see
+    :func:`_w_cubic`), whose coefficients do not carry gamma, so any
+    ``|gamma| > 0`` down to the smallest double gives the right roots (in
+    ``Z^2`` the leading coefficient is ``~gamma^2`` and its monic form
+    overflows for ``|gamma| < ~1e-60``).  How many roots are real is decided by
+    the sign of the factored eq. 23 at the cubic's critical points (where
+    eq. 38 vanishes), which is right for near-double pairs, where the sign of
+    the discriminant is rounding noise.  The roots are the closed forms of
+    eqs. 43-47 (for ``gamma == 0`` the linear root ``Z^2 = -d / c``),
+    refined inside their brackets between the critical points and polished by
+    Newton steps on the factored eq. 23.  A root whose residual stays above
+    :data:`ROOT_RTOL` (relative) plus what rounding ``Z^2`` to a double alone
+    causes (:data:`ROOT_ULPS` ulps) is dropped.  Accuracy: the relative
     residual of eq. 23 is at rounding level (~1e-15) for amplitudes of order
-    ``X0``; it grows like ``eps * Z / X0``, so for the far-off hardening
-    branches near the second backbone (``Z > 1e5 X0`` at ``Omega ~ 1e3``) it
-    reaches 1e-10..1e-8, and near-double pairs there may be kept or dropped
-    differently from ``numpy.roots``.
+    ``X0``; for the far-off hardening branches near the second backbone
+    (``Z > 1e5 X0`` at ``Omega ~ 1e3``) one ulp of ``Z^2`` moves it by ~1e-7,
+    and the roots there are resolved to a few ulps.  Where the terms of
+    eq. 23 overflow (``Omega`` beyond ~1e38, or ``Omega^6 X0^2`` beyond the
+    double range) the result is NaN.
 
     Parameters
     ----------
@@ -231,21 +251,124 @@ def amplitudes(Omega, p):
     return _amplitudes(_omega(Omega, p), p)
 
 
+def _w_cubic(W, p):
+    """Eq. 23 as a cubic in ``w = g Z^2`` (``g = 3/4 gamma``): ``G(w) = w S(w) - g R``.
+
+    ``S(w) = alpha^2 (P + w)^2 + Omega^2 (Q + w)^2`` with ``P = 1 - Omega^2``,
+    ``Q = N + 1 - Omega^2``, and ``R = X0^2 Omega^4 (alpha^2 + Omega^2)``; ``G = g F``
+    with ``F`` the factored eq. 23 in ``u = Z^2``.  Coefficients of
+    ``A w^3 + B w^2 + C w + D``: ``A = alpha^2 + Omega^2``,
+    ``B = 2 (alpha^2 P + Omega^2 Q)``, ``C = alpha^2 P^2 + Omega^2 Q^2``,
+    ``D = -g R``.  Only ``D`` carries gamma, so, unlike eq. 24 in ``Z^2`` (whose
+    leading coefficient is ``~gamma^2``), the cubic stays well scaled however
+    small gamma is.  Returns the coefficients, ``R``, and ``G(w)`` with its first
+    derivative as a function (factored, accurate where the expanded form cancels).
+    """
+    g = HARMONIC_CUBIC * p.gamma
+    a2 = p.alpha * p.alpha
+    W2 = W * W
+    P = 1.0 - W2
+    Q = p.N + 1.0 - W2
+    A = a2 + W2
+    B = 2.0 * (a2 * P + W2 * Q)
+    C = a2 * P * P + W2 * Q * Q
+    R = p.X0 * p.X0 * W2 * W2 * A
+    gR = g * R
+
+    def G(w, P=P, Q=Q, W2=W2, gR=gR):
+        e1, e2 = P + w, Q + w
+        S = a2 * e1 * e1 + W2 * e2 * e2
+        return w * S - gR, S + 2.0 * w * (a2 * e1 + W2 * e2)
+
+    return A, B, C, -gR, R, G
+
+
+def _w_roots(W, p):
+    """Real roots ``w`` of the cubic of :func:`_w_cubic`, ascending, NaN-padded, shape ``(..., 3)``.
+
+    The count comes from the critical points ``w1 < w2`` of ``G`` (the roots of
+    ``G' = 3A w^2 + 2B w + C``, i.e. of eq. 38): three real roots exactly when
+    ``G(w1) >= 0 >= G(w2)``, with ``G`` evaluated in its factored form.  That
+    decides near-double pairs correctly where the sign of ``4p^3 + 27q^2``
+    (eq. 42 after eq. 45) is rounding noise.  The closed forms (eqs. 43-46)
+    and the local quadratic at each critical point give the starts; a
+    bracketed Newton on ``G`` keeps each root between its critical points.
+    """
+    A, B, C, D, R, G0 = _w_cubic(W, p)
+    G = _w_cubic(W[..., None], p)[-1]   # broadcasts over a trailing axis of roots
+    inf = np.inf
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        disc = B * B - 3.0 * A * C
+        crit = disc > 0.0
+        s = -(B + np.copysign(np.sqrt(np.where(crit, disc, 0.0)), B))
+        wa, wb = s / (3.0 * A), C / s
+        w1, w2 = np.fmin(wa, wb), np.fmax(wa, wb)
+        G12 = G(np.stack([w1, w2], axis=-1))[0]
+        G1, G2 = G12[..., 0], G12[..., 1]
+        crit &= np.isfinite(G1) & np.isfinite(G2)
+        three = crit & (G1 >= 0.0) & (G2 <= 0.0)
+        shift, pp, qq = depressed(A, B, C, D)
+        w = depressed_roots(pp, qq, three) - shift[..., None]
+        # w = t - shift cancels for a root much smaller than the shift (the physical root
+        # when gamma is small: w ~ g R / C); the linear root -D / C is the better start there
+        wl = -D / C
+        one = ~three
+        w0 = w[..., 0]
+        take = one & (~np.isfinite(w0) | (np.abs(G0(wl)[0]) < np.abs(G0(w0)[0])))
+        w[..., 0] = np.where(take, wl, w0)
+        # one real root: that start, polished later on eq. 23 itself; three: each root
+        # kept in its bracket (-inf, w1], [w1, w2], [w2, inf) by a bracketed Newton from
+        # the best of the closed form, the linear root and the local quadratic
+        # G(w_k) + G''(w_k) (w - w_k)^2 / 2 at the extrema (the start of a near-double pair)
+        t = np.flatnonzero(three.ravel())
+        if t.size:
+            At, Bt = A.ravel()[t], B.ravel()[t]
+            v1, v2 = w1.ravel()[t], w2.ravel()[t]
+            Gt = _w_cubic(W.ravel()[t, None], p)[-1]
+            wt = np.sort(w.reshape(-1, 3)[t], axis=-1)
+            d1 = np.sqrt(np.abs(2.0 * G1.ravel()[t] / (6.0 * At * v1 + 2.0 * Bt)))
+            d2 = np.sqrt(np.abs(2.0 * G2.ravel()[t] / (6.0 * At * v2 + 2.0 * Bt)))
+            lo = np.stack([np.full(t.size, -inf), v1, v2], axis=-1)
+            hi = np.stack([v1, v2, np.full(t.size, inf)], axis=-1)
+            for alt in (np.stack([v1 - d1, v1 + d1, v2 + d2], axis=-1),
+                        np.stack([v1 - d1, v2 - d2, v2 + d2], axis=-1),
+                        np.repeat(wl.ravel()[t, None], 3, axis=-1)):
+                inside = (alt > lo) & (alt < hi) & np.isfinite(alt)
+                cur_in = (wt > lo) & (wt < hi) & np.isfinite(wt)
+                take = inside & (~cur_in | (np.abs(Gt(alt)[0]) < np.abs(Gt(wt)[0])))
+                wt = np.where(take, alt, wt)
+            w.reshape(-1, 3)[t] = bracketed_newton(wt, lo, hi, Gt, BRACKET_STEPS)[0]
+    return w, R
+
+
 def _amplitudes(W, p):
-    a, b, c, d = _coefficients(W, p)
     if p.gamma == 0.0:
+        a, b, c, d = _coefficients(W, p)
         u = np.full(W.shape + (3,), np.nan)
         u[..., 0] = -d / c
         return np.sqrt(u)
-    shift, pp, qq = depressed(a, b, c, d)
-    u = depressed_roots(pp, qq) - shift[..., None]
+    w, R = _w_roots(W, p)
+    g = HARMONIC_CUBIC * p.gamma
+    u = w / g
+    # |g R| below the normal range (|gamma| ~ 1e-300): the root near w = 0 is a subnormal w
+    # with few significant bits; start it from the linear root R / C instead
+    sub = np.abs(g * R) < np.finfo(float).tiny
+    if np.any(sub):
+        flat_u, flat_w = u.reshape(-1, 3), w.reshape(-1, 3)
+        rows = np.flatnonzero(sub.ravel() & np.isfinite(flat_w).any(axis=-1))
+        k = np.nanargmin(np.abs(flat_w[rows]), axis=-1)
+        flat_u[rows, k] = R.ravel()[rows] / _w_cubic(W.ravel()[rows], p)[2]
+        u = flat_u.reshape(u.shape)
+    u[~(u > 0.0)] = np.nan
     real = np.isfinite(u)
-    W2 = np.broadcast_to((W**2)[..., None], u.shape)[real]
-    R = np.broadcast_to(-d[..., None], u.shape)[real]
-    ur, f = newton(u[real], lambda v: _balance_u(v, W2, R, p))
-    # a root that cannot be made to satisfy eq. 23 is a rounding artefact of a
-    # near-double complex pair (seen only at amplitudes ~1e5 X0 and beyond)
-    ur[np.abs(f) > ROOT_RTOL * R] = np.nan
+    W2 = np.broadcast_to((W * W)[..., None], u.shape)[real]
+    Rr = np.broadcast_to(R[..., None], u.shape)[real]
+    ur, f = newton(u[real], lambda v: _balance_u(v, W2, Rr, p))
+    # a root whose residual is above rounding level is not a root of eq. 23
+    Fu = _balance_u(ur, W2, Rr, p)[1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        tol = ROOT_RTOL * Rr + ROOT_ULPS * np.finfo(float).eps * np.abs(ur * Fu)
+    ur[~(np.abs(f) <= tol)] = np.nan
     u[real] = ur
     u[~(u > 0.0)] = np.nan
     Z = np.sqrt(u)
@@ -276,7 +399,7 @@ def residual(Omega, Z, p):
     Eqs. 23-24 of the source paper.
     """
     W = _omega(Omega, p)
-    Z = np.asarray(Z, dtype=float)
+    Z = _checks.real_array("Z", Z)
     F, _, _, scale = _balance(Z**2, W**2, p)
     return F / scale
 
@@ -443,7 +566,13 @@ def discriminant(Omega, p):
 
     ``Delta = 18abcd - 4b^3 d + b^2 c^2 - 4ac^3 - 27a^2 d^2``; ``Delta > 0``:
     three real roots (possible jumps), ``Delta < 0``: one.  Identically zero
-    for ``gamma == 0`` (``a = b = 0``).
+    for ``gamma == 0`` (``a = b = 0``).  Evaluated as the same quantity
+    ``g^2 A^4 (-(4p^3 + 27q^2))`` of the cubic in ``w = g Z^2`` (``g = 3/4 gamma``,
+    ``A = alpha^2 + Omega^2``, ``p``, ``q`` of its monic depressed form, eq. 45),
+    with exact power-of-two scaling: the terms of the printed form reach
+    ``Omega^24`` and overflow (to inf - inf = NaN) from ``Omega ~ 1e12``, while
+    this keeps the sign everywhere and the value until it is beyond the
+    float range (then +-inf, or 0 for ``|gamma| < ~1e-150``).
 
     Parameters
     ----------
@@ -460,14 +589,32 @@ def discriminant(Omega, p):
     ----------
     Eqs. 41-42 and Fig. 16(b) of the source paper.
     """
-    a, b, c, d = coefficients(Omega, p)
-    return 18.0 * a * b * c * d - 4.0 * b**3 * d + b**2 * c**2 - 4.0 * a * c**3 - 27.0 * a**2 * d**2
+    W = _omega(Omega, p)
+    if p.gamma == 0.0:
+        return np.zeros(W.shape)
+    A, B, C, D = _w_cubic(W, p)[:4]
+    _, pp, qq = depressed(A, B, C, D)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        size = np.fmax(np.sqrt(np.abs(pp)), np.cbrt(np.abs(qq)))
+    _, e = np.frexp(np.where(np.isfinite(size) & (size > 0.0), size, 1.0))
+    t1, t2 = scaled_discriminant(pp, qq)   # the same scaling 2^e
+    fg, eg = np.frexp(HARMONIC_CUBIC * p.gamma)
+    fA, eA = np.frexp(A)
+    with np.errstate(over="ignore", under="ignore"):
+        return np.ldexp(-(t1 + t2) * (fg * fg) * (fA * fA) * (fA * fA), 2 * eg + 4 * eA + 6 * e)
 
 
 def _monic_discriminant(W, p):
-    """``-(4p^3 + 27q^2)`` of eq. 45: eq. 42 divided by ``a^4`` (same sign)."""
-    _, pp, qq = depressed(*_coefficients(W, p))
-    return -(4.0 * pp * pp * pp + 27.0 * qq * qq)
+    """``-(4p^3 + 27q^2)`` of eq. 45 for the cubic in ``w = 3/4 gamma Z^2``, exactly rescaled.
+
+    Same sign as eq. 42 (the roots in ``Z^2`` are those in ``w`` over ``3/4 gamma``),
+    without its overflow and underflow: eq. 42 in ``Z^2`` carries ``gamma^2`` and
+    ``4p^3`` of the monic cubic in ``Z^2`` overflows once ``|gamma| < ~1e-60``.
+    """
+    A, B, C, D = _w_cubic(W, p)[:4]
+    _, pp, qq = depressed(A, B, C, D)
+    t1, t2 = scaled_discriminant(pp, qq)
+    return -(t1 + t2)
 
 
 def folds(p, Omega_range=(1e-2, 1e2), n=4000):
@@ -487,8 +634,8 @@ def folds(p, Omega_range=(1e-2, 1e2), n=4000):
         Frequency range searched, ``(Omega_min, Omega_max)`` with
         ``0 < Omega_min < Omega_max``.
     n : int, optional
-        Number of scan points (>= 2); folds closer than the scan spacing can
-        be missed in pairs.
+        Number of scan points (2 ... :data:`FOLD_SCAN_MAX`); folds closer than
+        the scan spacing can be missed in pairs.
 
     Returns
     -------
@@ -502,7 +649,7 @@ def folds(p, Omega_range=(1e-2, 1e2), n=4000):
     """
     p = _checks.params(p)
     lo, hi = _checks.frequency_range(Omega_range)
-    n = _checks.integer("n", n, 2)
+    n = _checks.integer("n", n, 2, FOLD_SCAN_MAX)
     if p.gamma == 0.0:
         return np.empty(0), np.empty(0)
     W = np.geomspace(lo, hi, n)
@@ -516,8 +663,8 @@ def folds(p, Omega_range=(1e-2, 1e2), n=4000):
         a = np.where(same, m, a)
         b = np.where(same, b, m)
     Wf = 0.5 * (a + b)
-    shift, pp, qq = depressed(*_coefficients(Wf, p))
-    u = -1.5 * qq / pp - shift
+    shift, pp, qq = depressed(*_w_cubic(Wf, p)[:4])
+    u = (-1.5 * qq / pp - shift) / (HARMONIC_CUBIC * p.gamma)
     keep = u > 0.0
     return Wf[keep], np.sqrt(u[keep])
 

@@ -111,9 +111,11 @@ def magnitude(Omega, p, xi0=None):
     Eq. 6 of the source paper.
     """
     W, N, alpha = _inputs(Omega, p, xi0)
-    num = W**2 * (N + 1.0) ** 2 + alpha**2
-    den = alpha**2 * (1.0 - W**2) ** 2 + W**2 * (N + 1.0 - W**2) ** 2
-    return np.sqrt(num / den)
+    # eq. 6 as a ratio of hypot()s: the same value, without overflowing the squares
+    # (|T| ~ (N + 1) / Omega^2 stays right up to Omega ~ 1e100 instead of becoming 0)
+    num = np.hypot(W * (N + 1.0), alpha)
+    den = np.hypot(alpha * (1.0 - W**2), W * (N + 1.0 - W**2))
+    return num / den
 
 
 def phase(Omega, p, xi0=None):
@@ -252,10 +254,14 @@ def isolation_frequency(p, xi0=None):
     """
     N, alpha = _group(p, xi0)
     a2 = alpha**2
-    s = np.sqrt((a2 + 2.0) ** 2 + 4.0 * N * (N + 2.0 - a2))
+    # D = (alpha^2 + 2)^2 + 4 N (N + 2 - alpha^2) = (alpha^2 - 2N + 2)^2 + 16 N: as a sum of
+    # squares through hypot it neither cancels nor overflows (the printed form's
+    # (alpha^2 + 2)^2 overflows for alpha > ~1e77 and gave Omega_iso = 0 there)
+    s = np.hypot(a2 - 2.0 * N + 2.0, 4.0 * np.sqrt(N))
     k = a2 - 2.0 * (N + 1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = np.where(k > 0.0, 4.0 * a2 / (k + s), 0.5 * (s - k))
+        # 4 alpha^2 / (k + s), scaled so that neither 4 alpha^2 nor k + s can overflow
+        w = np.where(k > 0.0, a2 / (0.25 * k + 0.25 * s), 0.5 * (s - k))
     return np.sqrt(w)
 
 

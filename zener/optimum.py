@@ -60,7 +60,12 @@ def _invariant(p):
             f"for an invariant point to exist, got {gamma!r}"
         )
     Zc = 2.0 * (N + 2.0) * X0 / (N + np.sqrt(disc))
-    return float(np.sqrt(N * Zc / (2.0 * X0))), float(Zc)
+    Wc = np.sqrt(N * Zc / (2.0 * X0))
+    if not (np.isfinite(Wc) and Wc > 0.0 and np.isfinite(Zc) and Zc > 0.0):
+        raise ValueError(f"N={N!r}, gamma={gamma!r}, X0={X0!r} put the invariant point "
+                         f"(Omega_c = {float(Wc):.4g}, Z_c = {float(Zc):.4g}) outside the double "
+                         f"range")
+    return float(Wc), float(Zc)
 
 
 def _each_damping(p, xi0, fun):
@@ -75,8 +80,21 @@ def _each_damping(p, xi0, fun):
 
 
 def _damping_grid(xi0):
-    """A damping-ratio grid as a flat float array, each element > 0."""
-    return _checks.positive_array("xi0", xi0).ravel()
+    """A damping-ratio grid as a flat, non-empty float array, each element > 0."""
+    return _nonempty("xi0", _checks.positive_array("xi0", xi0).ravel())
+
+
+def _nonempty(name, arr):
+    """``arr`` if it has an element, else ValueError naming ``name``."""
+    if arr.size == 0:
+        raise ValueError(f"{name} must not be empty (a grid to search needs at least one "
+                         f"point), got an empty array")
+    return arr
+
+
+def _frequency_grid(Omega):
+    """A frequency grid to search on: a non-empty float array, each element finite and > 0."""
+    return _nonempty("Omega", _checks.positive_array("Omega", Omega))
 
 
 def invariant_point(p):
@@ -149,11 +167,19 @@ def optimal_damping(p):
     p = _checks.params(p)
     N, gamma, X0 = p.N, p.gamma, p.X0
     Wc, Zc = _invariant(p)
-    if Zc <= X0:
+    if not 6.0 * gamma * X0 * X0 > -8.0:
         raise ValueError(f"gamma * X0^2 must be > -4/3 for an optimum to exist, got {gamma * X0 * X0!r}")
-    alpha = np.sqrt(Zc * (0.5 * N + Wc * Wc) / (Zc - X0))
+    # Z_c - X0 without the cancellation of the difference (Z_c -> X0 as N grows):
+    # X0 (N + 2)(8 + 6 gamma X0^2) / ((N + 4 + sqrt(disc)) (N + sqrt(disc)))
+    root = np.sqrt(N * N - 6.0 * gamma * X0 * X0 * (N + 2.0))
+    excess = X0 * ((N + 2.0) / (N + 4.0 + root)) * ((8.0 + 6.0 * gamma * X0 * X0) / (N + root))
+    alpha = np.sqrt(Zc * (0.5 * N + Wc * Wc)) / np.sqrt(excess)
     xi0 = float(N / (2.0 * alpha))
-    if gamma != 0.0 and hbm.discriminant(Wc, p.replace(xi0=xi0)) >= 0.0:
+    if not xi0 > 0.0 or not np.isfinite(alpha):
+        raise ValueError(f"N={N!r}: the optimum damping N / (2 alpha_opt) underflows "
+                         f"(alpha_opt = {float(alpha):.3g}); no Params can hold it")
+    # > 0, not >= 0: for |gamma| < ~1e-150 eq. 42 (~gamma^2) underflows to 0 on a one-root curve
+    if gamma != 0.0 and hbm.discriminant(Wc, p.replace(xi0=xi0)) > 0.0:
         raise ValueError(
             f"for N={N!r}, gamma={gamma!r}, X0={X0!r} the zero-slope curve has three roots at "
             f"Omega_c={Wc!r} (Delta >= 0): the paper's constraint Delta < 0 fails"
@@ -188,7 +214,13 @@ def cost(p, xi0=None):
     Wc, Zc = invariant_point(p)
 
     def slope_squared(q):
-        Z = hbm.amplitudes(Wc, q)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow: the case raised below
+            Z = hbm.amplitudes(Wc, q)
+        if not np.isfinite(Z).any():
+            raise ValueError(
+                f"N={q.N!r}, gamma={q.gamma!r}, X0={q.X0!r}, xi0={q.xi0!r} put the invariant "
+                f"point at Omega_c = {Wc:.4g}, Z_c = {Zc:.4g}, where eq. 24 has no root in "
+                f"double precision (its terms ~Omega_c^6, Z_c^2 over- or underflow)")
         return hbm.slope(Wc, q)[np.nanargmin(np.abs(Z - Zc))] ** 2
 
     return _each_damping(p, xi0, slope_squared)
@@ -218,7 +250,10 @@ def discriminant_map(Omega, p, xi0):
     """
     W = _checks.positive_array("Omega", Omega).ravel()
     p = _checks.params(p)
-    return np.array([np.sign(hbm.discriminant(W, p.replace(xi0=x))) for x in _damping_grid(xi0)])
+    xi = _damping_grid(xi0)
+    if W.size == 0:
+        return np.empty((xi.size, 0))
+    return np.array([np.sign(hbm.discriminant(W, p.replace(xi0=x))) for x in xi])
 
 
 def jump_free_range(Omega, p, xi0):
@@ -248,7 +283,7 @@ def jump_free_range(Omega, p, xi0):
     Eq. 42 and Fig. 16 of the source paper.
     """
     xi = _damping_grid(xi0)
-    ok = np.all(discriminant_map(Omega, p, xi) < 0, axis=1)
+    ok = np.all(discriminant_map(_frequency_grid(Omega), p, xi) < 0, axis=1)
     if not ok.any():
         return np.nan, np.nan
     return float(xi[ok].min()), float(xi[ok].max())
@@ -269,14 +304,21 @@ def peak(Omega, p, xi0=None):
     Returns
     -------
     Z_peak : ndarray
-        Of the shape of ``xi0`` (0-d for ``xi0=None``); a length.
+        Of the shape of ``xi0`` (0-d for ``xi0=None``); a length.  NaN where
+        no branch is found on the grid.  ``Omega`` must not be empty.
 
     References
     ----------
     Eqs. 24 and 48 of the source paper.
     """
-    W = _checks.positive_array("Omega", Omega)
-    return _each_damping(p, xi0, lambda q: np.nanmax(hbm.amplitudes(W, q)))
+    W = _frequency_grid(Omega)
+
+    def highest(q):
+        Z = hbm.amplitudes(W, q)
+        top = np.max(np.where(np.isfinite(Z), Z, -np.inf))
+        return top if top > -np.inf else np.nan
+
+    return _each_damping(p, xi0, highest)
 
 
 def optimal_damping_bruteforce(Omega, p, xi0):

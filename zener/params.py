@@ -8,11 +8,18 @@ Section 3.1 of the paper: frequency ratio ``Omega = omega / omega0``, time
 """
 from __future__ import annotations
 
+import math
+import sys
 from dataclasses import dataclass
 
 from . import _checks
 
-__all__ = ["Params"]
+__all__ = ["Params", "SQUARE_MAX"]
+
+#: Largest ``N``, ``|gamma|``, ``X0`` and ``alpha = N / (2 xi0)`` a Params takes: their squares
+#: enter eqs. 5-48 (``alpha^2`` in eqs. 5-6, 23-24 and 38, ``gamma^2`` in eqs. 24 and 38,
+#: ``X0^2`` in eq. 24, ``N^2`` in eq. 39) and must be finite, ``sqrt(DBL_MAX)`` ~ 1.34e154.
+SQUARE_MAX = math.sqrt(sys.float_info.max)
 
 
 @dataclass(frozen=True)
@@ -40,8 +47,13 @@ class Params:
     Raises
     ------
     ValueError
-        If a value is not a finite real number or is out of range; the
-        message names the parameter and the value.
+        If a value is not a finite real number (bools, complex values and
+        strings are not) or is out of range; the message names the parameter
+        and the value.  Every model function squares ``N``, ``gamma``, ``X0``
+        or ``alpha`` somewhere, so each of them must be at most
+        :data:`SQUARE_MAX` (~1.34e154) in magnitude, and ``alpha`` must not
+        underflow to 0: a Params is valid input for every function of the
+        package.
 
     References
     ----------
@@ -59,6 +71,17 @@ class Params:
         object.__setattr__(self, "xi0", _checks.positive("xi0", self.xi0))
         object.__setattr__(self, "gamma", _checks.real("gamma", self.gamma))
         object.__setattr__(self, "X0", _checks.positive("X0", self.X0))
+        for name in ("N", "gamma", "X0"):
+            value = getattr(self, name)
+            if abs(value) > SQUARE_MAX:
+                raise ValueError(f"|{name}| must be <= {SQUARE_MAX:.4g} (its square enters the "
+                                 f"model equations and must be finite), got {value!r}")
+        alpha = self.N / (2.0 * self.xi0)
+        if not 0.0 < alpha <= SQUARE_MAX:
+            raise ValueError(
+                f"xi0 must keep alpha = N / (2 xi0) in (0, {SQUARE_MAX:.4g}] (alpha^2 enters "
+                f"eqs. 5, 18, 24 and 38 and must be finite and nonzero), got xi0={self.xi0!r} "
+                f"with N={self.N!r}: alpha = {alpha!r}")
 
     @property
     def alpha(self) -> float:

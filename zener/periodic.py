@@ -54,6 +54,9 @@ DS_MAX = _binding.CONTINUATION_DEFAULTS.ds_max
 MAX_TURN = _binding.CONTINUATION_DEFAULTS.max_turn
 MAX_POINTS = 20_000
 MAX_SPECIAL = 64
+#: Largest ``max_points`` / ``max_special`` of :func:`continuation`: the branch buffers are
+#: allocated (and zeroed) up front, ~230 MB at this bound.
+MAX_CAPACITY = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -213,10 +216,7 @@ def _harmonic_guess(W, p, branch):
 def _guesses(W, p, branch, y0):
     if y0 is None:
         return _harmonic_guess(W, p, _checks.choice("branch", branch, BRANCHES)), branch
-    try:
-        g = np.array(y0, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"y0 must be real numbers (z, z', z''), got {y0!r}") from None
+    g = _checks.real_array("y0", y0, "real numbers (z, z', z'')")
     if g.shape == (3,):
         g = np.broadcast_to(g, (len(W), 3))
     if g.shape != (len(W), 3) or not np.all(np.isfinite(g)):
@@ -243,7 +243,8 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     Parameters
     ----------
     Omega : array_like
-        Frequency ratios (finite, > 0), scalar or 1-D.
+        Frequency ratios (finite, > 0, at most ``zener_omega_max()`` = 1e8, the
+        C core's bound), scalar or 1-D.
     p : Params
     branch : {"lower", "middle", "upper"}, optional
         Harmonic-balance branch (eqs. 21-24, ``Z`` ascending) whose solution is
@@ -269,7 +270,7 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
         ``(x, x', x'')/X0`` (``max(1, Omega)^i`` for ``(z, z', z'')/X0``): all
         O(1) below resonance, ``x ~ Omega^-2`` above it.
     max_iter : int, optional
-        Newton iterations.
+        Newton iterations (a C ``int``).
     steps_per_period : int, optional
         The step is at most ``T / steps_per_period`` (dense-output accuracy of
         the peaks and harmonics).
@@ -297,7 +298,7 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     Eqs. 18 (the ODE), 21-24 (the HBM start) and 30-38 (stability, here from
     the exact monodromy) of the source paper.
     """
-    W = _checks.frequencies(Omega)
+    W = _binding.frequencies(Omega)
     p = _checks.params(p)
     settings, c_settings = _binding.periodic_settings(method, rtol, atol, tol, max_iter,
                                                       steps_per_period, escape_factor, coordinates)
@@ -367,7 +368,7 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
     max_turn : float, optional
         A step is retried shorter when the tangent turns by more (radians).
     max_points, max_special : int, optional
-        Capacity of the output.
+        Capacity of the output, each at most :data:`MAX_CAPACITY`.
     method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
         As in :func:`solve`.
     progress : bool, optional
@@ -395,11 +396,11 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
     if Omega_start is None:
         W0 = lo if direction == "up" else hi
     else:
-        W0 = _checks.positive("Omega_start", Omega_start)
+        W0 = _binding.frequency("Omega_start", Omega_start)
     if not lo <= W0 <= hi:
         raise ValueError(f"Omega_start must lie in Omega_range {Omega_range!r}, got {W0!r}")
-    max_points = _checks.integer("max_points", max_points, 2)
-    max_special = _checks.integer("max_special", max_special, 0)
+    max_points = _checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = _checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings, c_settings = _binding.periodic_settings(method, rtol, atol, tol, max_iter,
                                                       steps_per_period, escape_factor, coordinates)
     guess, branch_used = _guesses(np.array([W0]), p, branch, y0)

@@ -54,23 +54,11 @@ DAMPING_LIMITS = ("low", "high")
 
 def _amplitude(U):
     """``U`` as a float ndarray, every element finite and >= 0, or ValueError naming ``U``."""
-    U = np.asarray(U, dtype=float)
+    U = _checks.real_array("U", U)
     bad = ~np.isfinite(U) | (U < 0.0)
     if np.any(bad):
         raise ValueError(f"U must be finite and >= 0, got {U[bad].flat[0]!r}")
     return U
-
-
-def _quadratic_coefficients(Omega, p):
-    """Coefficients of eq. 38 as a quadratic in ``U^2`` (Omega validated)."""
-    W2 = Omega**2
-    a2 = p.alpha**2
-    P = 1.0 - W2
-    Q = p.N + 1.0 - W2
-    qa = STABILITY_U4 * p.gamma**2 * (a2 + W2)
-    qb = STABILITY_U2 * p.gamma * (a2 * P + W2 * Q)
-    qc = a2 * P**2 + W2 * Q**2
-    return qa, qb, qc
 
 
 def determinant(Omega, U, p):
@@ -98,9 +86,14 @@ def determinant(Omega, U, p):
     """
     W = _checks.positive_array("Omega", Omega)
     U = _amplitude(U)
-    qa, qb, qc = _quadratic_coefficients(W, _checks.params(p))
-    U2 = U**2
-    return (qa * U2 + qb) * U2 + qc
+    p = _checks.params(p)
+    # in w = 3/4 gamma U^2: 3 A w^2 + 4 h w + C (see boundary); the form in U^2 has a
+    # leading coefficient ~gamma^2 that loses its digits to underflow for |gamma| < ~1e-154
+    a2 = p.alpha * p.alpha
+    W2 = W * W
+    P, Q = 1.0 - W2, p.N + 1.0 - W2
+    w = 0.75 * p.gamma * (U * U)
+    return (3.0 * (a2 + W2) * w + 4.0 * (a2 * P + W2 * Q)) * w + (a2 * P * P + W2 * Q * Q)
 
 
 def unstable(Omega, U, p):
@@ -130,9 +123,10 @@ def boundary(Omega, p):
     """Boundary of the instability region: the roots ``U`` of eq. 38 at each Omega.
 
     Eq. 38 is a quadratic in ``U^2``; its real positive roots bound the
-    unstable band ``U_low < U < U_high``.  The roots are computed in the
-    cancellation-free form ``q = -(b + sign(b) sqrt(b^2 - 4ac)) / 2``,
-    ``U^2 = q / a, c / q``.
+    unstable band ``U_low < U < U_high``.  It is solved in ``w = 3/4 gamma U^2``,
+    where it reads ``3 A w^2 + 4 h w + C`` without gamma (``A``, ``h``, ``C`` as
+    in eq. 38 with ``gamma = 1``), in the cancellation-free form
+    ``q = -(2h + sign(h) sqrt(4h^2 - 3AC))``, ``w = q / (3A), C / q``.
 
     Parameters
     ----------
@@ -153,15 +147,23 @@ def boundary(Omega, p):
     Eq. 38 and Figs. 8-11 of the source paper.
     """
     W = _checks.positive_array("Omega", Omega)
-    qa, qb, qc = _quadratic_coefficients(W, _checks.params(p))
+    p = _checks.params(p)
     nan = np.full(W.shape, np.nan)
     if p.gamma == 0.0:
         return nan, nan.copy()
-    disc = qb**2 - 4.0 * qa * qc
-    with np.errstate(invalid="ignore", divide="ignore"):
-        q = -0.5 * (qb + np.copysign(np.sqrt(disc), qb))
-        r1 = q / qa
-        r2 = qc / q
+    # eq. 38 in w = 3/4 gamma U^2 is 3 A w^2 + 4 h w + C with A = alpha^2 + Omega^2,
+    # h = alpha^2 P + Omega^2 Q, C = alpha^2 P^2 + Omega^2 Q^2: free of gamma, so its roots
+    # stay accurate for any |gamma| (in U^2 the leading coefficient is ~gamma^2)
+    a2 = p.alpha * p.alpha
+    W2 = W * W
+    P, Q = 1.0 - W2, p.N + 1.0 - W2
+    A, h, C = a2 + W2, a2 * P + W2 * Q, a2 * P * P + W2 * Q * Q
+    disc = 4.0 * h * h - 3.0 * A * C
+    g = 0.75 * p.gamma
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        q = -(2.0 * h + np.copysign(np.sqrt(disc), h))
+        r1 = q / (3.0 * A) / g
+        r2 = C / q / g
     lo = np.fmin(r1, r2)
     hi = np.fmax(r1, r2)
     ok = (disc >= 0.0) & (lo > 0.0)

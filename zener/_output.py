@@ -1,0 +1,160 @@
+"""Output files: checked before any work, written atomically.
+
+Every file the package writes (the CSV of a sweep, a figure, ...) goes through
+:func:`atomic_file` or :func:`atomic_path`: the content goes to a temporary
+file in the target's own directory (``tempfile.mkstemp`` there, so the final
+``os.replace`` is a rename within one file system), which is renamed onto the
+target only once complete and flushed to disk.  On any failure -- an exception,
+a ``KeyboardInterrupt`` (SIGINT), or the ``zener`` command's SIGTERM, which it
+raises as :class:`Terminated` -- the temporary file is removed and the target
+is left as it was: either the old file or none, never a truncated one.
+
+The checks (:func:`check_file`, :func:`check_directory`, :func:`check_parent`)
+let a caller refuse an unusable path before it starts the work, with a
+ValueError that names the option.  Nothing here knows any physics.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+
+__all__ = ["Terminated", "check_file", "check_directory", "check_parent", "atomic_file",
+           "atomic_path"]
+
+TEMP_PREFIX = ".zener-"   # temporary files: hidden, and named for whoever finds one
+PROBE_PREFIX = ".zener-probe-"
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised by the ``zener`` command's handler.
+
+    A subclass of KeyboardInterrupt, so every clean-up path written for
+    Ctrl-C (the C core's cancel flag, temporary files, a cluster's futures)
+    serves a SIGTERM as well.
+    """
+
+
+def _describe(path) -> str:
+    return repr(os.fspath(path))
+
+
+def _probe(directory: str, option: str) -> None:
+    """Raise ValueError unless a file can be created in ``directory`` (by creating one).
+
+    ``os.access`` is not enough: it says yes to root on a read-only mount or in /proc.
+    """
+    try:
+        fd, name = tempfile.mkstemp(dir=directory, prefix=PROBE_PREFIX)
+    except OSError as e:
+        raise ValueError(f"{option}: cannot write in directory {directory!r}: "
+                         f"{e.strerror or e}") from None
+    os.close(fd)
+    os.unlink(name)
+
+
+def check_parent(option: str, path) -> str:
+    """The absolute ``path``, if its parent is an existing directory this process can write.
+
+    The parent is never created: a mistyped path should fail, not grow a tree.
+    """
+    text = os.fspath(path)
+    if not isinstance(text, str):
+        text = os.fsdecode(text)
+    if text == "":
+        raise ValueError(f"{option} must be a path, got an empty string")
+    full = os.path.abspath(text)
+    parent = os.path.dirname(full)
+    if not os.path.exists(parent):
+        raise ValueError(f"{option}: directory {parent!r} does not exist (create it first), "
+                         f"got {text!r}")
+    if not os.path.isdir(parent):
+        raise ValueError(f"{option}: {parent!r} is not a directory, got {text!r}")
+    _probe(parent, option)
+    return full
+
+
+def check_file(option: str, path, suffixes=None) -> str:
+    """``path`` as the absolute path of a writable file, or ValueError naming ``option``.
+
+    Not empty, not a directory, not an existing non-regular file (a device,
+    a FIFO: renaming onto one would replace it), its directory existing and
+    writable, and ending in one of ``suffixes`` if given.  A symbolic link is
+    followed: the file it points to is the one written.
+    """
+    full = check_parent(option, path)
+    if os.path.isdir(full):
+        raise ValueError(f"{option}: {os.fspath(path)!r} is a directory, not a file")
+    target = os.path.realpath(full)
+    if target != full:
+        check_parent(option, target)
+    if os.path.lexists(target) and not stat.S_ISREG(os.stat(target).st_mode):
+        raise ValueError(f"{option}: {os.fspath(path)!r} exists and is not a regular file")
+    if suffixes is not None and os.path.splitext(target)[1].lower() not in suffixes:
+        raise ValueError(f"{option} must end in {', '.join(suffixes)}, got {os.fspath(path)!r}")
+    return target
+
+
+def check_directory(option: str, path) -> str:
+    """The absolute ``path`` of a directory to write files into: existing and writable,
+    or absent with an existing writable parent (the caller creates it once all checks pass)."""
+    full = check_parent(option, path)
+    if os.path.exists(full):
+        if not os.path.isdir(full):
+            raise ValueError(f"{option}: {os.fspath(path)!r} exists and is not a directory")
+        _probe(full, option)
+    return full
+
+
+def _file_mode(target: str) -> int:
+    """Permissions for the new file: the old file's, or what ``open`` gives (0o666 - umask)."""
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+@contextlib.contextmanager
+def atomic_path(path, option: str = "path", suffixes=None):
+    """Context manager yielding a temporary path to write; renamed onto ``path`` on success.
+
+    The temporary file is created (empty) in the target's directory and keeps
+    the target's extension, so a writer that picks its format by name (e.g.
+    matplotlib's ``savefig``) behaves as for the target.  On any exception,
+    KeyboardInterrupt and :class:`Terminated` included, it is removed and the
+    exception propagates; the target is untouched.  ``path`` is checked first
+    with :func:`check_file` (ValueError naming ``option``).
+    """
+    target = check_file(option, path, suffixes)
+    directory, name = os.path.split(target)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f"{TEMP_PREFIX}{name}.",
+                               suffix=os.path.splitext(name)[1])
+    try:
+        os.close(fd)
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, _file_mode(target))
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_file(path, mode: str = "w", encoding: str | None = "utf-8", option: str = "path",
+                suffixes=None):
+    """Context manager yielding an open file whose content replaces ``path`` once complete.
+
+    As :func:`atomic_path`, with the file opened in ``mode`` ("w" or "wb"),
+    flushed and synced before the rename.
+    """
+    if mode not in ("w", "wb"):
+        raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
+    with atomic_path(path, option, suffixes) as tmp:
+        with open(tmp, mode, encoding=None if "b" in mode else encoding) as f:
+            yield f
