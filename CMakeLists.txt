@@ -12,7 +12,7 @@ find_package(Threads REQUIRED)
 
 # The C core: eq. 18, the window analysis, the threaded sweep, the period map,
 # shooting and the continuation driver.
-add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
+add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c csrc/hb.c
             csrc/continue.c)
 set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(zener_core PUBLIC csrc)

@@ -113,10 +113,11 @@ static int any_int(rng *r)
 /* ---- the harness's own state: counts, the call being run, the first failure ---- */
 
 enum { F_CHECKS, F_NAMES, F_SOLVE, F_SWEEP, F_SEQUENTIAL, F_SIMULATE, F_SHOOT, F_SHOOT_MANY,
-       F_CONTINUE, N_FAMILIES };
+       F_CONTINUE, F_HB, F_HB_CONTINUE, N_FAMILIES };
 static const char *const FAMILY[N_FAMILIES] = {
     "checks+defaults", "names", "zener_solve", "zener_sweep", "zener_sweep_sequential",
-    "zener_simulate", "zener_shoot", "zener_shoot_many", "zener_continue"};
+    "zener_simulate", "zener_shoot", "zener_shoot_many", "zener_continue",
+    "zener_hb_residual+solve", "zener_hb_continue"};
 
 typedef struct {
     uint64_t seed;
@@ -809,6 +810,122 @@ static void fuzz_continue(rng *r)
     }
 }
 
+/* ---- multi-harmonic balance ---- */
+
+static zener_hb_settings random_hb(rng *r)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    s.H = valid_choice(r, 0.95) ? 1 + below(r, 40) : any_int(r);
+    s.full_basis = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
+    s.samples = valid_choice(r, 0.9) ? (chance(r, 0.5) ? 0 : 4 * (s.H % 64) + 1 + below(r, 50))
+                                      : any_int(r);
+    s.tol = mostly(r, log_uniform(r, 1e-13, 1e-3), 0.05);
+    s.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 12) : SPECIAL_INT[below(r, 3)];
+    s.max_steps = valid_choice(r, 0.97) ? 1 + (long)log_uniform(r, 1.0, (double)PERIOD_STEPS)
+                                        : SPECIAL_LONG[below(r, 5)];
+    if (s.max_steps > PERIOD_STEPS)
+        s.max_steps = PERIOD_STEPS;
+    return s;
+}
+
+static void random_coefficients(rng *r, size_t n, double *v)
+{
+    for (size_t j = 0; j < n; j++)
+        v[j] = valid_choice(r, 0.97) ? (4.0 * uniform(r) - 2.0) / (1.0 + (double)j)
+                                     : any_double(r);
+}
+
+static void describe_hb(const zener_params *p, const zener_hb_settings *s, double W)
+{
+    snprintf(H.inputs, sizeof H.inputs,
+             "params %a %a %a %a; hb H %d full %d samples %d tol %a iter %d steps %ld; W %a",
+             p->N, p->xi0, p->gamma, p->X0, s->H, s->full_basis, s->samples, s->tol,
+             s->max_iter, s->max_steps, W);
+}
+
+static void fuzz_hb(rng *r)
+{
+    const int family = F_HB;
+    const zener_params p = random_params(r);
+    const zener_hb_settings s = random_hb(r);
+    const double W = chance(r, 0.8) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
+    const size_t dim = zener_hb_dim(&s);
+    const int valid = zener_params_check(&p) == ZENER_OK && dim > 0 && zener_omega_check(W);
+    EXPECT((dim > 0) == (zener_hb_settings_check(&s) == ZENER_OK));
+    double v[64], F[64], J[64 * 65], out_v[64];
+    random_coefficients(r, 64, v);
+    describe_hb(&p, &s, W);
+    if (chance(r, 0.5)) {
+        const int rc = zener_hb_residual(&p, &s, W, v, F, chance(r, 0.5) ? J : NULL);
+        H.rc = rc;
+        EXPECT(rc == ZENER_OK || rc == ZENER_BAD_INPUT || rc == ZENER_NO_MEMORY);
+        if (!valid)
+            EXPECT(rc == ZENER_BAD_INPUT);
+        return;
+    }
+    zener_orbit o;
+    const int rc = zener_hb_solve(&p, &s, W, chance(r, 0.02) ? NULL : v, out_v, &o);
+    H.rc = rc;
+    EXPECT(status_valid(rc) && rc == o.status);
+    EXPECT(o.iterations >= 0 && o.steps >= 0);
+    if (!valid)
+        EXPECT(rc == ZENER_BAD_INPUT);
+    if (rc == ZENER_OK) {
+        EXPECT(isfinite(o.X) && isfinite(o.Z) && o.X >= 0.0 && o.Z >= 0.0);
+        EXPECT(o.iterations >= 1 && o.iterations <= s.max_iter && o.residual <= s.tol);
+        EXPECT(o.stable == 0 || o.stable == 1);
+        for (int i = 0; i < 3; i++)
+            EXPECT(!isnan(o.y0[i]) && isfinite(o.mu_re[i]) && isfinite(o.mu_im[i]));
+    } else if (rc != ZENER_NOT_CONVERGED) {
+        EXPECT(isnan(o.X) && isnan(o.Z) && isnan(o.X_h[0]) && isnan(o.mu_re[0]) && o.stable == 0);
+    }
+}
+
+static void fuzz_hb_continue(rng *r)
+{
+    const int family = F_HB_CONTINUE;
+    const zener_params p = random_params(r);
+    zener_hb_settings s = random_hb(r);
+    if (s.H > 15 && chance(r, 0.9))
+        s.H = 1 + s.H % 15;
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = valid_choice(r, 0.9) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
+    cs.Omega_max =
+        valid_choice(r, 0.9) ? cs.Omega_min * log_uniform(r, 1.01, 100.0) : random_omega(r);
+    cs.ds = mostly(r, log_uniform(r, 1e-3, 0.3), 0.03);
+    cs.ds_min = mostly(r, cs.ds / log_uniform(r, 1.0, 64.0), 0.03);
+    cs.ds_max = mostly(r, cs.ds * log_uniform(r, 1.0, 10.0), 0.03);
+    cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 4) : SPECIAL_INT[below(r, 3)];
+    cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
+    const double W = chance(r, 0.8) ? log_uniform(r, cs.Omega_min, cs.Omega_max) : random_omega(r);
+    double v[64];
+    random_coefficients(r, 64, v);
+    zener_branch_point points[BRANCH_POINTS];
+    zener_special_point special[BRANCH_SPECIAL];
+    zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
+                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99};
+    if (b.max_special == 0 && chance(r, 0.5))
+        b.special = NULL;
+    zener_progress pr;
+    zener_progress *progress = random_progress(r, &pr);
+    describe_hb(&p, &s, W);
+    canceller c;
+    canceller_start(r, &c, progress);
+    const int rc = zener_hb_continue(&p, &s, &cs, W, chance(r, 0.02) ? NULL : v, &b, progress);
+    canceller_join(&c);
+    H.rc = rc;
+    EXPECT(status_valid(rc));
+    EXPECT(b.n_points <= b.max_points && b.n_special <= b.max_special);
+    if (rc == ZENER_BAD_INPUT)
+        EXPECT(b.n_points == 0 && b.n_special == 0);
+    if (rc == ZENER_OK)
+        EXPECT(b.n_points >= 1);
+    for (size_t i = 0; i < b.n_points; i++)
+        EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
+}
+
 static void run_one(rng *r, int family)
 {
     switch (family) {
@@ -820,6 +937,8 @@ static void run_one(rng *r, int family)
     case F_SIMULATE: fuzz_simulate(r); break;
     case F_SHOOT: fuzz_shoot(r, 0); break;
     case F_SHOOT_MANY: fuzz_shoot(r, 1); break;
+    case F_HB: fuzz_hb(r); break;
+    case F_HB_CONTINUE: fuzz_hb_continue(r); break;
     default: fuzz_continue(r); break;
     }
 }

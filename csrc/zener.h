@@ -317,4 +317,57 @@ int zener_continue(const zener_params *params, const zener_periodic_settings *se
                    const zener_continuation_settings *continuation, double Omega,
                    const double *y0, zener_branch *branch, zener_progress *progress);
 
+/* ---- Multi-harmonic balance ----
+ *
+ * The periodic orbit of eq. 18 as a truncated Fourier series of z/X0 in
+ *   z/X0 = c_0 + sum_k (a_k cos(k Omega tau) + b_k sin(k Omega tau)),
+ * k = 1, 3, 5, ... <= H (the odd basis, default: the cubic term of eq. 18 maps
+ * odd harmonics to odd ones) or, with full_basis, c_0 and every k = 1 .. H (the
+ * even coefficients then come out zero).  H is the highest harmonic.  The
+ * coefficients, in that order (c_0 first in the full basis, then a_k, b_k for
+ * each k ascending), are the unknowns: zener_hb_dim of them.  The cubic terms
+ * gamma (3 z^2 z' + alpha z^3) = gamma (d/dtau + alpha) z^3 are balanced by
+ * alternating frequency-time: z^3 sampled at M points per period and projected
+ * back, exact (no aliasing) for M >= 4 H + 1.  The balance equation of each
+ * harmonic k is divided by 1 + (k Omega)^3 (and the constant's by alpha), so that
+ * the residual is of the size of the coefficients. */
+typedef struct {
+    int H;             /* highest harmonic (>= 1; the unknowns at most 64) */
+    int full_basis;    /* 0: odd harmonics 1, 3, ... <= H; 1: constant and 1 .. H */
+    int samples;       /* AFT samples per period: 0 chooses 4 H + 1; else 4 H + 1 .. 4096 */
+    double tol;        /* Newton converged once max_i |F_i| <= tol (> 0) */
+    int max_iter;      /* Newton iterations (> 0) */
+    long max_steps;    /* step budget of the stability integration over a period (> 0) */
+} zener_hb_settings;
+
+void zener_hb_settings_default(zener_hb_settings *settings);
+int zener_hb_settings_check(const zener_hb_settings *settings);
+/* Unknowns of these settings (0 if they are not valid). */
+size_t zener_hb_dim(const zener_hb_settings *settings);
+
+/* The scaled balance residual F (zener_hb_dim components) at the coefficients v
+ * and Omega and, unless J is NULL, its analytic Jacobian J (dim x (dim + 1),
+ * row-major, the last column dF/dln Omega).  Returns ZENER_OK or BAD_INPUT. */
+int zener_hb_residual(const zener_params *params, const zener_hb_settings *settings,
+                      double Omega, const double *v, double *F, double *J);
+
+/* The orbit at Omega by Newton iteration from the coefficients guess; the solution's
+ * coefficients go to coefficients_out (zener_hb_dim of them; may be NULL), the orbit
+ * to *out: y0, peaks X and Z of the series on a fine grid (refined by Newton), the
+ * harmonics, and the Floquet multipliers of the variational equations integrated over
+ * a period from y0 (shooting's defaults, zener_periodic_settings_default; out->steps
+ * counts those steps).  out->residual is max |F_i|.  Returns the orbit's status:
+ * ZENER_OK, NOT_CONVERGED, GSL_FAILED (a singular Jacobian, a residual not finite,
+ * or the eigensolver), ESCAPED or MAX_STEPS (the stability integration: the
+ * amplitudes are then NaN too), BAD_INPUT or NO_MEMORY. */
+int zener_hb_solve(const zener_params *params, const zener_hb_settings *settings, double Omega,
+                   const double *coefficients_guess, double *coefficients_out, zener_orbit *out);
+
+/* Trace the branch through the orbit found from (Omega, coefficients_guess) as
+ * zener_continue does, in (coefficients, ln Omega): the same statuses and output. */
+int zener_hb_continue(const zener_params *params, const zener_hb_settings *settings,
+                      const zener_continuation_settings *continuation, double Omega,
+                      const double *coefficients_guess, zener_branch *branch,
+                      zener_progress *progress);
+
 #endif

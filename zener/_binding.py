@@ -259,6 +259,37 @@ def periodic_settings(method, rtol, atol, tol, max_iter, steps_per_period, escap
     return settings, c
 
 
+def _hb_default():
+    return _default("zener_hb_settings", lib.zener_hb_settings_default)
+
+
+HB_DEFAULTS = _hb_default()
+
+
+def hb_settings(H, full_basis, samples, tol, max_iter):
+    """Checked harmonic-balance settings as (dict for the result, filled zener_hb_settings, dim).
+
+    The arguments are those of :func:`zener.hb.solve`; ``samples`` None chooses
+    ``4 H + 1``.
+    """
+    H = c_int("H", H, 1)
+    if not isinstance(full_basis, (bool, np.bool_)):
+        raise ValueError(f"full_basis must be True or False, got {_checks.show(full_basis)}")
+    settings = dict(H=H, full_basis=bool(full_basis),
+                    samples=0 if samples is None else c_int("samples", samples, 4 * H + 1),
+                    tol=_checks.positive("tol", tol), max_iter=c_int("max_iter", max_iter, 1))
+    c = _hb_default()
+    c.H, c.full_basis, c.samples = H, int(settings["full_basis"]), settings["samples"]
+    c.tol, c.max_iter = settings["tol"], settings["max_iter"]
+    dim = int(lib.zener_hb_dim(c))
+    if dim == 0:
+        raise ValueError(f"H = {H} with full_basis = {full_basis} and samples = {samples!r} "
+                         f"are not valid settings (at most 64 unknowns, 4 H + 1 <= samples "
+                         f"<= 4096)")
+    settings["samples"] = settings["samples"] or 4 * H + 1
+    return settings, c, dim
+
+
 def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     """Checked continuation settings as (dict for the result, filled zener_continuation_settings).
 

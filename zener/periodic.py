@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _binding, _checks, hbm
+from . import _binding, _checks, _orbits
 from ._binding import ffi, lib
 from .params import Params
 
@@ -195,21 +195,8 @@ class Branch(_Orbits):
 
 
 def _harmonic_guess(W, p, branch):
-    """``(z, z', z'')`` at ``tau = 0`` (length units) of the HBM solution, NaN where absent.
-
-    ``z = Z cos(Omega tau + phi + theta)`` with ``Z``, ``theta`` from eqs. 21-23
-    and ``phi = atan2(Omega, alpha)`` (Section 3.1); in a one-root region the
-    only root serves as ``"lower"`` and ``"upper"``, ``"middle"`` is absent.
-    """
-    r = hbm.response(W, p)
-    n_roots = r.n_roots
-    column = {"lower": np.zeros_like(n_roots), "middle": np.ones_like(n_roots),
-              "upper": np.maximum(n_roots - 1, 0)}[branch]
-    rows = np.arange(len(W))
-    Z, theta = r.Z[rows, column], r.theta[rows, column]
-    if branch == "middle":
-        Z = np.where(n_roots == 3, Z, np.nan)
-    psi = np.arctan2(W, p.alpha) + theta
+    """``(z, z', z'')`` at ``tau = 0`` (length units) of the HBM solution, NaN where absent."""
+    Z, psi = _orbits.harmonic_start(W, p, branch)
     return np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
 
 
@@ -223,15 +210,6 @@ def _guesses(W, p, branch, y0):
         raise ValueError(f"y0 must be three finite numbers (z, z', z'') or an array of shape "
                          f"({len(W)}, 3), got shape {g.shape}")
     return g, None
-
-
-def _orbit_arrays(rec):
-    """Per-orbit arrays from a structured array of zener_orbit."""
-    return dict(Omega=rec["Omega"].copy(), X=rec["X"].copy(), Z=rec["Z"].copy(),
-                X_h=rec["X_h"].copy(), Z_h=rec["Z_h"].copy(),
-                multipliers=rec["mu_re"] + 1j * rec["mu_im"], stable=rec["stable"] != 0,
-                y0=rec["y0"].copy(), iterations=rec["iterations"].astype(np.int64),
-                residual=rec["residual"].copy())
 
 
 def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd",
@@ -324,7 +302,7 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
         rec[name] = np.nan
     rec["status"] = STATUSES.index("no_branch")
     rec[idx] = _binding.records(orbits, _binding.ORBIT, len(idx))
-    arrays = _orbit_arrays(rec)
+    arrays = _orbits.orbit_arrays(rec)
     arrays["Omega"] = W
     return PeriodicResult(**arrays, steps=rec["steps"].astype(np.int64),
                           status=_binding.status_names(rec["status"], STATUSES[-1:]),
@@ -392,13 +370,7 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
     p = _checks.params(p)
     cont, c_cont = _binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
                                                   max_turn)
-    lo, hi = cont["Omega_range"]
-    if Omega_start is None:
-        W0 = lo if direction == "up" else hi
-    else:
-        W0 = _binding.frequency("Omega_start", Omega_start)
-    if not lo <= W0 <= hi:
-        raise ValueError(f"Omega_start must lie in Omega_range {Omega_range!r}, got {W0!r}")
+    W0 = _orbits.start_frequency(cont, Omega_start, direction)
     max_points = _checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     max_special = _checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings, c_settings = _binding.periodic_settings(method, rtol, atol, tol, max_iter,
@@ -417,14 +389,6 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
                       max_points, progress, cancel, "continuation")
     wall = time.perf_counter() - start_time
 
-    pts = _binding.records(points, _binding.BRANCH_POINT, c_branch.n_points)
-    sp = _binding.records(special, _binding.SPECIAL_POINT, c_branch.n_special)
-    specials = SpecialPoints(
-        kind=np.array(SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
-        index=sp["index"].astype(np.int64), located=sp["located"] != 0, s=sp["s"].copy(),
-        Omega=sp["Omega"].copy(), X=sp["X"].copy(), Z=sp["Z"].copy(),
-        mu=sp["mu_re"] + 1j * sp["mu_im"])
-    return Branch(**_orbit_arrays(pts["orbit"]), s=pts["s"].copy(),
-                  dOmega_ds=pts["dOmega_ds"].copy(), special=specials,
-                  status=str(_binding.status_names(rc)), params=p, settings=settings,
+    fields, specials = _orbits.branch_arrays(c_branch, points, special, rc)
+    return Branch(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
                   wall_time=wall)

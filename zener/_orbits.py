@@ -1,0 +1,70 @@
+"""What the periodic-orbit modules share (:mod:`zener.periodic`, :mod:`zener.hb`).
+
+The single-harmonic start of a branch and the conversion of the C core's orbit
+and branch records into NumPy arrays.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _binding, hbm
+
+__all__ = ["harmonic_start", "orbit_arrays", "special_arrays", "start_frequency", "branch_arrays"]
+
+
+def harmonic_start(W, p, branch):
+    """``(Z, psi)`` of the HBM solution ``z = Z cos(Omega tau + psi)``, NaN where absent.
+
+    ``Z`` (length) and ``theta`` from eqs. 21-23, ``psi = phi + theta`` with
+    ``phi = atan2(Omega, alpha)`` (Section 3.1); in a one-root region the only
+    root serves as ``"lower"`` and ``"upper"``, ``"middle"`` is absent.
+    """
+    r = hbm.response(W, p)
+    n_roots = r.n_roots
+    column = {"lower": np.zeros_like(n_roots), "middle": np.ones_like(n_roots),
+              "upper": np.maximum(n_roots - 1, 0)}[branch]
+    rows = np.arange(len(W))
+    Z, theta = r.Z[rows, column], r.theta[rows, column]
+    if branch == "middle":
+        Z = np.where(n_roots == 3, Z, np.nan)
+    return Z, np.arctan2(W, p.alpha) + theta
+
+
+def orbit_arrays(rec):
+    """Per-orbit arrays from a structured array of zener_orbit."""
+    return dict(Omega=rec["Omega"].copy(), X=rec["X"].copy(), Z=rec["Z"].copy(),
+                X_h=rec["X_h"].copy(), Z_h=rec["Z_h"].copy(),
+                multipliers=rec["mu_re"] + 1j * rec["mu_im"], stable=rec["stable"] != 0,
+                y0=rec["y0"].copy(), iterations=rec["iterations"].astype(np.int64),
+                residual=rec["residual"].copy())
+
+
+def special_arrays(sp):
+    """The fields of :class:`zener.periodic.SpecialPoints` from zener_special_point records."""
+    return dict(kind=np.array(_binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
+                index=sp["index"].astype(np.int64), located=sp["located"] != 0,
+                s=sp["s"].copy(), Omega=sp["Omega"].copy(), X=sp["X"].copy(),
+                Z=sp["Z"].copy(), mu=sp["mu_re"] + 1j * sp["mu_im"])
+
+
+def start_frequency(cont: dict, Omega_start, direction: str) -> float:
+    """The first point's frequency of a continuation: ``Omega_start``, or the end of
+    the checked range ``cont["Omega_range"]`` the trace starts from."""
+    lo, hi = cont["Omega_range"]
+    if Omega_start is None:
+        return lo if direction == "up" else hi
+    W0 = _binding.frequency("Omega_start", Omega_start)
+    if not lo <= W0 <= hi:
+        raise ValueError(f"Omega_start must lie in Omega_range {cont['Omega_range']!r}, "
+                         f"got {W0!r}")
+    return W0
+
+
+def branch_arrays(c_branch, points, special, rc) -> tuple[dict, dict]:
+    """(fields of :class:`zener.periodic.Branch` but ``special``, fields of its
+    ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``."""
+    pts = _binding.records(points, _binding.BRANCH_POINT, c_branch.n_points)
+    sp = _binding.records(special, _binding.SPECIAL_POINT, c_branch.n_special)
+    fields = dict(orbit_arrays(pts["orbit"]), s=pts["s"].copy(),
+                  dOmega_ds=pts["dOmega_ds"].copy(), status=str(_binding.status_names(rc)))
+    return fields, special_arrays(sp)
