@@ -59,9 +59,12 @@ const char *zener_special_name(int kind)
     return (kind >= 0 && kind < N_SPECIALS) ? SPECIAL_NAMES[kind] : "unknown";
 }
 
-int zener_continue_check(const zener_continuation_settings *cs, const zener_branch *b)
+int zener_branch_open(const zener_continuation_settings *cs, zener_branch *b)
 {
-    if (zener_continuation_settings_check(cs) != ZENER_OK || b == NULL || b->max_points < 1 ||
+    if (b == NULL)
+        return ZENER_BAD_INPUT;
+    b->n_points = b->n_special = 0;
+    if (zener_continuation_settings_check(cs) != ZENER_OK || b->max_points < 1 ||
         b->points == NULL || (b->max_special > 0 && b->special == NULL))
         return ZENER_BAD_INPUT;
     return ZENER_OK;
@@ -381,10 +384,7 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
 int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
                 zener_branch *branch, zener_progress *progress)
 {
-    if (branch == NULL)
-        return ZENER_BAD_INPUT;
-    branch->n_points = branch->n_special = 0;
-    if (zener_continue_check(cs, branch) != ZENER_OK || r == NULL || r->type == NULL ||
+    if (zener_branch_open(cs, branch) != ZENER_OK || r == NULL || r->type == NULL ||
         r->dim < 1 || r->dim > ZENER_CONTINUE_MAX_DIM || !(r->tol > 0.0) || r->max_iter <= 0 ||
         u0 == NULL)
         return ZENER_BAD_INPUT;

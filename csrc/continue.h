@@ -39,8 +39,10 @@ typedef struct {
     int max_iter;       /* corrector iterations for the first point, at fixed Omega (> 0) */
 } zener_residual;
 
-/* ZENER_OK if the settings and the branch's buffers are valid, else ZENER_BAD_INPUT. */
-int zener_continue_check(const zener_continuation_settings *cs, const zener_branch *branch);
+/* The start of every trace: empties branch (no points, no special points; branch may
+ * be NULL) and returns ZENER_OK if the settings and the branch's buffers are valid,
+ * else ZENER_BAD_INPUT. */
+int zener_branch_open(const zener_continuation_settings *cs, zener_branch *branch);
 
 /* Trace the branch of r through the point corrected from u0 at fixed Omega
  * (dim + 1 components, ln Omega last, inside the range of cs), as zener_continue

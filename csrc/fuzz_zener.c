@@ -733,6 +733,21 @@ static void fuzz_shoot(rng *r, int many)
     }
 }
 
+/* What every trace's output must satisfy, whichever residual it continued:
+ * a valid status, counts within the buffers, nothing on bad input, at least the
+ * first point when ok, full buffers when full. */
+static void expect_branch(int family, int rc, const zener_branch *b)
+{
+    EXPECT(status_valid(rc));
+    EXPECT(b->n_points <= b->max_points && b->n_special <= b->max_special);
+    if (rc == ZENER_BAD_INPUT)
+        EXPECT(b->n_points == 0 && b->n_special == 0);
+    if (rc == ZENER_FULL)
+        EXPECT(b->n_points == b->max_points);
+    if (rc == ZENER_OK)
+        EXPECT(b->n_points >= 1);
+}
+
 static void fuzz_continue(rng *r)
 {
     const int family = F_CONTINUE;
@@ -786,14 +801,7 @@ static void fuzz_continue(rng *r)
     const int rc = zener_continue(&p, &s, &cs, W, chance(r, 0.02) ? NULL : y, &b, progress);
     canceller_join(&c);
     H.rc = rc;
-    EXPECT(status_valid(rc));
-    EXPECT(b.n_points <= b.max_points && b.n_special <= b.max_special);
-    if (rc == ZENER_BAD_INPUT)
-        EXPECT(b.n_points == 0 && b.n_special == 0);
-    if (rc == ZENER_FULL)
-        EXPECT(b.n_points == b.max_points);
-    if (rc == ZENER_OK)
-        EXPECT(b.n_points >= 1);
+    expect_branch(family, rc, &b);
     if (progress != NULL && rc != ZENER_BAD_INPUT)
         EXPECT(progress->done == (long)b.n_points);
     if (preset)
@@ -916,12 +924,7 @@ static void fuzz_hb_continue(rng *r)
     const int rc = zener_hb_continue(&p, &s, &cs, W, chance(r, 0.02) ? NULL : v, &b, progress);
     canceller_join(&c);
     H.rc = rc;
-    EXPECT(status_valid(rc));
-    EXPECT(b.n_points <= b.max_points && b.n_special <= b.max_special);
-    if (rc == ZENER_BAD_INPUT)
-        EXPECT(b.n_points == 0 && b.n_special == 0);
-    if (rc == ZENER_OK)
-        EXPECT(b.n_points >= 1);
+    expect_branch(family, rc, &b);
     for (size_t i = 0; i < b.n_points; i++)
         EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
 }

@@ -421,10 +421,7 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
                       const zener_continuation_settings *cs, double W, const double *guess,
                       zener_branch *branch, zener_progress *progress)
 {
-    if (branch == NULL)
-        return ZENER_BAD_INPUT;
-    branch->n_points = branch->n_special = 0;
-    if (inputs_check(p, s, W, guess) != ZENER_OK || zener_continue_check(cs, branch) != ZENER_OK ||
+    if (zener_branch_open(cs, branch) != ZENER_OK || inputs_check(p, s, W, guess) != ZENER_OK ||
         !(W >= cs->Omega_min && W <= cs->Omega_max))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();

@@ -189,11 +189,8 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
                    const zener_continuation_settings *cs, double Omega, const double *y0,
                    zener_branch *branch, zener_progress *progress)
 {
-    if (branch == NULL)
-        return ZENER_BAD_INPUT;
-    branch->n_points = branch->n_special = 0;
-    if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK ||
-        zener_continue_check(cs, branch) != ZENER_OK ||
+    if (zener_branch_open(cs, branch) != ZENER_OK || zener_params_check(p) != ZENER_OK ||
+        zener_periodic_settings_check(s) != ZENER_OK ||
         !(zener_omega_check(Omega) && Omega >= cs->Omega_min && Omega <= cs->Omega_max) ||
         y0 == NULL ||
         !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
