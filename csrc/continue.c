@@ -145,10 +145,13 @@ static int tangent(tracer *tr, const double *t_old, double *t)
     return ZENER_OK;
 }
 
-/* The branch point of the last evaluation, node being its place on the branch. */
+/* Branch point k from the last evaluation, node being its place on the branch. */
 static int point_fill(tracer *tr, const branch_node *node, int iterations, long steps,
-                      zener_branch_point *out)
+                      zener_branch *br, size_t k)
 {
+    zener_branch_point *out = &br->points[k];
+    if (br->unknowns != NULL)
+        memcpy(&br->unknowns[k * tr->r->dim], tr->u, tr->r->dim * sizeof tr->u[0]);
     const int rc = tr->r->type->orbit(tr->r->state, &out->orbit);
     out->orbit.iterations = iterations;
     out->orbit.residual = tr->norm;
@@ -316,7 +319,7 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
         return rc;
     memcpy(node.u, tr->u, n * sizeof tr->u[0]);
     node.s = 0.0;
-    if (point_fill(tr, &node, iterations, steps, &br->points[0]) != ZENER_OK)
+    if (point_fill(tr, &node, iterations, steps, br, 0) != ZENER_OK)
         return ZENER_GSL_FAILED;
     br->n_points = 1;
 
@@ -365,7 +368,7 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
         memcpy(next.u, tr->u, n * sizeof tr->u[0]);
         next.s = node.s + step;
         const size_t k = br->n_points;
-        if (point_fill(tr, &next, iterations, steps, &br->points[k]) != ZENER_OK)
+        if (point_fill(tr, &next, iterations, steps, br, k) != ZENER_OK)
             return ZENER_GSL_FAILED;
         br->n_points = k + 1;
         detect_special(tr, &node, &next, step, br, k, &br->points[k].orbit.steps);

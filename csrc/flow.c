@@ -111,12 +111,11 @@ zener_flow *zener_flow_alloc(const zener_periodic_settings *s, size_t dim)
         return NULL;
     f->control_Omega = NAN;
     f->ws = zener_workspace_alloc(s->method, dim, s->atol, s->rtol);
-    f->eigen = gsl_eigen_nonsymm_alloc(3);
+    f->eigen = zener_multipliers_alloc();
     if (f->ws == NULL || f->eigen == NULL) {
         zener_flow_free(f);
         return NULL;
     }
-    gsl_eigen_nonsymm_params(0, 1, f->eigen);  /* balance: the multipliers span many decades */
     return f;
 }
 
@@ -212,14 +211,22 @@ double zener_flow_residual(const double r[3], const double y[3], const zener_flo
     return norm;
 }
 
-/* Floquet multipliers of the monodromy M, sorted by modulus, descending. */
-static int multipliers(zener_flow *f, const double M[9], double re[3], double im[3])
+gsl_eigen_nonsymm_workspace *zener_multipliers_alloc(void)
+{
+    gsl_eigen_nonsymm_workspace *w = gsl_eigen_nonsymm_alloc(3);
+    if (w != NULL)
+        gsl_eigen_nonsymm_params(0, 1, w);  /* balance: the multipliers span many decades */
+    return w;
+}
+
+int zener_multipliers(gsl_eigen_nonsymm_workspace *eigen, const double M[9], double re[3],
+                      double im[3])
 {
     double A[9], ev[6];
     memcpy(A, M, sizeof A);
     gsl_matrix_view Av = gsl_matrix_view_array(A, 3, 3);
     gsl_vector_complex_view ev_v = gsl_vector_complex_view_array(ev, 3);
-    if (gsl_eigen_nonsymm(&Av.matrix, &ev_v.vector, f->eigen) != GSL_SUCCESS)
+    if (gsl_eigen_nonsymm(&Av.matrix, &ev_v.vector, eigen) != GSL_SUCCESS)
         return ZENER_GSL_FAILED;
     int order[3] = {0, 1, 2};
     for (int i = 1; i < 3; i++)
@@ -264,7 +271,7 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
         for (int i = 0; i < 3; i++)
             out->y0[i] = X0 * y[i];
     }
-    if (multipliers(f, pm->M, out->mu_re, out->mu_im) != ZENER_OK)
+    if (zener_multipliers(f->eigen, pm->M, out->mu_re, out->mu_im) != ZENER_OK)
         return ZENER_GSL_FAILED;  /* the amplitudes stay NaN */
     const zener_orbit_stats *st = &pm->stats;
     out->X = st->X;

@@ -56,6 +56,13 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
 /* The Newton residual max_i |r_i| / (scale_i + |y_i|) of r = phi_T(y) - y. */
 double zener_flow_residual(const double r[3], const double y[3], const zener_flow_model *fm);
 
+/* The eigensolver of zener_multipliers (free with gsl_eigen_nonsymm_free). */
+gsl_eigen_nonsymm_workspace *zener_multipliers_alloc(void);
+/* Floquet multipliers: the eigenvalues of the 3 x 3 monodromy M (row-major), |mu|
+ * descending.  Returns ZENER_OK or GSL_FAILED. */
+int zener_multipliers(gsl_eigen_nonsymm_workspace *eigen, const double M[9], double re[3],
+                      double im[3]);
+
 /* An orbit with no results yet: NaN, no iterations or steps, the status given. */
 void zener_orbit_clear(zener_orbit *out, double Omega, int status);
 /* The orbit through y (integrator coordinates) from its period map: start, peaks,

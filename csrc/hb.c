@@ -1,6 +1,6 @@
 /* hb.c: multi-harmonic balance of eq. 18 (alternating frequency-time), its
  * analytic Jacobian, Newton at one frequency, Floquet multipliers of the
- * balanced orbit, and harmonic balance as a residual of the continuation
+ * balanced orbit (its variational equations), and harmonic balance as a residual of the continuation
  * driver (zener_hb_continue).  The form and units are zener_jerk's (model.h):
  * lengths in units of X0, relative coordinates z = x - x0,
  *   z''' + alpha z'' + (N+1) z' + alpha z + g (d/dtau + alpha) z^3
@@ -10,12 +10,22 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "hb.h"
 
 /* Fine grid of the peak search, points per highest harmonic (then Newton on z' = 0). */
 #define PEAK_GRID_PER_HARMONIC 32
 #define PEAK_GRID_MIN 256
 #define PEAK_NEWTON 8
+/* The variational equations take at least this many steps (bounded work between cancel checks). */
+#define STABILITY_STEPS_MIN 8
+/* Their tolerance (rtol and atol of the scaled control): the multipliers then agree
+ * with Hill's method to 1e-10 on Fig. 18 (a) (tests/test_hb.py), at 3/4 of the steps of
+ * shooting's 1e-10. */
+#define STABILITY_TOL 1e-9
+/* The monodromy (9 components) and the forcing's oscillator (2). */
+#define VARIATIONAL_DIM 11
 
 void zener_hb_settings_default(zener_hb_settings *s)
 {
@@ -64,8 +74,25 @@ void zener_hb_free(zener_hb *h)
     free(h->d);
     free(h->Q);
     free(h->dQ);
-    zener_flow_free(h->flow);
+    free(h->B_grid);
+    free(h->cos_grid);
+    free(h->z_grid);
+    free(h->x_grid);
+    zener_workspace_free(h->ws);
+    gsl_eigen_nonsymm_free(h->eigen);
     free(h);
+}
+
+/* The basis at n points per period into B (n x dim, row-major). */
+static void tabulate(const zener_hb *h, size_t n, double *B)
+{
+    for (size_t m = 0; m < n; m++) {
+        const double theta = 2.0 * M_PI * (double)m / (double)n;
+        for (size_t j = 0; j < h->dim; j++)
+            B[m * h->dim + j] = (h->k[j] == 0) ? 1.0
+                                : h->is_sin[j] ? sin(h->k[j] * theta)
+                                               : cos(h->k[j] * theta);
+    }
 }
 
 zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int samples,
@@ -82,9 +109,10 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
     h->full_basis = full_basis;
     h->M = samples;
     h->dim = dim;
-    zener_periodic_settings_default(&h->ps);
-    h->ps.max_steps = max_steps;
-    zener_model_init(&h->m, p, 1.0, ZENER_RELATIVE, h->ps.escape_factor);
+    zener_periodic_settings ps;  /* shooting's integrator */
+    zener_periodic_settings_default(&ps);
+    h->max_steps = max_steps;
+    zener_model_init(&h->m, p, 1.0, ZENER_RELATIVE, ps.escape_factor);
     h->k = malloc(dim * sizeof *h->k);
     h->is_sin = malloc(dim * sizeof *h->is_sin);
     h->B = malloc(M * dim * sizeof *h->B);
@@ -92,8 +120,17 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
     h->d = malloc(M * sizeof *h->d);
     h->Q = malloc(dim * sizeof *h->Q);
     h->dQ = malloc(dim * dim * sizeof *h->dQ);
-    h->flow = zener_flow_alloc(&h->ps, ZENER_DIM_MONODROMY);
-    if (!h->k || !h->is_sin || !h->B || !h->z || !h->d || !h->Q || !h->dQ || !h->flow) {
+    h->n_grid = (PEAK_GRID_PER_HARMONIC * H > PEAK_GRID_MIN) ? PEAK_GRID_PER_HARMONIC * H
+                                                              : PEAK_GRID_MIN;
+    const size_t n = (size_t)h->n_grid;
+    h->B_grid = malloc(n * dim * sizeof *h->B_grid);
+    h->cos_grid = malloc(n * sizeof *h->cos_grid);
+    h->z_grid = malloc(n * sizeof *h->z_grid);
+    h->x_grid = malloc(n * sizeof *h->x_grid);
+    h->ws = zener_workspace_alloc(ps.method, VARIATIONAL_DIM, STABILITY_TOL, STABILITY_TOL);
+    h->eigen = zener_multipliers_alloc();
+    if (!h->k || !h->is_sin || !h->B || !h->z || !h->d || !h->Q || !h->dQ || !h->B_grid ||
+        !h->cos_grid || !h->z_grid || !h->x_grid || !h->ws || !h->eigen) {
         zener_hb_free(h);
         return NULL;
     }
@@ -108,13 +145,10 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
         h->k[j] = k;
         h->is_sin[j++] = 1;
     }
-    for (size_t m = 0; m < M; m++) {
-        const double theta = 2.0 * M_PI * (double)m / (double)M;
-        for (j = 0; j < dim; j++)
-            h->B[m * dim + j] = (h->k[j] == 0) ? 1.0
-                                : h->is_sin[j] ? sin(h->k[j] * theta)
-                                               : cos(h->k[j] * theta);
-    }
+    tabulate(h, M, h->B);
+    tabulate(h, (size_t)h->n_grid, h->B_grid);
+    for (int i = 0; i < h->n_grid; i++)
+        h->cos_grid[i] = cos(2.0 * M_PI * i / h->n_grid);
     return h;
 }
 
@@ -202,35 +236,40 @@ double zener_hb_evaluate(zener_hb *h, double W, const double *v, double *F, doub
 }
 
 /* The series f(theta) = sum_k c[k] cos(k theta) + s[k] sin(k theta), k = 0 .. H, and
- * its derivatives d^n f / dtheta^n for n = 0, 1, 2 at theta. */
+ * its derivatives d^n f / dtheta^n for n = 0, 1, 2 at theta (cos and sin of k theta by
+ * rotation from one sincos: the error grows as k eps, far below the tolerances). */
 static void series(const double *c, const double *s, int H, double theta, double f[3])
 {
+    const double c1 = cos(theta), s1 = sin(theta);
+    double ck = 1.0, sk = 0.0;
     f[0] = f[1] = f[2] = 0.0;
     for (int k = 0; k <= H; k++) {
-        const double ck = cos(k * theta), sk = sin(k * theta);
-        f[0] += c[k] * ck + s[k] * sk;
+        const double even = c[k] * ck + s[k] * sk;
+        f[0] += even;
         f[1] += k * (s[k] * ck - c[k] * sk);
-        f[2] -= (double)k * k * (c[k] * ck + s[k] * sk);
+        f[2] -= (double)k * k * even;
+        const double c_next = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = c_next;
     }
 }
 
-/* Peak |f| of the series over a period: a fine grid, then Newton on f' = 0 from the
- * grid's largest and smallest values (kept only if they improve on the grid). */
-static double series_peak(const double *c, const double *s, int H)
+/* Peak |f| of the series over a period: the largest |f| on the grid of h->n_grid
+ * points (f_grid), then Newton on f' = 0 from the grid's largest and smallest values
+ * (kept only if they improve on the grid). */
+static double series_peak(const zener_hb *h, const double *c, const double *s,
+                          const double *f_grid)
 {
-    const int n = (PEAK_GRID_PER_HARMONIC * H > PEAK_GRID_MIN) ? PEAK_GRID_PER_HARMONIC * H
-                                                                : PEAK_GRID_MIN;
+    const int n = h->n_grid, H = h->H;
     double f[3], th_max = 0.0, th_min = 0.0, f_max = -INFINITY, f_min = INFINITY;
     for (int i = 0; i < n; i++) {
-        const double th = 2.0 * M_PI * i / n;
-        series(c, s, H, th, f);
-        if (f[0] > f_max) {
-            f_max = f[0];
-            th_max = th;
+        if (f_grid[i] > f_max) {
+            f_max = f_grid[i];
+            th_max = 2.0 * M_PI * i / n;
         }
-        if (f[0] < f_min) {
-            f_min = f[0];
-            th_min = th;
+        if (f_grid[i] < f_min) {
+            f_min = f_grid[i];
+            th_min = 2.0 * M_PI * i / n;
         }
     }
     double peak = fmax(fabs(f_max), fabs(f_min));
@@ -253,48 +292,132 @@ static double series_peak(const double *c, const double *s, int H)
     return peak;
 }
 
+/* z/X0 (f[0]) and dz/dtheta (f[1]) of the balanced orbit at the angle whose cosine
+ * and sine are c1, s1, summed over its unknowns only (every other harmonic in the
+ * odd basis, by rotation). */
+static void orbit_z(const zener_hb *h, double c1, double s1, double f[2])
+{
+    const int step = h->full_basis ? 1 : 2;
+    const double cs = step == 1 ? c1 : c1 * c1 - s1 * s1, ss = step == 1 ? s1 : 2.0 * s1 * c1;
+    double ck = c1, sk = s1;  /* harmonic 1 */
+    f[0] = h->full_basis ? h->zc[0] : 0.0;
+    f[1] = 0.0;
+    for (int k = 1; k <= h->H; k += step) {
+        f[0] += h->zc[k] * ck + h->zs[k] * sk;
+        f[1] += k * (h->zs[k] * ck - h->zc[k] * sk);
+        const double c_next = ck * cs - sk * ss;
+        sk = sk * cs + ck * ss;
+        ck = c_next;
+    }
+}
+
+/* The variational equations of eq. 18 along the balanced orbit, Phi' = A(tau) Phi with
+ * Phi row-major in y[0..8] and A's rows (0 1 0), (0 0 1), (j0 j1 j2) at the orbit's
+ * z, z'.  y[9], y[10] carry (cos, sin)(Omega tau) as the oscillator c' = -Omega s,
+ * s' = Omega c, so that no stage needs a sincos (as in flow.c). */
+static int rhs_variational(double t, const double y[], double f[], void *data)
+{
+    const zener_hb *h = data;
+    const double W = h->m.Omega;
+    double zf[2], j[3];
+    (void)t;
+    orbit_z(h, y[9], y[10], zf);
+    zener_jerk_gradient(&h->m, zf[0], W * zf[1], j);
+    for (int k = 0; k < 3; k++) {
+        f[k] = y[3 + k];
+        f[3 + k] = y[6 + k];
+        f[6 + k] = j[0] * y[k] + j[1] * y[3 + k] + j[2] * y[6 + k];
+    }
+    f[9] = -W * y[10];
+    f[10] = W * y[9];
+    return GSL_SUCCESS;
+}
+
+/* Floquet multipliers of the orbit in h->zc, h->zs at h->m.Omega.  Odd harmonics
+ * only make z(tau + T/2) = -z(tau), so A has period T/2 and the monodromy is
+ * Phi(T/2)^2: half a period is integrated and its multipliers squared. */
+static int hb_multipliers(zener_hb *h, zener_orbit *out)
+{
+    const double W = h->m.Omega, T = 2.0 * M_PI / W, P = h->full_basis ? T : 0.5 * T;
+    const double base = fmax(1.0, W);  /* entry ij of Phi scales as base^(i - j) */
+    double scale[VARIATIONAL_DIM] = {[9] = 1.0, [10] = 1.0};
+    double y[VARIATIONAL_DIM] = {[0] = 1.0, [4] = 1.0, [8] = 1.0, [9] = 1.0};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            scale[3 * i + j] = pow(base, i - j);
+    if (zener_workspace_scale(h->ws, scale) != ZENER_OK)
+        return ZENER_NO_MEMORY;
+    gsl_odeiv2_system sys = {rhs_variational, NULL, VARIATIONAL_DIM, h};
+    gsl_odeiv2_step_reset(h->ws->step);
+    gsl_odeiv2_evolve_reset(h->ws->evolve);
+    const double h_max = P / STABILITY_STEPS_MIN;
+    double t = 0.0, dt = h_max;
+    while (t < P) {
+        if (out->steps >= h->max_steps)
+            return ZENER_MAX_STEPS;
+        if (zener_cancelled(h->progress))
+            return ZENER_CANCELLED;
+        dt = fmin(dt, h_max);
+        if (gsl_odeiv2_evolve_apply(h->ws->evolve, h->ws->control, h->ws->step, &sys, &t, P,
+                                    &dt, y) != GSL_SUCCESS)
+            return ZENER_GSL_FAILED;
+        out->steps++;
+        for (int i = 0; i < VARIATIONAL_DIM; i++)
+            if (!isfinite(y[i]))
+                return ZENER_GSL_FAILED;
+    }
+    double re[3], im[3];
+    if (zener_multipliers(h->eigen, y, re, im) != ZENER_OK)
+        return ZENER_GSL_FAILED;
+    for (int i = 0; i < 3; i++) {  /* mu = nu^2 over half a period; the order is kept */
+        out->mu_re[i] = h->full_basis ? re[i] : re[i] * re[i] - im[i] * im[i];
+        out->mu_im[i] = h->full_basis ? im[i] : 2.0 * re[i] * im[i];
+    }
+    out->stable = (hypot(out->mu_re[0], out->mu_im[0]) < 1.0);
+    return ZENER_OK;
+}
+
 int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
 {
     zener_orbit_clear(out, W, ZENER_OK);
+    h->m.Omega = W;
     const double X0 = h->p->X0;
-    double zc[2 * ZENER_CONTINUE_MAX_DIM + 1] = {0.0}, zs[2 * ZENER_CONTINUE_MAX_DIM + 1] = {0.0};
-    double xc[2 * ZENER_CONTINUE_MAX_DIM + 1], xs[2 * ZENER_CONTINUE_MAX_DIM + 1];
+    double xc[ZENER_HB_MAX_HARMONIC + 1], xs[ZENER_HB_MAX_HARMONIC + 1];
+    memset(h->zc, 0, sizeof h->zc);
+    memset(h->zs, 0, sizeof h->zs);
     for (size_t j = 0; j < h->dim; j++) {
         if (h->is_sin[j])
-            zs[h->k[j]] = v[j];
+            h->zs[h->k[j]] = v[j];
         else
-            zc[h->k[j]] = v[j];
+            h->zc[h->k[j]] = v[j];
     }
-    memcpy(xc, zc, sizeof xc);
-    memcpy(xs, zs, sizeof xs);
+    memcpy(xc, h->zc, sizeof xc);
+    memcpy(xs, h->zs, sizeof xs);
     xc[1] += 1.0;  /* x = z + x0, x0 = cos(Omega tau) in units of X0 */
     double f[3];
-    series(zc, zs, h->H, 0.0, f);
+    series(h->zc, h->zs, h->H, 0.0, f);
     const double y0[3] = {X0 * f[0], X0 * W * f[1], X0 * W * W * f[2]};
-    out->Z = series_peak(zc, zs, h->H);
-    out->X = series_peak(xc, xs, h->H);
+    const int rc = hb_multipliers(h, out);
+    if (rc != ZENER_OK)
+        return rc;
+    /* z/X0 on the peak grid from the basis table; x/X0 = z/X0 + cos(theta) */
+    const size_t dim = h->dim;
+    for (int i = 0; i < h->n_grid; i++) {
+        const double *b = &h->B_grid[(size_t)i * dim];
+        double z = 0.0;
+        for (size_t j = 0; j < dim; j++)
+            z += b[j] * v[j];
+        h->z_grid[i] = z;
+        h->x_grid[i] = z + h->cos_grid[i];
+    }
+    out->Z = series_peak(h, h->zc, h->zs, h->z_grid);
+    out->X = series_peak(h, xc, xs, h->x_grid);
     for (int k = 1; k <= ZENER_N_HARMONICS; k++) {
-        out->Z_h[k - 1] = (k <= h->H) ? hypot(zc[k], zs[k]) : 0.0;
+        out->Z_h[k - 1] = (k <= h->H) ? hypot(h->zc[k], h->zs[k]) : 0.0;
         out->X_h[k - 1] = (k <= h->H) ? hypot(xc[k], xs[k]) : (k == 1 ? 1.0 : 0.0);
     }
-    /* Floquet multipliers: the variational equations over one period from y0 */
-    zener_flow_model fm;
-    zener_flow_model_init(&fm, h->p, &h->ps, W, ZENER_DIM_MONODROMY);
-    double y[3];
-    zener_initial_state(&fm.m, y0, X0, y);
-    zener_period_map pm;
-    int rc = zener_flow_period(h->flow, &fm, &h->ps, y, &pm);
-    out->steps = pm.steps;
-    if (rc == ZENER_OK) {
-        zener_orbit o;
-        zener_orbit_clear(&o, W, ZENER_OK);
-        rc = zener_orbit_fill(h->flow, &fm, X0, y, &pm, &o);
-        memcpy(out->mu_re, o.mu_re, sizeof o.mu_re);
-        memcpy(out->mu_im, o.mu_im, sizeof o.mu_im);
-        out->stable = o.stable;
-    }
     memcpy(out->y0, y0, sizeof y0);
-    return rc;
+    return ZENER_OK;
 }
 
 /* Newton at fixed Omega from v (overwritten with the last iterate). */
@@ -336,7 +459,7 @@ static int hb_newton(zener_hb *h, const zener_hb_settings *s, double W, double *
     if (rc != ZENER_OK) {  /* no orbit: the balance, or its stability integration, failed */
         const long steps = out->steps;
         zener_orbit_clear(out, W, rc);
-        out->steps = (rc == ZENER_MAX_STEPS || rc == ZENER_ESCAPED) ? steps : 0;
+        out->steps = (rc == ZENER_MAX_STEPS) ? steps : 0;
         status = rc;
     }
     out->iterations = iterations;
@@ -428,7 +551,7 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
     zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, samples_of(s), s->max_steps);
     if (h == NULL)
         return ZENER_NO_MEMORY;
-    h->flow->progress = progress;
+    h->progress = progress;
     const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter};
     double u0[ZENER_CONTINUE_MAX_DIM + 1];
     memcpy(u0, guess, h->dim * sizeof *u0);

@@ -7,6 +7,8 @@
 
 /* Largest samples per period zener_hb_settings takes (bounded work per evaluation). */
 #define ZENER_HB_MAX_SAMPLES 4096
+/* Highest harmonic of any basis within ZENER_CONTINUE_MAX_DIM unknowns. */
+#define ZENER_HB_MAX_HARMONIC (2 * ZENER_CONTINUE_MAX_DIM)
 
 /* One harmonic-balance problem: the basis tabulated at the AFT samples. */
 typedef struct {
@@ -19,9 +21,17 @@ typedef struct {
     double *B;              /* basis at the samples, M x dim, row-major */
     double *z, *d;          /* z and 3 z^2 at the samples */
     double *Q, *dQ;         /* projection of z^3 (dim) and its Jacobian (dim x dim) */
+    int n_grid;             /* points per period of the peak search */
+    double *B_grid;         /* the basis there, n_grid x dim */
+    double *cos_grid;       /* cos(theta) there (the base motion x0/X0) */
+    double *z_grid, *x_grid;  /* z/X0 and x/X0 there */
     double v[ZENER_CONTINUE_MAX_DIM];  /* the last evaluated point */
-    zener_flow *flow;       /* for the Floquet multipliers */
-    zener_periodic_settings ps;
+    /* The orbit's z/X0 by harmonic (cosine, sine), for the variational equations */
+    double zc[ZENER_HB_MAX_HARMONIC + 1], zs[ZENER_HB_MAX_HARMONIC + 1];
+    zener_workspace *ws;    /* the variational equations */
+    gsl_eigen_nonsymm_workspace *eigen;
+    long max_steps;         /* their step budget */
+    const zener_progress *progress;  /* the caller's cancel flag (NULL: none) */
 } zener_hb;
 
 /* samples: the AFT samples per period, >= 1 here (the public settings insist on
@@ -33,7 +43,8 @@ void zener_hb_free(zener_hb *h);
 /* F (dim) and, unless J is NULL, J (dim x (dim + 1), the last column d/dln Omega) at
  * (v, Omega); returns max |F_i|. */
 double zener_hb_evaluate(zener_hb *h, double Omega, const double *v, double *F, double *J);
-/* The orbit of coefficients v at Omega (multipliers by the variational flow). */
+/* The orbit of coefficients v at Omega; the multipliers are those of the variational
+ * equations along the series (integrated over half a period in the odd basis). */
 int zener_hb_orbit(zener_hb *h, double Omega, const double *v, zener_orbit *out);
 
 #endif

@@ -280,6 +280,11 @@ typedef struct {
     zener_special_point *special;   /* special points in order along the branch (NULL allowed
                                        when max_special is 0) */
     size_t n_special;               /* set: special points filled */
+    double *unknowns;               /* NULL, or max_points rows of each point's own unknowns
+                                       (row-major): zener_hb_continue's coefficients
+                                       (zener_hb_dim per row), zener_continue's start in the
+                                       integrator's coordinates, component i divided by
+                                       Omega^i (3 per row) */
 } zener_branch;
 
 void zener_periodic_settings_default(zener_periodic_settings *settings);
@@ -337,7 +342,7 @@ typedef struct {
     int samples;       /* AFT samples per period: 0 chooses 4 H + 1; else 4 H + 1 .. 4096 */
     double tol;        /* Newton converged once max_i |F_i| <= tol (> 0) */
     int max_iter;      /* Newton iterations (> 0) */
-    long max_steps;    /* step budget of the stability integration over a period (> 0) */
+    long max_steps;    /* step budget of the variational equations per orbit (> 0) */
 } zener_hb_settings;
 
 void zener_hb_settings_default(zener_hb_settings *settings);
@@ -354,12 +359,14 @@ int zener_hb_residual(const zener_params *params, const zener_hb_settings *setti
 /* The orbit at Omega by Newton iteration from the coefficients guess; the solution's
  * coefficients go to coefficients_out (zener_hb_dim of them; may be NULL), the orbit
  * to *out: y0, peaks X and Z of the series on a fine grid (refined by Newton), the
- * harmonics, and the Floquet multipliers of the variational equations integrated over
- * a period from y0 (shooting's defaults, zener_periodic_settings_default; out->steps
- * counts those steps).  out->residual is max |F_i|.  Returns the orbit's status:
- * ZENER_OK, NOT_CONVERGED, GSL_FAILED (a singular Jacobian, a residual not finite,
- * or the eigensolver), ESCAPED or MAX_STEPS (the stability integration: the
- * amplitudes are then NaN too), BAD_INPUT or NO_MEMORY. */
+ * harmonics, and the Floquet multipliers: the eigenvalues of the monodromy of the
+ * variational equations of eq. 18 along the series (GSL rk8pd, rtol = atol = 1e-9,
+ * the entries scaled as shooting's; over half a period in the odd basis, whose
+ * orbits have z(tau + T/2) = -z(tau); out->steps counts those steps).
+ * out->residual is max |F_i|.  Returns the orbit's status: ZENER_OK, NOT_CONVERGED,
+ * GSL_FAILED (a singular Jacobian, a residual not finite, the variational equations
+ * or the eigensolver), MAX_STEPS (the variational equations: the amplitudes are then
+ * NaN too), CANCELLED (zener_hb_continue only), BAD_INPUT or NO_MEMORY. */
 int zener_hb_solve(const zener_params *params, const zener_hb_settings *settings, double Omega,
                    const double *coefficients_guess, double *coefficients_out, zener_orbit *out);
 

@@ -8,6 +8,7 @@ import time
 import numpy as np
 import pytest
 
+import zener
 from zener import cli, engine
 
 # A sweep of several seconds; its progress bar (on stderr) shows when it has started.
@@ -51,11 +52,11 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     assert not (tmp_path / "x.csv").exists()
 
 
-SUBCOMMANDS = ["sweep", "figure", "figures", "grid"]
+SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb"]
 
 
 def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):
-    """`zener --help` names the four subcommands of the package (benchmarks live in the
+    """`zener --help` names the five subcommands of the package (benchmarks live in the
     checkout, `make bench`), and each one's --help works, wherever the package is installed."""
     monkeypatch.setenv("COLUMNS", "120")  # argparse wraps to the terminal: one entry per line
     with pytest.raises(SystemExit) as e:
@@ -217,6 +218,7 @@ def test_figure_is_written_atomically_and_an_old_one_kept_if_drawing_fails(tmp_p
 WRITE_CHILD = """
 import dataclasses, sys
 import numpy as np
+import zener
 from zener import cli, engine
 n = 200_000
 def sweep(Omega, p, **kwargs):
@@ -273,3 +275,43 @@ def test_interrupt_after_some_files_names_the_complete_ones(tmp_path, capsys, mo
     assert f"interrupted; wrote only {outdir / 'fig2.png'}, {outdir / 'fig3.png'} (complete)" \
         in err
     assert sorted(p.name for p in outdir.iterdir()) == ["fig2.png", "fig3.png"]
+
+
+HB = ["hb", "--N", "3", "--xi0", "0.1", "--gamma", "-0.1", "--no-progress"]
+
+
+def test_hb_writes_the_curve_with_its_folds(tmp_path, capsys):
+    """zener hb: the curve of zener.hb.continuation, row for row, the folds in comments."""
+    from zener import hb
+    out = tmp_path / "curve.csv"
+    assert cli.main(HB + ["--omega", "0.5:1", "--H", "9", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    b = hb.continuation(zener.Params(N=3, xi0=0.1, gamma=-0.1), (0.5, 1.0), H=9)
+    text = out.read_text()
+    folds = [line for line in text.splitlines() if line.startswith("# fold at")]
+    assert len(folds) == 2 and f"Omega={float(b.folds.Omega[0])!r}" in folds[0]
+    assert f"fold at Omega = {b.folds.Omega[1]:.8f}" in printed
+    rows = [line.split(",") for line in text.splitlines() if not line.startswith("#")]
+    data = {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(rows[0])}
+    np.testing.assert_array_equal(data["X"], b.X)
+    np.testing.assert_array_equal(data["stable"], b.stable.astype(int))
+    np.testing.assert_array_equal(data["mu_abs"], np.abs(b.multipliers[:, 0]))
+
+
+def test_hb_auto_says_which_H_it_chose(tmp_path, capsys):
+    out = tmp_path / "curve.csv"
+    assert cli.main(HB + ["--omega", "0.5:1", "--H", "auto", "--out", str(out)]) == 0
+    assert re.search(r"^H = 15 \(auto: estimate .*tried \[1, 3, 5, 7, 9, 11, 13, 15\]\)",
+                     capsys.readouterr().out, flags=re.M)
+    assert "H=15 " in out.read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--omega", "1"], "--omega must be LOW:HIGH"), (["--H", "x"], "an integer or 'auto'"),
+    (["--H", "0"], "H must be"), (["--omega", "2:1"], "Omega_range")])
+def test_hb_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as e:
+        cli.main(HB + args + ["--out", str(tmp_path / "x.csv")])
+    assert e.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()

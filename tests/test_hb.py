@@ -101,14 +101,87 @@ def test_nine_harmonics_match_shooting_in_the_jump_region(branch):
     np.testing.assert_allclose(r.X_h, s.X_h, rtol=0, atol=1e-6)
     np.testing.assert_array_equal(r.stable, branch != "middle")
     np.testing.assert_array_equal(s.stable, branch != "middle")
-    # near the lower fold the unstable multiplier is sensitive to the truncation:
-    # 2e-4 off at H = 9 (Omega = 0.63, middle), 6e-8 at H = 15
-    r15 = hb.solve(JUMP_REGION, PAPER, H=15, branch=branch)
-    np.testing.assert_allclose(np.abs(r15.multipliers[:, 0]), np.abs(s.multipliers[:, 0]),
+    np.testing.assert_allclose(np.abs(r.multipliers[:, 0]), np.abs(s.multipliers[:, 0]),
                                rtol=1e-5)
-    if branch != "middle":
-        np.testing.assert_allclose(np.abs(r.multipliers[:, 0]), np.abs(s.multipliers[:, 0]),
-                                   rtol=1e-5)
+
+
+def hill_multipliers(r, p, K=16):
+    """Floquet multipliers of harmonic-balance orbits by Hill's method, independent of
+    the C core: the eigenvalues lambda of the Hill matrix of the variational equations
+    w''' = j0 w + j1 w' - alpha w'' over the period P of A(tau) (T/2 in the odd basis)
+    on the harmonics of Omega up to K, the three physical ones chosen by the
+    eigenvector's weight centred on harmonic 0, one per family lambda + i m 2 pi / P,
+    and the choice checked: their sum is -alpha (trace A, Liouville)."""
+    out = np.empty((len(r.Omega), 3), complex)
+    full = r.settings["full_basis"]
+    g = p.gamma * p.X0 ** 2
+    for i, (W, v) in enumerate(zip(r.Omega, r.coefficients)):
+        T = 2 * np.pi / W
+        P = T if full else T / 2
+        w = 2 * np.pi / P
+        c = np.zeros(r.settings["H"] + 1)
+        sn = np.zeros_like(c)
+        if full:
+            c[0], v = v[0], v[1:]
+        k = np.arange(1, r.settings["H"] + 1, 1 if full else 2)
+        c[k], sn[k] = v[0::2], v[1::2]
+        M = 512
+        kk = np.arange(len(c))[:, None]
+        theta = W * P * np.arange(M) / M
+        z = c @ np.cos(kk * theta) + sn @ np.sin(kk * theta)
+        dz = W * ((kk[:, 0] * sn) @ np.cos(kk * theta) - (kk[:, 0] * c) @ np.sin(kk * theta))
+        j0 = -p.alpha * (1 + 3 * g * z * z) - 6 * g * z * dz
+        j1 = -(p.N + 1 + 3 * g * z * z)
+        F0, F1 = np.fft.fft(j0) / M, np.fft.fft(j1) / M
+        m = np.arange(-K, K + 1) if full else np.arange(-(K // 2), K // 2 + 1)
+        n = len(m)
+        hill = np.zeros((3 * n, 3 * n), complex)
+        for a, ma in enumerate(m):
+            hill[3 * a, 3 * a + 1] = hill[3 * a + 1, 3 * a + 2] = 1
+            hill[3 * a + 2, 3 * a + 2] = -p.alpha
+            hill[3 * a:3 * a + 3, 3 * a:3 * a + 3] -= 1j * ma * w * np.eye(3)
+            for b, mb in enumerate(m):
+                hill[3 * a + 2, 3 * b] += F0[(ma - mb) % M]
+                hill[3 * a + 2, 3 * b + 1] += F1[(ma - mb) % M]
+        lam, V = np.linalg.eig(hill)
+        weight = (np.abs(V) ** 2).reshape(n, 3, -1).sum(axis=1)
+        centre = (m[:, None] * weight).sum(axis=0) / weight.sum(axis=0)
+        chosen = []  # by centre, one per family (a pair at Im = +-w/2 is one family)
+        for j in np.argsort(np.abs(centre)):
+            d = lam[j] - np.array(chosen)
+            if not np.any((np.abs(d.real) < 1e-6 * p.alpha) &
+                          (np.abs((d.imag + w / 2) % w - w / 2) < 1e-6 * w)):
+                chosen.append(lam[j])
+            if len(chosen) == 3:
+                break
+        chosen = np.array(chosen)
+        assert abs(chosen.sum().real + p.alpha) < 1e-8 * p.alpha
+        out[i] = np.exp(chosen * T)
+    return out
+
+
+@pytest.mark.parametrize("p, W, branch, full_basis", [
+    (PAPER, JUMP_REGION, "lower", False), (PAPER, JUMP_REGION, "middle", False),
+    (PAPER, JUMP_REGION, "upper", False), (PAPER, [0.15, 1.0, 2.0, 20.0], "lower", False),
+    (PAPER.replace(xi0=1.0), [0.3, 0.66, 2.0], "lower", False),
+    (PAPER, [0.66, 2.0], "upper", True)])
+def test_multipliers_agree_with_hills_method(p, W, branch, full_basis):
+    """The C core integrates the variational equations along the series (over T/2 in
+    the odd basis); Hill's method takes the eigenvalues of their Fourier (Hill) matrix."""
+    r = hb.solve(W, p, H=H_EXACT, branch=branch, full_basis=full_basis)
+    assert np.all(r.ok)
+    hill = hill_multipliers(r, p)
+    for mu_c, mu_h in zip(r.multipliers, hill):
+        for mu in mu_c:
+            assert np.min(np.abs(mu_h - mu)) <= 1e-8 * max(1.0, abs(mu))
+
+
+def test_located_folds_have_a_multiplier_at_one():
+    """At the balance's own fold its Jacobian is singular: a multiplier of the
+    linearisation along the series is +1, up to the truncation (H = 9: 5e-7)."""
+    b = hb.continuation(PAPER, (0.5, 1.0), H=H_EXACT)
+    assert np.all(b.folds.located)
+    np.testing.assert_allclose(b.folds.mu, 1.0, atol=1e-6)
 
 
 def test_continued_curve_has_the_folds_of_shooting():
@@ -144,3 +217,46 @@ def test_bad_arguments_name_themselves():
         hb.solve(1.0, PAPER, full_basis=2)
     r = hb.solve([0.3, 0.66], PAPER, branch="middle")
     assert list(r.status) == ["no_branch", "ok"]
+
+
+def test_auto_raises_H_until_the_orbit_stops_changing():
+    r = hb.solve(JUMP_REGION, PAPER, H="auto", branch="upper")
+    auto = r.settings["auto"]
+    assert auto["converged"] and auto["estimate"] <= hb.AUTO_TOL
+    assert auto["H_tried"] == [h for h in hb.H_AUTO if h <= r.settings["H"]]
+    assert r.branch == "upper" and r.coefficients.shape == (3, r.settings["H"] + 1)
+    s = periodic.solve(JUMP_REGION, PAPER, y0=r.y0)
+    np.testing.assert_allclose(r.X, s.X, rtol=1e-7)
+    # a looser tolerance stops at a lower H, whose estimate is above the tighter one
+    loose = hb.solve(JUMP_REGION, PAPER, H="auto", branch="upper", auto_tol=1e-4)
+    assert loose.settings["H"] < r.settings["H"]
+    assert hb.AUTO_TOL < loose.settings["auto"]["estimate"] <= 1e-4
+
+
+def test_auto_continuation_and_its_coefficients():
+    b = hb.continuation(PAPER, (0.5, 1.0), H="auto")
+    s = periodic.continuation(PAPER, (0.5, 1.0))
+    assert b.settings["auto"]["converged"]
+    np.testing.assert_allclose(b.folds.Omega, s.folds.Omega, rtol=1e-7)
+    # each point's coefficients are its balanced orbit: Newton stops at once
+    r = hb.solve(b.Omega[::25], PAPER, H=b.settings["H"], guess=b.coefficients[::25])
+    assert np.all(r.iterations == 1)
+    np.testing.assert_allclose(r.X, b.X[::25], rtol=1e-12)
+
+
+def test_auto_warns_when_it_runs_out_of_harmonics():
+    """One Newton iteration converges nowhere: every H is tried, and the caller told."""
+    with pytest.warns(RuntimeWarning, match="auto"):
+        r = hb.solve(0.66, PAPER, H="auto", max_iter=1)
+    auto = r.settings["auto"]
+    assert not auto["converged"] and auto["estimate"] == np.inf
+    assert auto["H_tried"] == list(hb.H_AUTO) and r.settings["H"] == 63
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(H="auto", guess=np.zeros(10)), "guess"), (dict(H="auto", samples=100), "samples"),
+    (dict(H="auto", auto_tol=-1.0), "auto_tol"), (dict(H="auto", auto_tol=1e-13), "auto_tol"),
+    (dict(H="many"), "H")])
+def test_auto_arguments_are_checked(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        hb.solve(1.0, PAPER, **kwargs)

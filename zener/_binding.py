@@ -313,16 +313,21 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     return settings, c
 
 
-def new_branch(max_points: int, max_special: int):
+def new_branch(max_points: int, max_special: int, unknowns=None):
     """A zener_branch with room for ``max_points`` branch points and ``max_special`` special points.
 
-    Returns (branch, points, special): the C struct and its two buffers, which
-    the caller keeps alive as long as the struct is used.
+    ``unknowns``, if given, is a C-contiguous float array of ``max_points`` rows
+    that receives each point's unknowns.  Returns (branch, points, special): the C
+    struct and its two buffers, which the caller keeps alive (with ``unknowns``)
+    as long as the struct is used.
     """
     points = ffi.new("zener_branch_point[]", max_points)
     special = ffi.new("zener_special_point[]", max(max_special, 1))
-    branch = ffi.new("zener_branch *", {"max_points": max_points, "points": points,
-                                        "max_special": max_special, "special": special})
+    fields = {"max_points": max_points, "points": points, "max_special": max_special,
+              "special": special}
+    if unknowns is not None:
+        fields["unknowns"] = ffi.from_buffer("double[]", unknowns)
+    branch = ffi.new("zener_branch *", fields)
     return branch, points, special
 
 

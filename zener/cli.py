@@ -6,6 +6,7 @@ import contextlib
 import os
 import signal
 import sys
+import time
 import warnings
 
 import numpy as np
@@ -31,6 +32,8 @@ Subcommands:
   figures  draw all of them into a directory
   grid     sweep the product of frequencies and parameter ranges, locally or
            on a Dask cluster, into a resumable Zarr store
+  hb       trace the response curve by multi-harmonic balance through its
+           folds, with stability, and write it as CSV
 
 Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
@@ -42,6 +45,8 @@ complete, so an output is either complete or untouched, never truncated.
 
 Exit status:
     0  done
+    1  zener hb: the curve stopped before the end of the range (its status is
+       printed; the CSV holds what was traced)
     2  bad arguments, an unusable output path, or a grid store that is not this
        grid's (nothing was computed or written)
    75  zener grid: the store is being written by another run (its pid is named)
@@ -140,6 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(run=run_sweep)
     add_figure_parsers(sub)
     add_grid_parser(sub)
+    add_hb_parser(sub)
     return parser
 
 
@@ -161,6 +167,94 @@ def run_sweep(args) -> int:
         print(f"not ok at Omega = {listed}{more}")
     print(f"wrote {args.out}")
     return 0
+
+
+# ---------------------------------------------------------------- zener hb
+
+HB_EPILOG = """\
+Output columns: Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced orbit over
+a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when every Floquet
+multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest multiplier; s =
+arclength along the curve; dOmega_ds = its slope (changes sign at each fold);
+iterations, residual = the corrector's.  The folds (jump frequencies) are '#'
+comment lines before the header, and are printed.
+
+Example (the paper's Fig. 18a, both folds, nine harmonics):
+  zener hb --N 3 --xi0 0.1 --gamma -0.1 --omega 0.1:100 --H 9 --out curve.csv
+"""
+
+
+def parse_harmonics(text: str):
+    """``--H``: a positive odd or any integer, or ``auto``."""
+    if text == "auto":
+        return text
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"an integer or 'auto', got {text!r}") from None
+
+
+def add_hb_parser(sub) -> None:
+    from . import hb
+    s = sub.add_parser("hb", help="trace the response curve by multi-harmonic balance, "
+                                  "write a CSV",
+                       description="Trace the periodic response curve of eq. 18 by "
+                                   "multi-harmonic balance (zener.hb.continuation) through "
+                                   "its folds, with the Floquet multipliers of every point, "
+                                   "and write it as CSV.",
+                       epilog=HB_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = s.add_argument_group("isolator")
+    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
+    g.add_argument("--xi0", type=float, required=True, help="damping ratio c/(2 m omega0) (> 0)")
+    g.add_argument("--gamma", type=float, default=0.0,
+                   help="cubic stiffness ratio k0/k; < 0 softening (default 0)")
+    g.add_argument("--X0", type=float, default=1.0, help="base amplitude (> 0, default 1)")
+    g = s.add_argument_group("curve and output")
+    g.add_argument("--omega", default="0.1:100", metavar="LOW:HIGH",
+                   help="frequency range to trace (default %(default)s)")
+    g.add_argument("--H", type=parse_harmonics, default=hb.H,
+                   help="highest harmonic, or 'auto' (raise H until the curve stops "
+                        "changing; default %(default)s)")
+    g.add_argument("--full-basis", action="store_true",
+                   help="the constant and every harmonic (default: the odd ones)")
+    g.add_argument("--branch", choices=("lower", "middle", "upper"), default="lower",
+                   help="single-harmonic branch to start from at the low end "
+                        "(default %(default)s)")
+    g.add_argument("--out", required=True,
+                   help="CSV file to write; checked before the work, written only once "
+                        "complete (its directory must exist)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_hb)
+
+
+def run_hb(args) -> int:
+    from . import hb
+    p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
+    parts = args.omega.split(":")
+    try:
+        Omega_range = tuple(float(v) for v in parts)
+    except ValueError:
+        Omega_range = ()
+    if len(Omega_range) != 2:
+        raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
+    out = _output.check_file("--out", args.out)
+    start = time.perf_counter()
+    b = hb.continuation(p, Omega_range, H=args.H, branch=args.branch,
+                        full_basis=args.full_basis, progress=not args.no_progress)
+    wall = time.perf_counter() - start
+    b.to_csv(out)
+    wrote(args, out)
+    auto = b.settings.get("auto")
+    chosen = (f" (auto: estimate {auto['estimate']:.2g}, tried {auto['H_tried']})"
+              if auto else "")
+    print(f"H = {b.settings['H']}{chosen}: {len(b.Omega)} points, status {b.status}, "
+          f"{wall:.3g} s")
+    for w, x, mu in zip(b.folds.Omega, b.folds.X, b.folds.mu):
+        print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}")
+    if not len(b.folds.Omega):
+        print("no folds: the response does not jump")
+    print(f"wrote {args.out}")
+    return 0 if b.status == "ok" else 1
 
 
 # ---------------------------------------------------------------- zener figure / figures

@@ -1,4 +1,5 @@
-"""Fig. 18 analysis: the C engine held against harmonic balance, and the agreement bands.
+"""Fig. 18 analysis: the C engine held against harmonic balance, and the agreement bands;
+and multi-harmonic balance held against the exact orbit.
 
 Fig. 18 of the paper is where the two halves of the project meet: the
 steady-state peaks of eq. 18 integrated by the C engine (GSL rkf45, 600 time
@@ -9,7 +10,11 @@ relative difference from the nearest stable HBM branch, its median and worst
 value per frequency band (:func:`fig18_agreement`), and, for the extended
 figure, the exact periodic solution by shooting and continuation with the
 frequencies where slow up and down sweeps part (:func:`hysteresis_range`).
-Drawing is :func:`zener.figures.fig18`.
+Drawing is :func:`zener.figures.fig18`.  :func:`hb_convergence` measures how
+multi-harmonic balance (:mod:`zener.hb`) converges in ``H`` to the exact orbit of
+shooting (:mod:`zener.periodic`) on Fig. 18 (a): folds, peaks on all three
+branches in the jump region, the largest multiplier (drawn by
+:func:`zener.figures.fighb`, tabulated in docs/validation.md).
 
 References
 ----------
@@ -22,12 +27,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks, engine, hbm, periodic
+from . import _checks, engine, hb, hbm, periodic
 from .params import Params
 
 __all__ = ["FIG18_OMEGA", "FIG18_XI0", "FIG18_GAMMAS", "FIG18_PARAMS", "SETTLED",
            "FIG18_AGREEMENT_OMEGA", "FIG18_BANDS", "HYSTERESIS", "Fig18Data", "fig18_data",
-           "nearest_branch", "exact_hbm_gap", "hysteresis_range", "fig18_agreement"]
+           "nearest_branch", "exact_hbm_gap", "hysteresis_range", "fig18_agreement",
+           "HB_CONVERGENCE_H", "HB_CONVERGENCE_OMEGA", "HB_CONVERGENCE_RANGE", "HBConvergence",
+           "hb_convergence"]
 
 #: Frequency grid of Fig. 18 (Section 7: 0.1 to 100).
 FIG18_OMEGA = np.geomspace(0.1, 100.0, 200)
@@ -207,3 +214,101 @@ def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS) -> list:
                          worst=float(d[sel].max()) if sel.any() else np.nan,
                          Omega_worst=float(W[sel][np.argmax(d[sel])]) if sel.any() else np.nan))
     return rows
+
+
+#: The highest harmonics of the convergence study (the issue's table).
+HB_CONVERGENCE_H = (1, 3, 5, 7, 9, 15)
+#: Its frequencies, all three branches existing there (Fig. 18 (a)).
+HB_CONVERGENCE_OMEGA = (0.63, 0.66, 0.70)
+#: The range each curve is traced over: the jump region with both folds.
+HB_CONVERGENCE_RANGE = (0.5, 1.0)
+
+
+@dataclass(frozen=True)
+class HBConvergence:
+    """Multi-harmonic balance against the exact orbit, by highest harmonic ``H``.
+
+    Attributes
+    ----------
+    params : Params
+    H : ndarray of int, shape (k,)
+    Omega : ndarray, shape (m,)
+        Where the three branches are compared.
+    branches : tuple of str
+        ``("lower", "middle", "upper")``: axis 1 of X, Z, mu.
+    X, Z, mu : ndarray, shape (k, 3, m)
+        Peaks and the largest ``|mu|`` by harmonic balance (NaN where a branch
+        was not found).
+    X_exact, Z_exact, mu_exact : ndarray, shape (3, m)
+        The same by shooting (:func:`zener.periodic.solve`, refined from the
+        ``H = 15`` orbit's start).
+    folds : ndarray, shape (k, 2)
+        Fold frequencies of each curve over :data:`HB_CONVERGENCE_RANGE` (NaN if
+        it has not two).
+    folds_exact : ndarray, shape (2,)
+        Those of :func:`zener.periodic.continuation`.
+    curves : tuple of zener.periodic.Branch
+        The harmonic-balance curves, one per ``H``, and ``exact`` the shooting one.
+    exact : zener.periodic.Branch
+    """
+
+    params: Params
+    H: np.ndarray
+    Omega: np.ndarray
+    branches: tuple
+    X: np.ndarray
+    Z: np.ndarray
+    mu: np.ndarray
+    X_exact: np.ndarray
+    Z_exact: np.ndarray
+    mu_exact: np.ndarray
+    folds: np.ndarray
+    folds_exact: np.ndarray
+    curves: tuple
+    exact: periodic.Branch
+
+
+def _two_folds(branch) -> np.ndarray:
+    f = branch.folds.Omega
+    return f if len(f) == 2 else np.full(2, np.nan)
+
+
+def hb_convergence(p: Params = FIG18_PARAMS[0], H=HB_CONVERGENCE_H,
+                   Omega=HB_CONVERGENCE_OMEGA,
+                   Omega_range=HB_CONVERGENCE_RANGE) -> HBConvergence:
+    """Harmonic balance at each ``H`` against shooting: folds, peaks, multipliers.
+
+    Parameters
+    ----------
+    p : Params
+        Default Fig. 18 (a).
+    H : sequence of int
+        Highest harmonics (odd basis).
+    Omega : sequence of float
+        Frequencies where all three branches exist (the exact middle branch is
+        refined from the ``H = 15`` one).
+    Omega_range : (float, float)
+        The range of the continued curves, holding both folds.
+    """
+    H = np.array([_checks.integer("H", h, 1) for h in H])
+    W = _checks.positive_array("Omega", Omega)
+    branches = periodic.BRANCHES
+    shape = (len(H), len(branches), len(W))
+    X, Z, mu = np.full(shape, np.nan), np.full(shape, np.nan), np.full(shape, np.nan)
+    X_exact, Z_exact, mu_exact = (np.full(shape[1:], np.nan) for _ in range(3))
+    for j, b in enumerate(branches):
+        reference = hb.solve(W, p, H=15, branch=b)
+        s = periodic.solve(W, p, y0=reference.y0)
+        ok = s.ok & reference.ok
+        X_exact[j, ok], Z_exact[j, ok] = s.X[ok], s.Z[ok]
+        mu_exact[j, ok] = np.abs(s.multipliers[ok, 0])
+        for i, h in enumerate(H):
+            r = hb.solve(W, p, H=int(h), branch=b)
+            X[i, j, r.ok], Z[i, j, r.ok] = r.X[r.ok], r.Z[r.ok]
+            mu[i, j, r.ok] = np.abs(r.multipliers[r.ok, 0])
+    curves = tuple(hb.continuation(p, Omega_range, H=int(h)) for h in H)
+    exact = periodic.continuation(p, Omega_range)
+    return HBConvergence(params=p, H=H, Omega=W, branches=branches, X=X, Z=Z, mu=mu,
+                         X_exact=X_exact, Z_exact=Z_exact, mu_exact=mu_exact,
+                         folds=np.array([_two_folds(c) for c in curves]),
+                         folds_exact=_two_folds(exact), curves=curves, exact=exact)

@@ -178,6 +178,9 @@ class Branch(_Orbits):
     params : Params
     settings : dict
     wall_time : float
+    coefficients : ndarray or None
+        Harmonic balance (:func:`zener.hb.continuation`) only: each point's
+        Fourier coefficients, as in :class:`zener.hb.HBResult`.
     """
 
     s: np.ndarray
@@ -187,6 +190,35 @@ class Branch(_Orbits):
     params: Params
     settings: dict = field(repr=False)
     wall_time: float = 0.0
+    coefficients: np.ndarray = field(default=None, repr=False)
+
+    def to_csv(self, path) -> None:
+        """Write one row per branch point, the special points and settings as ``#`` comments.
+
+        Columns: Omega, X, Z, X_h1 (first harmonic of x/X0), stable (1/0), mu_abs,
+        mu_re, mu_im (the largest multiplier), s, dOmega_ds, iterations, residual.
+        Written atomically, as :meth:`zener.SweepResult.to_csv`.
+        """
+        from ._output import atomic_file
+        p = self.params
+        mu = self.multipliers[:, 0]
+        header = [f"zener branch: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
+                  f"status={self.status}",
+                  " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+                  "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet multiplier"]
+        sp = self.special
+        header += [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} "
+                   f"mu={complex(m)!r}" for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z,
+                                                                  sp.mu)]
+        columns = {"Omega": self.Omega, "X": self.X, "Z": self.Z, "X_h1": self.X_h[:, 0],
+                   "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
+                   "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
+                   "iterations": self.iterations, "residual": self.residual}
+        with atomic_file(path, option="path") as f:
+            f.write("".join(f"# {h}\n" for h in header) + ",".join(columns) + "\n")
+            for i in range(len(self.Omega)):
+                f.write(",".join(f"{v[i]:.17g}" if v.dtype.kind == "f" else f"{v[i]}"
+                                 for v in columns.values()) + "\n")
 
     @property
     def folds(self) -> SpecialPoints:
