@@ -77,6 +77,7 @@ bench: setup
 	$(BIN)/python bench/bench_sweep.py
 	$(BIN)/python bench/bench_periodic.py
 	$(BIN)/python bench/bench_hbm.py
+	$(BIN)/python bench/bench_hb.py
 	$(BIN)/python bench/bench_grid.py
 
 clean:

@@ -391,7 +391,29 @@ def render():
         "|---|---|---|---|---|---|",
     ]
     body = ["| " + " | ".join(re.sub(r"(?<!\\)\|", r"\\|", str(c)) for c in r) + " |" for r in rows]
-    return "\n".join(head + body) + "\n"
+    return "\n".join(head + body + hb_section()) + "\n"
+
+
+def hb_section():
+    """Multi-harmonic balance converging to the exact orbit (bench/bench_hb.py's table)."""
+    from bench_hb import convergence, convergence_table
+    return [
+        "",
+        "## Beyond single-harmonic balance: multi-harmonic balance against the exact orbit",
+        "",
+        "Fig. 18 (a) (N = 3, ξ0 = 0.1, γ = -0.1, X0 = 1): `zener.hb` with H harmonics (odd basis)",
+        "against the exact periodic orbit of shooting (`zener.periodic`), from",
+        "`zener.compare.hb_convergence`; H = 1 is eqs. 19-29. Single-harmonic balance puts the",
+        "jump-down fold 3.7 % low in frequency; each two harmonics gain one to three digits, and at",
+        "H = 15 every number agrees with shooting to about 1e-10. The multiplier of the",
+        "middle (unstable) branch converges slowest: near the fold it is sensitive to the orbit.",
+        "The figure (`zener figure hb`): the jump region with H = 1, 3, 5 and the exact curve,",
+        "and these errors by H.",
+        "",
+        *convergence_table(convergence()),
+        "",
+        "![multi-harmonic balance](figures/fighb.png)",
+    ]
 
 
 def main(argv=None):

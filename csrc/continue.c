@@ -145,13 +145,12 @@ static int tangent(tracer *tr, const double *t_old, double *t)
     return ZENER_OK;
 }
 
-/* Branch point k from the last evaluation, node being its place on the branch. */
+/* Branch point k from the last evaluation, node being its place on the branch (its
+ * unknowns kept only if its orbit is: a failed point is not on the branch). */
 static int point_fill(tracer *tr, const branch_node *node, int iterations, long steps,
                       zener_branch *br, size_t k)
 {
     zener_branch_point *out = &br->points[k];
-    if (br->unknowns != NULL)
-        memcpy(&br->unknowns[k * tr->r->dim], tr->u, tr->r->dim * sizeof tr->u[0]);
     const int rc = tr->r->type->orbit(tr->r->state, &out->orbit);
     out->orbit.iterations = iterations;
     out->orbit.residual = tr->norm;
@@ -159,6 +158,8 @@ static int point_fill(tracer *tr, const branch_node *node, int iterations, long 
     out->orbit.status = rc;
     out->s = node->s;
     out->dOmega_ds = exp(tr->u[tr->n - 1]) * node->t[tr->n - 1];
+    if (rc == ZENER_OK && br->unknowns != NULL)
+        memcpy(&br->unknowns[k * tr->r->dim], tr->u, tr->r->dim * sizeof tr->u[0]);
     return rc;
 }
 

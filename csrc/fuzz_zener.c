@@ -912,8 +912,12 @@ static void fuzz_hb_continue(rng *r)
     random_coefficients(r, 64, v);
     zener_branch_point points[BRANCH_POINTS];
     zener_special_point special[BRANCH_SPECIAL];
+    static double unknowns[BRANCH_POINTS * 64];  /* each point's coefficients, sometimes */
+    for (size_t i = 0; i < BRANCH_POINTS * 64; i++)
+        unknowns[i] = NAN;
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
-                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99};
+                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
+                      chance(r, 0.5) ? unknowns : NULL};
     if (b.max_special == 0 && chance(r, 0.5))
         b.special = NULL;
     zener_progress pr;
@@ -925,8 +929,14 @@ static void fuzz_hb_continue(rng *r)
     canceller_join(&c);
     H.rc = rc;
     expect_branch(family, rc, &b);
-    for (size_t i = 0; i < b.n_points; i++)
+    const size_t dim = zener_hb_dim(&s);
+    for (size_t i = 0; i < b.n_points; i++) {
         EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
+        for (size_t j = 0; b.unknowns != NULL && j < dim; j++)  /* every point's row filled */
+            EXPECT(isfinite(unknowns[i * dim + j]));
+    }
+    if (b.unknowns != NULL && dim > 0 && b.n_points < BRANCH_POINTS)  /* and no other */
+        EXPECT(isnan(unknowns[b.n_points * dim]));
 }
 
 static void run_one(rng *r, int family)

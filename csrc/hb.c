@@ -21,8 +21,8 @@
 /* The variational equations take at least this many steps (bounded work between cancel checks). */
 #define STABILITY_STEPS_MIN 8
 /* Their tolerance (rtol and atol of the scaled control): the multipliers then agree
- * with Hill's method to 1e-10 on Fig. 18 (a) (tests/test_hb.py), at 3/4 of the steps of
- * shooting's 1e-10. */
+ * with Hill's method to 1e-8 and their product with Liouville's exp(-alpha T) to 1e-7
+ * (tests/test_hb.py; at 1e-8 the product misses), with 3/4 of the steps at 1e-10. */
 #define STABILITY_TOL 1e-9
 /* The monodromy (9 components) and the forcing's oscillator (2). */
 #define VARIATIONAL_DIM 11

@@ -69,3 +69,24 @@ def test_every_script_takes_the_machine_and_timing_from_common(bench):
     assert bench.cpu_model is _common.cpu_model and bench.load is _common.load
     for script in sorted(BENCH_DIR.glob("bench_*.py")):
         assert "from _common import" in script.read_text(), script.name
+
+
+def test_hb_quick_mode_writes_both_tables(tmp_path, capsys):
+    """bench/bench_hb.py --quick: the accuracy table converges, every method has a row."""
+    sys.path.insert(0, str(BENCH_DIR))
+    try:
+        spec = importlib.util.spec_from_file_location("bench_hb", BENCH_DIR / "bench_hb.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        module.main(["--quick", "--outdir", str(tmp_path)])
+    finally:
+        sys.path.remove(str(BENCH_DIR))
+    res = json.loads((tmp_path / "hb.json").read_text())
+    errors = [max(r["fold_error"]) for r in res["convergence"]["rows"]]
+    assert errors[0] > 1e-2 and errors[-1] < 1e-12 and errors == sorted(errors, reverse=True)
+    methods = [r["method"] for r in res["cost"]]
+    assert len(methods) == 2 + len(module.H_COST) + 1 and methods[-1].startswith("shooting")
+    accurate = [r for r in res["cost"] if r["method"].startswith(
+        ("harmonic balance H = 9", "harmonic balance H = 15", "harmonic balance H = auto"))]
+    assert len(accurate) == 3 and all(max(r["fold_error"]) < 1e-6 for r in accurate)
+    assert "| harmonic balance H = 9 |" in (tmp_path / "hb.md").read_text()

@@ -182,3 +182,23 @@ def test_cli_fig18_writes_its_sweeps_as_csv(tmp_path, monkeypatch, capsys):
                 if not l.startswith("#")]
         assert len(rows) == 1 + 6 and rows[0].startswith("Omega,")
     assert out.read_bytes().startswith(b"\x89PNG")
+
+
+def test_fighb_draws_the_convergence_it_is_given():
+    """The jump-region curves (H = 1, 3, 5 and shooting, zoomed at the lower fold) and
+    the error by H, which falls by orders of magnitude from H = 1 to 15."""
+    conv = compare.hb_convergence()
+    fig = figures.figure("hb", conv=conv)
+    try:
+        (ax, ex), (zoom,) = fig.axes, fig.axes[0].child_axes
+        assert len(ax.get_legend().get_texts()) == 6 and len(ex.get_legend().get_texts()) == 5
+        assert len(zoom.get_lines()) == len(ax.get_lines()) - 1  # all but the legend's key
+        for line in ex.get_lines()[:5]:
+            y = np.asarray(line.get_ydata())
+            np.testing.assert_array_equal(line.get_xdata(), conv.H)
+            assert y[-1] < 1e-8 * y[0]
+        fig.canvas.draw()
+    finally:
+        plt.close(fig)
+    with pytest.raises(ValueError, match="hb"):
+        figures.figure("nope")

@@ -263,17 +263,25 @@ FIGURE_FORMATS = (".png", ".pdf", ".svg")
 FIGURE_DPI = 150
 
 
+def figure_name(text: str):
+    """A figure number as an int, a named figure (EXTRA_FIGURES) as itself."""
+    return int(text) if text.isdigit() else text
+
+
 def add_figure_parsers(sub) -> None:
     """The ``zener figure N`` and ``zener figures`` subcommands."""
-    from .figures import FIGURES
+    from .figures import EXTRA_FIGURES, FIGURES
     numbers = f"{min(FIGURES)}-{max(FIGURES)}"
-    s = sub.add_parser("figure", help=f"draw figure N ({numbers}) of the paper",
+    extras = ", ".join(EXTRA_FIGURES)
+    s = sub.add_parser("figure", help=f"draw figure N ({numbers}, {extras}) of the paper",
                        description=f"Draw figure N ({numbers}) of the paper with the parameters "
                                    "of its caption. Fig. 18 runs the C engine (two 200-point "
                                    "sweeps, a few seconds) and prints how it agrees with HBM "
-                                   "by frequency band.")
-    s.add_argument("number", type=int, choices=sorted(FIGURES), metavar="N",
-                   help=f"figure number, {numbers}")
+                                   "by frequency band.  'hb': multi-harmonic balance "
+                                   "converging to the exact orbit in Fig. 18 (a)'s jump "
+                                   "region (zener.figures.fighb).")
+    s.add_argument("number", type=figure_name, choices=sorted(FIGURES) + list(EXTRA_FIGURES),
+                   metavar="N", help=f"figure number, {numbers}, or {extras}")
     s.add_argument("--out", required=True, help="output file; format from the extension "
                                                 "(.png, .pdf, .svg); its directory must exist")
     s.add_argument("--csv", metavar="PREFIX", default=None,
@@ -286,9 +294,9 @@ def add_figure_parsers(sub) -> None:
                         "hysteresis sweeps, and print the fold frequencies by each method")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_figure)
-    s = sub.add_parser("figures", help="draw all the paper's figures into a directory",
-                       description=f"Draw figures {numbers} of the paper into DIR as "
-                                   "figN.FORMAT, with the time each took.")
+    s = sub.add_parser("figures", help="draw all the figures into a directory",
+                       description=f"Draw figures {numbers} of the paper and {extras} into "
+                                   "DIR as figN.FORMAT, with the time each took.")
     s.add_argument("--outdir", required=True,
                    help="directory (created if missing; its parent must exist)")
     s.add_argument("--format", choices=[f[1:] for f in FIGURE_FORMATS], default="png",
@@ -387,9 +395,10 @@ def run_figure(args) -> int:
 
 def run_figures(args) -> int:
     import time
-    from .figures import FIGURES
+    from .figures import EXTRA_FIGURES, FIGURES
     outdir = _output.check_directory("--outdir", args.outdir)
-    outs = {n: os.path.join(args.outdir, f"fig{n}.{args.format}") for n in sorted(FIGURES)}
+    outs = {n: os.path.join(args.outdir, f"fig{n}.{args.format}")
+            for n in sorted(FIGURES) + list(EXTRA_FIGURES)}
     for out in outs.values():
         if os.path.isdir(out):
             raise ValueError(f"--outdir: {out!r} is a directory, not a file")
@@ -399,7 +408,7 @@ def run_figures(args) -> int:
         start = time.perf_counter()
         _draw(args, n, out, progress=not args.no_progress)
         print(f"wrote {out} ({time.perf_counter() - start:.1f} s)")
-    print(f"{len(FIGURES)} figures in {time.perf_counter() - total:.1f} s")
+    print(f"{len(outs)} figures in {time.perf_counter() - total:.1f} s")
     return 0
 
 

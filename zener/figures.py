@@ -23,7 +23,7 @@ from ._plotting import pyplot
 from .compare import FIG18_GAMMAS, FIG18_XI0, Fig18Data
 from .params import Params
 
-__all__ = ["FIGURES", "figure"] + [f"fig{n}" for n in range(2, 19)]
+__all__ = ["FIGURES", "EXTRA_FIGURES", "figure", "fighb"] + [f"fig{n}" for n in range(2, 19)]
 
 LINEAR_STYLE = dict(color="0.35", lw=0.9, label="linear Zener (eq. 6)")
 STABLE_STYLE = dict(lw=1.6, ls="-")
@@ -588,14 +588,102 @@ def fig18(gammas=FIG18_GAMMAS, N: float = 3.0, xi0: float = FIG18_XI0, X0: float
     return fig
 
 
+def fighb(conv=None, H_shown=(1, 3, 5)):
+    """Multi-harmonic balance converging to the exact orbit in the jump region of Fig. 18 (a).
+
+    Left: X/X0 over the jump region by harmonic balance with ``H_shown`` harmonics
+    and by shooting (stable solid, unstable dashed, folds marked).  ``H = 1`` is drawn
+    from the closed form (:func:`zener.hbm.response_curves`) with the paper's
+    stability, eq. 38: the Floquet multipliers of the variational equations along a
+    one-harmonic orbit do not cross +1 at its folds (see :mod:`zener.hb`).  Right: the
+    relative error against shooting by ``H`` (:func:`zener.compare.hb_convergence`):
+    both fold frequencies, the worst peak X and Z over the three branches at
+    Omega = 0.63, 0.66, 0.70, and the largest multiplier.
+
+    Parameters
+    ----------
+    conv : zener.compare.HBConvergence, optional
+        Precomputed (default: :func:`zener.compare.hb_convergence` of Fig. 18 (a)).
+    H_shown : sequence of int
+        The curves drawn on the left (each in ``conv.H``).
+    """
+    plt = pyplot()
+    c = compare.hb_convergence() if conv is None else conv
+    fig, (ax, ex) = plt.subplots(1, 2, figsize=(12.0, 5.6))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    e = c.exact
+    zoom = ax.inset_axes([0.62, 0.05, 0.36, 0.3])  # around the exact lower fold
+    closed_form = hbm.response_curves(c.params, compare.HB_CONVERGENCE_RANGE)
+    for axis in (ax, zoom):
+        for k, h in enumerate(H_shown):
+            color = colors[k % len(colors)]
+            if h == 1:  # the paper's curve and its own stability verdict, eq. 38
+                _plot_hbm(axis, closed_form, lambda r: r.X_over_X0, color,
+                          "H = 1: eqs. 19-29, stability eq. 38" if axis is ax else None)
+            else:
+                b = c.curves[list(c.H).index(h)]
+                _plot_stability(axis, b.Omega, b.X, b.stable, color,
+                                f"H = {h}" if axis is ax else None)
+            folds = c.curves[list(c.H).index(h)].folds
+            axis.plot(folds.Omega, folds.X, "o", ms=4, color=color)
+        _plot_stability(axis, e.Omega, e.X, e.stable, "k",
+                        "exact (shooting)" if axis is ax else None, lw_scale=0.8)
+        axis.plot(e.folds.Omega, e.folds.X, "D", color="k", ms=5,
+                  label=("exact folds: Ω = " + ", ".join(f"{w:.5f}" for w in e.folds.Omega))
+                  if axis is ax else None)
+    W_fold, X_fold = e.folds.Omega[1], e.folds.X[1]
+    zoom.set_xlim(W_fold - 0.004, W_fold + 0.008)
+    zoom.set_ylim(X_fold - 0.12, X_fold + 0.08)
+    zoom.tick_params(labelsize=7)
+    zoom.xaxis.set_major_locator(plt.MaxNLocator(3))
+    zoom.grid(True, alpha=0.25)
+    ax.indicate_inset_zoom(zoom, edgecolor="0.5")
+    ax.plot([], [], color="0.3", ls="--", lw=1.2, label="dashed: unstable")
+    ax.set_xlim(0.55, 0.8)
+    ax.set_xlabel(r"$\Omega$")
+    ax.set_ylabel(r"$X/X_0$")
+    ax.set_title(f"(a) jump region, N = {c.params.N:g}, ξ0 = {c.params.xi0:g}, "
+                 f"γ = {c.params.gamma:g}", fontsize=10)
+    ax.grid(True, alpha=0.25)
+    ax.legend(fontsize=8, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
+    tiny = np.finfo(float).eps
+
+    def worst(a, ref):
+        return np.nanmax(np.abs(a / ref - 1.0).reshape(len(c.H), -1), axis=1)
+
+    series = [(np.abs(c.folds[:, k] / c.folds_exact[k] - 1), style,
+               f"fold Ω = {c.folds_exact[k]:.4f} (end of the {side} branch)")
+              for k, style, side in ((0, "s-", "lower"), (1, "v-", "upper"))]
+    series += [(worst(c.X, c.X_exact), "o-", "peak X, worst of 3 branches × 3 Ω"),
+               (worst(c.Z, c.Z_exact), "^-", "peak Z, likewise"),
+               (worst(c.mu, c.mu_exact), "x-", "largest |μ|, likewise")]
+    for y, style, label in series:
+        ex.semilogy(c.H, np.maximum(y, tiny), style, label=label)
+    ex.axhline(tiny, color="0.6", lw=0.8, ls=":")
+    ex.set_xticks(c.H)
+    ex.set_xlabel("highest harmonic H")
+    ex.set_ylabel("relative error against shooting")
+    ex.set_title("(b) convergence in H (floored at machine epsilon)", fontsize=10)
+    ex.grid(True, which="both", alpha=0.25)
+    ex.legend(fontsize=8, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
+    fig.tight_layout()
+    return fig
+
+
 #: Every figure of the paper by number.
 FIGURES = {2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9, 10: fig10,
            11: fig11, 12: fig12, 13: fig13, 14: fig14, 15: fig15, 16: fig16, 17: fig17,
            18: fig18}
+#: Figures beyond the paper's, by name.
+EXTRA_FIGURES = {"hb": fighb}
 
 
-def figure(n: int, **kwargs):
-    """Figure ``n`` of the paper (2-18) with its default parameters."""
+def figure(n, **kwargs):
+    """Figure ``n`` of the paper (2-18), or one of :data:`EXTRA_FIGURES` by name, with
+    its default parameters."""
+    if n in EXTRA_FIGURES:
+        return EXTRA_FIGURES[n](**kwargs)
     if n not in FIGURES:
-        raise ValueError(f"figure must be one of {min(FIGURES)}-{max(FIGURES)}, got {n!r}")
+        raise ValueError(f"figure must be one of {min(FIGURES)}-{max(FIGURES)} or "
+                         f"{', '.join(EXTRA_FIGURES)}, got {n!r}")
     return FIGURES[n](**kwargs)

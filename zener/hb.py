@@ -15,7 +15,11 @@ rk8pd, over half a period in the odd basis, whose orbits have
 ``z(tau + T/2) = -z(tau)``) and the monodromy's eigenvalues taken; the tests check
 them against Hill's method (the eigenvalues of the Fourier matrix of the same
 equations) and Liouville's identity.  At a fold of the balance a multiplier is
-then +1 up to the truncation (5e-7 at ``H = 9`` on Fig. 18 (a)).
+then +1 up to the truncation (5e-7 at ``H = 9`` on Fig. 18 (a)).  At low ``H``
+these are the multipliers of a poor orbit: along a one-harmonic orbit they are far
+off and do not reach +1 at its folds (Fig. 18 (a): 0.957 and 0.004); the paper's
+single-harmonic stability is eq. 38 (:mod:`zener.stability`).  Use ``H >= 7`` (or
+``"auto"``) where stability matters.
 
 ``H="auto"`` raises ``H`` through :data:`H_AUTO` until the highest retained
 harmonic and the change of the result from the previous ``H`` are both below
