@@ -774,7 +774,7 @@ static void fuzz_continue(rng *r)
     zener_branch_point points[BRANCH_POINTS];
     zener_special_point special[BRANCH_SPECIAL];
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
-                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99};
+                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL};
     if (chance(r, 0.05))
         b.points = NULL;
     if (b.max_special == 0 && chance(r, 0.5))

@@ -177,7 +177,7 @@ static int long_continuation(zener_progress *progress, void *data)
     zener_continuation_settings_default(&cs);
     const double y0[3] = {0.0, 0.0, 0.0};
     zener_branch_point points[2];
-    zener_branch branch = {2, points, 0, 0, NULL, 0};
+    zener_branch branch = {2, points, 0, 0, NULL, 0, NULL};
     return zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, progress);
 }
 
@@ -471,7 +471,7 @@ static void test_periodic_inputs_are_checked(void)
 
     zener_branch_point points[4];
     zener_special_point special[2];
-    zener_branch branch = {4, points, 7, 2, special, 7};
+    zener_branch branch = {4, points, 7, 2, special, 7, NULL};
     cs.direction = 0;
     CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
     CHECK(branch.n_points == 0 && branch.n_special == 0);
@@ -607,7 +607,7 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
     for (size_t i = 0; i < dim; i++)
         u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
     u0[dim] = (direction > 0) ? -3.0 : 3.0;
-    const zener_branch out = {max_points, s_points, 0, 8, special, 0};
+    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL};
     *b = out;
     return zener_trace(&r, &cs, u0, b, progress);
 }
