@@ -2,7 +2,7 @@
  *
  * The state carries a displacement q and its first two time derivatives, so a
  * quintic Hermite interpolant of q on a step needs no extra right-hand-side
- * calls.  On it: the peak of |q + shift cos(Omega t)| found by safeguarded
+ * calls; a septic one needs the right-hand side (the third derivative) at the ends.  On it: the peak of |q + shift cos(Omega t)| found by safeguarded
  * Newton iteration on the slope, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
  * a maximum of the continuous solution, not of the step points the controller
  * happened to accept. */
@@ -23,15 +23,17 @@
  * when a step would leave it); converges in 3-5 steps, quadratically. */
 #define DENSE_ROOT_ITER 40
 
-/* Quintic Hermite interpolant of q on [t0, t0 + h] in s = (t - t0) / h, from
- * q, q', q'' at both ends.  Its error is O(h^6), below the O(h^5) local
- * error of rkf45. */
+/* Hermite interpolant of q on [t0, t0 + h] in s = (t - t0) / h: quintic from q, q',
+ * q'' at both ends (dense_hermite_fit5; error O(h^6), below the O(h^5) local error
+ * of rkf45), or septic from q to its third derivative (dense_hermite_fit7; error
+ * O(h^8), for steppers of higher order or longer steps: over a step of a period / 8
+ * the quintic's peak is about 5e-6 off). */
 typedef struct {
-    double t0, h, c[6];
-} dense_quintic;
+    double t0, h, c[8];
+} dense_hermite;
 
-static inline void dense_quintic_fit(dense_quintic *q, double t0, const double y0[3], double t1,
-                                     const double y1[3])
+static inline void dense_hermite_fit5(dense_hermite *q, double t0, const double y0[3],
+                                      double t1, const double y1[3])
 {
     const double h = t1 - t0;
     const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2];
@@ -44,60 +46,84 @@ static inline void dense_quintic_fit(dense_quintic *q, double t0, const double y
     q->c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
     q->c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
     q->c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
+    q->c[6] = q->c[7] = 0.0;
+}
+
+/* j0, j1: the third derivative of q at the two ends. */
+static inline void dense_hermite_fit7(dense_hermite *q, double t0, const double y0[3], double j0,
+                                      double t1, const double y1[3], double j1)
+{
+    const double h = t1 - t0;
+    const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2], k0 = h * h * h * j0;
+    const double p1 = y1[0], v1 = h * y1[1], a1 = h * h * y1[2], k1 = h * h * h * j1;
+    const double dp = p1 - p0;
+    q->t0 = t0;
+    q->h = h;
+    q->c[0] = p0;
+    q->c[1] = v0;
+    q->c[2] = 0.5 * a0;
+    q->c[3] = k0 / 6.0;
+    q->c[4] = 35.0 * dp - 20.0 * v0 - 15.0 * v1 - 5.0 * a0 + 2.5 * a1 - k0 / 1.5 - k1 / 6.0;
+    q->c[5] = -84.0 * dp + 45.0 * v0 + 39.0 * v1 + 10.0 * a0 - 7.0 * a1 + k0 + 0.5 * k1;
+    q->c[6] = 70.0 * dp - 36.0 * v0 - 34.0 * v1 - 7.5 * a0 + 6.5 * a1 - k0 / 1.5 - 0.5 * k1;
+    q->c[7] = -20.0 * dp + 10.0 * v0 + 10.0 * v1 + 2.0 * a0 - 2.0 * a1 + k0 / 6.0 + k1 / 6.0;
 }
 
 /* 0 when the fit overflowed: a state near DBL_MAX, or a step beyond 1e154 time
  * units (Omega and t_end both astronomically far from 1); nothing can be read off it. */
-static inline int dense_quintic_finite(const dense_quintic *q)
+static inline int dense_hermite_finite(const dense_hermite *q)
 {
     int finite = isfinite(q->h);
-    for (int i = 0; i < 6; i++)
+    for (int i = 0; i < 8; i++)
         finite &= isfinite(q->c[i]);
     return finite;
 }
 
-static inline double dense_quintic_value(const dense_quintic *q, double s)
+static inline double dense_hermite_value(const dense_hermite *q, double s)
 {
     const double *c = q->c;
-    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
+    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * (c[5] + s * (c[6] +
+           s * c[7]))))));
 }
 
-static inline double dense_quintic_slope(const dense_quintic *q, double s)  /* dq/ds */
+static inline double dense_hermite_slope(const dense_hermite *q, double s)  /* dq/ds */
 {
     const double *c = q->c;
-    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
+    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * (5.0 * c[5] +
+           s * (6.0 * c[6] + s * 7.0 * c[7])))));
 }
 
-static inline double dense_quintic_curvature(const dense_quintic *q, double s)  /* d2q/ds2 */
+static inline double dense_hermite_curvature(const dense_hermite *q, double s)  /* d2q/ds2 */
 {
     const double *c = q->c;
-    return 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * 20.0 * c[5]));
+    return 2.0 * c[2] + s * (6.0 * c[3] + s * (12.0 * c[4] + s * (20.0 * c[5] + s * (30.0 * c[6] +
+           s * 42.0 * c[7]))));
 }
 
 /* A displacement seen through the interpolant: q + shift cos(Omega t), shift
  * 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0). */
 typedef struct {
-    const dense_quintic *q;
+    const dense_hermite *q;
     double shift, Omega;
 } dense_signal;
 
 /* The shift == 0 tests skip the trigonometry for the state's own displacement. */
 static inline double dense_signal_value(const dense_signal *g, double s)
 {
-    const double v = dense_quintic_value(g->q, s);
+    const double v = dense_hermite_value(g->q, s);
     return (g->shift == 0.0) ? v : v + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
 }
 
 static inline double dense_signal_slope(const dense_signal *g, double s)  /* d/ds */
 {
-    const double v = dense_quintic_slope(g->q, s);
+    const double v = dense_hermite_slope(g->q, s);
     return (g->shift == 0.0) ? v : v - g->shift * g->Omega * g->q->h *
                                            sin(g->Omega * (g->q->t0 + s * g->q->h));
 }
 
 static inline double dense_signal_curvature(const dense_signal *g, double s)  /* d2/ds2 */
 {
-    const double v = dense_quintic_curvature(g->q, s), wh = g->Omega * g->q->h;
+    const double v = dense_hermite_curvature(g->q, s), wh = g->Omega * g->q->h;
     return (g->shift == 0.0) ? v : v - g->shift * wh * wh *
                                            cos(g->Omega * (g->q->t0 + s * g->q->h));
 }

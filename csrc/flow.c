@@ -80,7 +80,7 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
     return GSL_SUCCESS;
 }
 
-static void stats_add(zener_orbit_stats *st, const dense_quintic *q, const dense_signal *x,
+static void stats_add(zener_orbit_stats *st, const dense_hermite *q, const dense_signal *x,
                       const dense_signal *z, double period)
 {
     const double W = x->Omega;
@@ -167,7 +167,7 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
 
-    dense_quintic q;
+    dense_hermite q;
     const dense_signal x = {&q, absolute ? 0.0 : 1.0, W}, z = {&q, absolute ? -1.0 : 0.0, W};
     memset(&pm->stats, 0, sizeof pm->stats);
     double t = 0.0, h = h_max;
@@ -181,13 +181,14 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
         h = fmin(h, h_max);
         const int rc =
             gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t, T, &h, y);
+        const double c = y[fm->dim - 2];  /* the forcing's cosine, carried */
         if (rc != GSL_SUCCESS)
-            return zener_escaped(m, t, y, fm->dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+            return zener_escaped(m, c, y, fm->dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
         pm->steps++;
-        if (zener_escaped(m, t, y, fm->dim))
+        if (zener_escaped(m, c, y, fm->dim))
             return ZENER_ESCAPED;
-        dense_quintic_fit(&q, t_prev, y_prev, t, y);
-        if (!dense_quintic_finite(&q))
+        dense_hermite_fit5(&q, t_prev, y_prev, t, y);
+        if (!dense_hermite_finite(&q))
             return ZENER_ESCAPED;
         stats_add(&pm->stats, &q, &x, &z, T);
     }

@@ -246,7 +246,7 @@ static zener_settings random_settings(rng *r, long steps)
     case 2: s.window = any_double(r); break;
     default: s.window = uniform(r); break;
     }
-    s.method = valid_choice(r, 0.95) ? below(r, 5) : any_int(r);
+    s.method = valid_choice(r, 0.95) ? below(r, ZENER_MSBDF + 1) : any_int(r);
     s.coordinates = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.rtol = mostly(r, log_uniform(r, 1e-13, 0.02), 0.05);
     s.atol = mostly(r, log_uniform(r, 1e-15, 0.02), 0.05);
@@ -264,7 +264,9 @@ static zener_periodic_settings random_periodic(rng *r, long steps)
 {
     zener_periodic_settings s;
     zener_periodic_settings_default(&s);
-    s.method = valid_choice(r, 0.95) ? below(r, 5) : any_int(r);
+    /* mostly explicit (the periodic solvers refuse the others) */
+    s.method = valid_choice(r, 0.95) ? below(r, chance(r, 0.9) ? ZENER_RK2 + 1 : ZENER_MSBDF + 1)
+                                     : any_int(r);
     s.coordinates = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.rtol = mostly(r, log_uniform(r, 1e-12, 0.02), 0.05);
     s.atol = mostly(r, log_uniform(r, 1e-13, 0.02), 0.05);
@@ -429,7 +431,7 @@ static void fuzz_checks(rng *r)
     EXPECT(prc == ZENER_OK || prc == ZENER_BAD_INPUT);
     if (prc == ZENER_OK)
         EXPECT(ps.steps_per_period >= 8 && ps.max_iter > 0 && ps.max_steps > 0 &&
-               ps.rtol <= zener_tolerance_max());
+               ps.rtol <= zener_tolerance_max() && zener_method_explicit(ps.method));
 
     cs.Omega_min = random_omega(r);
     cs.Omega_max = chance(r, 0.8) ? cs.Omega_min * log_uniform(r, 1.0, 1e3) : random_omega(r);
@@ -454,7 +456,8 @@ static void fuzz_names(rng *r)
     EXPECT(zener_status_name(code) != NULL && zener_special_name(code) != NULL);
     EXPECT((strcmp(zener_status_name(code), "unknown") != 0) == status_valid(code));
     const char *method = zener_method_name(code);
-    EXPECT((method != NULL) == (code >= 0 && code <= ZENER_RK2));
+    EXPECT((method != NULL) == (code >= 0 && code <= ZENER_MSBDF));
+    EXPECT(zener_method_explicit(code) == (code >= 0 && code <= ZENER_RK2));
     if (method != NULL)
         EXPECT(zener_method_from_name(method) == code);
     const char *coordinates = zener_coordinates_name(code);

@@ -50,7 +50,7 @@ static void window_init(window_stats *w, double t_window, double t_end, double O
 }
 
 /* Fold one accepted step [t0, t1] into the window statistics. */
-static void window_add(window_stats *w, const dense_quintic *q, const dense_signal *x,
+static void window_add(window_stats *w, const dense_hermite *q, const dense_signal *x,
                        const dense_signal *z)
 {
     const double t0 = q->t0, t1 = q->t0 + q->h;
@@ -106,8 +106,8 @@ static void sample_state(const zener_model *m, double shift_x, double t, const d
 
 /* The state (q, q', q'') at time t inside the step fitted from y0 to y1.  A step
  * so short that h^2 underflows (t_end ~ 1e-300) leaves no second derivative in
- * the quintic: then the nearer end's state, which differs by far below rounding. */
-static void quintic_state(const dense_quintic *q, const double y0[3], const double y1[3],
+ * the fit: then the nearer end's state, which differs by far below rounding. */
+static void hermite_state(const dense_hermite *q, const double y0[3], const double y1[3],
                           double t, double state[3])
 {
     const double s = (t - q->t0) / q->h;
@@ -115,9 +115,9 @@ static void quintic_state(const dense_quintic *q, const double y0[3], const doub
         memcpy(state, (s < 0.5) ? y0 : y1, 3 * sizeof state[0]);
         return;
     }
-    state[0] = dense_quintic_value(q, s);
-    state[1] = dense_quintic_slope(q, s) / q->h;
-    state[2] = dense_quintic_curvature(q, s) / (q->h * q->h);
+    state[0] = dense_hermite_value(q, s);
+    state[1] = dense_hermite_slope(q, s) / q->h;
+    state[2] = dense_hermite_curvature(q, s) / (q->h * q->h);
 }
 
 /* Change of the state between two Poincare sections (whole periods apart),
@@ -163,7 +163,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     const double t0 = st->t;
     double *y = st->y, y_prev[3];
     const int absolute = (m.coordinates == ZENER_ABSOLUTE);
-    dense_quintic q;
+    dense_hermite q;
     const dense_signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
 
     size_t k = 0;  /* next sample; sample times count from the start, t0 */
@@ -183,6 +183,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     int calm_sections = 0;
 
     double t = t0, h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * period);
+    double jerk_prev = NAN, t_jerk = NAN;  /* q''' at t_jerk, for the septic fit */
     int status = ZENER_OK;
     while (t < t_stop) {
         if (out->steps >= s->max_steps) {
@@ -200,27 +201,35 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         h = fmin(h, h_max);
         const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
                                                t_stop, &h, y);
+        double c, s_unused;
+        zener_forcing(&m, t, &c, &s_unused);
         if (rc != GSL_SUCCESS) {
-            status = zener_escaped(&m, t, y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+            status = zener_escaped(&m, c, y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
             break;
         }
         out->steps++;
-        if (zener_escaped(&m, t, y, 3)) {
+        if (zener_escaped(&m, c, y, 3)) {
             status = ZENER_ESCAPED;
             break;
         }
         const int want_sections = settling && isnan(out->t_settled);
         const int in_window = (t > w.t_window);
         if (in_window || want_sections || k < n_samples) {
-            dense_quintic_fit(&q, t_prev, y_prev, t, y);
-            if (!dense_quintic_finite(&q)) {
+            /* the septic fit: q''' from eq. 18 at the ends (one evaluation a step) */
+            if (t_jerk != t_prev)
+                jerk_prev = zener_model_jerk(&m, t_prev, y_prev);
+            const double jerk = zener_model_jerk(&m, t, y);
+            dense_hermite_fit7(&q, t_prev, y_prev, jerk_prev, t, y, jerk);
+            jerk_prev = jerk;
+            t_jerk = t;
+            if (!dense_hermite_finite(&q)) {
                 status = ZENER_ESCAPED;
                 break;
             }
         }
         for (double t_sec = t0 + n_section * spacing; want_sections && t_sec <= t;
              t_sec = t0 + (++n_section) * spacing) {
-            quintic_state(&q, y_prev, y, t_sec, section);
+            hermite_state(&q, y_prev, y, t_sec, section);
             /* a transient decaying by rho per section, changing by d now, is still
                about d rho / (1 - rho) from the steady state */
             const double change = (n_section > 1) ? section_change(section, section_prev, Omega) : NAN;
@@ -242,7 +251,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
             window_add(&w, &q, &x, &z);
         for (; k < n_samples && t0 + t_samples[k] <= t; k++) {
             double qd[3];
-            quintic_state(&q, y_prev, y, t0 + t_samples[k], qd);
+            hermite_state(&q, y_prev, y, t0 + t_samples[k], qd);
             sample_state(&m, x.shift, t0 + t_samples[k], qd, &xs[k], &zs[k], &x1s[k]);
         }
         if (t >= t_stop && k < n_samples)  /* settled early: on to the last sample */

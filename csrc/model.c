@@ -11,7 +11,8 @@
 
 #include "model.h"
 
-static const char *const METHOD_NAMES[] = {"rkf45", "rkck", "rk8pd", "rk4", "rk2"};
+static const char *const METHOD_NAMES[] = {"rkf45", "rkck",   "rk8pd",   "rk4",  "rk2",
+                                            "rk4imp", "bsimp", "msadams", "msbdf"};
 #define N_METHODS ((int)(sizeof METHOD_NAMES / sizeof METHOD_NAMES[0]))
 
 static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
@@ -114,6 +115,7 @@ int zener_periodic_settings_check(const zener_periodic_settings *s)
     if (s == NULL)
         return ZENER_BAD_INPUT;
     if (!integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
+        !zener_method_explicit(s->method) ||  /* the variational flow has no Jacobian */
         !(isfinite(s->tol) && s->tol > 0.0) || s->max_iter <= 0 || s->max_halvings < 0 ||
         s->steps_per_period < 8 || s->max_steps <= 0)
         return ZENER_BAD_INPUT;
@@ -133,6 +135,11 @@ int zener_method_from_name(const char *name)
 const char *zener_method_name(int method)
 {
     return (method >= 0 && method < N_METHODS) ? METHOD_NAMES[method] : NULL;
+}
+
+int zener_method_explicit(int method)
+{
+    return method >= ZENER_RKF45 && method <= ZENER_RK2;
 }
 
 /* See zener_omega_max in zener.h. */
@@ -166,6 +173,10 @@ const gsl_odeiv2_step_type *zener_stepper(int method)
     case ZENER_RK8PD: return gsl_odeiv2_step_rk8pd;
     case ZENER_RK4: return gsl_odeiv2_step_rk4;
     case ZENER_RK2: return gsl_odeiv2_step_rk2;
+    case ZENER_RK4IMP: return gsl_odeiv2_step_rk4imp;
+    case ZENER_BSIMP: return gsl_odeiv2_step_bsimp;
+    case ZENER_MSADAMS: return gsl_odeiv2_step_msadams;
+    case ZENER_MSBDF: return gsl_odeiv2_step_msbdf;
     default: return NULL;
     }
 }
@@ -179,23 +190,62 @@ void zener_model_init(zener_model *m, const zener_params *p, double Omega, int c
     m->Omega = Omega;
     m->coordinates = coordinates;
     m->escape_bound = (m->g < 0.0) ? escape_factor * sqrt((p->N + 1.0) / (-m->g)) : INFINITY;
+    m->t_ref = 0.0;
+    m->c_ref = 1.0;
+    m->s_ref = 0.0;
 }
 
 /* Eq. 18 as a first-order system in either coordinate choice. */
 static int rhs(double t, const double y[], double f[], void *data)
 {
-    const zener_model *m = data;
+    zener_model *m = data;
     const int absolute = (m->coordinates == ZENER_ABSOLUTE);
-    const double c = cos(m->Omega * t), s = sin(m->Omega * t), z = absolute ? y[0] - c : y[0];
+    double c, s;
+    zener_forcing(m, t, &c, &s);
+    const double z = absolute ? y[0] - c : y[0];
     f[0] = y[1];
     f[1] = y[2];
     f[2] = zener_jerk(m, y, c, s, absolute ? m->g * z * z : m->g * (z * z));
     return GSL_SUCCESS;
 }
 
+/* Its Jacobian (row-major) and df/dt, for the implicit and multistep steppers: the
+ * last row from zener_jerk_gradient at (z, z'); df/dt from the forcing alone. */
+static int jacobian(double t, const double y[], double *dfdy, double dfdt[], void *data)
+{
+    zener_model *m = data;
+    const double a = m->alpha, W = m->Omega, g = m->g;
+    double c, s, j[3];
+    zener_forcing(m, t, &c, &s);
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    const double z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
+    zener_jerk_gradient(m, z, dz, j);
+    static const double first_rows[6] = {0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+    memcpy(dfdy, first_rows, sizeof first_rows);
+    memcpy(dfdy + 6, j, sizeof j);
+    dfdt[0] = dfdt[1] = 0.0;
+    if (absolute) {
+        /* z = x - cos(W t), z' = x' + W sin(W t): dz/dt = W s, dz'/dt = W^2 c */
+        dfdt[2] = -g * (2.0 * z * W * s * (3.0 * dz + a * z) + z * z * (3.0 * W * W * c + a * W * s)) -
+                  a * W * s - (m->N + 1.0) * W * W * c;
+    } else {
+        dfdt[2] = -W * W * W * (a * s + W * c);  /* of W^2 (alpha cos(W t) - W sin(W t)) */
+    }
+    return GSL_SUCCESS;
+}
+
+double zener_model_jerk(const zener_model *m, double t, const double y[3])
+{
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    double c, s;
+    zener_forcing_aside(m, t, &c, &s);
+    const double z = absolute ? y[0] - c : y[0];
+    return zener_jerk(m, y, c, s, absolute ? m->g * z * z : m->g * (z * z));
+}
+
 gsl_odeiv2_system zener_model_system(zener_model *m)
 {
-    gsl_odeiv2_system sys = {rhs, NULL, 3, m};
+    gsl_odeiv2_system sys = {rhs, jacobian, 3, m};
     return sys;
 }
 
@@ -249,12 +299,12 @@ void zener_state_continue(double Omega_from, const zener_model *to, zener_state 
     st->t = psi / to->Omega;
 }
 
-int zener_escaped(const zener_model *m, double t, const double *y, size_t dim)
+int zener_escaped(const zener_model *m, double c, const double *y, size_t dim)
 {
     for (size_t i = 0; i < dim; i++)
         if (!isfinite(y[i]))
             return 1;
-    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - cos(m->Omega * t) : y[0];
+    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
     return fabs(z) > m->escape_bound;
 }
 
@@ -298,6 +348,12 @@ zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, doub
         zener_workspace_free(w);
         return NULL;
     }
+    /* the implicit and multistep steppers read the control's error levels through a driver */
+    w->driver.s = w->step;
+    w->driver.c = w->control;
+    w->driver.e = w->evolve;
+    if (!zener_method_explicit(method))
+        gsl_odeiv2_step_set_driver(w->step, &w->driver);
     return w;
 }
 
@@ -308,7 +364,7 @@ int zener_workspace_scale(zener_workspace *w, const double *scale)
     if (c == NULL)
         return ZENER_NO_MEMORY;
     gsl_odeiv2_control_free(w->control);
-    w->control = c;
+    w->control = w->driver.c = c;
     return ZENER_OK;
 }
 

@@ -16,6 +16,7 @@ typedef struct {
     double Omega;
     int coordinates;      /* enum zener_coordinates */
     double escape_bound;  /* on |z|/X0; INFINITY when gamma >= 0 */
+    double t_ref, c_ref, s_ref;  /* (cos, sin)(Omega t_ref): zener_forcing's reference */
 } zener_model;
 
 /* coordinates: enum zener_coordinates; escape_factor as in zener_settings. */
@@ -57,12 +58,68 @@ static inline void zener_jerk_gradient(const zener_model *m, double z, double dz
     j[2] = -m->alpha;
 }
 
+/* Beyond this angle from the reference zener_forcing takes a new one (a sincos). */
+#define ZENER_FORCING_SERIES_MAX (M_PI / 4.0)
+
+/* (c, s) = (cos, sin)(Omega t), with one sincos per reference time instead of one per
+ * stage: within pi/4 of the reference, the small angle d = Omega (t - t_ref) by the
+ * minimax polynomials of fdlibm's __kernel_cos and __kernel_sin (error below 2^-58
+ * on |d| <= pi/4) and a rotation of the reference's; else a new reference at t.
+ * Steps are at most a period / 8 (pi/4), so a step's stages mostly share one. */
+static inline void zener_forcing_rotate(const zener_model *m, double d, double *c, double *s)
+{
+    const double z = d * d;
+    const double rc = z * (4.16666666666666019037e-02 +
+                      z * (-1.38888888888741095749e-03 +
+                      z * (2.48015872894767294178e-05 +
+                      z * (-2.75573143513906633035e-07 +
+                      z * (2.08757232129817482790e-09 +
+                      z * -1.13596475577881948265e-11)))));
+    const double rs = 8.33333333332248946124e-03 +
+                      z * (-1.98412698298579493134e-04 +
+                      z * (2.75573137070700676789e-06 +
+                      z * (-2.50507602534068634195e-08 +
+                      z * 1.58969099521155010221e-10)));
+    const double cd = 1.0 - (0.5 * z - z * rc);
+    const double sd = d + d * z * (-1.66666666666666324348e-01 + z * rs);
+    *c = m->c_ref * cd - m->s_ref * sd;
+    *s = m->s_ref * cd + m->c_ref * sd;
+}
+
+static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
+{
+    const double d = m->Omega * (t - m->t_ref);
+    if (fabs(d) <= ZENER_FORCING_SERIES_MAX) {
+        zener_forcing_rotate(m, d, c, s);
+        return;
+    }
+    m->t_ref = t;
+    m->c_ref = *c = cos(m->Omega * t);
+    m->s_ref = *s = sin(m->Omega * t);
+}
+
+/* The same without moving the reference (a sincos when far from it): for what is
+ * evaluated beside the stepper's own calls, so that it changes none of their bits. */
+static inline void zener_forcing_aside(const zener_model *m, double t, double *c, double *s)
+{
+    const double d = m->Omega * (t - m->t_ref);
+    if (fabs(d) <= ZENER_FORCING_SERIES_MAX) {
+        zener_forcing_rotate(m, d, c, s);
+        return;
+    }
+    *c = cos(m->Omega * t);
+    *s = sin(m->Omega * t);
+}
+
 gsl_odeiv2_system zener_model_system(zener_model *m);
+/* The third derivative of the carried displacement, eq. 18 at (t, y), by
+ * zener_forcing_aside: for the dense output, beside the stepper. */
+double zener_model_jerk(const zener_model *m, double t, const double y[3]);
 /* The integrator's state at tau = 0 from (z, z', z'') in length units, or the rest state if NULL. */
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
-/* 1 if any of the dim components of y is not finite, or |z|/X0 at time t passed
- * the escape bound (z = y[0], or y[0] - cos(Omega t) in absolute coordinates). */
-int zener_escaped(const zener_model *m, double t, const double *y, size_t dim);
+/* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape
+ * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
+int zener_escaped(const zener_model *m, double c, const double *y, size_t dim);
 const gsl_odeiv2_step_type *zener_stepper(int method);
 
 /* 1 if the window [t0 + t_end (1 - window), t0 + t_end] is resolved in floating point at
@@ -92,6 +149,7 @@ typedef struct {
     gsl_odeiv2_step *step;
     gsl_odeiv2_control *control;
     gsl_odeiv2_evolve *evolve;
+    gsl_odeiv2_driver driver;  /* no system: how msadams and msbdf reach the control */
 } zener_workspace;
 
 /* method: enum zener_method; the control holds |error_i| <= atol + rtol |y_i|. */

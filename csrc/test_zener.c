@@ -8,9 +8,11 @@
 #include <string.h>
 #include <time.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "continue.h"  /* the driver and its residual interface (internal) */
 #include "dense.h"     /* the peak scan (internal) */
-#include "hb.h"        /* the harmonic-balance problem (internal) */
+#include "hb.h"        /* the harmonic-balance problem (internal); model.h with it */
 #include "zener.h"
 
 static int passed = 0, failed = 0;
@@ -113,8 +115,8 @@ static void test_peak_scan_work_is_bounded_whatever_the_step(void)
 {
     /* a quintic over 1.6e11 periods, or a NaN step: a few pieces, a defined result */
     const double y0[3] = {0.0, 1.0, 0.0}, y1[3] = {1.0, 0.0, -1.0};
-    dense_quintic q;
-    dense_quintic_fit(&q, 0.0, y0, 1e12, y1);
+    dense_hermite q;
+    dense_hermite_fit5(&q, 0.0, y0, 1e12, y1);
     const dense_signal g = {&q, 1.0, 1.0};
     const double start = now();
     const double peak = dense_scan_peak(&g, 0.0, 1.0, 2.0 * M_PI);
@@ -772,8 +774,76 @@ static void test_hb_inputs_are_checked(void)
     CHECK(zener_hb_continue(&PAPER, &s, &cs, 1.0, v, NULL, NULL) == ZENER_BAD_INPUT);
 }
 
+/* zener_forcing against libm's cos and sin of Omega t along integrator-like times
+ * (steps of up to a period / 8, repeated and backward calls as a stepper's stages
+ * make), at every frequency scale: within 4 ulps of the size of Omega t, the
+ * rounding of Omega t itself. */
+static void test_forcing_matches_cos_and_sin(void)
+{
+    const zener_params p = {3.0, 0.1, -0.1, 1.0};
+    const double omegas[] = {1e-3, 0.1, 1.0, 37.3, 1e5, 1e8};
+    for (size_t i = 0; i < sizeof omegas / sizeof omegas[0]; i++) {
+        zener_model m;
+        zener_model_init(&m, &p, omegas[i], ZENER_ABSOLUTE, 2.0);
+        const double T = 2.0 * M_PI / omegas[i];
+        double t = 0.0, worst = 0.0;
+        int refs = 0;
+        for (int k = 0; k < 20000; k++) {
+            const double stages[4] = {0.0, 0.3, 0.8, 1.0}, h = T / 8.0 * (0.2 + 0.8 * (k % 7) / 6.0);
+            for (int j = 0; j < 4; j++) {
+                double c, s;
+                const double tj = t + stages[j] * h, t_ref = m.t_ref;
+                zener_forcing(&m, tj, &c, &s);
+                refs += (m.t_ref != t_ref);
+                const double tol = 4.0 * DBL_EPSILON * (1.0 + fabs(omegas[i] * tj));
+                worst = fmax(worst, fmax(fabs(c - cos(omegas[i] * tj)),
+                                         fabs(s - sin(omegas[i] * tj))) / tol);
+            }
+            t += h;
+        }
+        CHECK(worst <= 1.0);
+        CHECK(refs < 20000);  /* fewer sincos than steps: 4 stages a step */
+    }
+}
+
+/* The analytic Jacobian and df/dt of eq. 18 (model.c, for the implicit steppers)
+ * against central differences of the right-hand side, in both coordinates. */
+static void test_jacobian_is_the_derivative_of_the_rhs(void)
+{
+    const zener_params p = {3.0, 0.1, -0.1, 1.3};
+    const double states[3][3] = {{0.4, -1.1, 2.5}, {-1.7, 0.3, -0.8}, {2.2, 3.1, 0.05}};
+    for (int coordinates = 0; coordinates < 2; coordinates++)
+        for (int k = 0; k < 3; k++) {
+            zener_model m;
+            zener_model_init(&m, &p, 1.7, coordinates, 2.0);
+            gsl_odeiv2_system sys = zener_model_system(&m);
+            const double t = 0.37 + 2.9 * k;
+            double dfdy[9], dfdt[3], fp[3], fm[3], y[3];
+            CHECK(sys.jacobian(t, states[k], dfdy, dfdt, sys.params) == GSL_SUCCESS);
+            double worst = 0.0;
+            for (int j = 0; j < 4; j++) {  /* j < 3: d/dy_j; j = 3: d/dt */
+                const double e = 1e-6;
+                memcpy(y, states[k], sizeof y);
+                if (j < 3)
+                    y[j] += e;
+                sys.function(j < 3 ? t : t + e, y, fp, sys.params);
+                if (j < 3)
+                    y[j] -= 2.0 * e;
+                sys.function(j < 3 ? t : t - e, y, fm, sys.params);
+                for (int i = 0; i < 3; i++) {
+                    const double fd = (fp[i] - fm[i]) / (2.0 * e);
+                    const double exact = (j < 3) ? dfdy[3 * i + j] : dfdt[i];
+                    worst = fmax(worst, fabs(fd - exact) / (1.0 + fabs(exact)));
+                }
+            }
+            CHECK(worst < 1e-8);
+        }
+}
+
 int main(void)
 {
+    test_forcing_matches_cos_and_sin();
+    test_jacobian_is_the_derivative_of_the_rhs();
     test_hb_jacobian_is_the_derivative_of_the_residual(0);
     test_hb_jacobian_is_the_derivative_of_the_residual(1);
     test_hb_projection_is_exact_from_4H_plus_1_samples();

@@ -48,13 +48,23 @@ enum zener_status {
                                  step control does not resolve it (tighten atol) */
 };
 
-/* Explicit GSL steppers, selectable by name (zener_method_from_name). */
+/* GSL steppers, selectable by name (zener_method_from_name).  The first five are
+ * explicit Runge-Kutta (zener_method_explicit); the others take the analytic
+ * Jacobian of eq. 18 and its df/dt: rk4imp (implicit Gauss, 4th order), bsimp
+ * (Bader-Deuflhard semi-implicit extrapolation), msadams (variable-order Adams
+ * in Nordsieck form, functional iteration) and msbdf (variable-order BDF, for
+ * stiff points: large alpha = N / (2 xi0)).  The periodic solvers (shooting,
+ * continuation, the stability of harmonic balance) take the explicit ones only. */
 enum zener_method {
     ZENER_RKF45 = 0,  /* gsl_odeiv2_step_rkf45, the paper's integrator */
     ZENER_RKCK = 1,
     ZENER_RK8PD = 2,
     ZENER_RK4 = 3,
-    ZENER_RK2 = 4
+    ZENER_RK2 = 4,
+    ZENER_RK4IMP = 5,
+    ZENER_BSIMP = 6,
+    ZENER_MSADAMS = 7,
+    ZENER_MSBDF = 8
 };
 
 /* Which state the integrator carries.  Both give the same trajectory; they
@@ -72,9 +82,10 @@ typedef struct {
 } zener_params;
 
 /* Every step is at most T / 8 (T = 2 pi / Omega): an explicit stepper's error
- * estimate is fooled by a forcing it steps over, and the dense output, a quintic
- * per step, is read on it.  The work of one step is bounded, and the cancel
- * flag is read at every step. */
+ * estimate is fooled by a forcing it steps over, and the dense output, a septic
+ * Hermite interpolant per step (from the state and eq. 18 at its ends), is read
+ * on it.  The work of one step is bounded, and the cancel flag is read at every
+ * step. */
 typedef struct {
     double t_end;          /* nondimensional end time (paper: 600) */
     double window;         /* fraction of t_end, at the end, kept for the steady state (paper: 0.1);
@@ -125,6 +136,7 @@ int zener_params_check(const zener_params *params);
 int zener_settings_check(const zener_settings *settings);
 int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if unknown */
 const char *zener_method_name(int method);     /* NULL if unknown */
+int zener_method_explicit(int method);         /* 1 for the explicit Runge-Kutta steppers */
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
 const char *zener_status_name(int status);     /* "ok", ... "unresolved"; "unknown" otherwise */
 /* The largest frequency ratio any function takes (ZENER_BAD_INPUT above it):

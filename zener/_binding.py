@@ -17,7 +17,7 @@ import numpy as np
 from . import _checks
 from ._core import ffi, lib
 
-__all__ = ["ffi", "lib", "METHODS", "COORDINATES", "STATUSES", "SPECIAL_KINDS", "DIRECTIONS",
+__all__ = ["ffi", "lib", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES", "SPECIAL_KINDS", "DIRECTIONS",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
            "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
            "dtype", "records", "status_names", "StatusMask", "c_params", "c_int", "c_long",
@@ -41,6 +41,8 @@ def _names(name_of) -> tuple:
 
 #: GSL steppers (enum zener_method, in order).
 METHODS = _names(lib.zener_method_name)
+#: The explicit Runge-Kutta ones, all the periodic solvers take.
+EXPLICIT_METHODS = tuple(m for i, m in enumerate(METHODS) if lib.zener_method_explicit(i))
 #: State the integrator carries (enum zener_coordinates, in order).
 COORDINATES = _names(lib.zener_coordinates_name)
 #: Status of every result and return code of every C function (enum zener_status, in order).
@@ -190,7 +192,7 @@ def initial_state(y0):
     return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
 
 
-def _integration(method, rtol, atol, escape_factor, coordinates) -> dict:
+def _integration(method, rtol, atol, escape_factor, coordinates, methods=METHODS) -> dict:
     """The settings every integration has, checked (zener_settings and zener_periodic_settings)."""
     escape_factor = _checks.real("escape_factor", escape_factor)
     if escape_factor <= 1.0:
@@ -201,7 +203,7 @@ def _integration(method, rtol, atol, escape_factor, coordinates) -> dict:
         if tolerances[name] > TOLERANCE_MAX:
             raise ValueError(f"{name} must be <= {TOLERANCE_MAX!r} (looser tolerances give "
                              f"results that mean nothing), got {value!r}")
-    return dict(method=_checks.choice("method", method, METHODS), **tolerances,
+    return dict(method=_checks.choice("method", method, methods), **tolerances,
                 escape_factor=escape_factor,
                 coordinates=_checks.choice("coordinates", coordinates, COORDINATES))
 
@@ -246,9 +248,10 @@ def periodic_settings(method, rtol, atol, tol, max_iter, steps_per_period, escap
                       coordinates):
     """Checked shooting settings as (dict for the result, filled zener_periodic_settings).
 
-    The arguments are those of :func:`zener.periodic.solve`.
+    The arguments are those of :func:`zener.periodic.solve`; the method must be
+    explicit (the variational equations have no Jacobian).
     """
-    shared = _integration(method, rtol, atol, escape_factor, coordinates)
+    shared = _integration(method, rtol, atol, escape_factor, coordinates, EXPLICIT_METHODS)
     settings = dict(method=shared["method"], rtol=shared["rtol"], atol=shared["atol"],
                     tol=_checks.positive("tol", tol),
                     max_iter=c_int("max_iter", max_iter, 1),
