@@ -296,7 +296,8 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
         return ZENER_BAD_INPUT;
     }
     zener_gsl_handler_off();
-    zener_workspace *ws = zener_workspace_alloc(s->method, 3, s->atol, s->rtol);
+    zener_workspaces set = {s->atol, s->rtol, {NULL}};
+    zener_workspace *ws = zener_workspace_for(&set, zener_method_for(p, s, Omega));
     if (ws == NULL) {
         zener_point_not_run(out, ZENER_NO_MEMORY);
         return ZENER_NO_MEMORY;
@@ -306,6 +307,6 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
     zener_state st;
     zener_rest_state(&m, y0, p->X0, &st);
     const int status = zener_integrate(ws, p, s, Omega, &st, n, t, x, z, x1, out, progress);
-    zener_workspace_free(ws);
+    zener_workspaces_free(&set);
     return status;
 }

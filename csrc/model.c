@@ -11,8 +11,10 @@
 
 #include "model.h"
 
-static const char *const METHOD_NAMES[] = {"rkf45", "rkck",   "rk8pd",   "rk4",  "rk2",
-                                            "rk4imp", "bsimp", "msadams", "msbdf"};
+static const char *const METHOD_NAMES[] = {"rkf45",  "rkck",  "rk8pd",   "rk4",   "rk2",
+                                            "rk4imp", "bsimp", "msadams", "msbdf", "auto"};
+/* method="auto": stiff where alpha / max(Omega, 1) exceeds this (zener_method_for) */
+#define AUTO_STIFFNESS 100.0
 #define N_METHODS ((int)(sizeof METHOD_NAMES / sizeof METHOD_NAMES[0]))
 
 static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
@@ -140,6 +142,21 @@ const char *zener_method_name(int method)
 int zener_method_explicit(int method)
 {
     return method >= ZENER_RKF45 && method <= ZENER_RK2;
+}
+
+double zener_auto_stiffness(void)
+{
+    return AUTO_STIFFNESS;
+}
+
+int zener_method_for(const zener_params *p, const zener_settings *s, double Omega)
+{
+    if (zener_params_check(p) != ZENER_OK || zener_settings_check(s) != ZENER_OK)
+        return -1;
+    if (s->method != ZENER_AUTO)
+        return s->method;
+    const double alpha = p->N / (2.0 * p->xi0);
+    return (alpha / fmax(Omega, 1.0) > AUTO_STIFFNESS) ? ZENER_BSIMP : ZENER_RK8PD;
 }
 
 /* See zener_omega_max in zener.h. */
@@ -366,6 +383,21 @@ int zener_workspace_scale(zener_workspace *w, const double *scale)
     gsl_odeiv2_control_free(w->control);
     w->control = w->driver.c = c;
     return ZENER_OK;
+}
+
+zener_workspace *zener_workspace_for(zener_workspaces *set, int method)
+{
+    if (method < 0 || method >= ZENER_AUTO)
+        return NULL;
+    if (set->by_method[method] == NULL)
+        set->by_method[method] = zener_workspace_alloc(method, 3, set->atol, set->rtol);
+    return set->by_method[method];
+}
+
+void zener_workspaces_free(zener_workspaces *set)
+{
+    for (int i = 0; i < ZENER_AUTO; i++)
+        zener_workspace_free(set->by_method[i]);
 }
 
 void zener_workspace_free(zener_workspace *w)

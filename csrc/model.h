@@ -159,6 +159,17 @@ zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, doub
 int zener_workspace_scale(zener_workspace *w, const double *scale);
 void zener_workspace_free(zener_workspace *w);
 
+/* A point's workspace for each stepper it may be given (method "auto"), each
+ * allocated on first use with dim 3 and the tolerances here. */
+typedef struct {
+    double atol, rtol;
+    zener_workspace *by_method[ZENER_AUTO];
+} zener_workspaces;
+
+/* The workspace of method (a stepper, not ZENER_AUTO), or NULL if out of memory. */
+zener_workspace *zener_workspace_for(zener_workspaces *set, int method);
+void zener_workspaces_free(zener_workspaces *set);
+
 /* Largest system zener_linear_solve takes (continuation: its unknowns plus ln Omega). */
 #define ZENER_LINEAR_MAX 65
 /* Solve the n x n system A x = b (row-major, both overwritten; x in b), n <= ZENER_LINEAR_MAX.

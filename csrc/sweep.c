@@ -28,11 +28,17 @@ typedef struct {
 } sweep_job;
 
 /* One point: from rest (previous == NULL), or going on from *st, the end
- * state of the point at frequency *previous; *st is left at this point's end. */
-static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_settings *s,
+ * state of the point at frequency *previous; *st is left at this point's end.
+ * Its stepper is zener_method_for's, its workspace from the set. */
+static int sweep_point(zener_workspaces *set, const zener_params *p, const zener_settings *s,
                        double Omega, const double *y0, const double *previous,
                        zener_point *out, zener_progress *progress, zener_state *st)
 {
+    zener_workspace *ws = zener_workspace_for(set, zener_method_for(p, s, Omega));
+    if (ws == NULL) {
+        zener_point_not_run(out, ZENER_NO_MEMORY);
+        return ZENER_NO_MEMORY;
+    }
     zener_model m;
     zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
     zener_state own;
@@ -48,24 +54,21 @@ static int sweep_point(zener_workspace *ws, const zener_params *p, const zener_s
 /* Runs points until none is left; returns ZENER_OK or ZENER_NO_MEMORY. */
 static int sweep_run(sweep_job *job)
 {
-    zener_workspace *ws = zener_workspace_alloc(job->settings->method, 3, job->settings->atol,
-                                                 job->settings->rtol);
+    zener_workspaces set = {job->settings->atol, job->settings->rtol, {NULL}};
+    int status = ZENER_OK;
     for (;;) {
         const size_t i = __atomic_fetch_add(&job->next, 1, __ATOMIC_RELAXED);
         if (i >= job->n)
             break;
         zener_point *out = &job->out[i];
-        if (ws == NULL)
-            zener_point_not_run(out, ZENER_NO_MEMORY);
-        else if (zener_cancelled(job->progress))
+        if (zener_cancelled(job->progress))
             zener_point_not_run(out, ZENER_CANCELLED);
-        else
-            sweep_point(ws, job->params, job->settings, job->Omega[i], job->y0, NULL, out,
-                        job->progress, NULL);
+        else if (sweep_point(&set, job->params, job->settings, job->Omega[i], job->y0, NULL,
+                             out, job->progress, NULL) == ZENER_NO_MEMORY)
+            status = ZENER_NO_MEMORY;
         zener_progress_advance(job->progress);
     }
-    const int status = (ws == NULL) ? ZENER_NO_MEMORY : ZENER_OK;
-    zener_workspace_free(ws);
+    zener_workspaces_free(&set);
     return status;
 }
 
@@ -138,21 +141,21 @@ int zener_sweep_sequential(const zener_params *p, const zener_settings *s, size_
 {
     if (sweep_check(p, s, n, Omega, 0, out) != ZENER_OK)
         return ZENER_BAD_INPUT;
-    zener_workspace *ws = zener_workspace_alloc(s->method, 3, s->atol, s->rtol);
+    zener_workspaces set = {s->atol, s->rtol, {NULL}};
     zener_state carried;
     int carry = 0;  /* whether the previous point left an end state to go on from */
     for (size_t i = 0; i < n; i++) {
-        if (ws == NULL || zener_cancelled(progress)) {
-            zener_point_not_run(&out[i], ws == NULL ? ZENER_NO_MEMORY : ZENER_CANCELLED);
+        if (zener_cancelled(progress)) {
+            zener_point_not_run(&out[i], ZENER_CANCELLED);
             carry = 0;
         } else {
             const double from = (carry) ? Omega[i - 1] : NAN;
-            const int status = sweep_point(ws, p, s, Omega[i], y0, carry ? &from : NULL, &out[i],
-                                           progress, &carried);
+            const int status = sweep_point(&set, p, s, Omega[i], y0, carry ? &from : NULL,
+                                           &out[i], progress, &carried);
             carry = (status == ZENER_OK || status == ZENER_UNRESOLVED);  /* reached t_end */
         }
         zener_progress_advance(progress);
     }
-    zener_workspace_free(ws);
+    zener_workspaces_free(&set);
     return sweep_status(n, out);
 }

@@ -53,8 +53,9 @@ enum zener_status {
  * Jacobian of eq. 18 and its df/dt: rk4imp (implicit Gauss, 4th order), bsimp
  * (Bader-Deuflhard semi-implicit extrapolation), msadams (variable-order Adams
  * in Nordsieck form, functional iteration) and msbdf (variable-order BDF, for
- * stiff points: large alpha = N / (2 xi0)).  The periodic solvers (shooting,
- * continuation, the stability of harmonic balance) take the explicit ones only. */
+ * stiff points: large alpha = N / (2 xi0)).  "auto" chooses per point
+ * (zener_method_for).  The periodic solvers (shooting, continuation, the
+ * stability of harmonic balance) take the explicit ones only. */
 enum zener_method {
     ZENER_RKF45 = 0,  /* gsl_odeiv2_step_rkf45, the paper's integrator */
     ZENER_RKCK = 1,
@@ -64,7 +65,8 @@ enum zener_method {
     ZENER_RK4IMP = 5,
     ZENER_BSIMP = 6,
     ZENER_MSADAMS = 7,
-    ZENER_MSBDF = 8
+    ZENER_MSBDF = 8,
+    ZENER_AUTO = 9    /* per point, zener_method_for's choice: not a stepper itself */
 };
 
 /* Which state the integrator carries.  Both give the same trajectory; they
@@ -137,6 +139,13 @@ int zener_settings_check(const zener_settings *settings);
 int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if unknown */
 const char *zener_method_name(int method);     /* NULL if unknown */
 int zener_method_explicit(int method);         /* 1 for the explicit Runge-Kutta steppers */
+/* The stepper a point at Omega is integrated with: settings->method, or with
+ * ZENER_AUTO, bsimp where the damper's relaxation is stiff against the motion,
+ * alpha / max(Omega, 1) > zener_auto_stiffness() (alpha = N / (2 xi0)), else rk8pd.
+ * The threshold is where bsimp overtakes rk8pd at equal accuracy in
+ * bench/bench_steppers.py.  -1 for invalid settings. */
+int zener_method_for(const zener_params *params, const zener_settings *settings, double Omega);
+double zener_auto_stiffness(void);
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
 const char *zener_status_name(int status);     /* "ok", ... "unresolved"; "unknown" otherwise */
 /* The largest frequency ratio any function takes (ZENER_BAD_INPUT above it):

@@ -529,8 +529,27 @@ def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepp
 
 
 def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones():
-    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT
+    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT + ("auto",)
     with pytest.raises(ValueError, match="method must be one of rkf45, rkck, rk8pd, rk4, rk2"):
         zener.periodic.solve(1.0, PAPER_SOFT, method="msbdf")
     with pytest.raises(ValueError, match="method must be one of"):
         zener.sweep([1.0], PAPER_SOFT, method="radau")
+
+
+def test_auto_picks_by_stiffness_and_says_so(stepper_references):
+    """alpha = 15 and 1.5e4 at the same frequency: rk8pd and bsimp; the stiff point
+    still matches the tight reference."""
+    W = [3.0]
+    soft, stiff = PAPER_SOFT, PAPER_SOFT.replace(xi0=1e-4)
+    assert list(engine.auto_method(W, soft)) == ["rk8pd"]
+    assert list(engine.auto_method(W, stiff)) == ["bsimp"]
+    # the rule's boundary: alpha / max(Omega, 1) against AUTO_STIFFNESS
+    p = PAPER_SOFT.replace(xi0=3.0 / (2 * engine.AUTO_STIFFNESS * 4.0))  # alpha = 400
+    assert list(engine.auto_method([3.9, 4.1], p)) == ["bsimp", "rk8pd"]
+    r = zener.sweep(W + [0.5], soft, method="auto", threads=1, t_end=200.0)
+    assert list(r.method) == ["rk8pd", "rk8pd"] and r.settings["method"] == "auto"
+    _, _, W_stiff, tight = stepper_references
+    s = zener.sweep(W_stiff, STIFF, method="auto", t_end=200.0, rtol=1e-10, atol=1e-13)
+    assert list(s.method) == ["bsimp"]
+    np.testing.assert_allclose(s.X, tight.X, rtol=1e-6)
+    assert list(zener.sweep(W, soft, t_end=20.0).method) == ["rkf45"]  # the default

@@ -43,6 +43,14 @@ def _names(name_of) -> tuple:
 METHODS = _names(lib.zener_method_name)
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
 EXPLICIT_METHODS = tuple(m for i, m in enumerate(METHODS) if lib.zener_method_explicit(i))
+#: method="auto" is stiff where alpha / max(Omega, 1) exceeds this (zener_method_for).
+AUTO_STIFFNESS = lib.zener_auto_stiffness()
+
+
+def methods_used(c_params, c_settings, Omega) -> np.ndarray:
+    """The stepper of each frequency (zener_method_for), as names."""
+    codes = [lib.zener_method_for(c_params, c_settings, float(w)) for w in Omega]
+    return np.array([METHODS[c] for c in codes])
 #: State the integrator carries (enum zener_coordinates, in order).
 COORDINATES = _names(lib.zener_coordinates_name)
 #: Status of every result and return code of every C function (enum zener_status, in order).

@@ -64,7 +64,8 @@ x over the whole periods in the window; periods = forcing periods the window
 holds; settling = relative change of the peak |x| between the window's halves;
 t_settled = with --settle, the time a point needed to settle; steps = accepted
 steps; status = ok, escaped (thrown over the softening barrier), max_steps,
-failed, bad_input or cancelled.  Amplitudes are nan where the status is not ok.
+failed, bad_input or cancelled; method = the stepper used (with --method auto,
+the one chosen for that point).  Amplitudes are nan where the status is not ok.
 
 Example (the paper's Fig. 18a grid):
   zener sweep --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.1:100:200 --log --out sweep.csv

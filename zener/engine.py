@@ -16,8 +16,8 @@ from . import _binding, _checks
 from ._binding import COORDINATES, METHODS, STATUSES, ffi, lib
 from .params import Params
 
-__all__ = ["sweep", "simulate", "SweepResult", "TimeSeries", "METHODS", "COORDINATES",
-           "STATUSES", "DIRECTIONS", "MAX_SAMPLES", "OMEGA_MAX"]
+__all__ = ["sweep", "simulate", "auto_method", "SweepResult", "TimeSeries", "METHODS",
+           "AUTO_STIFFNESS", "COORDINATES", "STATUSES", "DIRECTIONS", "MAX_SAMPLES", "OMEGA_MAX"]
 
 T_END = _binding.SWEEP_DEFAULTS.t_end            # paper: 600 units of nondimensional time
 WINDOW = _binding.SWEEP_DEFAULTS.window          # paper: the last 10 %
@@ -26,6 +26,8 @@ ATOL = _binding.SWEEP_DEFAULTS.atol              # in units of X0
 MAX_STEPS = _binding.SWEEP_DEFAULTS.max_steps
 ESCAPE_FACTOR = _binding.SWEEP_DEFAULTS.escape_factor
 OMEGA_MAX = _binding.OMEGA_MAX                   # the C core's largest frequency ratio
+#: method="auto" takes bsimp where alpha / max(Omega, 1) exceeds this, else rk8pd.
+AUTO_STIFFNESS = _binding.AUTO_STIFFNESS
 SAMPLES_PER_PERIOD = 64              # simulate(): default sampling of the time series
 #: simulate(): most samples of one time series (each of t, x, z, x1, x0 is an array this long:
 #: 80 MB each at the limit; the default sampling reaches it at Omega ~ 1600 with t_end = 600,
@@ -75,6 +77,9 @@ class SweepResult(_binding.StatusMask):
         Every integration setting used (t_end, window, method, tolerances, ...).
     wall_time : float
         Seconds the sweep took.
+    method : ndarray of str
+        The stepper each point was integrated with: ``settings["method"]``, or with
+        ``"auto"`` the one it chose there (:func:`auto_method`).
     """
 
     Omega: np.ndarray
@@ -90,6 +95,7 @@ class SweepResult(_binding.StatusMask):
     params: Params
     settings: dict = field(repr=False)
     wall_time: float = 0.0
+    method: np.ndarray = field(default=None, repr=False)
 
     def counts(self) -> dict:
         """Number of points per status, in the order of ``STATUSES``."""
@@ -116,13 +122,13 @@ class SweepResult(_binding.StatusMask):
         header = [f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
                   " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
                   "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic of x",
-                  ",".join(("Omega",) + _POINT_FIELDS)]
+                  ",".join(("Omega",) + _POINT_FIELDS + ("method",))]
         with atomic_file(path, option="path") as f:
             f.write("\n".join("# " + h for h in header[:-1]) + "\n" + header[-1] + "\n")
             reals = [getattr(self, name) for name in ("Omega",) + _POINT_FIELDS[:-2]]
             for i in range(len(self.Omega)):
                 f.write(",".join(f"{v[i]:.17g}" for v in reals) +
-                        f",{int(self.steps[i])},{self.status[i]}\n")
+                        f",{int(self.steps[i])},{self.status[i]},{self.method[i]}\n")
 
 
 @dataclass(frozen=True)
@@ -174,11 +180,13 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     window : float, optional
         Fraction of ``t_end``, at the end, over which the steady state is read
         (paper: 0.1).
-    method : {"rkf45", "rkck", "rk8pd", "rk4", "rk2", "rk4imp", "bsimp", "msadams", "msbdf"}, optional
+    method : {"rkf45", "rkck", "rk8pd", "rk4", "rk2", "rk4imp", "bsimp", "msadams", "msbdf", "auto"}, optional
         GSL stepper (paper: rkf45).  The first five are explicit Runge-Kutta; rk4imp
         (implicit Gauss), bsimp (semi-implicit extrapolation), msadams (variable-order
         Adams) and msbdf (variable-order BDF, for stiff points, large
-        ``alpha = N / (2 xi0)``) use the analytic Jacobian of eq. 18.
+        ``alpha = N / (2 xi0)``) use the analytic Jacobian of eq. 18.  ``"auto"``
+        chooses per point (:func:`auto_method`; ``SweepResult.method`` says which):
+        recommended for parameter studies and grids.
     rtol, atol : float, optional
         Step-control tolerances; ``atol`` is in units of X0.
     h0 : float, optional
@@ -269,7 +277,22 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
                        settling=rec["settling"], t_settled=rec["t_settled"],
                        steps=rec["steps"].astype(np.int64),
                        status=_binding.status_names(rec["status"]), params=p, settings=settings,
-                       wall_time=wall)
+                       wall_time=wall, method=_binding.methods_used(c_params, c_settings, W))
+
+
+def auto_method(Omega, p: Params) -> np.ndarray:
+    """The stepper ``method="auto"`` integrates each frequency with.
+
+    bsimp (semi-implicit extrapolation with the analytic Jacobian) where the
+    damper's relaxation rate is stiff against the motion, ``alpha / max(Omega, 1)
+    > AUTO_STIFFNESS`` (``alpha = N / (2 xi0)``), else rk8pd.  The threshold is where
+    bsimp overtook rk8pd at equal accuracy (``bench/results/steppers.md``); it does
+    not depend on the tolerances over the 1e-6 to 1e-10 measured.
+    """
+    W = _binding.frequencies(Omega)
+    settings, c_settings = _binding.sweep_settings(T_END, WINDOW, "auto", RTOL, ATOL, None,
+                                                   MAX_STEPS, ESCAPE_FACTOR, "absolute")
+    return _binding.methods_used(_binding.c_params(_checks.params(p)), c_settings, W)
 
 
 def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,

@@ -65,8 +65,9 @@ COST_ALPHA = 0.2         # steps per unit time grow ~ Omega + COST_ALPHA * alpha
 _NOT_SETTINGS = ("Omega", "p", "threads", "progress", "cancel")
 # Settings under which a point depends on its neighbours, so blocks would change results.
 _SEQUENTIAL = ("direction",)
-# SweepResult fields that are not per-point arrays.
-_NOT_POINT_FIELDS = ("Omega", "params", "settings", "wall_time")
+# SweepResult fields that are not per-point arrays stored in the grid (``method`` follows
+# from the settings and the parameters: zener.engine.auto_method with method "auto").
+_NOT_POINT_FIELDS = ("Omega", "params", "settings", "wall_time", "method")
 
 _VAR_ATTRS = {
     "X": {"long_name": "peak |x|/X0 over the window"},
