@@ -66,18 +66,24 @@ sanitizers:
 	    libgcc-$$($(CC) -dumpversion | cut -d. -f1)-dev; }
 
 # The benchmark suite of bench/ (bench/README.md), from this checkout, each script in
-# its default mode (about 5 minutes on 2 cores); writes bench/results/.  The bench extra
-# (SciPy, pygslodeiv2) is installed first when it is missing: pygslodeiv2 is a source
-# distribution whose setup.py imports NumPy and Cython, so it builds without isolation.
+# its default mode (about 15 minutes on 2 cores); writes bench/results/.  The bench extra
+# (SciPy, pygslodeiv2, numba, numbalsoda) is installed first when it is missing:
+# numbalsoda is a source distribution built by CMake with Debian's gfortran (in its own
+# build environment); pygslodeiv2's setup.py imports NumPy and Cython, so the rest builds
+# without isolation.
 .PHONY: bench
 bench: setup
-	$(BIN)/python -c "import scipy, pygslodeiv2" 2>/dev/null || { \
-	  $(BIN)/python -m pip install -q cython setuptools wheel && \
+	@command -v gfortran >/dev/null 2>&1 || { \
+	  echo "gfortran not found: installing Debian's gfortran (numbalsoda needs it)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gfortran; }
+	$(BIN)/python -c "import scipy, pygslodeiv2, numbalsoda" 2>/dev/null || { \
+	  $(BIN)/python -m pip install -q cython setuptools wheel numba numbalsoda && \
 	  $(BIN)/python -m pip install -q --no-build-isolation -e ".[bench]"; }
 	$(BIN)/python bench/bench_sweep.py
 	$(BIN)/python bench/bench_periodic.py
 	$(BIN)/python bench/bench_hbm.py
 	$(BIN)/python bench/bench_hb.py
+	$(BIN)/python bench/bench_steppers.py
 	$(BIN)/python bench/bench_grid.py
 
 clean:

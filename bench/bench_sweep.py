@@ -122,15 +122,20 @@ def compiler() -> str:
 
 
 def build_yardstick() -> Path:
-    """Compile ``bench/yardstick.c`` into ``build/bench/`` (when the source is newer)."""
+    """Compile ``bench/yardstick.c`` with the engine's csrc/model.c (its right-hand side,
+    forcing and dense output) into ``build/bench/``, when a source is newer."""
     exe = BUILD_DIR / "yardstick"
-    if exe.exists() and exe.stat().st_mtime >= YARDSTICK_SRC.stat().st_mtime:
+    csrc = REPO_DIR / "csrc"
+    sources = [YARDSTICK_SRC, csrc / "model.c", csrc / "model.h", csrc / "dense.h", csrc / "zener.h"]
+    if exe.exists() and all(exe.stat().st_mtime >= f.stat().st_mtime for f in sources):
         return exe
     BUILD_DIR.mkdir(parents=True, exist_ok=True)
     if shutil.which(compiler()) is None:
         raise RuntimeError(f"no C compiler: {compiler()!r} not found (set CC)")
-    subprocess.run([compiler(), *YARDSTICK_CFLAGS, "-o", str(exe), str(YARDSTICK_SRC), "-lm"],
-                   check=True)
+    gsl = subprocess.run(["gsl-config", "--cflags", "--libs"], check=True, capture_output=True,
+                         text=True).stdout.split()
+    subprocess.run([compiler(), *YARDSTICK_CFLAGS, f"-I{csrc}", "-o", str(exe), str(YARDSTICK_SRC),
+                    str(csrc / "model.c"), *gsl, "-lpthread", "-lm"], check=True)
     return exe
 
 

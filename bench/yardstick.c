@@ -19,10 +19,11 @@
  * Both evaluate the right-hand side about 6 times per step: here once per
  * accepted step for the first stage and 5 times per attempt.
  *
- * The steady-state peak of x is taken as the engine does it, on the quintic
- * Hermite interpolant of (x, x', x'') over each accepted step in the window,
- * extrema located by bisection on its slope; unlike the engine it skips the
- * peak of z and the first harmonic.  The escape test is the engine's.
+ * The right-hand side is the engine's own (zener_forcing and zener_jerk of
+ * csrc/model.h, compiled in with csrc/model.c), and so is the steady-state peak
+ * of x: the septic Hermite interpolant of csrc/dense.h over each accepted step in
+ * the window, from (x, x', x'') and eq. 18 at its ends; unlike the engine it
+ * skips the peak of z and the first harmonic.  The escape test is the engine's.
  *
  * Not part of the library: bench/bench_sweep.py compiles and runs it.
  *
@@ -38,8 +39,9 @@
 #include <string.h>
 #include <time.h>
 
-#define SCAN_PER_PERIOD 16  /* as the engine: pieces per forcing period in the extremum search */
-#define BISECTIONS 50
+#include "dense.h"
+#include "model.h"
+
 #define MAX_STEPS 20000000L
 #define ESCAPE_FACTOR 2.0
 #define MAX_REPEATS 1000
@@ -47,9 +49,7 @@
 
 enum { OK = 0, ESCAPED = 1, MAX_STEPS_HIT = 2, FAILED = 3 };  /* the engine's codes */
 
-typedef struct {
-    double alpha, N1, g, Omega, escape_bound;
-} model;
+typedef zener_model model;  /* the engine's, with its forcing cache */
 
 typedef struct {
     double t_end, window, rtol, atol;
@@ -61,20 +61,20 @@ typedef struct {
     int status;
 } point;
 
-/* Right-hand side of eq. 18 in absolute coordinates, as the engine's rhs_absolute. */
-static inline void rhs(const model *m, double t, const double y[3], double f[3])
+/* Right-hand side of eq. 18 in absolute coordinates, as the engine's rhs. */
+static inline void rhs(model *m, double t, const double y[3], double f[3])
 {
-    const double a = m->alpha, W = m->Omega, c = cos(W * t), s = sin(W * t);
-    const double z = y[0] - c, dz = y[1] + W * s;
+    double c, s;
+    zener_forcing(m, t, &c, &s);
+    const double z = y[0] - c;
     f[0] = y[1];
     f[1] = y[2];
-    f[2] = -a * y[2] - m->N1 * y[1] - a * y[0] - m->g * z * z * (3.0 * dz + a * z) + a * c -
-           m->N1 * W * s;
+    f[2] = zener_jerk(m, y, c, s, m->g * z * z);
 }
 
 /* One RKF45 step from (t, y) of length h, k1 = f(t, y) given: the 5th-order
  * solution and the error estimate, GSL's coefficients in GSL's order of operations. */
-static inline void rkf45_step(const model *m, double t, double h, const double y[3],
+static inline void rkf45_step(model *m, double t, double h, const double y[3],
                               const double k1[3], double y1[3], double err[3])
 {
     static const double ah[] = {1.0 / 4.0, 3.0 / 8.0, 12.0 / 13.0, 1.0, 1.0 / 2.0};
@@ -131,73 +131,21 @@ static inline int hadjust(const settings *s, const double y[3], const double err
     return 0;
 }
 
-/* Quintic Hermite of x on [t0, t0 + h] from (x, x', x'') at both ends, in s = (t - t0)/h. */
-static void quintic_fit(double c[6], double h, const double y0[3], const double y1[3])
+static inline int escaped(model *m, double t, const double y[3])
 {
-    const double p0 = y0[0], v0 = h * y0[1], a0 = h * h * y0[2];
-    const double p1 = y1[0], v1 = h * y1[1], a1 = h * h * y1[2];
-    c[0] = p0;
-    c[1] = v0;
-    c[2] = 0.5 * a0;
-    c[3] = -10.0 * p0 - 6.0 * v0 - 1.5 * a0 + 0.5 * a1 - 4.0 * v1 + 10.0 * p1;
-    c[4] = 15.0 * p0 + 8.0 * v0 + 1.5 * a0 - a1 + 7.0 * v1 - 15.0 * p1;
-    c[5] = -6.0 * p0 - 3.0 * v0 - 0.5 * a0 + 0.5 * a1 - 3.0 * v1 + 6.0 * p1;
-}
-
-static inline double qval(const double c[6], double s)
-{
-    return c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))));
-}
-
-static inline double qslope(const double c[6], double s)
-{
-    return c[1] + s * (2.0 * c[2] + s * (3.0 * c[3] + s * (4.0 * c[4] + s * 5.0 * c[5])));
-}
-
-/* Largest |x| on [sa, sb] of one step: both ends and every interior extremum. */
-static double scan_peak(const double c[6], double sa, double sb, double h, double period)
-{
-    double peak = fmax(fabs(qval(c, sa)), fabs(qval(c, sb)));
-    int pieces = (int)ceil((sb - sa) * h * SCAN_PER_PERIOD / period);
-    if (pieces < 1)
-        pieces = 1;
-    double s_lo = sa, d_lo = qslope(c, sa);
-    for (int k = 1; k <= pieces; k++) {
-        const double s_hi = (k == pieces) ? sb : sa + (sb - sa) * k / pieces;
-        const double d_hi = qslope(c, s_hi);
-        if ((d_lo < 0.0) != (d_hi < 0.0)) {
-            double a = s_lo, b = s_hi, da = d_lo;
-            for (int i = 0; i < BISECTIONS; i++) {
-                const double mid = 0.5 * (a + b), dm = qslope(c, mid);
-                if ((dm < 0.0) == (da < 0.0)) {
-                    a = mid;
-                    da = dm;
-                } else {
-                    b = mid;
-                }
-            }
-            peak = fmax(peak, fabs(qval(c, 0.5 * (a + b))));
-        }
-        peak = fmax(peak, fabs(qval(c, s_hi)));
-        s_lo = s_hi;
-        d_lo = d_hi;
-    }
-    return peak;
-}
-
-static inline int escaped(const model *m, double t, const double y[3])
-{
-    if (!(isfinite(y[0]) && isfinite(y[1]) && isfinite(y[2])))
-        return 1;
-    return fabs(y[0] - cos(m->Omega * t)) > m->escape_bound;
+    double c, s;
+    zener_forcing(m, t, &c, &s);
+    return zener_escaped(m, c, y, 3);
 }
 
 /* One frequency point from rest to t_end, stepping as gsl_odeiv2_evolve_apply does. */
-static point solve(const model *m, const settings *s)
+static point solve(model *m, const settings *s)
 {
     const double period = 2.0 * M_PI / m->Omega, t_window = s->t_end * (1.0 - s->window);
-    double y[3] = {1.0, 0.0, 0.0}, k1[3], y1[3], err[3], c[6];
-    double t = 0.0, h = fmin(1e-2, 1e-2 * period), peak = 0.0;
+    double y[3] = {1.0, 0.0, 0.0}, k1[3], y1[3], err[3];
+    double t = 0.0, h = fmin(1e-2, 1e-2 * period), peak = 0.0, jerk0 = NAN;
+    dense_hermite q;
+    const dense_signal x = {&q, 0.0, m->Omega};
     point out = {NAN, 0, OK};
     while (t < s->t_end) {
         if (out.steps >= MAX_STEPS) {
@@ -231,9 +179,13 @@ static point solve(const model *m, const settings *s)
             return out;
         }
         if (t1 > t_window) {
-            quintic_fit(c, t1 - t0, y, y1);
+            if (isnan(jerk0))
+                jerk0 = zener_model_jerk(m, t0, y);
+            const double jerk1 = zener_model_jerk(m, t1, y1);
+            dense_hermite_fit7(&q, t0, y, jerk0, t1, y1, jerk1);
+            jerk0 = jerk1;
             const double sa = (fmax(t0, t_window) - t0) / (t1 - t0);
-            peak = fmax(peak, scan_peak(c, sa, 1.0, t1 - t0, period));
+            peak = fmax(peak, dense_scan_peak(&x, sa, 1.0, period));
         }
         memcpy(y, y1, sizeof y);
         t = t1;
@@ -281,16 +233,17 @@ int main(int argc, char **argv)
     }
     static double wall[MAX_REPEATS], cpu[MAX_REPEATS];
     for (int k = ARGS_BEFORE_OMEGA; k < argc; k++) {
-        const double g = gamma * X0 * X0;
-        const model m = {N / (2.0 * xi0), N + 1.0, g, atof(argv[k]),
-                         (g < 0.0) ? ESCAPE_FACTOR * sqrt((N + 1.0) / (-g)) : INFINITY};
-        if (!(m.Omega > 0.0)) {
+        const zener_params params = {N, xi0, gamma, X0};
+        const double Omega = atof(argv[k]);
+        if (!(Omega > 0.0)) {
             fprintf(stderr, "%s: bad Omega %s\n", argv[0], argv[k]);
             return 2;
         }
+        model m;
         point p = {NAN, 0, OK};
         for (int r = 0; r < repeats; r++) {
             const double w0 = now_ns(CLOCK_MONOTONIC), c0 = now_ns(CLOCK_PROCESS_CPUTIME_ID);
+            zener_model_init(&m, &params, Omega, ZENER_ABSOLUTE, ESCAPE_FACTOR);
             p = solve(&m, &s);
             cpu[r] = now_ns(CLOCK_PROCESS_CPUTIME_ID) - c0;
             wall[r] = now_ns(CLOCK_MONOTONIC) - w0;

@@ -246,7 +246,7 @@ static zener_settings random_settings(rng *r, long steps)
     case 2: s.window = any_double(r); break;
     default: s.window = uniform(r); break;
     }
-    s.method = valid_choice(r, 0.95) ? below(r, ZENER_MSBDF + 1) : any_int(r);
+    s.method = valid_choice(r, 0.95) ? below(r, ZENER_AUTO + 1) : any_int(r);
     s.coordinates = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.rtol = mostly(r, log_uniform(r, 1e-13, 0.02), 0.05);
     s.atol = mostly(r, log_uniform(r, 1e-15, 0.02), 0.05);
@@ -456,7 +456,7 @@ static void fuzz_names(rng *r)
     EXPECT(zener_status_name(code) != NULL && zener_special_name(code) != NULL);
     EXPECT((strcmp(zener_status_name(code), "unknown") != 0) == status_valid(code));
     const char *method = zener_method_name(code);
-    EXPECT((method != NULL) == (code >= 0 && code <= ZENER_MSBDF));
+    EXPECT((method != NULL) == (code >= 0 && code <= ZENER_AUTO));
     EXPECT(zener_method_explicit(code) == (code >= 0 && code <= ZENER_RK2));
     if (method != NULL)
         EXPECT(zener_method_from_name(method) == code);

@@ -207,9 +207,9 @@ void zener_model_init(zener_model *m, const zener_params *p, double Omega, int c
     m->Omega = Omega;
     m->coordinates = coordinates;
     m->escape_bound = (m->g < 0.0) ? escape_factor * sqrt((p->N + 1.0) / (-m->g)) : INFINITY;
-    m->t_ref = 0.0;
-    m->c_ref = 1.0;
-    m->s_ref = 0.0;
+    m->cells_per_time = 4.0 * Omega / M_PI;
+    m->cell[0] = m->cell[1] = NAN;  /* no cell yet */
+    m->newer = 0;
 }
 
 /* Eq. 18 as a first-order system in either coordinate choice. */
@@ -251,11 +251,11 @@ static int jacobian(double t, const double y[], double *dfdy, double dfdt[], voi
     return GSL_SUCCESS;
 }
 
-double zener_model_jerk(const zener_model *m, double t, const double y[3])
+double zener_model_jerk(zener_model *m, double t, const double y[3])
 {
     const int absolute = (m->coordinates == ZENER_ABSOLUTE);
     double c, s;
-    zener_forcing_aside(m, t, &c, &s);
+    zener_forcing(m, t, &c, &s);
     const double z = absolute ? y[0] - c : y[0];
     return zener_jerk(m, y, c, s, absolute ? m->g * z * z : m->g * (z * z));
 }

@@ -16,7 +16,10 @@ typedef struct {
     double Omega;
     int coordinates;      /* enum zener_coordinates */
     double escape_bound;  /* on |z|/X0; INFINITY when gamma >= 0 */
-    double t_ref, c_ref, s_ref;  /* (cos, sin)(Omega t_ref): zener_forcing's reference */
+    /* zener_forcing's cache: the forcing at the start of the last two cells used */
+    double cells_per_time;       /* 4 Omega / pi: cells of pi/4 in Omega t */
+    double cell[2], t_cell[2], c_cell[2], s_cell[2];  /* index, start, forcing there */
+    int newer;                   /* which of the two was filled last */
 } zener_model;
 
 /* coordinates: enum zener_coordinates; escape_factor as in zener_settings. */
@@ -58,17 +61,26 @@ static inline void zener_jerk_gradient(const zener_model *m, double z, double dz
     j[2] = -m->alpha;
 }
 
-/* Beyond this angle from the reference zener_forcing takes a new one (a sincos). */
-#define ZENER_FORCING_SERIES_MAX (M_PI / 4.0)
-
-/* (c, s) = (cos, sin)(Omega t), with one sincos per reference time instead of one per
- * stage: within pi/4 of the reference, the small angle d = Omega (t - t_ref) by the
- * minimax polynomials of fdlibm's __kernel_cos and __kernel_sin (error below 2^-58
- * on |d| <= pi/4) and a rotation of the reference's; else a new reference at t.
- * Steps are at most a period / 8 (pi/4), so a step's stages mostly share one. */
-static inline void zener_forcing_rotate(const zener_model *m, double d, double *c, double *s)
+/* (cos, sin)(Omega t) as a pure function of t, with one sincos per cell instead of
+ * one per stage: time is cut into cells of pi/4 in Omega t; at a cell's start t_k
+ * the forcing is libm's, within it the small angle d = Omega (t - t_k) in [0, pi/4]
+ * by the minimax polynomials of fdlibm's __kernel_cos and __kernel_sin (error below
+ * 2^-58) and a rotation.  The last two cells are kept: a step (at most a period / 8,
+ * one cell) has its stages in at most two.  That the result depends on t alone, not
+ * on what was evaluated before, keeps every result independent of which extra
+ * evaluations (dense output, sampling) happen beside the stepper's. */
+static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
 {
-    const double z = d * d;
+    const double k = floor(t * m->cells_per_time);
+    int i = (m->cell[m->newer] == k) ? m->newer : (m->cell[!m->newer] == k) ? !m->newer : -1;
+    if (i < 0) {
+        i = m->newer = !m->newer;
+        m->cell[i] = k;
+        m->t_cell[i] = k / m->cells_per_time;
+        m->c_cell[i] = cos(m->Omega * m->t_cell[i]);
+        m->s_cell[i] = sin(m->Omega * m->t_cell[i]);
+    }
+    const double d = m->Omega * (t - m->t_cell[i]), z = d * d;
     const double rc = z * (4.16666666666666019037e-02 +
                       z * (-1.38888888888741095749e-03 +
                       z * (2.48015872894767294178e-05 +
@@ -82,39 +94,14 @@ static inline void zener_forcing_rotate(const zener_model *m, double d, double *
                       z * 1.58969099521155010221e-10)));
     const double cd = 1.0 - (0.5 * z - z * rc);
     const double sd = d + d * z * (-1.66666666666666324348e-01 + z * rs);
-    *c = m->c_ref * cd - m->s_ref * sd;
-    *s = m->s_ref * cd + m->c_ref * sd;
-}
-
-static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
-{
-    const double d = m->Omega * (t - m->t_ref);
-    if (fabs(d) <= ZENER_FORCING_SERIES_MAX) {
-        zener_forcing_rotate(m, d, c, s);
-        return;
-    }
-    m->t_ref = t;
-    m->c_ref = *c = cos(m->Omega * t);
-    m->s_ref = *s = sin(m->Omega * t);
-}
-
-/* The same without moving the reference (a sincos when far from it): for what is
- * evaluated beside the stepper's own calls, so that it changes none of their bits. */
-static inline void zener_forcing_aside(const zener_model *m, double t, double *c, double *s)
-{
-    const double d = m->Omega * (t - m->t_ref);
-    if (fabs(d) <= ZENER_FORCING_SERIES_MAX) {
-        zener_forcing_rotate(m, d, c, s);
-        return;
-    }
-    *c = cos(m->Omega * t);
-    *s = sin(m->Omega * t);
+    *c = m->c_cell[i] * cd - m->s_cell[i] * sd;
+    *s = m->s_cell[i] * cd + m->c_cell[i] * sd;
 }
 
 gsl_odeiv2_system zener_model_system(zener_model *m);
-/* The third derivative of the carried displacement, eq. 18 at (t, y), by
- * zener_forcing_aside: for the dense output, beside the stepper. */
-double zener_model_jerk(const zener_model *m, double t, const double y[3]);
+/* The third derivative of the carried displacement, eq. 18 at (t, y): for the dense
+ * output, beside the stepper. */
+double zener_model_jerk(zener_model *m, double t, const double y[3]);
 /* The integrator's state at tau = 0 from (z, z', z'') in length units, or the rest state if NULL. */
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
 /* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape

@@ -775,34 +775,40 @@ static void test_hb_inputs_are_checked(void)
 }
 
 /* zener_forcing against libm's cos and sin of Omega t along integrator-like times
- * (steps of up to a period / 8, repeated and backward calls as a stepper's stages
- * make), at every frequency scale: within 4 ulps of the size of Omega t, the
- * rounding of Omega t itself. */
+ * (steps of up to a period / 8, stages going back within a step), at every
+ * frequency scale: within 4 ulps of the size of Omega t, the rounding of Omega t
+ * itself; fewer sincos than steps; and the same bits whatever was evaluated before. */
 static void test_forcing_matches_cos_and_sin(void)
 {
     const zener_params p = {3.0, 0.1, -0.1, 1.0};
     const double omegas[] = {1e-3, 0.1, 1.0, 37.3, 1e5, 1e8};
     for (size_t i = 0; i < sizeof omegas / sizeof omegas[0]; i++) {
-        zener_model m;
+        zener_model m, fresh;
         zener_model_init(&m, &p, omegas[i], ZENER_ABSOLUTE, 2.0);
         const double T = 2.0 * M_PI / omegas[i];
         double t = 0.0, worst = 0.0;
-        int refs = 0;
+        int sincos_calls = 0, same_bits = 1;
         for (int k = 0; k < 20000; k++) {
-            const double stages[4] = {0.0, 0.3, 0.8, 1.0}, h = T / 8.0 * (0.2 + 0.8 * (k % 7) / 6.0);
-            for (int j = 0; j < 4; j++) {
-                double c, s;
-                const double tj = t + stages[j] * h, t_ref = m.t_ref;
+            const double stages[5] = {0.0, 0.3, 0.8, 1.0, 0.5}, h = T / 8.0 * (0.2 + 0.8 * (k % 7) / 6.0);
+            for (int j = 0; j < 5; j++) {
+                double c, s, c1, s1;
+                const double tj = t + stages[j] * h, newer = m.cell[m.newer];
                 zener_forcing(&m, tj, &c, &s);
-                refs += (m.t_ref != t_ref);
+                sincos_calls += (m.cell[m.newer] != newer);
                 const double tol = 4.0 * DBL_EPSILON * (1.0 + fabs(omegas[i] * tj));
                 worst = fmax(worst, fmax(fabs(c - cos(omegas[i] * tj)),
                                          fabs(s - sin(omegas[i] * tj))) / tol);
+                if (k % 97 == 0) {  /* a model that saw nothing before */
+                    zener_model_init(&fresh, &p, omegas[i], ZENER_ABSOLUTE, 2.0);
+                    zener_forcing(&fresh, tj, &c1, &s1);
+                    same_bits &= (c1 == c && s1 == s);
+                }
             }
             t += h;
         }
         CHECK(worst <= 1.0);
-        CHECK(refs < 20000);  /* fewer sincos than steps: 4 stages a step */
+        CHECK(sincos_calls < 20000);  /* fewer than steps: 5 stages a step */
+        CHECK(same_bits);
     }
 }
 

@@ -90,3 +90,27 @@ def test_hb_quick_mode_writes_both_tables(tmp_path, capsys):
         ("harmonic balance H = 9", "harmonic balance H = 15", "harmonic balance H = auto"))]
     assert len(accurate) == 3 and all(max(r["fold_error"]) < 1e-6 for r in accurate)
     assert "| harmonic balance H = 9 |" in (tmp_path / "hb.md").read_text()
+
+
+def test_steppers_quick_mode_runs_every_engine_stepper(tmp_path):
+    """bench/bench_steppers.py --quick: every engine contender on a soft and a stiff point,
+    accurate against the reference, and "auto" on the stepper its rule names."""
+    sys.path.insert(0, str(BENCH_DIR))
+    try:
+        spec = importlib.util.spec_from_file_location("bench_steppers",
+                                                      BENCH_DIR / "bench_steppers.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        module.main(["--quick", "--outdir", str(tmp_path)])
+    finally:
+        sys.path.remove(str(BENCH_DIR))
+    res = json.loads((tmp_path / "steppers.json").read_text())
+    soft, stiff = res["points"]
+    assert soft["alpha"] == 15 and stiff["alpha"] == 15000
+    for pt, chosen in ((soft, "rk8pd"), (stiff, "bsimp")):
+        runs = {r["method"]: r for r in pt["runs"]}
+        assert {f"engine {m}" for m in module.ENGINE} <= set(runs)
+        assert runs["engine auto"]["used"] == chosen
+        assert runs["engine auto"]["error"] < 1e-6 and runs["engine rkf45"]["error"] < 1e-8
+    assert (tmp_path / "steppers.png").stat().st_size > 0
+    assert "| 15000 | 3 | 3 |" in (tmp_path / "steppers.md").read_text()
