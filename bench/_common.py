@@ -7,6 +7,7 @@ level: bench_hbm.py pins the BLAS threads before NumPy is first imported.
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import statistics
@@ -70,6 +71,40 @@ def median_time(fn, repeats: int) -> Timing:
         wall.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
     return Timing(statistics.median(wall), statistics.median(cpu), wall, out)
+
+
+# --------------------------------------------------------------------------- eq. 18 for peers
+
+
+def eq18_rhs(p, Omega: float):
+    """Eq. 18 in absolute coordinates, ``f(t, y) -> dy/dt``, written as a user would.
+
+    State ``y = (x, x', x'')/X0``; the same right-hand side as the engine's
+    default (``rhs`` in csrc/model.c), for the Python peers.
+    """
+    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
+
+    def rhs(t, y):
+        c, s = math.cos(W * t), math.sin(W * t)
+        z, dz = y[0] - c, y[1] + W * s
+        return [y[1], y[2],
+                -a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3.0 * dz + a * z)
+                + a * c - N1 * W * s]
+
+    return rhs
+
+
+def eq18_jacobian(p, Omega: float):
+    """Its Jacobian ``J(t, y)`` (rows (0 1 0), (0 0 1) and eq. 18's gradient)."""
+    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
+
+    def jac(t, y):
+        c, s = math.cos(W * t), math.sin(W * t)
+        z, dz = y[0] - c, y[1] + W * s
+        return [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0],
+                [-a * (1.0 + 3.0 * g * z * z) - 6.0 * g * z * dz, -(N1 + 3.0 * g * z * z), -a]]
+
+    return jac
 
 
 # --------------------------------------------------------------------------- output

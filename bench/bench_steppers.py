@@ -38,7 +38,8 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from _common import RESULTS_DIR, cpu_model, load, versions, write_results  # noqa: E402
+from _common import (RESULTS_DIR, cpu_model, eq18_jacobian, eq18_rhs, load,  # noqa: E402
+                     versions, write_results)
 import zener  # noqa: E402
 
 T_END, WINDOW = 600.0, 0.1
@@ -122,30 +123,12 @@ def sampled_peak(t, Y):
     return float(best)
 
 
-def _scipy_rhs(p, W):
-    a, N1, g = alpha_of(p.N, p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2
-
-    def f(t, y):
-        c, s = np.cos(W * t), np.sin(W * t)
-        z, dz = y[0] - c, y[1] + W * s
-        return [y[1], y[2], -a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3 * dz + a * z)
-                + a * c - N1 * W * s]
-
-    def jac(t, y):
-        c, s = np.cos(W * t), np.sin(W * t)
-        z, dz = y[0] - c, y[1] + W * s
-        return [[0, 1, 0], [0, 0, 1],
-                [-a * (1 + 3 * g * z * z) - 6 * g * z * dz, -(N1 + 3 * g * z * z), -a]]
-    return f, jac
-
-
 def scipy_run(p, W, method, rtol, atol):
     from scipy.integrate import solve_ivp
-    f, jac = _scipy_rhs(p, W)
     te = window_times(W)
-    kw = dict(jac=jac) if method == "Radau" else {}
-    s = solve_ivp(f, (0, T_END), [1.0, 0.0, 0.0], method=method, t_eval=te, rtol=rtol,
-                  atol=atol, **kw)
+    kw = dict(jac=eq18_jacobian(p, W)) if method == "Radau" else {}
+    s = solve_ivp(eq18_rhs(p, W), (0, T_END), [1.0, 0.0, 0.0], method=method, t_eval=te,
+                  rtol=rtol, atol=atol, **kw)
     return sampled_peak(te[1:], s.y[:, 1:].T) if s.success else np.nan
 
 

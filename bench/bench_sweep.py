@@ -39,7 +39,8 @@ from pathlib import Path
 import numpy as np
 
 import zener
-from _common import BENCH_DIR, REPO_DIR, RESULTS_DIR, cpu_model, load, versions, write_results
+from _common import (BENCH_DIR, REPO_DIR, RESULTS_DIR, cpu_model, eq18_rhs, load, versions,
+                     write_results)
 from zener import engine
 
 YARDSTICK_SRC = BENCH_DIR / "yardstick.c"
@@ -186,24 +187,6 @@ def yardstick_points(exe, Omega, p, cfg, window, repeats) -> dict:
 # --------------------------------------------------------------------------- Python peers
 
 
-def python_rhs(p: zener.Params, Omega: float):
-    """Eq. 18 in absolute coordinates, ``f(t, y) -> dy/dt``, written as a user would.
-
-    State ``y = (x, x', x'')/X0``; the same right-hand side as the engine's
-    default (``rhs_absolute`` in csrc/model.c).
-    """
-    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
-
-    def rhs(t, y):
-        c, s = math.cos(W * t), math.sin(W * t)
-        z, dz = y[0] - c, y[1] + W * s
-        return [y[1], y[2],
-                -a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3.0 * dz + a * z)
-                + a * c - N1 * W * s]
-
-    return rhs
-
-
 def python_rhs_inplace(p: zener.Params, Omega: float):
     """The same right-hand side, ``f(t, y, out)`` filling ``out`` (pygslodeiv2's form)."""
     a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
@@ -274,7 +257,7 @@ def scipy_point(method, p, Omega, cfg, window):
     from scipy.integrate import solve_ivp
 
     start = time.perf_counter()
-    sol = solve_ivp(python_rhs(p, Omega), (0.0, cfg["t_end"]), rest_state(), method=method,
+    sol = solve_ivp(eq18_rhs(p, Omega), (0.0, cfg["t_end"]), rest_state(), method=method,
                     rtol=cfg["rtol"], atol=cfg["atol"])
     X = window_peak(sol.t, sol.y, cfg["t_end"] * (1.0 - window))
     wall = time.perf_counter() - start

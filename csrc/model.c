@@ -243,7 +243,8 @@ static int jacobian(double t, const double y[], double *dfdy, double dfdt[], voi
     dfdt[0] = dfdt[1] = 0.0;
     if (absolute) {
         /* z = x - cos(W t), z' = x' + W sin(W t): dz/dt = W s, dz'/dt = W^2 c */
-        dfdt[2] = -g * (2.0 * z * W * s * (3.0 * dz + a * z) + z * z * (3.0 * W * W * c + a * W * s)) -
+        dfdt[2] = -g * (2.0 * z * W * s * (3.0 * dz + a * z) +
+                        z * z * (3.0 * W * W * c + a * W * s)) -
                   a * W * s - (m->N + 1.0) * W * W * c;
     } else {
         dfdt[2] = -W * W * W * (a * s + W * c);  /* of W^2 (alpha cos(W t) - W sin(W t)) */

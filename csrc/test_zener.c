@@ -789,7 +789,8 @@ static void test_forcing_matches_cos_and_sin(void)
         double t = 0.0, worst = 0.0;
         int sincos_calls = 0, same_bits = 1;
         for (int k = 0; k < 20000; k++) {
-            const double stages[5] = {0.0, 0.3, 0.8, 1.0, 0.5}, h = T / 8.0 * (0.2 + 0.8 * (k % 7) / 6.0);
+            const double stages[5] = {0.0, 0.3, 0.8, 1.0, 0.5};
+            const double h = T / 8.0 * (0.2 + 0.8 * (k % 7) / 6.0);
             for (int j = 0; j < 5; j++) {
                 double c, s, c1, s1;
                 const double tj = t + stages[j] * h, newer = m.cell[m.newer];

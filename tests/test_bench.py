@@ -12,17 +12,25 @@ import zener
 BENCH_DIR = Path(__file__).resolve().parent.parent / "bench"
 
 
-@pytest.fixture(scope="module")
-def bench():
-    """bench/bench_sweep.py as a module, importing bench/_common.py as the script does."""
+def load_script(name: str, *argv):
+    """bench/NAME.py as a module, importing bench/_common.py as the script does; with
+    argv, its main(argv) run too (with bench/ on the path, as from the shell)."""
     sys.path.insert(0, str(BENCH_DIR))
     try:
-        spec = importlib.util.spec_from_file_location("bench_sweep", BENCH_DIR / "bench_sweep.py")
+        spec = importlib.util.spec_from_file_location(name, BENCH_DIR / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
+        if argv:
+            module.main(list(argv))
     finally:
         sys.path.remove(str(BENCH_DIR))
     return module
+
+
+@pytest.fixture(scope="module")
+def bench():
+    """bench/bench_sweep.py as a module."""
+    return load_script("bench_sweep")
 
 
 def test_yardstick_takes_the_engines_steps_and_finds_its_peak(bench):
@@ -73,14 +81,7 @@ def test_every_script_takes_the_machine_and_timing_from_common(bench):
 
 def test_hb_quick_mode_writes_both_tables(tmp_path, capsys):
     """bench/bench_hb.py --quick: the accuracy table converges, every method has a row."""
-    sys.path.insert(0, str(BENCH_DIR))
-    try:
-        spec = importlib.util.spec_from_file_location("bench_hb", BENCH_DIR / "bench_hb.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        module.main(["--quick", "--outdir", str(tmp_path)])
-    finally:
-        sys.path.remove(str(BENCH_DIR))
+    module = load_script("bench_hb", "--quick", "--outdir", str(tmp_path))
     res = json.loads((tmp_path / "hb.json").read_text())
     errors = [max(r["fold_error"]) for r in res["convergence"]["rows"]]
     assert errors[0] > 1e-2 and errors[-1] < 1e-12 and errors == sorted(errors, reverse=True)
@@ -95,15 +96,7 @@ def test_hb_quick_mode_writes_both_tables(tmp_path, capsys):
 def test_steppers_quick_mode_runs_every_engine_stepper(tmp_path):
     """bench/bench_steppers.py --quick: every engine contender on a soft and a stiff point,
     accurate against the reference, and "auto" on the stepper its rule names."""
-    sys.path.insert(0, str(BENCH_DIR))
-    try:
-        spec = importlib.util.spec_from_file_location("bench_steppers",
-                                                      BENCH_DIR / "bench_steppers.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        module.main(["--quick", "--outdir", str(tmp_path)])
-    finally:
-        sys.path.remove(str(BENCH_DIR))
+    module = load_script("bench_steppers", "--quick", "--outdir", str(tmp_path))
     res = json.loads((tmp_path / "steppers.json").read_text())
     soft, stiff = res["points"]
     assert soft["alpha"] == 15 and stiff["alpha"] == 15000

@@ -17,7 +17,8 @@ import numpy as np
 from . import _checks
 from ._core import ffi, lib
 
-__all__ = ["ffi", "lib", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES", "SPECIAL_KINDS", "DIRECTIONS",
+__all__ = ["ffi", "lib", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
+           "SPECIAL_KINDS", "DIRECTIONS",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
            "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
            "dtype", "records", "status_names", "StatusMask", "c_params", "c_int", "c_long",

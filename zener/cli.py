@@ -88,6 +88,16 @@ def parse_omega(text: str, log: bool) -> np.ndarray:
             f"--omega must be START:STOP:NUM or a comma-separated list, got {text!r}") from None
 
 
+def add_isolator_options(s) -> None:
+    """The parameters of one isolator, shared by ``zener sweep`` and ``zener hb``."""
+    g = s.add_argument_group("isolator")
+    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
+    g.add_argument("--xi0", type=float, required=True, help="damping ratio c/(2 m omega0) (> 0)")
+    g.add_argument("--gamma", type=float, default=0.0,
+                   help="cubic stiffness ratio k0/k; < 0 softening (default 0)")
+    g.add_argument("--X0", type=float, default=1.0, help="base amplitude (> 0, default 1)")
+
+
 def add_integration_options(s) -> argparse._ArgumentGroup:
     """The integration settings shared by ``zener sweep`` and ``zener grid``; returns their group."""
     g = s.add_argument_group("integration (defaults: the paper's setup)")
@@ -123,12 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "frequency of a grid, in parallel threads, and write the "
                                    "steady-state response as CSV.",
                        epilog=SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    g = s.add_argument_group("isolator")
-    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
-    g.add_argument("--xi0", type=float, required=True, help="damping ratio c/(2 m omega0) (> 0)")
-    g.add_argument("--gamma", type=float, default=0.0,
-                   help="cubic stiffness ratio k0/k; < 0 softening (default 0)")
-    g.add_argument("--X0", type=float, default=1.0, help="base amplitude (> 0, default 1)")
+    add_isolator_options(s)
     g = s.add_argument_group("grid and output")
     g.add_argument("--omega", required=True,
                    help="frequency ratios: START:STOP:NUM or a comma-separated list")
@@ -204,12 +209,7 @@ def add_hb_parser(sub) -> None:
                                    "its folds, with the Floquet multipliers of every point, "
                                    "and write it as CSV.",
                        epilog=HB_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    g = s.add_argument_group("isolator")
-    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
-    g.add_argument("--xi0", type=float, required=True, help="damping ratio c/(2 m omega0) (> 0)")
-    g.add_argument("--gamma", type=float, default=0.0,
-                   help="cubic stiffness ratio k0/k; < 0 softening (default 0)")
-    g.add_argument("--X0", type=float, default=1.0, help="base amplitude (> 0, default 1)")
+    add_isolator_options(s)
     g = s.add_argument_group("curve and output")
     g.add_argument("--omega", default="0.1:100", metavar="LOW:HIGH",
                    help="frequency range to trace (default %(default)s)")

@@ -180,13 +180,13 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     window : float, optional
         Fraction of ``t_end``, at the end, over which the steady state is read
         (paper: 0.1).
-    method : {"rkf45", "rkck", "rk8pd", "rk4", "rk2", "rk4imp", "bsimp", "msadams", "msbdf", "auto"}, optional
-        GSL stepper (paper: rkf45).  The first five are explicit Runge-Kutta; rk4imp
-        (implicit Gauss), bsimp (semi-implicit extrapolation), msadams (variable-order
-        Adams) and msbdf (variable-order BDF, for stiff points, large
-        ``alpha = N / (2 xi0)``) use the analytic Jacobian of eq. 18.  ``"auto"``
-        chooses per point (:func:`auto_method`; ``SweepResult.method`` says which):
-        recommended for parameter studies and grids.
+    method : str, optional
+        GSL stepper, one of :data:`METHODS` (paper: rkf45).  rkf45, rkck, rk8pd, rk4 and
+        rk2 are explicit Runge-Kutta; rk4imp (implicit Gauss), bsimp (semi-implicit
+        extrapolation), msadams (variable-order Adams) and msbdf (variable-order BDF,
+        for stiff points, large ``alpha = N / (2 xi0)``) use the analytic Jacobian of
+        eq. 18.  ``"auto"`` chooses per point (:func:`auto_method`;
+        ``SweepResult.method`` says which): recommended for parameter studies and grids.
     rtol, atol : float, optional
         Step-control tolerances; ``atol`` is in units of X0.
     h0 : float, optional
