@@ -45,7 +45,7 @@ import zener  # noqa: E402
 T_END, WINDOW = 600.0, 0.1
 RTOLS = (1e-6, 1e-8, 1e-10)
 ATOL_OVER_RTOL = 1e-3
-ENGINE = ("rkf45", "rk8pd", "bsimp", "msbdf", "auto")
+ENGINE = ("rkf45", "rk8pd", "dop853", "bsimp", "msbdf", "auto")
 LEVELS = (1e-6, 1e-8)
 SAMPLES_PER_PERIOD = 256
 GAMMA = -0.1

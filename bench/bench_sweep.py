@@ -123,11 +123,12 @@ def compiler() -> str:
 
 
 def build_yardstick() -> Path:
-    """Compile ``bench/yardstick.c`` with the engine's csrc/model.c (its right-hand side,
+    """Compile ``bench/yardstick.c`` with the engine's csrc/model.c and dop853.c (its right-hand side,
     forcing and dense output) into ``build/bench/``, when a source is newer."""
     exe = BUILD_DIR / "yardstick"
     csrc = REPO_DIR / "csrc"
-    sources = [YARDSTICK_SRC, csrc / "model.c", csrc / "model.h", csrc / "dense.h", csrc / "zener.h"]
+    sources = [YARDSTICK_SRC, csrc / "model.c", csrc / "dop853.c", csrc / "model.h",
+               csrc / "dense.h", csrc / "zener.h"]
     if exe.exists() and all(exe.stat().st_mtime >= f.stat().st_mtime for f in sources):
         return exe
     BUILD_DIR.mkdir(parents=True, exist_ok=True)
@@ -136,7 +137,8 @@ def build_yardstick() -> Path:
     gsl = subprocess.run(["gsl-config", "--cflags", "--libs"], check=True, capture_output=True,
                          text=True).stdout.split()
     subprocess.run([compiler(), *YARDSTICK_CFLAGS, f"-I{csrc}", "-o", str(exe), str(YARDSTICK_SRC),
-                    str(csrc / "model.c"), *gsl, "-lpthread", "-lm"], check=True)
+                    str(csrc / "model.c"), str(csrc / "dop853.c"), *gsl, "-lpthread", "-lm"],
+                   check=True)
     return exe
 
 

@@ -457,7 +457,8 @@ static void fuzz_names(rng *r)
     EXPECT((strcmp(zener_status_name(code), "unknown") != 0) == status_valid(code));
     const char *method = zener_method_name(code);
     EXPECT((method != NULL) == (code >= 0 && code <= ZENER_AUTO));
-    EXPECT(zener_method_explicit(code) == (code >= 0 && code <= ZENER_RK2));
+    EXPECT(zener_method_explicit(code) ==
+           ((code >= 0 && code <= ZENER_RK2) || code == ZENER_DOP853));
     if (method != NULL)
         EXPECT(zener_method_from_name(method) == code);
     const char *coordinates = zener_coordinates_name(code);

@@ -11,8 +11,8 @@
 
 #include "model.h"
 
-static const char *const METHOD_NAMES[] = {"rkf45",  "rkck",  "rk8pd",   "rk4",   "rk2",
-                                            "rk4imp", "bsimp", "msadams", "msbdf", "auto"};
+static const char *const METHOD_NAMES[] = {"rkf45",  "rkck",  "rk8pd",   "rk4",   "rk2",   "rk4imp",
+                                            "bsimp",  "msadams", "msbdf", "dop853", "auto"};
 /* method="auto": stiff where alpha / max(Omega, 1) exceeds this (zener_method_for) */
 #define AUTO_STIFFNESS 100.0
 #define N_METHODS ((int)(sizeof METHOD_NAMES / sizeof METHOD_NAMES[0]))
@@ -141,7 +141,7 @@ const char *zener_method_name(int method)
 
 int zener_method_explicit(int method)
 {
-    return method >= ZENER_RKF45 && method <= ZENER_RK2;
+    return (method >= ZENER_RKF45 && method <= ZENER_RK2) || method == ZENER_DOP853;
 }
 
 double zener_auto_stiffness(void)
@@ -194,6 +194,7 @@ const gsl_odeiv2_step_type *zener_stepper(int method)
     case ZENER_BSIMP: return gsl_odeiv2_step_bsimp;
     case ZENER_MSADAMS: return gsl_odeiv2_step_msadams;
     case ZENER_MSBDF: return gsl_odeiv2_step_msbdf;
+    case ZENER_DOP853: return zener_step_dop853;
     default: return NULL;
     }
 }

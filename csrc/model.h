@@ -108,6 +108,8 @@ void zener_initial_state(const zener_model *m, const double *y0_length, double X
  * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
 int zener_escaped(const zener_model *m, double c, const double *y, size_t dim);
 const gsl_odeiv2_step_type *zener_stepper(int method);
+/* The Dormand-Prince 8(5,3) step type (dop853.c). */
+extern const gsl_odeiv2_step_type *zener_step_dop853;
 
 /* 1 if the window [t0 + t_end (1 - window), t0 + t_end] is resolved in floating point at
  * these times (see zener_window_check, which is this at t0 = 0 with the ranges checked). */

@@ -48,9 +48,10 @@ enum zener_status {
                                  step control does not resolve it (tighten atol) */
 };
 
-/* GSL steppers, selectable by name (zener_method_from_name).  The first five are
- * explicit Runge-Kutta (zener_method_explicit); the others take the analytic
- * Jacobian of eq. 18 and its df/dt: rk4imp (implicit Gauss, 4th order), bsimp
+/* GSL steppers, selectable by name (zener_method_from_name).  The first five and
+ * dop853 (our own step type for GSL) are explicit Runge-Kutta
+ * (zener_method_explicit); the others take the analytic Jacobian of eq. 18 and its
+ * df/dt: rk4imp (implicit Gauss, 4th order), bsimp
  * (Bader-Deuflhard semi-implicit extrapolation), msadams (variable-order Adams
  * in Nordsieck form, functional iteration) and msbdf (variable-order BDF, for
  * stiff points: large alpha = N / (2 xi0)).  "auto" chooses per point
@@ -66,7 +67,8 @@ enum zener_method {
     ZENER_BSIMP = 6,
     ZENER_MSADAMS = 7,
     ZENER_MSBDF = 8,
-    ZENER_AUTO = 9    /* per point, zener_method_for's choice: not a stepper itself */
+    ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate (csrc/dop853.c) */
+    ZENER_AUTO = 10   /* per point, zener_method_for's choice: not a stepper itself */
 };
 
 /* Which state the integrator carries.  Both give the same trajectory; they

@@ -505,6 +505,7 @@ def test_omega_above_the_c_bound_is_refused_naming_it():
 # ---- issue 13: more GSL steppers, the analytic Jacobian ------------------------------
 
 IMPLICIT = ("rk4imp", "bsimp", "msadams", "msbdf")
+NEW_STEPPERS = IMPLICIT + ("dop853",)
 STIFF = PAPER_SOFT.replace(xi0=0.001)   # alpha = N / (2 xi0) = 1500
 STEPPER_SETUP = dict(t_end=200.0, rtol=1e-10, atol=1e-13, threads=1)
 
@@ -517,7 +518,7 @@ def stepper_references():
             zener.sweep(W_stiff, STIFF, t_end=200.0, method="rk8pd", rtol=1e-12, atol=1e-14))
 
 
-@pytest.mark.parametrize("method", IMPLICIT)
+@pytest.mark.parametrize("method", NEW_STEPPERS)
 def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepper_references):
     W, rk, W_stiff, tight = stepper_references
     r = zener.sweep(W, PAPER_SOFT, method=method, **STEPPER_SETUP)
@@ -529,8 +530,9 @@ def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepp
 
 
 def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones():
-    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT + ("auto",)
-    with pytest.raises(ValueError, match="method must be one of rkf45, rkck, rk8pd, rk4, rk2"):
+    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + NEW_STEPPERS + ("auto",)
+    with pytest.raises(ValueError,
+                       match="method must be one of rkf45, rkck, rk8pd, rk4, rk2, dop853;"):
         zener.periodic.solve(1.0, PAPER_SOFT, method="msbdf")
     with pytest.raises(ValueError, match="method must be one of"):
         zener.sweep([1.0], PAPER_SOFT, method="radau")
