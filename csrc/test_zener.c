@@ -878,9 +878,31 @@ static void test_dop853_has_order_8(void)
     CHECK(order > 7.5 && order < 8.7);
 }
 
+/* The septic Hermite dense output on q = cos(t) over one step: exact at the ends,
+ * and between them its error falls by 2^8 when the step is halved (its order). */
+static void test_septic_dense_output_has_order_8(void)
+{
+    double worst[2];
+    for (int level = 0; level < 2; level++) {
+        const double h = 0.4 / (1 << level), t0 = 0.3, t1 = t0 + h;
+        const double y0[3] = {cos(t0), -sin(t0), -cos(t0)}, y1[3] = {cos(t1), -sin(t1), -cos(t1)};
+        dense_hermite q;
+        dense_hermite_fit7(&q, t0, y0, sin(t0), t1, y1, sin(t1));
+        CHECK(fabs(dense_hermite_value(&q, 0.0) - y0[0]) < 1e-15);
+        CHECK(fabs(dense_hermite_value(&q, 1.0) - y1[0]) < 1e-14);  /* rounding of the fit */
+        worst[level] = 0.0;
+        for (int i = 1; i < 100; i++)
+            worst[level] = fmax(worst[level], fabs(dense_hermite_value(&q, i / 100.0) -
+                                                   cos(t0 + h * i / 100.0)));
+    }
+    const double order = log2(worst[0] / worst[1]);
+    CHECK(order > 7.6 && order < 8.4);
+}
+
 int main(void)
 {
     test_forcing_matches_cos_and_sin();
+    test_septic_dense_output_has_order_8();
     test_dop853_has_order_8();
     test_jacobian_is_the_derivative_of_the_rhs();
     test_hb_jacobian_is_the_derivative_of_the_residual(0);

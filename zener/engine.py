@@ -181,8 +181,9 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
         Fraction of ``t_end``, at the end, over which the steady state is read
         (paper: 0.1).
     method : str, optional
-        GSL stepper, one of :data:`METHODS` (paper: rkf45).  rkf45, rkck, rk8pd, rk4 and
-        rk2 are explicit Runge-Kutta; rk4imp (implicit Gauss), bsimp (semi-implicit
+        GSL stepper, one of :data:`METHODS` (paper: rkf45).  rkf45, rkck, rk8pd, rk4,
+        rk2 and dop853 (Dormand-Prince 8(5,3), csrc/dop853.c) are explicit Runge-Kutta;
+        rk4imp (implicit Gauss), bsimp (semi-implicit
         extrapolation), msadams (variable-order Adams) and msbdf (variable-order BDF,
         for stiff points, large ``alpha = N / (2 xi0)``) use the analytic Jacobian of
         eq. 18.  ``"auto"`` chooses per point (:func:`auto_method`;
