@@ -752,13 +752,10 @@ static void expect_branch(int family, int rc, const zener_branch *b)
         EXPECT(b->n_points >= 1);
 }
 
-static void fuzz_continue(rng *r)
+/* Continuation settings over a range around the Fig. 18 frequencies, mostly valid
+ * (the callers draw max_iter and direction, shooting's also max_turn). */
+static zener_continuation_settings random_continuation(rng *r)
 {
-    const int family = F_CONTINUE;
-    const zener_params p = random_params(r);
-    zener_periodic_settings s = random_periodic(r, PERIOD_STEPS / 4);
-    if (s.steps_per_period > 64 && chance(r, 0.9))
-        s.steps_per_period = 64;
     zener_continuation_settings cs;
     zener_continuation_settings_default(&cs);
     cs.Omega_min = valid_choice(r, 0.9) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
@@ -767,6 +764,17 @@ static void fuzz_continue(rng *r)
     cs.ds = mostly(r, log_uniform(r, 1e-3, 0.3), 0.03);
     cs.ds_min = mostly(r, cs.ds / log_uniform(r, 1.0, 64.0), 0.03);
     cs.ds_max = mostly(r, cs.ds * log_uniform(r, 1.0, 10.0), 0.03);
+    return cs;
+}
+
+static void fuzz_continue(rng *r)
+{
+    const int family = F_CONTINUE;
+    const zener_params p = random_params(r);
+    zener_periodic_settings s = random_periodic(r, PERIOD_STEPS / 4);
+    if (s.steps_per_period > 64 && chance(r, 0.9))
+        s.steps_per_period = 64;
+    zener_continuation_settings cs = random_continuation(r);
     cs.max_turn = mostly(r, log_uniform(r, 0.01, 1.0), 0.03);
     cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 4) : any_int(r);
     cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
@@ -901,14 +909,7 @@ static void fuzz_hb_continue(rng *r)
     zener_hb_settings s = random_hb(r);
     if (s.H > 15 && chance(r, 0.9))
         s.H = 1 + s.H % 15;
-    zener_continuation_settings cs;
-    zener_continuation_settings_default(&cs);
-    cs.Omega_min = valid_choice(r, 0.9) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
-    cs.Omega_max =
-        valid_choice(r, 0.9) ? cs.Omega_min * log_uniform(r, 1.01, 100.0) : random_omega(r);
-    cs.ds = mostly(r, log_uniform(r, 1e-3, 0.3), 0.03);
-    cs.ds_min = mostly(r, cs.ds / log_uniform(r, 1.0, 64.0), 0.03);
-    cs.ds_max = mostly(r, cs.ds * log_uniform(r, 1.0, 10.0), 0.03);
+    zener_continuation_settings cs = random_continuation(r);
     cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 4) : SPECIAL_INT[below(r, 3)];
     cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
     const double W = chance(r, 0.8) ? log_uniform(r, cs.Omega_min, cs.Omega_max) : random_omega(r);
