@@ -2,12 +2,14 @@
 import dataclasses
 import os
 import stat
+import subprocess
 
 import numpy as np
 import pytest
 
 from zener import Params, engine
-from zener._output import Terminated, atomic_file, atomic_path, check_directory, check_file
+from zener._output import (Terminated, atomic_file, atomic_path, check_directory, check_file,
+                           write_table)
 
 
 def files(directory):
@@ -110,8 +112,10 @@ def _result(n, **given):
 class _Interrupting(str):
     """A status that raises KeyboardInterrupt when written, as Ctrl-C would mid-write."""
 
-    def __format__(self, spec):
+    def __str__(self):
         raise KeyboardInterrupt
+
+    __format__ = __str__
 
 
 def test_to_csv_interrupted_midway_leaves_the_old_file_and_no_partial_one(tmp_path):
@@ -123,6 +127,25 @@ def test_to_csv_interrupted_midway_leaves_the_old_file_and_no_partial_one(tmp_pa
         _result(1000, status=status).to_csv(target)
     assert target.read_text() == "old\n"
     assert files(tmp_path) == ["sweep.csv"]  # on f537282: a truncated sweep.csv.part too
+
+
+def test_a_signal_during_a_write_is_never_lost(tmp_path):
+    """SIGINT from another process while a long table is written interrupts the write.
+    Reading a NumPy string array element by element, as to_csv did on 4960481, loses
+    such a signal most of the times it lands there (NumPy 2.4.6): the handler runs but
+    its KeyboardInterrupt vanishes and the write completes."""
+    target = tmp_path / "table.csv"
+    n = 3_000_000  # about 3 s of writing, the signal comes after 0.3 s
+    columns = {"status": np.full(n, "ok"), "method": np.full(n, "rk8pd")}
+    for attempt in range(5):
+        killer = subprocess.Popen(["sh", "-c", f"sleep 0.3; kill -INT {os.getpid()}"])
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                write_table(target, ["comment"], columns)
+            killer.wait()
+        except KeyboardInterrupt:
+            pytest.fail("the signal arrived after the write had ended: make it longer")
+        assert files(tmp_path) == []
 
 
 @pytest.mark.parametrize("path, message", [

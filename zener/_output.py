@@ -2,9 +2,9 @@
 
 Every file the package writes (the CSV of a sweep, a figure, ...) goes through
 :func:`atomic_file` or :func:`atomic_path`: the content goes to a temporary
-file in the target's own directory (``tempfile.mkstemp`` there, so the final
-``os.replace`` is a rename within one file system), which is renamed onto the
-target only once complete and flushed to disk.  On any failure -- an exception,
+file in the target's own directory (so that the final ``os.replace`` is a
+rename within one file system), renamed onto the target only once complete
+and flushed to disk.  On any failure -- an exception,
 a ``KeyboardInterrupt`` (SIGINT), or the ``zener`` command's SIGTERM, which it
 raises as :class:`Terminated` -- the temporary file is removed and the target
 is left as it was: either the old file or none, never a truncated one.
@@ -17,11 +17,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import stat
-import tempfile
 
 __all__ = ["Terminated", "check_file", "check_directory", "check_parent", "atomic_file",
-           "atomic_path"]
+           "atomic_path", "write_table"]
 
 TEMP_PREFIX = ".zener-"   # temporary files: hidden, and named for whoever finds one
 PROBE_PREFIX = ".zener-probe-"
@@ -40,18 +40,39 @@ def _describe(path) -> str:
     return repr(os.fspath(path))
 
 
+def _new_empty_file(directory: str, prefix: str, suffix: str = "") -> str:
+    """Create an empty file (mode 0o600) with a fresh random name in ``directory``.
+
+    Not ``tempfile.mkstemp``: a Ctrl-C landing inside it just after the file is
+    made leaves the file behind with nobody knowing its name; here the name is
+    known before the file exists and removed on any interrupt.  OSError if the
+    directory cannot be written.
+    """
+    while True:
+        path = os.path.join(directory, f"{prefix}{secrets.token_hex(6)}{suffix}")
+        try:
+            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        except FileExistsError:
+            continue  # someone else's: draw another name
+        except OSError:
+            raise
+        except BaseException:  # interrupted once the file existed
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(path)
+            raise
+        return path
+
+
 def _probe(directory: str, option: str) -> None:
     """Raise ValueError unless a file can be created in ``directory`` (by creating one).
 
     ``os.access`` is not enough: it says yes to root on a read-only mount or in /proc.
     """
     try:
-        fd, name = tempfile.mkstemp(dir=directory, prefix=PROBE_PREFIX)
+        os.unlink(_new_empty_file(directory, PROBE_PREFIX))
     except OSError as e:
         raise ValueError(f"{option}: cannot write in directory {directory!r}: "
                          f"{e.strerror or e}") from None
-    os.close(fd)
-    os.unlink(name)
 
 
 def check_parent(option: str, path) -> str:
@@ -130,10 +151,8 @@ def atomic_path(path, option: str = "path", suffixes=None):
     """
     target = check_file(option, path, suffixes)
     directory, name = os.path.split(target)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f"{TEMP_PREFIX}{name}.",
-                               suffix=os.path.splitext(name)[1])
+    tmp = _new_empty_file(directory, f"{TEMP_PREFIX}{name}.", os.path.splitext(name)[1])
     try:
-        os.close(fd)
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
@@ -158,3 +177,24 @@ def atomic_file(path, mode: str = "w", encoding: str | None = "utf-8", option: s
     with atomic_path(path, option, suffixes) as tmp:
         with open(tmp, mode, encoding=None if "b" in mode else encoding) as f:
             yield f
+
+
+def write_table(path, comments, columns: dict) -> None:
+    """Write a CSV atomically: ``comments`` as ``# `` lines, a header row of the column
+    names, then one row per element; floats with 17 significant digits (they read back
+    exactly), everything else as ``str``.
+
+    The columns are converted to Python lists first (``tolist``): indexing a NumPy
+    string array element by element makes ``numpy.str_`` scalars, and with NumPy 2.4
+    a Ctrl-C or SIGTERM arriving while one is made is lost (the handler runs, its
+    KeyboardInterrupt vanishes), so a long write could not be interrupted.
+    """
+    names = list(columns)
+    values = [columns[n] for n in names]
+    floats = [getattr(v, "dtype", None) is not None and v.dtype.kind == "f" for v in values]
+    rows = zip(*(v.tolist() for v in values))
+    with atomic_file(path, option="path") as f:
+        f.write("".join(f"# {c}\n" for c in comments) + ",".join(names) + "\n")
+        for row in rows:
+            f.write(",".join(f"{x:.17g}" if is_float else str(x)
+                             for x, is_float in zip(row, floats)) + "\n")

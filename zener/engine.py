@@ -117,18 +117,14 @@ class SweepResult(_binding.StatusMask):
         CSV or as it was before.  ValueError, naming ``path``, if it is empty, a
         directory, or its directory does not exist or cannot be written.
         """
-        from ._output import atomic_file
+        from ._output import write_table
         p = self.params
-        header = [f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
-                  " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
-                  "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic of x",
-                  ",".join(("Omega",) + _POINT_FIELDS + ("method",))]
-        with atomic_file(path, option="path") as f:
-            f.write("\n".join("# " + h for h in header[:-1]) + "\n" + header[-1] + "\n")
-            reals = [getattr(self, name) for name in ("Omega",) + _POINT_FIELDS[:-2]]
-            for i in range(len(self.Omega)):
-                f.write(",".join(f"{v[i]:.17g}" for v in reals) +
-                        f",{int(self.steps[i])},{self.status[i]},{self.method[i]}\n")
+        comments = [f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
+                    " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+                    "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic "
+                    "of x"]
+        write_table(path, comments, {name: np.asarray(getattr(self, name))
+                                     for name in ("Omega",) + _POINT_FIELDS + ("method",)})
 
 
 @dataclass(frozen=True)

@@ -233,7 +233,8 @@ def _run_task(Omega, N, xi0, gamma, X0, settings: dict, threads, fields: tuple) 
                      **settings)
     codes = {name: i for i, name in enumerate(STATUS_NAMES)}
     out = {name: getattr(r, name) for name in fields if name != "status"}
-    out["status"] = np.array([codes[s] for s in r.status], dtype=np.int8)
+    # tolist: Python strings, not numpy.str_ ones (see zener._output.write_table)
+    out["status"] = np.array([codes[s] for s in r.status.tolist()], dtype=np.int8)
     return out
 
 

@@ -199,26 +199,23 @@ class Branch(_Orbits):
         mu_re, mu_im (the largest multiplier), s, dOmega_ds, iterations, residual.
         Written atomically, as :meth:`zener.SweepResult.to_csv`.
         """
-        from ._output import atomic_file
+        from ._output import write_table
         p = self.params
         mu = self.multipliers[:, 0]
-        header = [f"zener branch: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
-                  f"status={self.status}",
-                  " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
-                  "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet multiplier"]
+        comments = [f"zener branch: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
+                    f"status={self.status}",
+                    " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+                    "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet "
+                    "multiplier"]
         sp = self.special
-        header += [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} "
-                   f"mu={complex(m)!r}" for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z,
-                                                                  sp.mu)]
+        comments += [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} "
+                     f"mu={complex(m)!r}" for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z,
+                                                                    sp.mu)]
         columns = {"Omega": self.Omega, "X": self.X, "Z": self.Z, "X_h1": self.X_h[:, 0],
                    "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
                    "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
                    "iterations": self.iterations, "residual": self.residual}
-        with atomic_file(path, option="path") as f:
-            f.write("".join(f"# {h}\n" for h in header) + ",".join(columns) + "\n")
-            for i in range(len(self.Omega)):
-                f.write(",".join(f"{v[i]:.17g}" if v.dtype.kind == "f" else f"{v[i]}"
-                                 for v in columns.values()) + "\n")
+        write_table(path, comments, columns)
 
     @property
     def folds(self) -> SpecialPoints:
