@@ -41,8 +41,8 @@ static const double E3[DOP853_STAGES] = {-0.18980075407240762, 0.0, 0.0, 0.0, 0.
 static const double E5[DOP853_STAGES] = {0.01312004499419488, 0.0, 0.0, 0.0, 0.0, -1.2251564463762044, -0.4957589496572502, 1.6643771824549864, -0.35032884874997366, 0.3341791187130175, 0.08192320648511571, -0.022355307863886294};
 
 typedef struct {
-    double *k[DOP853_STAGES];  /* the stages' derivatives */
-    double *y_stage, *y0;      /* a stage's argument; y at the step's start (restored on failure) */
+    double *k;             /* the stages' derivatives, stage s at k + s dim (one block) */
+    double *y_stage, *y0;  /* a stage's argument; y at the step's start (restored on failure) */
 } dop853_state;
 
 static void dop853_free(void *vstate)
@@ -50,8 +50,7 @@ static void dop853_free(void *vstate)
     dop853_state *st = vstate;
     if (st == NULL)
         return;
-    for (int i = 0; i < DOP853_STAGES; i++)
-        free(st->k[i]);
+    free(st->k);
     free(st->y_stage);
     free(st->y0);
     free(st);
@@ -62,47 +61,58 @@ static void *dop853_alloc(size_t dim)
     dop853_state *st = calloc(1, sizeof *st);
     if (st == NULL)
         return NULL;
-    int ok = 1;
-    for (int i = 0; i < DOP853_STAGES; i++)
-        ok &= (st->k[i] = malloc(dim * sizeof(double))) != NULL;
+    st->k = malloc(DOP853_STAGES * dim * sizeof(double));
     st->y_stage = malloc(dim * sizeof(double));
     st->y0 = malloc(dim * sizeof(double));
-    if (!ok || st->y_stage == NULL || st->y0 == NULL) {
+    if (st->k == NULL || st->y_stage == NULL || st->y0 == NULL) {
         dop853_free(st);
         return NULL;
     }
     return st;
 }
 
-static int dop853_apply(void *vstate, size_t dim, double t, double h, double y[], double yerr[],
-                        const double dydt_in[], double dydt_out[], const gsl_odeiv2_system *sys)
+/* One step, written once for any dim: dop853_apply calls it with dim a constant 3
+ * (eq. 18's state), so that the compiler unrolls the loops, drops the products with
+ * Hairer's zero coefficients and keeps the stages in registers (2,730 instructions a
+ * step without the right-hand side, a fifth of that unrolled). */
+static inline __attribute__((always_inline)) int
+dop853_step(dop853_state *st, const size_t dim, double t, double h, double y[], double yerr[],
+            const double dydt_in[], double dydt_out[], const gsl_odeiv2_system *sys)
 {
-    dop853_state *st = vstate;
-    double **k = st->k;
+    double *const k = st->k, *const y_stage = st->y_stage;
     memcpy(st->y0, y, dim * sizeof(double));
     int rc = GSL_SUCCESS;
     if (dydt_in != NULL)
-        memcpy(k[0], dydt_in, dim * sizeof(double));
+        memcpy(k, dydt_in, dim * sizeof(double));
     else
-        rc = GSL_ODEIV_FN_EVAL(sys, t, y, k[0]);
-    for (int s = 1; rc == GSL_SUCCESS && s < DOP853_STAGES; s++) {
+        rc = GSL_ODEIV_FN_EVAL(sys, t, y, k);
+#pragma GCC unroll 12
+    for (int s = 1; s < DOP853_STAGES; s++) {
+        if (rc != GSL_SUCCESS)
+            return rc;
         for (size_t i = 0; i < dim; i++) {
             double sum = 0.0;
+#pragma GCC unroll 12
             for (int j = 0; j < s; j++)
-                sum += A[s][j] * k[j][i];
-            st->y_stage[i] = y[i] + h * sum;
+                if (A[s][j] != 0.0)
+                    sum += A[s][j] * k[j * dim + i];
+            y_stage[i] = y[i] + h * sum;
         }
-        rc = GSL_ODEIV_FN_EVAL(sys, t + C[s] * h, st->y_stage, k[s]);
+        rc = GSL_ODEIV_FN_EVAL(sys, t + C[s] * h, y_stage, k + s * dim);
     }
     if (rc != GSL_SUCCESS)
         return rc;
     double e3_2 = 0.0, e5_2 = 0.0;
     for (size_t i = 0; i < dim; i++) {
         double dy = 0.0, e3 = 0.0, e5 = 0.0;
+#pragma GCC unroll 12
         for (int j = 0; j < DOP853_STAGES; j++) {
-            dy += B[j] * k[j][i];
-            e3 += E3[j] * k[j][i];
-            e5 += E5[j] * k[j][i];
+            if (B[j] != 0.0)
+                dy += B[j] * k[j * dim + i];
+            if (E3[j] != 0.0)
+                e3 += E3[j] * k[j * dim + i];
+            if (E5[j] != 0.0)
+                e5 += E5[j] * k[j * dim + i];
         }
         y[i] += h * dy;
         yerr[i] = h * e5;
@@ -121,6 +131,14 @@ static int dop853_apply(void *vstate, size_t dim, double t, double h, double y[]
         }
     }
     return GSL_SUCCESS;
+}
+
+static int dop853_apply(void *vstate, size_t dim, double t, double h, double y[], double yerr[],
+                        const double dydt_in[], double dydt_out[], const gsl_odeiv2_system *sys)
+{
+    if (dim == 3)
+        return dop853_step(vstate, 3, t, h, y, yerr, dydt_in, dydt_out, sys);
+    return dop853_step(vstate, dim, t, h, y, yerr, dydt_in, dydt_out, sys);
 }
 
 static int dop853_set_driver(void *vstate, const gsl_odeiv2_driver *d)
