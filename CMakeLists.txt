@@ -11,9 +11,10 @@ find_package(GSL REQUIRED)
 find_package(Threads REQUIRED)
 
 # The C core: eq. 18, the window analysis, the threaded sweep, the period map,
-# shooting, harmonic balance, the continuation driver and the DOP853 step type.
+# shooting, harmonic balance and its fold curves, the continuation driver and the DOP853
+# step type.
 add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c csrc/hb.c
-            csrc/continue.c csrc/dop853.c)
+            csrc/continue.c csrc/dop853.c csrc/fold.c)
 set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(zener_core PUBLIC csrc)
 target_compile_definitions(zener_core PRIVATE _GNU_SOURCE)  # M_PI from math.h

@@ -350,10 +350,10 @@ def rows_optimum():
                 f"at the optimum Δ = {float(hbm.discriminant(Wc, p)):.1f}, p = {float(pp):.1f}; at Ω_c, p > 0 only for ξ0 in "
                 f"({p_lo:.4f}, {p_hi:.4f}), Δ < 0 for ξ0 < {d_hi:.4f}",
                 "—", "**p < 0 is inconsistent**: it excludes the optimum; App. B (asinh, √p) is eq. 44, i.e. p > 0"))
-    lo, hi = optimum.jump_free_range(np.geomspace(0.05, 20, 4000), FIG6, np.geomspace(1e-3, 100, 801))
+    lo, hi = optimum.jump_free_range(FIG6)
     out.append(("Sec. 6, Fig. 16b: a band of ξ0 with Δ < 0 at every Ω", "exists (value not printed)",
-                f"ξ0 ∈ [{lo:.3f}, {hi:.3f}] (N=3, γ=-0.1, X0=1)",
-                "sign of eq. 42 on 4000 Ω in [0.05, 20] × 801 ξ0 in [1e-3, 100]", "—",
+                f"ξ0 ∈ [{lo:.5f}, {hi:.5f}] (N=3, γ=-0.1, X0=1)",
+                "the cusps (triple roots) of eq. 24 in closed form", "—",
                 f"agrees; contains ξ0_opt = {xo:.4f}"))
     # Appendix B derivatives: d/dΩ of the coefficients multiplied by ξ0²
     xi0, N, g, X0 = 0.4, 3.0, -0.1, 1.0

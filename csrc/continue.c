@@ -5,7 +5,8 @@
  * Newton corrector on F(u) = 0 bordered by the arclength condition
  * t . (u - u_p) = 0.  What v is and which orbit a solution stands for is the
  * residual's business (continue.h); here nothing depends on it.  Folds are
- * located where the tangent's ln Omega component changes sign; period
+ * located where the tangent's ln Omega component changes sign, and turning
+ * points in a residual's parameter where its component does; period
  * doublings and Neimark-Sacker points are interpolated from the orbits'
  * Floquet multipliers. */
 #include <math.h>
@@ -19,14 +20,18 @@
 #define HARD_ITER 6
 #define STEP_GROW 1.5
 #define STEP_SHRINK 0.5
-/* Fold refinement (Illinois on the Omega component of the tangent). */
+/* Fold and turn refinement (Illinois on a component of the tangent). */
 #define FOLD_ITER 60
 #define FOLD_TANGENT_TOL 1e-11
+/* A located turn is a cusp when the tangent's ln Omega component is below this too
+ * (at a smooth turn it is of order one; at a cusp as small as the location's error). */
+#define CUSP_TANGENT_TOL 1e-6
 
 #define MAX_UNKNOWNS (ZENER_CONTINUE_MAX_DIM + 1)
 #define N_MULTIPLIERS ((int)(sizeof(((zener_orbit *)0)->mu_re) / sizeof(double)))
 
-static const char *const SPECIAL_NAMES[] = {"fold", "period_doubling", "neimark_sacker"};
+static const char *const SPECIAL_NAMES[] = {"fold", "period_doubling", "neimark_sacker", "turn",
+                                            "cusp"};
 #define N_SPECIALS ((int)(sizeof SPECIAL_NAMES / sizeof SPECIAL_NAMES[0]))
 
 void zener_continuation_settings_default(zener_continuation_settings *c)
@@ -196,11 +201,25 @@ static double neimark_sacker_test(const zener_orbit *o)
     return NAN;
 }
 
-static void special_interpolated(int kind, long index, double ga, double gb,
-                                 const zener_branch_point *a, const zener_branch_point *b,
-                                 double target, zener_special_point *sp)
+/* The special point's unknowns into its row of br->special_unknowns, if kept. */
+static void special_unknowns(const tracer *tr, zener_branch *br, const double *u)
 {
+    if (br->special_unknowns != NULL)
+        memcpy(&br->special_unknowns[br->n_special * tr->r->dim], u,
+               tr->r->dim * sizeof u[0]);
+}
+
+static void special_interpolated(const tracer *tr, int kind, long index, double ga, double gb,
+                                 const branch_node *na, const branch_node *nb,
+                                 const zener_branch_point *a, const zener_branch_point *b,
+                                 double target, zener_branch *br)
+{
+    zener_special_point *sp = &br->special[br->n_special];
     const double f = ga / (ga - gb);
+    double u[MAX_UNKNOWNS];
+    for (size_t i = 0; i < tr->n; i++)
+        u[i] = na->u[i] + f * (nb->u[i] - na->u[i]);
+    special_unknowns(tr, br, u);
     const zener_orbit *near = (f < 0.5) ? &a->orbit : &b->orbit;
     sp->kind = kind;
     sp->index = index;
@@ -218,16 +237,19 @@ static void special_interpolated(int kind, long index, double ga, double gb,
     }
     sp->mu_re = near->mu_re[k];
     sp->mu_im = near->mu_im[k];
+    br->n_special++;
 }
 
-/* The fold between nodes a and b (b reached from a with step ds): Illinois
- * on sigma for the Omega component of the tangent at the point corrected from
- * a + sigma t_a.  Returns ZENER_OK if located. */
-static int fold_locate(tracer *tr, const branch_node *a, const branch_node *b, double ds,
-                       zener_special_point *sp, long *steps)
+/* The zero of tangent component c between nodes a and b (b reached from a with step
+ * ds), a special point of that kind: Illinois on sigma for t_c at the point corrected
+ * from a + sigma t_a.  Returns ZENER_OK if located (and then adds it to br). */
+static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
+                       const branch_node *b, double ds, long index, zener_branch *br,
+                       long *steps)
 {
-    const size_t n = tr->n, last = n - 1;
-    double lo = 0.0, f_lo = a->t[last], hi = ds, f_hi = b->t[last];
+    const size_t n = tr->n;
+    zener_special_point *sp = &br->special[br->n_special];
+    double lo = 0.0, f_lo = a->t[c], hi = ds, f_hi = b->t[c];
     int side = 0, iterations;
     double t[MAX_UNKNOWNS], u_p[MAX_UNKNOWNS];
     for (int it = 0; it < FOLD_ITER; it++) {
@@ -237,12 +259,15 @@ static int fold_locate(tracer *tr, const branch_node *a, const branch_node *b, d
         if (correct(tr, tr->cs->max_iter, u_p, a->t, &iterations, steps) != ZENER_OK ||
             tangent(tr, a->t, t) != ZENER_OK)
             return ZENER_GSL_FAILED;
-        if (fabs(t[last]) <= FOLD_TANGENT_TOL || hi - lo <= 1e-12 * ds) {
+        if (fabs(t[c]) <= FOLD_TANGENT_TOL || hi - lo <= 1e-12 * ds) {
             zener_orbit o;
             if (tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
                 return ZENER_GSL_FAILED;
             const int k = nearest_multiplier(&o, 1.0);
-            sp->kind = ZENER_FOLD;
+            special_unknowns(tr, br, tr->u);
+            const int cusp = (kind == ZENER_TURN && fabs(t[n - 1]) <= CUSP_TANGENT_TOL);
+            sp->kind = cusp ? ZENER_CUSP : kind;
+            sp->index = index;
             sp->located = 1;
             sp->s = a->s + sigma;
             sp->Omega = o.Omega;
@@ -250,17 +275,18 @@ static int fold_locate(tracer *tr, const branch_node *a, const branch_node *b, d
             sp->Z = o.Z;
             sp->mu_re = o.mu_re[k];
             sp->mu_im = o.mu_im[k];
+            br->n_special++;
             return ZENER_OK;
         }
-        if ((t[last] < 0.0) == (f_hi < 0.0)) {
+        if ((t[c] < 0.0) == (f_hi < 0.0)) {
             hi = sigma;
-            f_hi = t[last];
+            f_hi = t[c];
             if (side == -1)
                 f_lo *= 0.5;
             side = -1;
         } else {
             lo = sigma;
-            f_lo = t[last];
+            f_lo = t[c];
             if (side == 1)
                 f_hi *= 0.5;
             side = 1;
@@ -269,28 +295,54 @@ static int fold_locate(tracer *tr, const branch_node *a, const branch_node *b, d
     return ZENER_NOT_CONVERGED;
 }
 
+/* A zero of tangent component c between nodes a and b: located, or interpolated. */
+static void turn_detect(tracer *tr, size_t c, int kind, const branch_node *a,
+                        const branch_node *b, double ds, zener_branch *br, size_t k, long *steps)
+{
+    if (br->n_special >= br->max_special || (a->t[c] < 0.0) == (b->t[c] < 0.0))
+        return;
+    if (turn_locate(tr, c, kind, a, b, ds, (long)k - 1, br, steps) != ZENER_OK)
+        special_interpolated(tr, kind, (long)k - 1, a->t[c], b->t[c], a, b, &br->points[k - 1],
+                             &br->points[k], 1.0, br);
+}
+
 /* Special points between branch points k - 1 and k (nodes a, b). */
 static void detect_special(tracer *tr, const branch_node *a, const branch_node *b, double ds,
                            zener_branch *br, size_t k, long *steps)
 {
-    const size_t last = tr->n - 1;
     const zener_branch_point *pa = &br->points[k - 1], *pb = &br->points[k];
-    if (br->n_special < br->max_special && (a->t[last] < 0.0) != (b->t[last] < 0.0)) {
-        zener_special_point *sp = &br->special[br->n_special];
-        if (fold_locate(tr, a, b, ds, sp, steps) != ZENER_OK)
-            special_interpolated(ZENER_FOLD, (long)k - 1, a->t[last], b->t[last], pa, pb, 1.0, sp);
-        sp->index = (long)k - 1;
-        br->n_special++;
-    }
+    turn_detect(tr, tr->n - 1, ZENER_FOLD, a, b, ds, br, k, steps);
+    if (tr->r->has_parameter)
+        turn_detect(tr, tr->r->parameter, ZENER_TURN, a, b, ds, br, k, steps);
     const double pd_a = period_doubling_test(&pa->orbit), pd_b = period_doubling_test(&pb->orbit);
     if (br->n_special < br->max_special && (pd_a < 0.0) != (pd_b < 0.0))
-        special_interpolated(ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, pa, pb, -1.0,
-                             &br->special[br->n_special++]);
+        special_interpolated(tr, ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, a, b, pa, pb,
+                             -1.0, br);
     const double ns_a = neimark_sacker_test(&pa->orbit), ns_b = neimark_sacker_test(&pb->orbit);
     if (br->n_special < br->max_special && isfinite(ns_a) && isfinite(ns_b) &&
         (ns_a < 0.0) != (ns_b < 0.0))
-        special_interpolated(ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, pa, pb, 0.0,
-                             &br->special[br->n_special++]);
+        special_interpolated(tr, ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, a, b, pa, pb,
+                             0.0, br);
+}
+
+/* Whether u is past an end of the range, Omega's or the parameter's; if so the
+ * component and the bound it passed. */
+static int past_end(const tracer *tr, const double *u, size_t *c, double *bound)
+{
+    const size_t last = tr->n - 1;
+    const double ln_min = log(tr->cs->Omega_min), ln_max = log(tr->cs->Omega_max);
+    if (u[last] < ln_min || u[last] > ln_max) {
+        *c = last;
+        *bound = (u[last] > ln_max) ? ln_max : ln_min;
+        return 1;
+    }
+    const zener_residual *r = tr->r;
+    if (r->has_parameter && (u[r->parameter] < r->lower || u[r->parameter] > r->upper)) {
+        *c = r->parameter;
+        *bound = (u[r->parameter] > r->upper) ? r->upper : r->lower;
+        return 1;
+    }
+    return 0;
 }
 
 static void progress_set(zener_progress *progress, size_t done)
@@ -303,7 +355,6 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
 {
     const zener_continuation_settings *cs = tr->cs;
     const size_t n = tr->n, last = n - 1;
-    const double ln_min = log(cs->Omega_min), ln_max = log(cs->Omega_max);
     branch_node node, next;
     int iterations;
     long steps = 0;
@@ -347,16 +398,18 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             ds *= STEP_SHRINK;
             continue;
         }
-        double step = ds;
+        double step = ds, bound;
         int at_end = 0;
-        if (tr->u[last] < ln_min || tr->u[last] > ln_max) {
-            /* past the end of the range: the last point on the bound itself */
-            const double ln_b = (tr->u[last] > ln_max) ? ln_max : ln_min;
-            const double f = (ln_b - node.u[last]) / (tr->u[last] - node.u[last]);
+        size_t c;
+        if (past_end(tr, tr->u, &c, &bound)) {
+            /* past an end of the range: the last point on the bound itself */
+            const double f = (bound - node.u[c]) / (tr->u[c] - node.u[c]);
+            double fix[MAX_UNKNOWNS] = {0.0};
+            fix[c] = 1.0;
             for (size_t i = 0; i < n; i++)
                 u_p[i] = node.u[i] + f * (tr->u[i] - node.u[i]);
-            u_p[last] = ln_b;
-            rc = correct(tr, cs->max_iter, u_p, fix_omega, &iterations, &steps);
+            u_p[c] = bound;
+            rc = correct(tr, cs->max_iter, u_p, fix, &iterations, &steps);
             if (rc == ZENER_OK)
                 rc = tangent(tr, node.t, next.t);
             if (rc != ZENER_OK) {
@@ -396,6 +449,9 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
         if (!isfinite(u0[i]))
             return ZENER_BAD_INPUT;
     if (!(u0[r->dim] >= log(cs->Omega_min) && u0[r->dim] <= log(cs->Omega_max)))
+        return ZENER_BAD_INPUT;
+    if (r->has_parameter && !(r->parameter < r->dim && r->lower < r->upper &&
+                              u0[r->parameter] >= r->lower && u0[r->parameter] <= r->upper))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
     tracer *tr = malloc(sizeof *tr);

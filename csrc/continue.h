@@ -37,6 +37,14 @@ typedef struct {
     size_t dim;         /* unknowns besides ln Omega (1 .. ZENER_CONTINUE_MAX_DIM) */
     double tol;         /* a point is converged once evaluate's norm <= tol (> 0) */
     int max_iter;       /* corrector iterations for the first point, at fixed Omega (> 0) */
+    /* Optional, for a residual with a second parameter among its unknowns (a fold
+     * curve's): has_parameter != 0 says unknown `parameter` (< dim) is one; the
+     * trace then also ends, on the bound, where it leaves [lower, upper], and the
+     * turning points of the branch in it (its tangent component changing sign) are
+     * special points of kind ZENER_TURN. */
+    int has_parameter;
+    size_t parameter;
+    double lower, upper;
 } zener_residual;
 
 /* The start of every trace: empties branch (no points, no special points; branch may

@@ -113,11 +113,11 @@ static int any_int(rng *r)
 /* ---- the harness's own state: counts, the call being run, the first failure ---- */
 
 enum { F_CHECKS, F_NAMES, F_SOLVE, F_SWEEP, F_SEQUENTIAL, F_SIMULATE, F_SHOOT, F_SHOOT_MANY,
-       F_CONTINUE, F_HB, F_HB_CONTINUE, N_FAMILIES };
+       F_CONTINUE, F_HB, F_HB_CONTINUE, F_HB_FOLD, N_FAMILIES };
 static const char *const FAMILY[N_FAMILIES] = {
     "checks+defaults", "names", "zener_solve", "zener_sweep", "zener_sweep_sequential",
     "zener_simulate", "zener_shoot", "zener_shoot_many", "zener_continue",
-    "zener_hb_residual+solve", "zener_hb_continue"};
+    "zener_hb_residual+solve", "zener_hb_continue", "zener_hb_fold_continue"};
 
 typedef struct {
     uint64_t seed;
@@ -786,7 +786,7 @@ static void fuzz_continue(rng *r)
     zener_branch_point points[BRANCH_POINTS];
     zener_special_point special[BRANCH_SPECIAL];
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
-                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL};
+                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL, NULL};
     if (chance(r, 0.05))
         b.points = NULL;
     if (b.max_special == 0 && chance(r, 0.5))
@@ -922,7 +922,7 @@ static void fuzz_hb_continue(rng *r)
         unknowns[i] = NAN;
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
                       (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
-                      chance(r, 0.5) ? unknowns : NULL};
+                      chance(r, 0.5) ? unknowns : NULL, NULL};
     if (b.max_special == 0 && chance(r, 0.5))
         b.special = NULL;
     zener_progress pr;
@@ -944,6 +944,86 @@ static void fuzz_hb_continue(rng *r)
         EXPECT(isnan(unknowns[b.n_points * dim]));
 }
 
+/* Fold curves: from random starts, mostly near a fold of Fig. 18 (a) (the jump-up
+ * fold at Omega 0.7239, xi0 = 0.1, as one harmonic has it), in a random parameter. */
+static void fuzz_hb_fold(rng *r)
+{
+    const int family = F_HB_FOLD;
+    zener_params p = random_params(r);
+    zener_hb_settings s = random_hb(r);
+    if (s.H > 9 && chance(r, 0.9))
+        s.H = 1 + s.H % 9;
+    zener_continuation_settings cs = random_continuation(r);
+    cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 6) : SPECIAL_INT[below(r, 3)];
+    cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
+    double W = chance(r, 0.8) ? log_uniform(r, cs.Omega_min, cs.Omega_max) : random_omega(r);
+    double v[64];
+    random_coefficients(r, 64, v);
+    if (chance(r, 0.5)) {  /* near the fold: the single-harmonic one of Fig. 18 (a) */
+        p.N = 3.0;
+        p.xi0 = 0.1 * log_uniform(r, 0.9, 1.1);
+        p.gamma = -0.1;
+        p.X0 = 1.0;
+        W = 0.7239 * log_uniform(r, 0.99, 1.01);
+        cs.Omega_min = 0.1;
+        cs.Omega_max = 10.0;
+        for (int j = 0; j < 64; j++)
+            v[j] = (j == 0) ? -0.4 : (j == 1) ? -1.5 : 0.0;
+    }
+    const int parameter = valid_choice(r, 0.95) ? (int)below(r, 4) : any_int(r);
+    double q = 1.0;
+    switch (parameter) {
+    case ZENER_PARAMETER_XI0: q = p.xi0; break;
+    case ZENER_PARAMETER_X0: q = p.X0; break;
+    case ZENER_PARAMETER_GAMMA: q = p.gamma; break;
+    case ZENER_PARAMETER_N: q = p.N; break;
+    default: break;
+    }
+    double q_min = mostly(r, q / log_uniform(r, 1.0, 10.0), 0.05);
+    double q_max = mostly(r, q * log_uniform(r, 1.0, 10.0), 0.05);
+    if (q < 0.0 && chance(r, 0.9)) {  /* of q's sign, ascending */
+        const double t = q_min;
+        q_min = q_max;
+        q_max = t;
+    }
+    zener_branch_point points[BRANCH_POINTS];
+    zener_special_point special[BRANCH_SPECIAL];
+    static double unknowns[BRANCH_POINTS * 64], special_unknowns[BRANCH_SPECIAL * 64];
+    for (size_t i = 0; i < BRANCH_POINTS * 64; i++)
+        unknowns[i] = NAN;
+    zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
+                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
+                      chance(r, 0.5) ? unknowns : NULL, chance(r, 0.5) ? special_unknowns : NULL};
+    if (b.max_special == 0 && chance(r, 0.5))
+        b.special = NULL;
+    zener_progress pr;
+    zener_progress *progress = random_progress(r, &pr);
+    describe_hb(&p, &s, W);
+    {
+        const size_t k = strlen(H.inputs);
+        snprintf(H.inputs + k, sizeof H.inputs - k, "; parameter %d range %a %a", parameter,
+                 q_min, q_max);
+    }
+    canceller c;
+    canceller_start(r, &c, progress);
+    const int rc = zener_hb_fold_continue(&p, &s, &cs, parameter, q_min, q_max, W,
+                                          chance(r, 0.02) ? NULL : v, &b, progress);
+    canceller_join(&c);
+    H.rc = rc;
+    expect_branch(family, rc, &b);
+    const size_t dim = zener_hb_dim(&s) + 1;
+    const double lo = log(fabs(q_min)), hi = log(fabs(q_max));
+    for (size_t i = 0; i < b.n_points; i++) {
+        EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
+        if (b.unknowns != NULL) {  /* each point's ln |q| within the range */
+            const double l = unknowns[i * dim + dim - 1];
+            EXPECT(l >= fmin(lo, hi) - 1e-9 && l <= fmax(lo, hi) + 1e-9);
+        }
+    }
+    for (size_t i = 0; i < b.n_special; i++)
+        EXPECT(special[i].kind >= ZENER_FOLD && special[i].kind <= ZENER_CUSP);
+}
+
 static void run_one(rng *r, int family)
 {
     switch (family) {
@@ -957,6 +1037,7 @@ static void run_one(rng *r, int family)
     case F_SHOOT_MANY: fuzz_shoot(r, 1); break;
     case F_HB: fuzz_hb(r); break;
     case F_HB_CONTINUE: fuzz_hb_continue(r); break;
+    case F_HB_FOLD: fuzz_hb_fold(r); break;
     default: fuzz_continue(r); break;
     }
 }

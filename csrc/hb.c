@@ -42,7 +42,7 @@ static size_t dim_of(int H, int full_basis)
     return full_basis ? 2 * (size_t)H + 1 : 2 * (((size_t)H + 1) / 2);
 }
 
-static int samples_of(const zener_hb_settings *s)
+int zener_hb_samples(const zener_hb_settings *s)
 {
     return s->samples == 0 ? 4 * s->H + 1 : s->samples;
 }
@@ -486,7 +486,7 @@ int zener_hb_residual(const zener_params *p, const zener_hb_settings *s, double 
     if (inputs_check(p, s, W, v) != ZENER_OK || F == NULL)
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, samples_of(s), s->max_steps);
+    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
     if (h == NULL)
         return ZENER_NO_MEMORY;
     zener_hb_evaluate(h, W, v, F, J);
@@ -504,7 +504,7 @@ int zener_hb_solve(const zener_params *p, const zener_hb_settings *s, double W,
         return ZENER_BAD_INPUT;
     }
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, samples_of(s), s->max_steps);
+    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
     if (h == NULL) {
         zener_orbit_clear(out, W, ZENER_NO_MEMORY);
         return ZENER_NO_MEMORY;
@@ -548,11 +548,11 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
         !(W >= cs->Omega_min && W <= cs->Omega_max))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, samples_of(s), s->max_steps);
+    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
     if (h == NULL)
         return ZENER_NO_MEMORY;
     h->progress = progress;
-    const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter};
+    const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter, .has_parameter = 0};
     double u0[ZENER_CONTINUE_MAX_DIM + 1];
     memcpy(u0, guess, h->dim * sizeof *u0);
     u0[h->dim] = log(W);

@@ -40,6 +40,8 @@ typedef struct {
 zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int samples,
                          long max_steps);
 void zener_hb_free(zener_hb *h);
+/* The AFT samples per period of valid settings (their samples, or 4 H + 1 for 0). */
+int zener_hb_samples(const zener_hb_settings *settings);
 /* F (dim) and, unless J is NULL, J (dim x (dim + 1), the last column d/dln Omega) at
  * (v, Omega); returns max |F_i|. */
 double zener_hb_evaluate(zener_hb *h, double Omega, const double *v, double *F, double *J);

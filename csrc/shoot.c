@@ -201,7 +201,7 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
         return ZENER_NO_MEMORY;
     f->progress = progress;
     shooting sh = {.flow = f, .p = p, .s = s};
-    const zener_residual r = {&shooting_type, &sh, 3, s->tol, s->max_iter};
+    const zener_residual r = {&shooting_type, &sh, 3, s->tol, s->max_iter, .has_parameter = 0};
     /* the first point's unknowns from (Omega, y0) */
     zener_model m;
     zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);

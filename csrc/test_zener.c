@@ -179,7 +179,7 @@ static int long_continuation(zener_progress *progress, void *data)
     zener_continuation_settings_default(&cs);
     const double y0[3] = {0.0, 0.0, 0.0};
     zener_branch_point points[2];
-    zener_branch branch = {2, points, 0, 0, NULL, 0, NULL};
+    zener_branch branch = {2, points, 0, 0, NULL, 0, NULL, NULL};
     return zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, progress);
 }
 
@@ -473,7 +473,7 @@ static void test_periodic_inputs_are_checked(void)
 
     zener_branch_point points[4];
     zener_special_point special[2];
-    zener_branch branch = {4, points, 7, 2, special, 7, NULL};
+    zener_branch branch = {4, points, 7, 2, special, 7, NULL, NULL};
     cs.direction = 0;
     CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
     CHECK(branch.n_points == 0 && branch.n_special == 0);
@@ -599,7 +599,7 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
     static zener_special_point special[8];
     static s_curve c;
     c.dim = dim;
-    const zener_residual r = {&S_CURVE, &c, dim, 1e-13, 20};
+    const zener_residual r = {&S_CURVE, &c, dim, 1e-13, 20, .has_parameter = 0};
     zener_continuation_settings cs;
     zener_continuation_settings_default(&cs);
     cs.Omega_min = exp(-3.0);
@@ -609,7 +609,7 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
     for (size_t i = 0; i < dim; i++)
         u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
     u0[dim] = (direction > 0) ? -3.0 : 3.0;
-    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL};
+    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL, NULL};
     *b = out;
     return zener_trace(&r, &cs, u0, b, progress);
 }
@@ -655,6 +655,78 @@ static void test_driver_stops_as_told(void)
     CHECK(s_curve_trace(0, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
     CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM + 1, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
     CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM, 1, S_POINTS, &b, NULL) == ZENER_OK);
+}
+
+/* The cusp's normal form as a fold curve with a parameter: u = (v, q, ln Omega),
+ * F = (v^3 + q v - ln Omega, 3 v^2 + q), whose solutions (q, ln Omega) = (-3 v^2, -2 v^3)
+ * have a cusp at v = 0: q turns, and Omega stops without turning. */
+typedef struct {
+    double u[3];
+} cusp_form;
+
+static int cusp_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                         long *steps)
+{
+    cusp_form *c = state;
+    memcpy(c->u, u, sizeof c->u);
+    const double v = u[0], q = u[1];
+    F[0] = v * v * v + q * v - u[2];
+    F[1] = 3.0 * v * v + q;
+    const double rows[6] = {3.0 * v * v + q, v, -1.0, 6.0 * v, 1.0, 0.0};
+    memcpy(J, rows, sizeof rows);
+    *norm = fmax(fabs(F[0]), fabs(F[1]));
+    (void)steps;
+    return ZENER_OK;
+}
+
+static int cusp_orbit(void *state, zener_orbit *out)
+{
+    const cusp_form *c = state;
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(c->u[2]);
+    out->X = out->Z = fabs(c->u[0]);
+    out->mu_re[0] = out->mu_re[1] = out->mu_re[2] = 0.5;
+    out->stable = 1;
+    return ZENER_OK;
+}
+
+static const zener_residual_type CUSP_FORM = {"cusp_form", cusp_evaluate, cusp_orbit};
+
+static void test_driver_finds_the_cusp_of_a_curve_in_two_parameters(void)
+{
+    static zener_branch_point points[4000];
+    zener_special_point special[8];
+    double unknowns[4000 * 2], special_unknowns[8 * 2];
+    cusp_form c;
+    const zener_residual r = {&CUSP_FORM, &c, 2, 1e-14, 20, .has_parameter = 1, .parameter = 1,
+                              .lower = -3.5, .upper = 1.0};
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-3.0);
+    cs.Omega_max = exp(3.0);
+    cs.direction = -1;
+    zener_branch b = {4000, points, 0, 8, special, 0, unknowns, special_unknowns};
+    const double u0[3] = {-1.0, -3.0, 2.0};  /* v = -1 on the curve */
+    CHECK(zener_trace(&r, &cs, u0, &b, NULL) == ZENER_OK);
+    /* it ends on the parameter's bound, past the cusp */
+    CHECK(b.n_points > 20 && fabs(unknowns[2 * (b.n_points - 1) + 1] + 3.5) < 1e-14);
+    int on_curve = 1;
+    for (size_t k = 0; k < b.n_points; k++) {
+        const double v = unknowns[2 * k], q = unknowns[2 * k + 1];
+        on_curve &= fabs(q + 3.0 * v * v) < 1e-12 &&
+                    fabs(log(points[k].orbit.Omega) + 2.0 * v * v * v) < 1e-12;
+    }
+    CHECK(on_curve);
+    /* a fold in Omega and a turn in q, both located at the cusp v = 0, q = 0, Omega = 1 */
+    /* one special point: q turns at the cusp v = 0, q = 0, Omega = 1, where Omega stops
+       too (its tangent component has a double zero there, so no fold is flagged) */
+    CHECK(b.n_special == 1 && special[0].kind == ZENER_CUSP && special[0].located == 1);
+    CHECK(fabs(special[0].Omega - 1.0) < 1e-12);
+    CHECK(fabs(special_unknowns[0]) < 1e-9 && fabs(special_unknowns[1]) < 1e-15);
+    CHECK(strcmp(zener_special_name(ZENER_CUSP), "cusp") == 0);
+    /* a start outside the parameter's range is refused */
+    const double outside[3] = {-1.2, -4.32, 3.456};
+    CHECK(zener_trace(&r, &cs, outside, &b, NULL) == ZENER_BAD_INPUT);
 }
 
 /* ---- multi-harmonic balance ---- */
@@ -935,6 +1007,7 @@ int main(void)
     test_driver_traces_a_closed_form_s_curve(1, -1);
     test_driver_traces_a_closed_form_s_curve(4, 1);
     test_driver_stops_as_told();
+    test_driver_finds_the_cusp_of_a_curve_in_two_parameters();
     printf("%d passed, %d failed\n", passed, failed);
     return failed != 0;
 }

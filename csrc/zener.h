@@ -225,7 +225,9 @@ int zener_simulate(const zener_params *params, const zener_settings *settings,
 enum zener_special_kind {
     ZENER_FOLD = 0,              /* dOmega/ds = 0, a multiplier at +1: a jump frequency */
     ZENER_PERIOD_DOUBLING = 1,   /* a real multiplier crosses -1 */
-    ZENER_NEIMARK_SACKER = 2     /* a complex pair crosses |mu| = 1 */
+    ZENER_NEIMARK_SACKER = 2,    /* a complex pair crosses |mu| = 1 */
+    ZENER_TURN = 3,              /* a fold curve's parameter turns (zener_hb_fold_continue) */
+    ZENER_CUSP = 4               /* ... at a cusp: Omega stops there too, the two folds meet */
 };
 
 typedef struct {
@@ -308,6 +310,8 @@ typedef struct {
                                        (zener_hb_dim per row), zener_continue's start in the
                                        integrator's coordinates, component i divided by
                                        Omega^i (3 per row) */
+    double *special_unknowns;       /* NULL, or max_special rows of each special point's
+                                       unknowns, as unknowns */
 } zener_branch;
 
 void zener_periodic_settings_default(zener_periodic_settings *settings);
@@ -399,5 +403,37 @@ int zener_hb_continue(const zener_params *params, const zener_hb_settings *setti
                       const zener_continuation_settings *continuation, double Omega,
                       const double *coefficients_guess, zener_branch *branch,
                       zener_progress *progress);
+
+/* ---- Fold curves: the folds of the balance in two parameters ----
+ *
+ * A fold (jump frequency) of the balance at one parameter set is continued in
+ * (Omega, q), q one of the parameters, as the solutions of the balance F = 0 with
+ * the bordered fold condition g = 0: (J b; c^T 0) (phi; g) = (0; 1), J = dF/dv,
+ * which vanishes exactly where J is singular (the borders b, c follow the left and
+ * right null vectors from point to point).  The unknowns are the coefficients, then
+ * ln |q| (the sign of q is kept), then ln Omega; g's derivatives come from central
+ * differences of the analytic Jacobian along the null vector and in ln |q|.  Along
+ * the curve, ZENER_FOLD special points are its turning points in Omega, ZENER_TURN
+ * ones those in q, and ZENER_CUSP ones those turns where Omega stops as well (the
+ * tangent lies in the coefficients alone): there the two folds of a branch meet and
+ * vanish, and q is critical for jumps. */
+enum zener_parameter {
+    ZENER_PARAMETER_XI0 = 0,
+    ZENER_PARAMETER_X0 = 1,
+    ZENER_PARAMETER_GAMMA = 2,
+    ZENER_PARAMETER_N = 3
+};
+const char *zener_parameter_name(int parameter);  /* "xi0", ...; NULL if unknown */
+
+/* Trace the fold curve through the fold corrected from (Omega, coefficients_guess) at
+ * params (Omega held fixed, q free), within Omega_min .. Omega_max of continuation and
+ * q_min .. q_max (of q's sign; q != 0), as zener_hb_continue does: the same statuses
+ * and output, each point's orbit the balanced orbit at its (Omega, q), its unknowns
+ * (coefficients, ln |q|) (zener_hb_dim + 1 per row). */
+int zener_hb_fold_continue(const zener_params *params, const zener_hb_settings *settings,
+                           const zener_continuation_settings *continuation, int parameter,
+                           double q_min, double q_max, double Omega,
+                           const double *coefficients_guess, zener_branch *branch,
+                           zener_progress *progress);
 
 #endif

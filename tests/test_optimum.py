@@ -73,26 +73,69 @@ def test_optimal_damping_in_the_linear_limit_minimises_the_relative_transmissibi
         assert abs(grid[int(np.argmin(peaks))] - xi) <= grid[1] - grid[0]
 
 
-def test_fig16_band_of_damping_without_jumps_contains_the_optimum():
+def _three_roots_near(Omega, p):
+    """Whether eq. 24 has three roots somewhere within 10 % of Omega (a fine grid: near a
+    cusp the three-root sliver is narrow)."""
+    return bool(np.any(hbm.response(np.geomspace(Omega / 1.1, Omega * 1.1, 200_001),
+                                    p).n_roots == 3))
+
+
+def test_fig16_band_of_damping_without_jumps_ends_at_the_cusps_and_contains_the_optimum():
     N, gamma, X0 = 3.0, -0.1, 1.0
     p = Params(N, 1.0, gamma, X0)
-    W = np.geomspace(0.05, 20.0, 2000)
-    xi = np.geomspace(1e-2, 20.0, 120)
-    lo, hi = optimum.jump_free_range(W, p, xi)
+    lo, hi = optimum.jump_free_range(p)
     assert lo < optimum.optimal_damping(p) < hi
-    # inside the band one root everywhere; just outside, a three-root (jump) region
+    # inside the band one root everywhere; just outside each end, three roots somewhere
+    W = np.geomspace(0.05, 20.0, 20_000)
     assert np.all(hbm.response(W, Params(N, np.sqrt(lo * hi), gamma, X0)).n_roots == 1)
-    below = xi[xi < lo].max()
-    above = xi[xi > hi].min()
-    assert np.any(hbm.response(W, Params(N, below, gamma, X0)).n_roots == 3)
-    assert np.any(hbm.response(W, Params(N, above, gamma, X0)).n_roots == 3)
-    sign = optimum.discriminant_map(W, p, xi)
-    assert sign.shape == (xi.size, W.size)
+    c = optimum.cusps(p, "xi0")
+    np.testing.assert_array_equal(c.q, [lo, hi])
+    for q, Wc, outside in ((lo, c.Omega[0], 1 - 1e-3), (hi, c.Omega[1], 1 + 1e-3)):
+        assert _three_roots_near(Wc, p.replace(xi0=q * outside))
+        assert not _three_roots_near(Wc, p.replace(xi0=q / outside))
+        # the cusp itself: eq. 24's three roots merge there (a triple root)
+        Z = hbm.amplitudes(Wc, p.replace(xi0=q))
+        Zc = c.Z[c.q == q][0] * X0
+        assert np.nanmax(np.abs(Z - Zc)) < 1e-4 * Zc
+    # the old grid scan (Fig. 16 b's first version) printed 4.08: three roots there
+    assert _three_roots_near(1.62, p.replace(xi0=3.78))
+    sign = optimum.discriminant_map(W[::20], p, np.geomspace(1e-2, 20.0, 120))
+    xi = np.geomspace(1e-2, 20.0, 120)
+    assert sign.shape == (xi.size, W[::20].size)
     # row i is the sign of eq. 42 at xi[i]: three roots (+1) exactly where a jump region is
     for i in (0, int(np.argmin(np.abs(xi - lo))), xi.size - 1):
         q = p.replace(xi0=xi[i])
-        np.testing.assert_array_equal(sign[i], np.sign(hbm.discriminant(W, q)))
-        assert np.array_equal(sign[i] > 0, hbm.response(W, q).n_roots == 3)
+        np.testing.assert_array_equal(sign[i], np.sign(hbm.discriminant(W[::20], q)))
+        assert np.array_equal(sign[i] > 0, hbm.response(W[::20], q).n_roots == 3)
+
+
+@pytest.mark.parametrize("per_decade", [500, 16_000])
+def test_the_band_does_not_depend_on_the_bracketing_grid(monkeypatch, per_decade):
+    p = Params(3.0, 1.0, -0.1, 1.0)
+    band = optimum.jump_free_range(p)
+    monkeypatch.setattr(optimum, "CUSP_GRID_PER_DECADE", per_decade)
+    np.testing.assert_allclose(optimum.jump_free_range(p), band, rtol=4e-16)
+
+
+@pytest.mark.parametrize("parameter", ["X0", "gamma"])
+def test_critical_amplitude_and_nonlinearity_are_the_cusps_and_agree_with_the_damping_ones(
+        parameter):
+    p = Params(3.0, 0.1, -0.1, 1.0)
+    c = optimum.cusps(p, parameter)
+    assert c.q.size >= 1
+    for q, Wc, beyond in zip(c.q, c.Omega, c.jumps_beyond):
+        at = p.replace(**{parameter: float(q)})
+        # the same cusp seen in xi0: at the critical value, 0.1 is a critical damping
+        assert np.min(np.abs(optimum.cusps(at, "xi0").q / 0.1 - 1)) < 1e-12
+        jumpy, calm = (1 + 1e-3, 1 - 1e-3) if beyond else (1 - 1e-3, 1 + 1e-3)
+        assert _three_roots_near(Wc, p.replace(**{parameter: float(q * jumpy)}))
+        assert not _three_roots_near(Wc, p.replace(**{parameter: float(q * calm)}))
+
+
+def test_no_cusp_and_no_jump_without_the_cubic_term():
+    p = Params(3.0, 0.1, 0.0, 1.0)
+    assert optimum.cusps(p, "xi0").q.size == 0
+    assert optimum.jump_free_range(p) == (0.0, np.inf)
 
 
 @pytest.mark.parametrize(
@@ -111,7 +154,8 @@ def test_fig16_band_of_damping_without_jumps_contains_the_optimum():
         (lambda: optimum.discriminant_map([0.5, 1.0], FIG17, [0.1, -0.1]), "xi0"),
         (lambda: optimum.discriminant_map([0.5, -1.0], FIG17, [0.1]), "Omega"),
         (lambda: optimum.discriminant_map([0.5, 1.0], {"N": 3.0}, [0.1]), "p"),
-        (lambda: optimum.jump_free_range([0.5, 1.0], FIG17, [0.1, "x"]), "xi0"),
+        (lambda: optimum.jump_free_range((3.0, -0.1, 1.0)), "p"),
+        (lambda: optimum.cusps(FIG17, "N"), "parameter"),
         (lambda: optimum.optimal_damping_bruteforce([0.5, 1.0], FIG17, [np.inf]), "xi0"),
     ],
 )
@@ -152,7 +196,6 @@ PAPER = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
     (lambda: optimum.peak([], PAPER), "Omega"),
     (lambda: optimum.optimal_damping_bruteforce([], PAPER, [0.1, 0.2]), "Omega"),
     (lambda: optimum.optimal_damping_bruteforce([1.0], PAPER, []), "xi0"),
-    (lambda: optimum.jump_free_range([], PAPER, [0.1, 0.2]), "Omega"),
     (lambda: optimum.peak(np.array([1.0 + 1j]), PAPER), "Omega"),
     (lambda: optimum.cost(PAPER, xi0=["0.1"]), "xi0"),
     (lambda: optimum.cost(PAPER.replace(N=1e100)), "N"),

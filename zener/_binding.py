@@ -325,12 +325,13 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     return settings, c
 
 
-def new_branch(max_points: int, max_special: int, unknowns=None):
+def new_branch(max_points: int, max_special: int, unknowns=None, special_unknowns=None):
     """A zener_branch with room for ``max_points`` branch points and ``max_special`` special points.
 
     ``unknowns``, if given, is a C-contiguous float array of ``max_points`` rows
-    that receives each point's unknowns.  Returns (branch, points, special): the C
-    struct and its two buffers, which the caller keeps alive (with ``unknowns``)
+    that receives each point's unknowns, ``special_unknowns`` one of ``max_special``
+    rows for the special points'.  Returns (branch, points, special): the C struct
+    and its two buffers, which the caller keeps alive (with the unknowns' arrays)
     as long as the struct is used.
     """
     points = ffi.new("zener_branch_point[]", max_points)
@@ -339,6 +340,8 @@ def new_branch(max_points: int, max_special: int, unknowns=None):
               "special": special}
     if unknowns is not None:
         fields["unknowns"] = ffi.from_buffer("double[]", unknowns)
+    if special_unknowns is not None:
+        fields["special_unknowns"] = ffi.from_buffer("double[]", special_unknowns)
     branch = ffi.new("zener_branch *", fields)
     return branch, points, special
 

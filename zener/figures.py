@@ -399,7 +399,7 @@ def fig16(N: float = 3.0, gamma: float = -0.1, X0: float = 1.0,
     base = Params(N, 1.0, gamma, X0)  # the damping is scanned through xi0=
     sign = optimum.discriminant_map(W_grid, base, xi_grid)
     bx.contourf(W_grid, xi_grid, sign, levels=[-1.5, 0.0, 1.5], colors=["#dfe8f5", "#f4a6a6"])
-    lo, hi = optimum.jump_free_range(W_grid, base, xi_grid)
+    lo, hi = optimum.jump_free_range(base)  # the cusps of eq. 24, in closed form
     for v in (lo, hi):
         bx.axhline(v, color="k", lw=0.8, ls="--")
     bx.plot([], [], color="#f4a6a6", lw=8, label=r"$\Delta > 0$: three roots")

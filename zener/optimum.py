@@ -24,6 +24,23 @@ curve there, from implicit differentiation of eq. 23, vanishes for
 
 the zero of the cost function of eq. 48.  ``Z`` is a length (unit of ``X0``).
 
+**Cusps: where jumps begin, in closed form.**  Eq. 23 is the cubic
+``G(w) = A w^3 + B w^2 + C w + D`` in ``w = 3/4 gamma Z^2`` with
+``A = alpha^2 + Omega^2``, ``B = 2 (alpha^2 P + Omega^2 Q)``,
+``C = alpha^2 P^2 + Omega^2 Q^2``, ``D = -3/4 gamma X0^2 Omega^4 A``
+(``P = 1 - Omega^2``, ``Q = N + 1 - Omega^2``; :func:`zener.hbm.amplitudes`).  A cusp
+is a triple root, ``G = A (w - w*)^3``: ``B^2 = 3 A C`` and ``D = B^3 / (27 A^2)``.
+The first condition holds neither gamma nor X0 and is quadratic in
+``r = alpha^2 / Omega^2``: ``P^2 r^2 + (8 P Q - 3 P^2 - 3 Q^2) r + Q^2 = 0``; the
+second then gives ``gamma X0^2 = -32 (r P + Q)^3 / (81 (r + 1)^3 Omega^4)``.  So
+for given ``N`` and damping the critical ``gamma X0^2`` are explicit at the roots
+``Omega`` of the first condition (a quartic in ``Omega^2``), and for given ``N`` and
+``gamma X0^2`` the critical dampings are the roots in ``Omega`` of one explicit
+function, bracketed on a fixed fine grid and refined to machine precision (no
+frequency grid of the caller's enters).
+Only ``gamma X0^2`` matters (lengths in units of X0), in the balance of any order.
+
+
 Every function takes the frequencies first (where it has any), then ``p``, a
 :class:`zener.Params`; damping scans go through a broadcasting ``xi0``
 argument, evaluated point for point as ``p.replace(xi0=...)`` (``None``, where
@@ -35,6 +52,8 @@ Eqs. 23, 39-40, 48 and Appendix B of the source paper.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from . import _checks, hbm
@@ -44,10 +63,21 @@ __all__ = [
     "optimal_damping",
     "cost",
     "discriminant_map",
+    "Cusps",
+    "cusps",
     "jump_free_range",
     "peak",
     "optimal_damping_bruteforce",
 ]
+
+#: The parameters whose critical values for jumps :func:`cusps` gives.
+CUSP_PARAMETERS = ("xi0", "X0", "gamma")
+#: Frequencies of the bracketing grid of :func:`cusps` (per decade) ...
+CUSP_GRID_PER_DECADE = 4000
+#: ... over 10^-CUSP_DECADES .. 10^CUSP_DECADES.
+CUSP_DECADES = 3
+#: Bisections of each bracket: from the grid's spacing to the last bit.
+CUSP_BISECTIONS = 60
 
 
 def _invariant(p):
@@ -256,37 +286,163 @@ def discriminant_map(Omega, p, xi0):
     return np.array([np.sign(hbm.discriminant(W, p.replace(xi0=x))) for x in xi])
 
 
-def jump_free_range(Omega, p, xi0):
-    """Damping ratios for which eq. 24 has a single root at every frequency of a grid.
+@dataclasses.dataclass(frozen=True)
+class Cusps:
+    """Critical values of a parameter for jumps: where the two folds of the response
+    meet and vanish.
 
-    The paper (Section 6, Fig. 16b) notes a band of ``xi0`` where the
-    discriminant (eq. 42) is negative whatever the frequency: no three-root
-    region, no jumps.  This returns that band as seen on the given grids.
+    Attributes
+    ----------
+    parameter : str
+    q : ndarray
+        The critical values, ascending.
+    Omega : ndarray
+        The frequency of each cusp.
+    Z : ndarray
+        Its amplitude ``Z/X0`` (the triple root of eq. 24).
+    jumps_beyond : ndarray of bool
+        Whether the response jumps just beyond ``q`` (larger ``|q|``), else just short
+        of it.
+    """
+
+    parameter: str
+    q: np.ndarray
+    Omega: np.ndarray
+    Z: np.ndarray
+    jumps_beyond: np.ndarray
+
+
+def _cusp_ratio(W2, N):
+    """The roots ``r = alpha^2 / Omega^2`` of ``B^2 = 3 A C`` at ``Omega^2 = W2``, shape
+    ``(..., 2)``, NaN where not real and positive."""
+    P, Q = 1.0 - W2, N + 1.0 - W2
+    b = 8.0 * P * Q - 3.0 * P * P - 3.0 * Q * Q
+    disc = b * b - 4.0 * P * P * Q * Q
+    with np.errstate(invalid="ignore", divide="ignore"):
+        root = np.sqrt(disc)
+        r = np.stack([(-b - root) / (2.0 * P * P), (-b + root) / (2.0 * P * P)], axis=-1)
+    return np.where(np.isfinite(r) & (r > 0.0), r, np.nan)
+
+
+def _cusp_g(W2, r, N):
+    """``gamma X0^2`` of the cusp at ``Omega^2 = W2``, ``alpha^2 = r W2``."""
+    P, Q = 1.0 - W2, N + 1.0 - W2
+    return -32.0 * (r * P + Q) ** 3 / (81.0 * (r + 1.0) ** 3 * W2 * W2)
+
+
+def _cusp_Z(W2, r, N, g):
+    """``Z/X0`` of the triple root ``w* = -B / (3 A)``, ``w = 3/4 gamma X0^2 (Z/X0)^2``."""
+    P, Q = 1.0 - W2, N + 1.0 - W2
+    w = -2.0 * (r * P + Q) / (3.0 * (r + 1.0))
+    with np.errstate(invalid="ignore"):
+        return np.sqrt(w / (hbm.HARMONIC_CUBIC * g))
+
+
+def _jumps_beyond(p, parameter, q, W):
+    """Whether single-harmonic balance has three roots near ``W`` just beyond ``q``."""
+    grid = np.geomspace(W / 1.1, W * 1.1, 20001)
+    beyond = p.replace(**{parameter: float(q * 1.02)})
+    return bool(np.any(hbm.discriminant(grid, beyond) > 0.0))
+
+
+def cusps(p, parameter: str = "xi0") -> Cusps:
+    """The critical values of ``xi0``, ``X0`` or ``gamma`` for jumps, in closed form:
+    the triple roots of eq. 24 (see the module docstring).
 
     Parameters
     ----------
-    Omega : array_like
-        Frequency grid (> 0) to check.
+    p : Params
+        The other parameters.
+    parameter : {"xi0", "X0", "gamma"}, optional
+
+    Returns
+    -------
+    Cusps
+        For ``xi0`` at the paper's Fig. 16 (b) (N = 3, gamma = -0.1, X0 = 1): 0.16803
+        near the first resonance and 3.76835 near ``sqrt(N + 1)``, the ends of the
+        jump-free band (:func:`jump_free_range`).
+
+    References
+    ----------
+    Eqs. 23-24, 42 and Fig. 16 of the source paper.
+    """
+    p = _checks.params(p)
+    parameter = _checks.choice("parameter", parameter, CUSP_PARAMETERS)
+    N, g = p.N, p.gamma * p.X0 * p.X0
+    found = []  # (q, Omega, r)
+    if parameter == "xi0":
+        if g == 0.0:
+            return Cusps(parameter, *(np.empty(0) for _ in range(3)), np.empty(0, dtype=bool))
+        W = np.logspace(-CUSP_DECADES, CUSP_DECADES, 2 * CUSP_DECADES * CUSP_GRID_PER_DECADE + 1)
+        for k in range(2):
+            def excess(w, k=k):
+                r = _cusp_ratio(w * w, N)[..., k]
+                return _cusp_g(w * w, r, N) - g
+            f = excess(W)
+            s = np.sign(f)
+            i = np.flatnonzero(np.isfinite(f[:-1]) & np.isfinite(f[1:]) & (s[:-1] * s[1:] < 0.0))
+            a, b, sa = W[i], W[i + 1], s[i]
+            for _ in range(CUSP_BISECTIONS):  # to the last bit: each bracket halves
+                m = 0.5 * (a + b)
+                same = np.sign(excess(m)) == sa
+                a, b = np.where(same, m, a), np.where(same, b, m)
+            for w in 0.5 * (a + b):
+                r = _cusp_ratio(w * w, N)[k]
+                found.append((N / (2.0 * np.sqrt(r) * w), w, r))
+    else:
+        a2 = p.alpha ** 2
+        # B^2 = 3 A C with alpha^2 fixed: P^2 a2^2 + W2 (8PQ - 3P^2 - 3Q^2) a2 + W2^2 Q^2 = 0,
+        # a quartic in W2 = Omega^2 (P = 1 - W2, Q = N + 1 - W2)
+        P, Q = np.polynomial.Polynomial([1.0, -1.0]), np.polynomial.Polynomial([N + 1.0, -1.0])
+        W2 = np.polynomial.Polynomial([0.0, 1.0])
+        quartic = a2 * a2 * P ** 2 + a2 * W2 * (8.0 * P * Q - 3.0 * P ** 2 - 3.0 * Q ** 2) + \
+            W2 ** 2 * Q ** 2
+        for root in quartic.roots():
+            if abs(root.imag) > 1e-12 * abs(root) or not root.real > 0.0:
+                continue
+            w2 = root.real
+            gc = _cusp_g(w2, a2 / w2, N)
+            value = gc / (p.X0 * p.X0) if parameter == "gamma" else np.sqrt(gc / p.gamma) \
+                if p.gamma != 0.0 and gc / p.gamma > 0.0 else np.nan
+            if np.isfinite(value):
+                found.append((value, np.sqrt(w2), a2 / w2))
+    found.sort()
+    q = np.array([f[0] for f in found])
+    W = np.array([f[1] for f in found])
+    r = np.array([f[2] for f in found])
+    Z = np.array([_cusp_Z(w * w, ri, N, g if parameter == "xi0" else _cusp_g(w * w, ri, N))
+                  for w, ri in zip(W, r)])
+    beyond = np.array([_jumps_beyond(p, parameter, qi, wi) for qi, wi in zip(q, W)], dtype=bool)
+    return Cusps(parameter, q, W, Z, beyond)
+
+
+
+
+def jump_free_range(p):
+    """The band of damping ratios without jumps (Fig. 16 b): between the cusps of eq. 24.
+
+    Parameters
+    ----------
     p : zener.Params
-        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is scanned.
-    xi0 : array_like
-        Ascending damping-ratio grid (> 0).
+        ``N``, ``gamma`` and ``X0`` are used; ``xi0`` is what the band is of.
 
     Returns
     -------
     xi0_low, xi0_high : float
-        Smallest and largest grid ``xi0`` with ``Delta < 0`` at every ``Omega``
-        (NaN, NaN if there is none).  The band is assumed contiguous.
+        The cusp below which the response jumps (near the first resonance; 0 if
+        none) and the one above which it jumps again (near ``sqrt(N + 1)``; inf if
+        none): for N = 3, gamma = -0.1, X0 = 1, 0.16803 and 3.76835.  NaN, NaN if
+        the response jumps at every damping in between.
 
     References
     ----------
     Eq. 42 and Fig. 16 of the source paper.
     """
-    xi = _damping_grid(xi0)
-    ok = np.all(discriminant_map(_frequency_grid(Omega), p, xi) < 0, axis=1)
-    if not ok.any():
-        return np.nan, np.nan
-    return float(xi[ok].min()), float(xi[ok].max())
+    c = cusps(p, "xi0")
+    below, beyond = c.q[~c.jumps_beyond], c.q[c.jumps_beyond]
+    lo = float(below.max()) if below.size else 0.0
+    hi = float(beyond.min()) if beyond.size else np.inf
+    return (lo, hi) if lo < hi else (np.nan, np.nan)
 
 
 def peak(Omega, p, xi0=None):

@@ -122,14 +122,17 @@ class PeriodicResult(_Orbits, _binding.StatusMask):
 
 @dataclass(frozen=True)
 class SpecialPoints:
-    """Folds, period doublings and Neimark-Sacker points met along a branch.
+    """Folds, period doublings and Neimark-Sacker points met along a branch (and turns
+    and cusps along a fold curve).
 
     Attributes
     ----------
     kind : ndarray of str
         ``"fold"`` (``dOmega/ds = 0``, a multiplier at +1), ``"period_doubling"``
         (a real multiplier crossing -1), ``"neimark_sacker"`` (a complex pair
-        crossing ``|mu| = 1``).
+        crossing ``|mu| = 1``); on a fold curve (:func:`zener.design.fold_curve`)
+        also ``"turn"`` (its second parameter turns) and ``"cusp"`` (a turn where
+        Omega stops too).
     index : ndarray of int
         Lies between branch points ``index`` and ``index + 1``.
     located : ndarray of bool
@@ -200,9 +203,13 @@ class Branch(_Orbits):
         Written atomically, as :meth:`zener.SweepResult.to_csv`.
         """
         from ._output import write_table
+        write_table(path, *self._table())
+
+    def _table(self) -> tuple[list, dict]:
+        """The CSV's comment lines and columns."""
         p = self.params
         mu = self.multipliers[:, 0]
-        comments = [f"zener branch: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
+        comments = [f"zener {self._kind}: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
                     f"status={self.status}",
                     " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
                     "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet "
@@ -215,7 +222,9 @@ class Branch(_Orbits):
                    "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
                    "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
                    "iterations": self.iterations, "residual": self.residual}
-        write_table(path, comments, columns)
+        return comments, columns
+
+    _kind = "branch"  # the CSV's first word after "zener"
 
     @property
     def folds(self) -> SpecialPoints:
