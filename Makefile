@@ -83,6 +83,7 @@ bench: setup
 	$(BIN)/python bench/bench_periodic.py
 	$(BIN)/python bench/bench_hbm.py
 	$(BIN)/python bench/bench_hb.py
+	$(BIN)/python bench/bench_design.py
 	$(BIN)/python bench/bench_steppers.py
 	$(BIN)/python bench/bench_grid.py
 

@@ -391,7 +391,7 @@ def render():
         "|---|---|---|---|---|---|",
     ]
     body = ["| " + " | ".join(re.sub(r"(?<!\\)\|", r"\\|", str(c)) for c in r) + " |" for r in rows]
-    return "\n".join(head + body + hb_section()) + "\n"
+    return "\n".join(head + body + hb_section() + design_section()) + "\n"
 
 
 def hb_section():
@@ -413,6 +413,80 @@ def hb_section():
         *convergence_table(convergence()),
         "",
         "![multi-harmonic balance](figures/fighb.png)",
+    ]
+
+
+def design_section():
+    """What a designer's answers become when the converged orbit replaces single-harmonic
+    balance (zener.design), computed here."""
+    from zener import design
+    p = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
+    pct = lambda a, b: f"{100 * (a / b - 1):+.2f} %"  # noqa: E731
+    rows = ["| Question (N = 3) | Single-harmonic (closed form) | Exact, H = 9 | H = 15 | Shift |",
+            "|---|---|---|---|---|"]
+    for label, q, par in (("jump-free band of ξ0, lower end (γ = -0.1, X0 = 1)", 0, "xi0"),
+                          ("jump-free band of ξ0, upper end (γ = -0.1, X0 = 1)", 1, "xi0"),
+                          ("critical X0 for jumps (ξ0 = 0.1, γ = -0.1)", 0, "X0"),
+                          ("critical γ, softening (ξ0 = 0.1, X0 = 1)", 0, "gamma"),
+                          ("critical γ, hardening (ξ0 = 0.1, X0 = 1)", 1, "gamma")):
+        j9, j15 = design.jump_free(p, par, H=9), design.jump_free(p, par, H=15)
+        sh, ex, ex15 = j9.single_harmonic.q[q], j9.exact.q[q], j15.exact.q[q]
+        rows.append(f"| {label} | {sh:.6g} | {ex:.6g} | {ex15:.6g} | {pct(ex, sh)} |")
+    X0 = (0.25, 0.5, 1.0, 2.0, 3.0)
+    band = ["| X0 | lower end: single | exact | shift | upper end: single | exact | shift |",
+            "|---|---|---|---|---|---|---|"]
+    for g in (-0.1, -0.2):
+        m = design.jump_map(p.replace(gamma=g), "X0", X0, H=9)
+        c = m.columns
+        band += [f"| {x:g} (γ = {g:g}) | {c['xi0_low_single'][i]:.5f} | {c['xi0_low_exact'][i]:.5f} | "
+                 f"{pct(c['xi0_low_exact'][i], c['xi0_low_single'][i])} | "
+                 f"{c['xi0_high_single'][i]:.5f} | {c['xi0_high_exact'][i]:.5f} | "
+                 f"{pct(c['xi0_high_exact'][i], c['xi0_high_single'][i])} |" for i, x in enumerate(X0)]
+    gammas = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2)
+    m = design.optimum_map(p, "gamma", gammas, H=9)
+    c = m.columns
+    best = ["| γ (X0 = 1) | ξ0 for min Z: eq. 48 | exact | shift | peak Z/X0: single | exact | "
+            "ξ0 for min X: single | exact | shift | peak X/X0: single | exact |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    best += [f"| {g:g} | {c['xi0_Z_paper'][i]:.5f} | {c['xi0_Z_exact'][i]:.5f} | "
+             f"{pct(c['xi0_Z_exact'][i], c['xi0_Z_paper'][i])} | {c['peak_Z_single'][i]:.4f} | "
+             f"{c['peak_Z_exact'][i]:.4f} | {c['xi0_X_single'][i]:.5f} | {c['xi0_X_exact'][i]:.5f} | "
+             f"{pct(c['xi0_X_exact'][i], c['xi0_X_single'][i])} | {c['peak_X_single'][i]:.4f} | "
+             f"{c['peak_X_exact'][i]:.4f} |" for i, g in enumerate(gammas)]
+    lo, hi = optimum.jump_free_range(p)
+    return [
+        "",
+        "## Design maps: the designer's answers from the exact orbit",
+        "",
+        "`zener.design`: the critical parameters for jumps are the cusps of the fold curves of",
+        "the balance (folds continued in two parameters, `zener.design.fold_curve`); the",
+        "single-harmonic ones are the triple roots of eq. 24 in closed form",
+        "(`zener.optimum.cusps`). Only γ X0² enters either. The optimum damping is the saddle",
+        "of the peak map (Omega, ξ0) → peak of the balanced orbit; for Z by single-harmonic",
+        "balance it is eq. 48 (to 1e-10), for X at γ = 0 eq. 8. The jump-free band of Fig. 16 (b)",
+        f"is ξ0 ∈ [{lo:.5f}, {hi:.5f}] by the closed form (the paper gives no value); this",
+        "project's grid scans of eq. 42 before it put the upper end at 3.758 (this page) and 4.08",
+        "(the label of Fig. 16 b), but eq. 24 has three roots at ξ0 = 3.78 on a sliver near",
+        "Ω = 1.62, about 5e-5 wide, that both grids stepped over.",
+        "",
+        *rows,
+        "",
+        "The band's ends against the amplitude (`zener design jumps`; `zener figure design`): the",
+        "exact lower end lies below the single-harmonic one, by up to 9.7 % at γ X0² = -1.8, so",
+        "single-harmonic balance asks for more damping than needed to avoid the jump near the",
+        "first resonance; the exact upper end lies above it (by up to 2.4 %), so single-harmonic",
+        "balance promises a jump-free response at dampings where the exact one still jumps near",
+        "√(N+1).",
+        "",
+        *band,
+        "",
+        "The optimum damping (`zener design optimum`): for Z the exact optimum lies within 1.6 %",
+        "of eq. 48 over γ in [-0.3, 0.2], for X within 0.3 % of the single-harmonic one; the peaks",
+        "differ by under 1.3 %.",
+        "",
+        *best,
+        "",
+        "![design maps](figures/figdesign.png)",
     ]
 
 

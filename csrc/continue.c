@@ -365,6 +365,10 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
     t_dir[last] = (cs->direction > 0) ? 1.0 : -1.0;
     memcpy(u_p, u0, n * sizeof u0[0]);
     int rc = correct(tr, tr->r->max_iter, u_p, fix_omega, &iterations, &steps);
+    size_t c;
+    double bound;
+    if (rc == ZENER_OK && past_end(tr, tr->u, &c, &bound))
+        rc = ZENER_NOT_CONVERGED;  /* found, but its parameter outside the range */
     if (rc == ZENER_OK)
         rc = tangent(tr, t_dir, node.t);
     if (rc != ZENER_OK)
@@ -398,9 +402,8 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             ds *= STEP_SHRINK;
             continue;
         }
-        double step = ds, bound;
+        double step = ds;
         int at_end = 0;
-        size_t c;
         if (past_end(tr, tr->u, &c, &bound)) {
             /* past an end of the range: the last point on the bound itself */
             const double f = (bound - node.u[c]) / (tr->u[c] - node.u[c]);

@@ -428,6 +428,7 @@ const char *zener_parameter_name(int parameter);  /* "xi0", ...; NULL if unknown
 /* Trace the fold curve through the fold corrected from (Omega, coefficients_guess) at
  * params (Omega held fixed, q free), within Omega_min .. Omega_max of continuation and
  * q_min .. q_max (of q's sign; q != 0), as zener_hb_continue does: the same statuses
+ * (NOT_CONVERGED also when the fold corrected from the start has q outside the range)
  * and output, each point's orbit the balanced orbit at its (Omega, q), its unknowns
  * (coefficients, ln |q|) (zener_hb_dim + 1 per row). */
 int zener_hb_fold_continue(const zener_params *params, const zener_hb_settings *settings,

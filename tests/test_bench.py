@@ -93,6 +93,18 @@ def test_hb_quick_mode_writes_both_tables(tmp_path, capsys):
     assert "| harmonic balance H = 9 |" in (tmp_path / "hb.md").read_text()
 
 
+def test_design_quick_mode_times_every_map(tmp_path):
+    """bench/bench_design.py --quick: the fold curve over a decade reaches its cusp, and
+    every row is written."""
+    load_script("bench_design", "--quick", "--outdir", str(tmp_path))
+    res = json.loads((tmp_path / "design.json").read_text())
+    assert [r["what"].split(" ")[0] for r in res["rows"]] == ["fold", "jump_free(xi0):",
+                                                             "optimum_damping(Z):", "the"]
+    curve = res["rows"][0]
+    assert curve["points"] > 50 and curve["detail"].startswith("cusp at xi0 = 0.1646")
+    assert "| fold curve in xi0" in (tmp_path / "design.md").read_text()
+
+
 def test_steppers_quick_mode_runs_every_engine_stepper(tmp_path):
     """bench/bench_steppers.py --quick: every engine contender on a soft and a stiff point,
     accurate against the reference, and "auto" on the stepper its rule names."""

@@ -52,11 +52,11 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     assert not (tmp_path / "x.csv").exists()
 
 
-SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb"]
+SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "design"]
 
 
 def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):
-    """`zener --help` names the five subcommands of the package (benchmarks live in the
+    """`zener --help` names the six subcommands of the package (benchmarks live in the
     checkout, `make bench`), and each one's --help works, wherever the package is installed."""
     monkeypatch.setenv("COLUMNS", "120")  # argparse wraps to the terminal: one entry per line
     with pytest.raises(SystemExit) as e:
@@ -312,6 +312,35 @@ def test_hb_auto_says_which_H_it_chose(tmp_path, capsys):
 def test_hb_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as e:
         cli.main(HB + args + ["--out", str(tmp_path / "x.csv")])
+    assert e.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_design_writes_the_map_and_prints_it(tmp_path, capsys):
+    """zener design: the map of zener.design, row for row."""
+    from zener import design
+    out = tmp_path / "jumps.csv"
+    assert cli.main(["design", "jumps", "--N", "3", "--gamma", "-0.1", "--X0", "0.5,2",
+                     "--out", str(out)]) == 0
+    m = design.jump_map(zener.Params(N=3, xi0=0.1, gamma=-0.1, X0=1.0), "X0", [0.5, 2.0])
+    text = out.read_text()
+    assert text.startswith("# zener design jumps over X0: N=3.0 gamma=-0.1 H=9\n")
+    rows = [line.split(",") for line in text.splitlines() if not line.startswith("#")]
+    assert rows[0] == ["X0", *m.columns]
+    for k, name in enumerate(m.columns, start=1):
+        np.testing.assert_array_equal([float(r[k]) for r in rows[1:]], m.columns[name])
+    assert "2 values in" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["jumps", "--N", "3"], "exactly one of --X0 and --gamma"),
+    (["optimum", "--N", "3", "--X0", "1,2", "--gamma", "0,0.1"], "exactly one of"),
+    (["jumps", "--N", "3", "--X0", "1:x:3"], "--X0 must be START:STOP:NUM"),
+    (["jumps", "--N", "-3", "--X0", "1,2"], "N must be > 0")])
+def test_design_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["design"] + args + ["--out", str(tmp_path / "x.csv")])
     assert e.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()

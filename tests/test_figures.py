@@ -202,3 +202,26 @@ def test_fighb_draws_the_convergence_it_is_given():
         plt.close(fig)
     with pytest.raises(ValueError, match="hb"):
         figures.figure("nope")
+
+
+def test_figdesign_draws_the_maps_it_is_given():
+    """(a) both band ends, exact and single-harmonic, per gamma; (b) their gap in per
+    cent; (c) the optimum for Z and X and eq. 48."""
+    from zener import design
+    base = Params(3.0, 0.1, -0.1, 1.0)
+    X0 = np.array([0.5, 1.0, 2.0])
+    jumps = [design.jump_map(base.replace(gamma=g), "X0", X0) for g in (-0.05, -0.1)]
+    best = design.optimum_map(base, "gamma", [-0.2, 0.0, 0.1])
+    fig = figures.figure("design", maps=(jumps, best))
+    try:
+        ax, bx, cx = fig.axes
+        assert len(ax.get_lines()) == 8 and len(bx.get_lines()) == 5  # 4 gaps and zero
+        np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(),
+                                      jumps[0].columns["xi0_low_exact"])
+        gap = 100 * (jumps[1].columns["xi0_high_exact"] / jumps[1].columns["xi0_high_single"] - 1)
+        np.testing.assert_allclose(bx.get_lines()[3].get_ydata(), gap, rtol=1e-15)
+        assert np.all(np.abs(gap) > 0.1)  # the exact ends are not the single-harmonic ones
+        np.testing.assert_array_equal(cx.get_lines()[-1].get_ydata(), best.columns["xi0_Z_paper"])
+        fig.canvas.draw()
+    finally:
+        plt.close(fig)

@@ -34,6 +34,9 @@ Subcommands:
            on a Dask cluster, into a resumable Zarr store
   hb       trace the response curve by multi-harmonic balance through its
            folds, with stability, and write it as CSV
+  design   design maps from the converged orbit beside single-harmonic
+           balance: the jump-free band of damping, or the optimum damping,
+           against the base amplitude or the nonlinearity, as CSV
 
 Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
@@ -72,7 +75,7 @@ Example (the paper's Fig. 18a grid):
 """
 
 
-def parse_omega(text: str, log: bool) -> np.ndarray:
+def parse_omega(text: str, log: bool, option: str = "--omega") -> np.ndarray:
     """``START:STOP:NUM`` (linear, or geometric with ``log``), or ``A,B,C``, or one value."""
     try:
         if ":" in text:
@@ -85,7 +88,7 @@ def parse_omega(text: str, log: bool) -> np.ndarray:
         return np.array([float(v) for v in text.split(",")])
     except ValueError:
         raise ValueError(
-            f"--omega must be START:STOP:NUM or a comma-separated list, got {text!r}") from None
+            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}") from None
 
 
 def add_isolator_options(s) -> None:
@@ -152,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_figure_parsers(sub)
     add_grid_parser(sub)
     add_hb_parser(sub)
+    add_design_parser(sub)
     return parser
 
 
@@ -258,6 +262,77 @@ def run_hb(args) -> int:
     return 0 if b.status == "ok" else 1
 
 
+# ---------------------------------------------------------------- zener design
+
+DESIGN_EPILOG = """\
+Maps (one of --X0 and --gamma a list or START:STOP:NUM, the other one value):
+  jumps    the ends of the jump-free band of xi0: columns xi0_low_exact,
+           xi0_low_single (below: jumps near the first resonance),
+           xi0_high_exact, xi0_high_single (above: jumps near sqrt(N+1))
+  optimum  the optimum damping for the peak of Z and of X: columns
+           xi0_Z_exact, xi0_Z_single, xi0_Z_paper (eq. 48), peak_Z_exact,
+           peak_Z_single, and the same for X (xi0_X_paper: eq. 8, linear)
+exact: the balance with --H harmonics (the cusps of its fold curves; the saddle
+of its peak map); single: single-harmonic balance (closed form; H = 1).  NaN:
+none (no cusp, or an optimum at a jump).
+
+Examples:
+  zener design jumps --N 3 --gamma -0.1 --X0 0.2:3:15 --log --out jumps.csv
+  zener design optimum --N 3 --X0 1 --gamma -0.3:0.2:21 --out optimum.csv
+"""
+
+
+def add_design_parser(sub) -> None:
+    from . import hb
+    s = sub.add_parser("design", help="design maps (jump-free band, optimum damping), exact "
+                                      "and single-harmonic, as CSV",
+                       description="Design maps of the isolator (zener.design.jump_map, "
+                                   "optimum_map): each quantity from the multi-harmonic "
+                                   "balance, which converges to the exact orbit, beside "
+                                   "single-harmonic balance, against X0 or gamma.",
+                       epilog=DESIGN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    s.add_argument("map", choices=("jumps", "optimum"), help="which map")
+    g = s.add_argument_group("isolator")
+    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
+    g.add_argument("--gamma", default="-0.1", metavar="VALUES",
+                   help="cubic stiffness ratio: one value, A,B,C or START:STOP:NUM "
+                        "(default %(default)s)")
+    g.add_argument("--X0", default="1", metavar="VALUES",
+                   help="base amplitude: one value, A,B,C or START:STOP:NUM (default 1)")
+    g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
+    g = s.add_argument_group("balance and output")
+    g.add_argument("--H", type=int, default=hb.H,
+                   help="highest harmonic of the exact side (default %(default)s)")
+    g.add_argument("--out", required=True,
+                   help="CSV file to write; checked before the work, written only once "
+                        "complete (its directory must exist)")
+    s.set_defaults(run=run_design)
+
+
+def run_design(args) -> int:
+    from . import design
+    values = {name: parse_omega(getattr(args, name), args.log, f"--{name}")
+              for name in ("X0", "gamma")}
+    over = [name for name, v in values.items() if len(v) > 1]
+    if len(over) != 1:
+        raise ValueError(f"exactly one of --X0 and --gamma must hold several values, got "
+                         f"--X0 {args.X0!r} --gamma {args.gamma!r}")
+    over = over[0]
+    fixed = {name: float(v[0]) for name, v in values.items() if name != over}
+    p = Params(N=args.N, xi0=0.1, **fixed, **{over: float(values[over][0])})
+    out = _output.check_file("--out", args.out)
+    run = design.jump_map if args.map == "jumps" else design.optimum_map
+    m = run(p, over, values[over], args.H)
+    m.to_csv(out)
+    wrote(args, out)
+    names = list(m.columns)
+    print(f"{over:>10} " + " ".join(f"{n:>16}" for n in names))
+    for i, v in enumerate(m.values):
+        print(f"{v:10.4g} " + " ".join(f"{m.columns[n][i]:16.6g}" for n in names))
+    print(f"{len(m.values)} values in {m.wall_time:.3g} s; wrote {args.out}")
+    return 0
+
+
 # ---------------------------------------------------------------- zener figure / figures
 
 FIGURE_FORMATS = (".png", ".pdf", ".svg")
@@ -280,7 +355,10 @@ def add_figure_parsers(sub) -> None:
                                    "sweeps, a few seconds) and prints how it agrees with HBM "
                                    "by frequency band.  'hb': multi-harmonic balance "
                                    "converging to the exact orbit in Fig. 18 (a)'s jump "
-                                   "region (zener.figures.fighb).")
+                                   "region (zener.figures.fighb); 'design': the jump-free band "
+                                   "of damping and the optimum damping from the exact orbit "
+                                   "beside single-harmonic balance (zener.figures.figdesign, "
+                                   "about 5 s).")
     s.add_argument("number", type=figure_name, choices=sorted(FIGURES) + list(EXTRA_FIGURES),
                    metavar="N", help=f"figure number, {numbers}, or {extras}")
     s.add_argument("--out", required=True, help="output file; format from the extension "

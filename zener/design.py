@@ -12,8 +12,8 @@ is continued in two parameters, ``(Omega, q)`` with ``q`` any of ``xi0``, ``X0``
 ``gamma``, ``N`` (:func:`fold_curve`; the C core's ``zener_hb_fold_continue``: the
 balance with a bordered fold condition, traced by the continuation driver of
 :func:`zener.hb.continuation`).  Where the two folds of a branch meet and vanish
-the curve has a cusp: Omega and ``q`` both turn there, and ``q`` is critical:
-beyond it the response has no jump.
+the curve has a cusp: ``q`` turns there and Omega stops (the tangent lies in the
+coefficients alone), and ``q`` is critical: beyond it the response has no jump.
 
 **Single-harmonic cusps** are triple roots of eq. 24, in closed form
 (:func:`zener.optimum.cusps`); only ``gamma X0^2`` matters there (lengths in units of
@@ -40,12 +40,14 @@ import numpy as np
 
 from . import _binding, _checks, hb, optimum
 from ._binding import ffi, lib
+from ._orbits import branch_arrays
 from .params import Params
 from .periodic import (DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_SPECIAL, MAX_TURN, Branch,
                        SpecialPoints)
 
-__all__ = ["PARAMETERS", "OBJECTIVES", "FoldCurve", "JumpFree", "Optimum", "fold_curve",
-           "jump_free", "optimum_damping", "MAX_POINTS"]
+__all__ = ["PARAMETERS", "OBJECTIVES", "FoldCurve", "JumpFree", "Optimum", "DesignMap",
+           "fold_curve", "jump_free", "optimum_damping", "jump_map", "optimum_map",
+           "MAX_POINTS"]
 
 #: The parameters a fold curve can be continued in (enum zener_parameter's names).
 PARAMETERS = _binding._names(lib.zener_parameter_name)
@@ -57,8 +59,10 @@ MAX_POINTS = 2000
 #: the gradient's (truncation ~1e-11) and the Hessian's.
 GRADIENT_STEP = 1e-5
 HESSIAN_STEP = 1e-4
-#: Newton on the gradient stops once the step is below this (in logs) ...
+#: Newton on the gradient stops once the step is below this (in logs), or below
+#: OPTIMUM_NOISE and no smaller than the last (the differences' noise floor) ...
 OPTIMUM_TOL = 1e-11
+OPTIMUM_NOISE = 1e-8
 #: ... or after this many iterations.
 OPTIMUM_ITER = 40
 
@@ -215,7 +219,6 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
         c_params, c_settings, c_cont, index, lo, hi, W0, c_guess, c_branch, ctl),
         max_points, progress, cancel, "fold curve")
     wall = time.perf_counter() - begin
-    from ._orbits import branch_arrays
     fields, specials = branch_arrays(c_branch, points, special, rc)
     n, m = len(fields["Omega"]), len(specials["kind"])
     sign = np.sign(q0)
@@ -397,6 +400,7 @@ def _saddle(f, x):
     stationary, with the Hessian there."""
     h, k = GRADIENT_STEP, HESSIAN_STEP
     e = np.eye(2)
+    last = np.inf
     for _ in range(OPTIMUM_ITER):
         grad = np.array([(f(x + h * e[i]) - f(x - h * e[i])) / (2.0 * h) for i in range(2)])
         f0 = f(x)
@@ -406,10 +410,13 @@ def _saddle(f, x):
         hess[0, 1] = hess[1, 0] = (f(x + k * (e[0] + e[1])) - f(x + k * (e[0] - e[1])) -
                                    f(x - k * (e[0] - e[1])) + f(x - k * (e[0] + e[1]))) / (4 * k * k)
         step = -np.linalg.solve(hess, grad)
-        step *= min(1.0, 0.2 / np.max(np.abs(step)))  # at most 20 % in Omega or xi0
+        big = np.max(np.abs(step))
+        if big > 0.2:  # at most 20 % in Omega or xi0 at once
+            step *= 0.2 / big
         x = x + step
-        if np.max(np.abs(step)) < OPTIMUM_TOL:
+        if big < OPTIMUM_TOL or (big < OPTIMUM_NOISE and big >= last):
             break
+        last = big
     else:
         raise ValueError(f"Newton on the peak map did not converge in {OPTIMUM_ITER} steps")
     return x, hess
@@ -468,3 +475,109 @@ def optimum_damping(p: Params, objective: str = "Z", H: int = hb.H) -> Optimum:
     if H == 1:
         _, _, W = _optimum(p, objective, 1, xi_1)
     return Optimum(objective, xi0, peak, W, H, xi_1, peak_1, float(paper), xi0 / xi_1 - 1.0)
+
+
+# ---------------------------------------------------------------- design maps
+
+@dataclasses.dataclass(frozen=True)
+class DesignMap:
+    """A design quantity as a function of one parameter, exact and single-harmonic.
+
+    Attributes
+    ----------
+    kind : str
+        ``"jumps"`` (:func:`jump_map`) or ``"optimum"`` (:func:`optimum_map`).
+    over : str
+        The parameter varied, the first column.
+    values : ndarray
+        Its values.
+    columns : dict of str to ndarray
+        The quantities, one value per entry of ``values`` (NaN where there is none).
+    params : Params
+        The other parameters.
+    H : int
+    wall_time : float
+    """
+
+    kind: str
+    over: str
+    values: np.ndarray
+    columns: dict
+    params: Params
+    H: int
+    wall_time: float = 0.0
+
+    def to_csv(self, path) -> None:
+        """Write one row per value, the parameters as ``#`` comments, atomically."""
+        from ._output import write_table
+        fixed = " ".join(f"{k}={getattr(self.params, k)!r}" for k in ("N", "gamma", "X0")
+                         if k != self.over)
+        comments = [f"zener design {self.kind} over {self.over}: {fixed} H={self.H}",
+                    "exact: multi-harmonic balance with H harmonics; single: single-harmonic "
+                    "balance (closed form or H = 1); NaN: none"]
+        write_table(path, comments, {self.over: self.values, **self.columns})
+
+
+def _band_ends(j: JumpFree):
+    """(lower end, upper end) of the jump-free band of xi0, single-harmonic and exact."""
+    out = {}
+    for end in ("low", "high"):
+        for name, c in (("exact", j.exact), ("single", j.single_harmonic)):
+            q = c.q[c.jumps_beyond == (end == "high")]
+            out[f"xi0_{end}_{name}"] = (float(q.max() if end == "low" else q.min())
+                                        if q.size else np.nan)
+    return out
+
+
+def _values(name, values):
+    v = _checks.real_array(name, values).ravel()
+    if v.size == 0 or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite numbers, at least one, got {_checks.show(values)}")
+    return v
+
+
+def jump_map(p: Params, over: str = "X0", values=None, H: int = hb.H) -> DesignMap:
+    """The ends of the jump-free band of ``xi0`` against ``X0`` or ``gamma``
+    (:func:`jump_free` at each value), exact and single-harmonic.
+
+    Columns ``xi0_low_exact``, ``xi0_low_single`` (jumps below: near the first
+    resonance), ``xi0_high_exact``, ``xi0_high_single`` (jumps above: near
+    ``sqrt(N + 1)``).
+    """
+    p = _checks.params(p)
+    over = _checks.choice("over", over, ("X0", "gamma"))
+    values = _values("values", np.geomspace(0.2, 2.0, 10) if values is None else values)
+    begin = time.perf_counter()
+    rows = [_band_ends(jump_free(_with(p, over, v), "xi0", H)) for v in values]
+    columns = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    return DesignMap("jumps", over, values, columns, p, _checks.integer("H", H, 1),
+                     time.perf_counter() - begin)
+
+
+def optimum_map(p: Params, over: str = "gamma", values=None, H: int = hb.H) -> DesignMap:
+    """The optimum damping for ``Z`` and for ``X`` against ``gamma`` or ``X0``
+    (:func:`optimum_damping` at each value): columns ``xi0_Z_exact``,
+    ``xi0_Z_single``, ``xi0_Z_paper`` (eq. 48), ``peak_Z_exact``, ``peak_Z_single``,
+    and the same for ``X`` (``xi0_X_paper`` is eq. 8, the linear rule).  NaN where the
+    optimum is not a smooth stable peak (see :func:`optimum_damping`).
+    """
+    p = _checks.params(p)
+    over = _checks.choice("over", over, ("gamma", "X0"))
+    values = _values("values", np.linspace(-0.3, 0.2, 11) if values is None else values)
+    H = _checks.integer("H", H, 1)
+    begin = time.perf_counter()
+    columns = {}
+    for obj in OBJECTIVES:
+        found = []
+        for v in values:
+            try:
+                found.append(optimum_damping(_with(p, over, v), obj, H))
+            except ValueError:
+                found.append(None)
+        for name, attr in (("exact", "xi0"), ("single", "single_harmonic"), ("paper", "paper")):
+            columns[f"xi0_{obj}_{name}"] = np.array([getattr(o, attr) if o else np.nan
+                                                      for o in found])
+        for name, attr in (("exact", "peak"), ("single", "single_harmonic_peak")):
+            columns[f"peak_{obj}_{name}"] = np.array([getattr(o, attr) if o else np.nan
+                                                       for o in found])
+    return DesignMap("optimum", over, values, columns, p, H, time.perf_counter() - begin)

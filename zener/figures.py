@@ -23,7 +23,7 @@ from ._plotting import pyplot
 from .compare import FIG18_GAMMAS, FIG18_XI0, Fig18Data
 from .params import Params
 
-__all__ = ["FIGURES", "EXTRA_FIGURES", "figure", "fighb"] + [f"fig{n}" for n in range(2, 19)]
+__all__ = ["FIGURES", "EXTRA_FIGURES", "figure", "fighb", "figdesign"] + [f"fig{n}" for n in range(2, 19)]
 
 LINEAR_STYLE = dict(color="0.35", lw=0.9, label="linear Zener (eq. 6)")
 STABLE_STYLE = dict(lw=1.6, ls="-")
@@ -670,12 +670,83 @@ def fighb(conv=None, H_shown=(1, 3, 5)):
     return fig
 
 
+def figdesign(N: float = 3.0, gammas=(-0.05, -0.1, -0.2), X0=None, gamma=None,
+              H: int = 9, maps=None):
+    """Design maps from the converged orbit beside single-harmonic balance.
+
+    (a) The jump-free band of damping against the base amplitude X0 for each gamma:
+    below its lower end the response jumps near the first resonance, above its upper
+    end near ``sqrt(N + 1)`` (:func:`zener.design.jump_map`; exact: the cusps of the
+    fold curves of the balance with ``H`` harmonics, solid; single-harmonic: the
+    closed form, dashed).  (b) How far the exact ends lie from the single-harmonic
+    ones.  (c) The optimum damping for the peak of relative Z and of absolute X
+    against gamma at X0 = 1 (:func:`zener.design.optimum_map`), with the paper's
+    eq. 48 for Z.
+
+    Parameters
+    ----------
+    maps : (list of DesignMap, DesignMap), optional
+        Precomputed jump maps (one per gamma) and the optimum map.
+    """
+    from . import design
+    plt = pyplot()
+    X0 = np.geomspace(0.2, 3.0, 15) if X0 is None else np.asarray(X0)
+    gamma = np.linspace(-0.3, 0.2, 21) if gamma is None else np.asarray(gamma)
+    if maps is None:
+        base = Params(N, 0.1, -0.1, 1.0)
+        maps = ([design.jump_map(base.replace(gamma=g), "X0", X0, H) for g in gammas],
+                design.optimum_map(base, "gamma", gamma, H))
+    jumps, best = maps
+    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(16.0, 5.0))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for m, color in zip(jumps, colors):
+        g = m.params.gamma
+        for end in ("low", "high"):
+            ax.loglog(m.values, m.columns[f"xi0_{end}_exact"], "-", color=color,
+                      label=f"γ = {g:g}, exact (H = {m.H})" if end == "low" else None)
+            ax.loglog(m.values, m.columns[f"xi0_{end}_single"], "--", color=color, lw=1.0,
+                      label=f"γ = {g:g}, single-harmonic" if end == "low" else None)
+            shift = 100.0 * (m.columns[f"xi0_{end}_exact"] / m.columns[f"xi0_{end}_single"] - 1)
+            bx.semilogx(m.values, shift, "o-" if end == "low" else "s--", color=color, ms=3,
+                        label=f"γ = {g:g}, {'lower' if end == 'low' else 'upper'} end")
+    for axis in (ax, bx):
+        axis.xaxis.set_major_formatter(plt.matplotlib.ticker.FormatStrFormatter("%g"))
+        axis.xaxis.set_minor_formatter(plt.matplotlib.ticker.NullFormatter())
+        axis.set_xticks([0.2, 0.5, 1.0, 2.0, 3.0])
+    ax.text(0.05, 0.06, "jumps near the first resonance", transform=ax.transAxes, fontsize=8)
+    ax.text(0.05, 0.93, r"jumps near $\sqrt{N+1}$", transform=ax.transAxes, fontsize=8)
+    ax.set_xlabel(r"$X_0$")
+    ax.set_ylabel(r"critical $\xi_0$ (the band between is jump-free)")
+    ax.set_title(f"(a) jump-free band of damping, N = {N:g}", fontsize=10)
+    ax.grid(True, which="both", alpha=0.25)
+    ax.legend(fontsize=7)
+    bx.axhline(0.0, color="0.5", lw=0.8)
+    bx.set_xlabel(r"$X_0$")
+    bx.set_ylabel("exact / single-harmonic - 1 (%)")
+    bx.set_title("(b) where the exact band ends lie", fontsize=10)
+    bx.grid(True, which="both", alpha=0.25)
+    bx.legend(fontsize=7)
+    for obj, color in zip(("Z", "X"), colors[3:]):
+        cx.plot(best.values, best.columns[f"xi0_{obj}_exact"], "-", color=color,
+                label=f"min peak {obj}: exact (H = {best.H})")
+        cx.plot(best.values, best.columns[f"xi0_{obj}_single"], "--", color=color, lw=1.0,
+                label=f"min peak {obj}: single-harmonic")
+    cx.plot(best.values, best.columns["xi0_Z_paper"], "k.", ms=5, label="eq. 48 (the paper, Z)")
+    cx.set_xlabel(r"$\gamma$ ($X_0$ = 1)")
+    cx.set_ylabel(r"optimum $\xi_0$")
+    cx.set_title(f"(c) optimum damping, N = {N:g}", fontsize=10)
+    cx.grid(True, alpha=0.25)
+    cx.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 #: Every figure of the paper by number.
 FIGURES = {2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9, 10: fig10,
            11: fig11, 12: fig12, 13: fig13, 14: fig14, 15: fig15, 16: fig16, 17: fig17,
            18: fig18}
 #: Figures beyond the paper's, by name.
-EXTRA_FIGURES = {"hb": fighb}
+EXTRA_FIGURES = {"hb": fighb, "design": figdesign}
 
 
 def figure(n, **kwargs):
