@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.zener-installed
 
-.PHONY: demo test setup gsl ctest pytest fuzz sanitizers clean
+.PHONY: demo test setup gsl ctest pytest docs fuzz sanitizers clean
 
 # The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
@@ -39,6 +39,18 @@ ctest: setup
 
 pytest: setup
 	$(BIN)/python -m pytest -q
+
+# The documentation site (Sphinx, docs/conf.py) into docs/_build/html, warnings as errors;
+# sphinx-gallery runs every script of examples/.  Installs the `docs` extra's packages
+# (listed once, in pyproject.toml) if they are missing.
+docs: setup
+	@$(BIN)/python -c "import sphinx, pydata_sphinx_theme, numpydoc, sphinx_gallery, myst_parser" \
+	  2>/dev/null || $(BIN)/python -c "import subprocess, sys, tomllib; \
+	  deps = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['docs']; \
+	  subprocess.check_call([sys.executable, '-m', 'pip', 'install', '-q', *deps])"
+	rm -rf docs/_build docs/auto_examples
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs: $(CURDIR)/docs/_build/html/index.html"
 
 # The C tests and the fuzz harness (csrc/fuzz_zener.c) under AddressSanitizer and
 # UndefinedBehaviorSanitizer, with float-cast-overflow, which gcc leaves out of

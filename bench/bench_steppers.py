@@ -60,13 +60,14 @@ def alpha_of(N, xi0):
 
 
 def cpu(fn):
-    """(result, CPU seconds): the median of 3 runs when one takes under 0.2 s."""
+    """(result, CPU seconds): the median of up to 7 runs, as many as fit in 0.5 s (one
+    if a run takes longer): on this shared host a single run can take twice the time."""
     times, out = [], None
-    for _ in range(3):
+    for _ in range(7):
         c = time.process_time()
         out = fn()
         times.append(time.process_time() - c)
-        if times[-1] > 0.2:
+        if sum(times) > 0.5:
             break
     return out, float(np.median(times))
 

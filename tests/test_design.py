@@ -115,7 +115,8 @@ def test_fold_curve_csv_has_the_parameter_column(curve, tmp_path):
     assert header.split(",")[:3] == ["Omega", "xi0", "X"]
     rows = np.loadtxt(out, delimiter=",", comments="#", skiprows=1 + lines.index(header))
     np.testing.assert_allclose(rows[:, 1], curve.q, rtol=1e-15)
-    assert any(line.startswith("# cusp at Omega=") for line in lines)
+    cusp = [line for line in lines if line.startswith("# cusp at Omega=")]
+    assert len(cusp) == 1 and f"xi0={float(curve.turns[1][0])!r}" in cusp[0]
 
 
 @pytest.mark.parametrize("call, name", [

@@ -1,8 +1,14 @@
 """zener: C-accelerated ODE sweeps and harmonic-balance analysis of the nonlinear Zener isolator."""
-from . import compare, hb, hbm, linear, optimum, periodic, stability
+from . import compare, design, hb, hbm, linear, optimum, periodic, stability
 from .engine import SweepResult, TimeSeries, simulate, sweep
 from .grid import grid
 from .params import Params
 
-__all__ = ["Params", "sweep", "simulate", "grid", "SweepResult", "TimeSeries",
-           "linear", "hbm", "stability", "optimum", "periodic", "hb", "compare"]
+try:
+    from importlib.metadata import version as _version
+    __version__ = _version("zener")
+except Exception:  # not installed (a bare source tree on sys.path)
+    __version__ = "unknown"
+
+__all__ = ["__version__", "Params", "sweep", "simulate", "grid", "SweepResult", "TimeSeries",
+           "linear", "hbm", "stability", "optimum", "periodic", "hb", "compare", "design"]

@@ -128,6 +128,8 @@ def add_integration_options(s) -> argparse._ArgumentGroup:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="zener", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    from . import __version__
+    parser.add_argument("--version", action="version", version=f"zener {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
     sub.required = True
 

@@ -164,7 +164,7 @@ def fig18_data(p: Params, Omega=None, progress: bool = False, exact: bool = Fals
 
 
 def exact_hbm_gap(data: Fig18Data) -> np.ndarray:
-    """|HBM / exact - 1| along the exact periodic solution of an extended panel.
+    """``|HBM / exact - 1|`` along the exact periodic solution of an extended panel.
 
     HBM X (eq. 27) from the nearest branch, stable or not (the exact curve has an
     unstable part too), at each point of ``data.exact``.
@@ -196,7 +196,7 @@ def hysteresis_range(data: Fig18Data) -> np.ndarray:
 
 
 def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS) -> list:
-    """Median and worst |engine / HBM - 1| per frequency band, where HBM is single-valued.
+    """Median and worst ``|engine / HBM - 1|`` per frequency band, where HBM is single-valued.
 
     Returns
     -------

@@ -112,12 +112,19 @@ class FoldCurve(Branch):
         meet and vanish."""
         return self.turns[0].kind == "cusp"
 
+    def _frame(self):
+        dim, index, columns, arrays, extra = super()._frame()
+        columns = {"Omega": columns.pop("Omega"), self.parameter: self.q, **columns}
+        return dim, index, columns, arrays, {**extra, "parameter": self.parameter}
+
+    def _special_lines(self):
+        return [f"{line} {self.parameter}={float(q)!r}"
+                for line, q in zip(super()._special_lines(), self.special_q)]
+
     def _table(self):
         comments, columns = super()._table()
         columns = {"Omega": columns.pop("Omega"), self.parameter: self.q, **columns}
         comments[0] += f" parameter={self.parameter}"
-        comments += [f"{k} at Omega={float(w)!r} {self.parameter}={float(q)!r}"
-                     for k, w, q in zip(self.special.kind, self.special.Omega, self.special_q)]
         return comments, columns
 
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from . import _binding, _checks
 from ._binding import COORDINATES, METHODS, STATUSES, ffi, lib
+from ._tables import Tables
 from .params import Params
 
 __all__ = ["sweep", "simulate", "auto_method", "SweepResult", "TimeSeries", "METHODS",
@@ -41,7 +42,7 @@ _POINT_FIELDS = _binding.POINT.names   # per-point results, in the C struct's (a
 
 
 @dataclass(frozen=True)
-class SweepResult(_binding.StatusMask):
+class SweepResult(_binding.StatusMask, Tables):
     """Steady state of eq. 18 at each frequency of a sweep.
 
     Attributes
@@ -107,6 +108,11 @@ class SweepResult(_binding.StatusMask):
         parts = ", ".join(f"{n} {s}" for s, n in self.counts().items())
         return (f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
                 f"{self.wall_time:.2f} s")
+
+    def _frame(self):
+        columns = {name: np.asarray(getattr(self, name))
+                   for name in _POINT_FIELDS[:-1] + ("status", "method")}
+        return "Omega", self.Omega, columns, {}, {}
 
     def to_csv(self, path) -> None:
         """Write one row per frequency, with status, and the settings as ``#`` comments.

@@ -64,9 +64,9 @@ def fig2(N: float = 3.0, xi0=(0.1, 4.0), Omega=None):
 
 
 def fig3(N: float = 3.0, Omega=None, xi0=None):
-    """Fig. 3: surface of the linear absolute transmissibility |T| (eq. 6) over (Omega, xi0), N = 3.
+    """Fig. 3: surface of the linear absolute transmissibility ``|T|`` (eq. 6) over (Omega, xi0), N = 3.
 
-    Axes are log10 of Omega, xi0 and |T| (the paper's surface spans decades).
+    Axes are log10 of Omega, xi0 and ``|T|`` (the paper's surface spans decades).
     """
     plt = pyplot()
     W = np.geomspace(0.1, 10.0, 160) if Omega is None else np.asarray(Omega, float)
@@ -335,8 +335,8 @@ def fig13(X0=(1.0, 2.0, 3.0, 4.0), N: float = 8.0, xi0: float = 1.0, gamma: floa
 # ---------------------------------------------------------------- invariant point, optimum (Section 6)
 
 def fig14(N: float = 3.0, xi0=(0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 5.0)):
-    """Fig. 14: linear |T| for several damping ratios, N = 3; every curve passes through the
-    invariant point |T_c| = (N+2)/N at Omega_c = sqrt(2(N+1)/(N+2)) (red dot)."""
+    """Fig. 14: linear ``|T|`` for several damping ratios, N = 3; every curve passes through the
+    invariant point ``|T_c| = (N+2)/N`` at Omega_c = sqrt(2(N+1)/(N+2)) (red dot)."""
     plt = pyplot()
     W = np.geomspace(0.1, 10.0, 1200)
     fig, ax = plt.subplots(figsize=(6.6, 4.8))

@@ -43,7 +43,7 @@ __all__ = [
     "relative_invariant_point",
 ]
 
-#: Isolation frequency of the plain spring-damper isolator, |T| < 1 above it (Section 1).
+#: Isolation frequency of the plain spring-damper isolator, ``|T| < 1`` above it (Section 1).
 ISOLATION_FREQUENCY_SPRING_DAMPER = np.sqrt(2.0)
 
 

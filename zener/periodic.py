@@ -30,6 +30,7 @@ import numpy as np
 
 from . import _binding, _checks, _orbits
 from ._binding import ffi, lib
+from ._tables import Tables
 from .params import Params
 
 __all__ = ["solve", "continuation", "PeriodicResult", "Branch", "SpecialPoints", "BRANCHES",
@@ -60,8 +61,9 @@ MAX_CAPACITY = 1_000_000
 
 
 @dataclass(frozen=True)
-class _Orbits:
-    """Per-orbit arrays shared by :class:`PeriodicResult` and :class:`Branch` (see there)."""
+class _Orbits(Tables):
+    """Per-orbit arrays shared by :class:`PeriodicResult` and :class:`Branch` (see there),
+    and their tables (``to_pandas``, ``to_xarray``)."""
 
     Omega: np.ndarray
     X: np.ndarray
@@ -73,6 +75,13 @@ class _Orbits:
     y0: np.ndarray
     iterations: np.ndarray
     residual: np.ndarray
+
+    def _arrays(self) -> dict:
+        """The per-orbit fields with a second dimension (and the coefficients, if any)."""
+        out = {name: getattr(self, name) for name in ("X_h", "Z_h", "multipliers", "y0")}
+        if getattr(self, "coefficients", None) is not None:
+            out["coefficients"] = self.coefficients
+        return out
 
 
 @dataclass(frozen=True)
@@ -118,6 +127,11 @@ class PeriodicResult(_Orbits, _binding.StatusMask):
     params: Params
     settings: dict = field(repr=False)
     wall_time: float = 0.0
+
+    def _frame(self):
+        columns = {name: getattr(self, name)
+                   for name in ("X", "Z", "stable", "iterations", "residual", "steps", "status")}
+        return "Omega", self.Omega, columns, self._arrays(), {"branch": str(self.branch)}
 
 
 @dataclass(frozen=True)
@@ -214,10 +228,7 @@ class Branch(_Orbits):
                     " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
                     "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet "
                     "multiplier"]
-        sp = self.special
-        comments += [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} "
-                     f"mu={complex(m)!r}" for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z,
-                                                                    sp.mu)]
+        comments += self._special_lines()
         columns = {"Omega": self.Omega, "X": self.X, "Z": self.Z, "X_h1": self.X_h[:, 0],
                    "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
                    "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
@@ -225,6 +236,18 @@ class Branch(_Orbits):
         return comments, columns
 
     _kind = "branch"  # the CSV's first word after "zener"
+
+    def _special_lines(self) -> list:
+        """One line per special point, as the CSV's comments and the tables' attribute."""
+        sp = self.special
+        return [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} mu={complex(m)!r}"
+                for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z, sp.mu)]
+
+    def _frame(self):
+        columns = {name: getattr(self, name) for name in ("Omega", "X", "Z", "stable", "s",
+                                                          "dOmega_ds", "iterations", "residual")}
+        return ("point", np.arange(len(self.Omega)), columns, self._arrays(),
+                {"status": self.status, "special": "\n".join(self._special_lines())})
 
     @property
     def folds(self) -> SpecialPoints:
