@@ -48,7 +48,7 @@ def _new_empty_file(directory: str, prefix: str, suffix: str = "") -> str:
     known before the file exists and removed on any interrupt.  OSError if the
     directory cannot be written.
     """
-    while True:
+    for _ in range(100):
         path = os.path.join(directory, f"{prefix}{secrets.token_hex(6)}{suffix}")
         try:
             os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
@@ -61,6 +61,7 @@ def _new_empty_file(directory: str, prefix: str, suffix: str = "") -> str:
                 os.unlink(path)
             raise
         return path
+    raise FileExistsError(f"no free temporary name in {directory!r} after 100 draws")
 
 
 def _probe(directory: str, option: str) -> None:

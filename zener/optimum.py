@@ -40,7 +40,6 @@ function, bracketed on a fixed fine grid and refined to machine precision (no
 frequency grid of the caller's enters).
 Only ``gamma X0^2`` matters (lengths in units of X0), in the balance of any order.
 
-
 Every function takes the frequencies first (where it has any), then ``p``, a
 :class:`zener.Params`; damping scans go through a broadcasting ``xi0``
 argument, evaluated point for point as ``p.replace(xi0=...)`` (``None``, where
