@@ -902,17 +902,28 @@ static void fuzz_hb(rng *r)
     }
 }
 
+/* Settings of a harmonic-balance trace, mostly valid: H mostly at most H_cap (the work
+ * of a call bounded), corrector iterations up to iter_cap; returns the start's Omega. */
+static double random_hb_trace(rng *r, int H_cap, int iter_cap, zener_hb_settings *s,
+                              zener_continuation_settings *cs)
+{
+    *s = random_hb(r);
+    if (s->H > H_cap && chance(r, 0.9))
+        s->H = 1 + s->H % H_cap;
+    *cs = random_continuation(r);
+    cs->max_iter = valid_choice(r, 0.95) ? 1 + below(r, iter_cap)
+                                         : SPECIAL_INT[below(r, 3)];
+    cs->direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
+    return chance(r, 0.8) ? log_uniform(r, cs->Omega_min, cs->Omega_max) : random_omega(r);
+}
+
 static void fuzz_hb_continue(rng *r)
 {
     const int family = F_HB_CONTINUE;
     const zener_params p = random_params(r);
-    zener_hb_settings s = random_hb(r);
-    if (s.H > 15 && chance(r, 0.9))
-        s.H = 1 + s.H % 15;
-    zener_continuation_settings cs = random_continuation(r);
-    cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 4) : SPECIAL_INT[below(r, 3)];
-    cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
-    const double W = chance(r, 0.8) ? log_uniform(r, cs.Omega_min, cs.Omega_max) : random_omega(r);
+    zener_hb_settings s;
+    zener_continuation_settings cs;
+    const double W = random_hb_trace(r, 15, 4, &s, &cs);
     double v[64];
     random_coefficients(r, 64, v);
     zener_branch_point points[BRANCH_POINTS];
@@ -950,13 +961,9 @@ static void fuzz_hb_fold(rng *r)
 {
     const int family = F_HB_FOLD;
     zener_params p = random_params(r);
-    zener_hb_settings s = random_hb(r);
-    if (s.H > 9 && chance(r, 0.9))
-        s.H = 1 + s.H % 9;
-    zener_continuation_settings cs = random_continuation(r);
-    cs.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 6) : SPECIAL_INT[below(r, 3)];
-    cs.direction = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 1 : -1) : any_int(r);
-    double W = chance(r, 0.8) ? log_uniform(r, cs.Omega_min, cs.Omega_max) : random_omega(r);
+    zener_hb_settings s;
+    zener_continuation_settings cs;
+    double W = random_hb_trace(r, 9, 6, &s, &cs);
     double v[64];
     random_coefficients(r, 64, v);
     if (chance(r, 0.5)) {  /* near the fold: the single-harmonic one of Fig. 18 (a) */
