@@ -45,6 +45,18 @@ def versions() -> dict:
     return {"python": platform.python_version(), "numpy": np.__version__}
 
 
+def describe_machine() -> dict:
+    """The machine a result is measured on: CPU, cores, load now, platform, versions."""
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "load": load(),
+            "platform": platform.platform(), **versions()}
+
+
+def machine_sentence(script: str, m: dict) -> str:
+    """How a result file says where it ran: ``python bench/SCRIPT`` on the machine ``m``."""
+    return (f"`python bench/{script}` on {m['cpu']} ({m['cores']} cores, load "
+            f"{m['load']:.2f} at the start), Python {m['python']}, NumPy {m['numpy']}; ")
+
+
 # --------------------------------------------------------------------------- timing
 
 

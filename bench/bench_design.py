@@ -20,9 +20,9 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import platform  # noqa: E402
 
-from _common import RESULTS_DIR, cpu_model, load, median_time, versions, write_results  # noqa: E402
+from _common import (RESULTS_DIR, describe_machine, machine_sentence, median_time,  # noqa: E402
+                     write_results)
 from zener import Params, design, figures  # noqa: E402
 
 PARAMS = Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)  # Fig. 18 (a)
@@ -56,8 +56,7 @@ def rows(repeats: int) -> list:
 def markdown(result) -> str:
     m = result["machine"]
     lines = ["# Design maps: cost", "",
-             f"`python bench/bench_design.py` on {m['cpu']} ({m['cores']} cores, load "
-             f"{m['load']:.2f} at the start), Python {m['python']}, NumPy {m['numpy']}; "
+             machine_sentence("bench_design.py", m) +
              f"one thread, median of {result['repeats']} runs (the figure: of "
              f"{max(1, result['repeats'] // 5)}).", "",
              "| what | points | wall | CPU | result |", "|---|---|---|---|---|"]
@@ -74,8 +73,7 @@ def main(argv=None) -> int:
     ap.add_argument("--outdir", default=RESULTS_DIR)
     args = ap.parse_args(argv)
     repeats = 1 if args.quick else REPEATS
-    machine = {"cpu": cpu_model(), "cores": os.cpu_count(), "load": load(),
-               "platform": platform.platform(), **versions()}
+    machine = describe_machine()
     result = {"machine": machine, "repeats": repeats, "rows": rows(repeats)}
     text = markdown(result)
     write_results(args.outdir, "design", result, text)

@@ -27,11 +27,11 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import platform  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from _common import RESULTS_DIR, cpu_model, load, median_time, versions, write_results  # noqa: E402
+from _common import (RESULTS_DIR, describe_machine, machine_sentence, median_time,  # noqa: E402
+                     write_results)
 from zener import compare, hb, hbm, periodic  # noqa: E402
 
 PARAMS = compare.FIG18_PARAMS[0]
@@ -121,8 +121,7 @@ def markdown(result) -> str:
     lines = [
         "# Multi-harmonic balance: accuracy and cost on Fig. 18 (a)",
         "",
-        f"`python bench/bench_hb.py` on {m['cpu']} ({m['cores']} cores, load "
-        f"{m['load']:.2f} at the start), Python {m['python']}, NumPy {m['numpy']}; "
+        machine_sentence("bench_hb.py", m) +
         "N = 3, xi0 = 0.1, gamma = -0.1, X0 = 1.",
         "",
         "## Accuracy against shooting, by highest harmonic H",
@@ -158,8 +157,7 @@ def main(argv=None) -> None:
     ap.add_argument("--outdir", default=RESULTS_DIR)
     args = ap.parse_args(argv)
     repeats_hb, repeats_shoot = (3, 1) if args.quick else (REPEATS_HB, REPEATS_SHOOT)
-    machine = {"cpu": cpu_model(), "cores": os.cpu_count(), "load": load(),
-               "platform": platform.platform(), **versions()}
+    machine = describe_machine()
     cost, _ = cost_rows(repeats_hb, repeats_shoot)
     result = {"machine": machine, "repeats_hb": repeats_hb, "repeats_shoot": repeats_shoot,
               "convergence": convergence(), "cost": cost}

@@ -33,13 +33,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
-import platform  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from _common import (RESULTS_DIR, cpu_model, eq18_jacobian, eq18_rhs, load,  # noqa: E402
-                     versions, write_results)
+from _common import (RESULTS_DIR, describe_machine, eq18_jacobian, eq18_rhs,  # noqa: E402
+                     machine_sentence, write_results)
 import zener  # noqa: E402
 
 T_END, WINDOW = 600.0, 0.1
@@ -235,8 +234,7 @@ def summary(points):
 def markdown(result) -> str:
     m = result["machine"]
     lines = ["# Work-precision: the engine's steppers against numbalsoda and SciPy", "",
-             f"`python bench/bench_steppers.py` on {m['cpu']} ({m['cores']} cores, load "
-             f"{m['load']:.2f} at the start), Python {m['python']}, NumPy {m['numpy']}; "
+             machine_sentence("bench_steppers.py", m) +
              "CPU per point, one thread; eq. 18 from rest, 600 time units, peak X over the "
              "last 10 %, gamma = -0.1.  Error: |X / X_ref - 1|.", "",
              "## At equal accuracy: cheapest run reaching each error level", "",
@@ -296,8 +294,7 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="two points, one tolerance")
     ap.add_argument("--outdir", default=RESULTS_DIR)
     args = ap.parse_args(argv)
-    machine = {"cpu": cpu_model(), "cores": os.cpu_count(), "load": load(),
-               "platform": platform.platform(), **versions()}
+    machine = describe_machine()
     todo = [POINTS[2], POINTS[7]] if args.quick else POINTS
     rtols = (1e-8,) if args.quick else RTOLS
     points = []
