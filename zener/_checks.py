@@ -211,6 +211,15 @@ def event(name: str, value):
     return value
 
 
+def pair(name: str, value) -> tuple:
+    """``value`` unpacked as two items, or ValueError naming ``name``."""
+    try:
+        a, b = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair, got {show(value)}") from None
+    return a, b
+
+
 def frequency_range(value, name: str = "Omega_range") -> tuple[float, float]:
     """Two increasing frequencies ``(Omega_min, Omega_max)``, both > 0."""
     if isinstance(value, (str, bytes)):

@@ -192,7 +192,7 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
     q0 = getattr(p, parameter)
     if q_range is None:
         q_range = tuple(sorted((q0 / 10.0, q0 * 10.0)))
-    lo, hi = (_checks.real(f"q_range[{i}]", v) for i, v in enumerate(_pair("q_range", q_range)))
+    lo, hi = (_checks.real(f"q_range[{i}]", v) for i, v in enumerate(_checks.pair("q_range", q_range)))
     if not (lo < hi and lo * q0 > 0.0 and hi * q0 > 0.0 and lo <= q0 <= hi):
         raise ValueError(f"q_range must be an increasing pair of {parameter}'s sign around "
                          f"{parameter} = {q0!r}, got {q_range!r}")
@@ -201,7 +201,7 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
     if start is None:
         W0, guess = _start_fold(p, Omega_range, H, _checks.integer("fold", fold, 0))
     else:
-        W0, guess = _pair("start", start)
+        W0, guess = _checks.pair("start", start)
         W0 = _binding.frequency("start[0]", W0)
         guess = _checks.real_array("start[1]", guess, "Fourier coefficients")
         if guess.shape != (dim,) or not np.all(np.isfinite(guess)):
@@ -233,14 +233,6 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
                      wall_time=wall, coefficients=unknowns[:n, :dim].copy(),
                      parameter=parameter, q=sign * np.exp(unknowns[:n, dim]),
                      special_q=sign * np.exp(special_unknowns[:m, dim]))
-
-
-def _pair(name, value):
-    try:
-        a, b = value
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair, got {_checks.show(value)}") from None
-    return a, b
 
 
 # ---------------------------------------------------------------- jump-free region
@@ -477,10 +469,8 @@ def optimum_damping(p: Params, objective: str = "Z", H: int = hb.H) -> Optimum:
     except ValueError:
         paper = np.nan
     start = paper if np.isfinite(paper) else p.xi0
-    xi_1, peak_1, _ = _optimum(p, objective, 1, start)
-    xi0, peak, W = _optimum(p, objective, H, xi_1) if H != 1 else (xi_1, peak_1, np.nan)
-    if H == 1:
-        _, _, W = _optimum(p, objective, 1, xi_1)
+    xi_1, peak_1, W_1 = _optimum(p, objective, 1, start)
+    xi0, peak, W = _optimum(p, objective, H, xi_1) if H != 1 else (xi_1, peak_1, W_1)
     return Optimum(objective, xi0, peak, W, H, xi_1, peak_1, float(paper), xi0 / xi_1 - 1.0)
 
 

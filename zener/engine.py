@@ -111,7 +111,7 @@ class SweepResult(_binding.StatusMask, Tables):
 
     def _frame(self):
         columns = {name: np.asarray(getattr(self, name))
-                   for name in _POINT_FIELDS[:-1] + ("status", "method")}
+                   for name in _POINT_FIELDS + ("method",)}
         return "Omega", self.Omega, columns, {}, {}
 
     def to_csv(self, path) -> None:
