@@ -146,9 +146,8 @@ def _no_work(monkeypatch):
     """Make any computation fail the test: the path checks must come first."""
     def computed(*args, **kwargs):
         raise AssertionError("work started before the output path was checked")
-    from zener import compare
-    monkeypatch.setattr(engine, "sweep", computed)
-    monkeypatch.setattr(compare, "fig18_data", computed)
+    monkeypatch.setattr(zener._solvers.engine, "sweep", computed)
+    monkeypatch.setattr(zener._studies.compare, "fig18_data", computed)
 
 
 SWEEP = ["sweep", "--N", "3", "--xi0", "0.1", "--omega", "1,2", "--t-end", "20",
@@ -219,7 +218,8 @@ WRITE_CHILD = """
 import dataclasses, sys
 import numpy as np
 import zener
-from zener import cli, engine
+from zener import cli
+from zener._solvers import engine
 n = 200_000
 def sweep(Omega, p, **kwargs):
     W = np.linspace(1.0, 2.0, n)
@@ -260,7 +260,7 @@ def test_signal_during_the_csv_write_leaves_no_partial_file_and_the_old_one(tmp_
 
 
 def test_interrupt_after_some_files_names_the_complete_ones(tmp_path, capsys, monkeypatch):
-    from zener import figures
+    from zener._plot import figures
     real = figures.figure
 
     def figure(number):

@@ -10,7 +10,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import zener
-from zener import _binding, engine
+from zener import engine
+from zener._solvers import binding
 
 PAPER_SOFT = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)
 
@@ -379,7 +380,7 @@ def test_runner_waits_for_a_slow_worker_whatever_interrupts_arrive():
         k.start()
     try:
         try:
-            _binding.run(slow, 1, False, None, "slow")
+            binding.run(slow, 1, False, None, "slow")
         except KeyboardInterrupt:
             raised.append(time.monotonic() - start)
             alive = [t for t in threading.enumerate() if t.name == "zener-slow"]
@@ -398,7 +399,7 @@ def test_an_exception_in_the_worker_is_raised_as_itself():
     def broken(ctl):
         raise OverflowError("from the worker")
     with pytest.raises(OverflowError, match="from the worker"):
-        _binding.run(broken, 1, False, None, "broken")
+        binding.run(broken, 1, False, None, "broken")
 
 
 @pytest.mark.parametrize("change, name", [
@@ -417,7 +418,7 @@ def test_integers_beyond_their_c_type_are_a_value_error_naming_them(change, name
         zener.sweep([1.0], PAPER_SOFT, t_end=1.0, **change)
     value = change[name]
     if type(value) is int and value > 0:   # too large: the message gives the C type's bound
-        top = _binding.C_INT_MAX if name == "threads" else _binding.C_LONG_MAX
+        top = binding.C_INT_MAX if name == "threads" else binding.C_LONG_MAX
         assert str(top) in str(e.value)
 
 
@@ -494,8 +495,8 @@ def test_omega_above_the_c_bound_is_refused_naming_it():
     """Lesser: Omega above zener_omega_max() (1e8) passed Python's checks and came back
     bad_input from C; now it is a ValueError naming Omega, its index and the bound,
     and the bound is the C core's own."""
-    assert engine.OMEGA_MAX == _binding.lib.zener_omega_max() == 1e8
-    assert _binding.lib.zener_omega_check(engine.OMEGA_MAX)
+    assert engine.OMEGA_MAX == binding.lib.zener_omega_max() == 1e8
+    assert binding.lib.zener_omega_check(engine.OMEGA_MAX)
     assert zener.sweep([engine.OMEGA_MAX], zener.Params(3.0, 0.1), t_end=1e-6).status[0] != \
         "bad_input"
     with pytest.raises(ValueError, match=r"Omega\[1\] = 150000000\.0"):

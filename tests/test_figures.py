@@ -8,6 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+import zener._studies.compare  # noqa: E402
 from zener import Params, cli, compare, figures  # noqa: E402
 
 FIG18_QUICK = np.geomspace(0.1, 100, 24)
@@ -171,7 +172,7 @@ def test_cli_exact_is_for_figure_18_only(tmp_path, capsys):
 def test_cli_fig18_writes_its_sweeps_as_csv(tmp_path, monkeypatch, capsys):
     """`zener figure 18 --csv PREFIX` (the demo) writes each panel's sweep; a small grid
     stands in for the 200 points."""
-    monkeypatch.setattr(compare, "FIG18_OMEGA", np.geomspace(0.5, 20, 6))
+    monkeypatch.setattr(zener._studies.compare, "FIG18_OMEGA", np.geomspace(0.5, 20, 6))
     out = tmp_path / "fig18.png"
     assert cli.main(["figure", "18", "--out", str(out), "--csv", str(tmp_path / "sweep"),
                      "--no-progress"]) == 0

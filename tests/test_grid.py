@@ -23,7 +23,7 @@ from zener import cli
 from zener.grid import grid
 
 # The module itself, also once zener/__init__.py exports the function as zener.grid.
-grid_module = importlib.import_module("zener.grid")
+grid_module = importlib.import_module("zener._studies.grid")
 
 # 3 frequency blocks x 4 parameter sets = 12 tasks; gamma = -0.1 at xi0 = 0.1
 # throws the mass over the softening barrier near Omega = 0.83 (an escaped point).
@@ -114,7 +114,7 @@ def test_grid_on_the_cluster_equals_the_local_grid_value_for_value(client, local
 
 def test_task_that_raises_on_a_worker_is_retried(client, local, tmp_path):
     def fail_first_sweep_here():  # runs in each worker process: its next sweep raises
-        from zener import engine
+        from zener._solvers import engine
         real = getattr(engine.sweep, "real", engine.sweep)
 
         def sweep(*args, **kwargs):
@@ -124,7 +124,7 @@ def test_task_that_raises_on_a_worker_is_retried(client, local, tmp_path):
         engine.sweep = sweep
 
     def restore():
-        from zener import engine
+        from zener._solvers import engine
         engine.sweep = getattr(engine.sweep, "real", engine.sweep)
 
     client.run(fail_first_sweep_here)
@@ -529,7 +529,7 @@ def test_store_killed_during_creation_is_created_again_on_the_rerun(tmp_path, re
     store = tmp_path / "grid.zarr"
     script = textwrap.dedent(f"""
         import importlib, os, signal, numpy as np
-        grid_module = importlib.import_module("zener.grid")
+        grid_module = importlib.import_module("zener._studies.grid")
         # SIGKILL at the last step of creation: every array there, the store not marked done
         grid_module._complete = lambda group, fingerprint: os.kill(os.getpid(), signal.SIGKILL)
         grid_module.grid(np.geomspace(0.5, 5.0, 12), N=3.0, xi0=[0.1, 0.5],

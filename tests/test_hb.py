@@ -4,7 +4,7 @@ import pytest
 
 import zener
 from zener import hb, hbm, linear, periodic
-from zener._binding import ffi, lib
+from zener._solvers.binding import ffi, lib
 
 PAPER = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.0)   # Fig. 18 (a)
 #: Points of Fig. 18 (a), three in the multi-valued region.

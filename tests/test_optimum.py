@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+import zener._analytic.optimum
 from zener import Params, hbm, linear, optimum
 
 XI0_SWEEP = np.geomspace(1e-3, 100.0, 61)  # the range of Fig. 15
@@ -113,7 +114,7 @@ def test_fig16_band_of_damping_without_jumps_ends_at_the_cusps_and_contains_the_
 def test_the_band_does_not_depend_on_the_bracketing_grid(monkeypatch, per_decade):
     p = Params(3.0, 1.0, -0.1, 1.0)
     band = optimum.jump_free_range(p)
-    monkeypatch.setattr(optimum, "CUSP_GRID_PER_DECADE", per_decade)
+    monkeypatch.setattr(zener._analytic.optimum, "CUSP_GRID_PER_DECADE", per_decade)
     np.testing.assert_allclose(optimum.jump_free_range(p), band, rtol=4e-16)
 
 

@@ -1,4 +1,4 @@
-"""zener._output: output paths checked before the work, every file written atomically."""
+"""zener._output.files: output paths checked before the work, every file written atomically."""
 import dataclasses
 import os
 import stat
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from zener import Params, engine
-from zener._output import (Terminated, atomic_file, atomic_path, check_directory, check_file,
+from zener._output.files import (Terminated, atomic_file, atomic_path, check_directory, check_file,
                            write_table)
 
 

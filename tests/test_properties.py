@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 import zener
 from zener import hbm, linear, optimum, periodic, stability
+from zener._analytic import single_harmonic
 from zener.params import SQUARE_MAX
 
 settings.register_profile("zener", max_examples=150, deadline=None, derandomize=True,
@@ -134,7 +135,7 @@ def test_hbm_roots_satisfy_eq23_and_the_middle_branch_is_unstable(W, p):
     assert (Z[found] > 0).all()
     u = Z**2
     Wb = np.broadcast_to(W[:, None], Z.shape)
-    F, Fu, _, scale = hbm._balance(u, Wb**2, p)
+    F, Fu, _, scale = single_harmonic._balance(u, Wb**2, p)
     tol = hbm.ROOT_RTOL * scale + 16 * np.finfo(float).eps * np.abs(u * Fu)
     assert (np.abs(F[found]) <= tol[found]).all()
     three = found.all(axis=1)
@@ -156,7 +157,7 @@ def test_hbm_root_count_agrees_with_numpy_roots_away_from_double_roots(W, p):
     Z = hbm.amplitudes(W, p)
     g = 0.75 * p.gamma
     for k, w in enumerate(W):
-        A, B, C, D = (float(c) for c in hbm._w_cubic(np.array(w), p)[:4])
+        A, B, C, D = (float(c) for c in single_harmonic._w_cubic(np.array(w), p)[:4])
         r = np.roots([1.0, B / A, C / A, D / A])
         near = np.abs(r[:, None] - r[None, :]) + np.eye(3) * 1e300
         assume(near.min() > 1e-4 * np.abs(r).max())

@@ -11,9 +11,10 @@ import warnings
 
 import numpy as np
 
-from . import _output, engine
-from ._output import Terminated
-from .params import Params
+from ._solvers import engine
+from ._base.params import Params
+from ._output import files
+from ._output.files import Terminated
 
 EXIT_USAGE = 2          # bad arguments or an unusable output path: nothing was done
 EXIT_BUSY = 75          # EX_TEMPFAIL: the grid store is being written by another run
@@ -164,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
 def run_sweep(args) -> int:
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
     Omega = parse_omega(args.omega, args.log)
-    out = _output.check_file("--out", args.out)
+    out = files.check_file("--out", args.out)
     r = engine.sweep(Omega, p, t_end=args.t_end, window=args.window, method=args.method,
                      rtol=args.rtol, atol=args.atol, max_steps=args.max_steps,
                      coordinates=args.coordinates, direction=args.direction,
@@ -207,7 +208,7 @@ def parse_harmonics(text: str):
 
 
 def add_hb_parser(sub) -> None:
-    from . import hb
+    from ._solvers import harmonic_balance
     s = sub.add_parser("hb", help="trace the response curve by multi-harmonic balance, "
                                   "write a CSV",
                        description="Trace the periodic response curve of eq. 18 by "
@@ -219,7 +220,7 @@ def add_hb_parser(sub) -> None:
     g = s.add_argument_group("curve and output")
     g.add_argument("--omega", default="0.1:100", metavar="LOW:HIGH",
                    help="frequency range to trace (default %(default)s)")
-    g.add_argument("--H", type=parse_harmonics, default=hb.H,
+    g.add_argument("--H", type=parse_harmonics, default=harmonic_balance.H,
                    help="highest harmonic, or 'auto' (raise H until the curve stops "
                         "changing; default %(default)s)")
     g.add_argument("--full-basis", action="store_true",
@@ -235,7 +236,7 @@ def add_hb_parser(sub) -> None:
 
 
 def run_hb(args) -> int:
-    from . import hb
+    from ._solvers import harmonic_balance
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
     parts = args.omega.split(":")
     try:
@@ -244,9 +245,9 @@ def run_hb(args) -> int:
         Omega_range = ()
     if len(Omega_range) != 2:
         raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
-    out = _output.check_file("--out", args.out)
+    out = files.check_file("--out", args.out)
     start = time.perf_counter()
-    b = hb.continuation(p, Omega_range, H=args.H, branch=args.branch,
+    b = harmonic_balance.continuation(p, Omega_range, H=args.H, branch=args.branch,
                         full_basis=args.full_basis, progress=not args.no_progress)
     wall = time.perf_counter() - start
     b.to_csv(out)
@@ -285,7 +286,7 @@ Examples:
 
 
 def add_design_parser(sub) -> None:
-    from . import hb
+    from ._solvers import harmonic_balance
     s = sub.add_parser("design", help="design maps (jump-free band, optimum damping), exact "
                                       "and single-harmonic, as CSV",
                        description="Design maps of the isolator (zener.design.jump_map, "
@@ -303,7 +304,7 @@ def add_design_parser(sub) -> None:
                    help="base amplitude: one value, A,B,C or START:STOP:NUM (default 1)")
     g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
     g = s.add_argument_group("balance and output")
-    g.add_argument("--H", type=int, default=hb.H,
+    g.add_argument("--H", type=int, default=harmonic_balance.H,
                    help="highest harmonic of the exact side (default %(default)s)")
     g.add_argument("--out", required=True,
                    help="CSV file to write; checked before the work, written only once "
@@ -312,7 +313,7 @@ def add_design_parser(sub) -> None:
 
 
 def run_design(args) -> int:
-    from . import design
+    from ._studies import design
     values = {name: parse_omega(getattr(args, name), args.log, f"--{name}")
               for name in ("X0", "gamma")}
     over = [name for name, v in values.items() if len(v) > 1]
@@ -322,7 +323,7 @@ def run_design(args) -> int:
     over = over[0]
     fixed = {name: float(v[0]) for name, v in values.items() if name != over}
     p = Params(N=args.N, xi0=0.1, **fixed, **{over: float(values[over][0])})
-    out = _output.check_file("--out", args.out)
+    out = files.check_file("--out", args.out)
     run = design.jump_map if args.map == "jumps" else design.optimum_map
     m = run(p, over, values[over], args.H)
     m.to_csv(out)
@@ -348,7 +349,7 @@ def figure_name(text: str):
 
 def add_figure_parsers(sub) -> None:
     """The ``zener figure N`` and ``zener figures`` subcommands."""
-    from .figures import EXTRA_FIGURES, FIGURES
+    from ._plot.figures import EXTRA_FIGURES, FIGURES
     numbers = f"{min(FIGURES)}-{max(FIGURES)}"
     extras = ", ".join(EXTRA_FIGURES)
     s = sub.add_parser("figure", help=f"draw figure N ({numbers}, {extras}) of the paper",
@@ -399,7 +400,7 @@ def write_csv(args, result, path) -> None:
 
 def fig18_csv_paths(prefix: str) -> list:
     """The CSV files ``--csv PREFIX`` of Fig. 18 writes, one per panel, in panel order."""
-    from .compare import FIG18_PARAMS
+    from ._studies.compare import FIG18_PARAMS
     return [f"{prefix}_gamma{p.gamma:g}.csv" for p in FIG18_PARAMS]
 
 
@@ -407,8 +408,9 @@ def _draw(args, number: int, out: str, progress: bool, exact: bool = False,
           csv_paths=None) -> None:
     """Draw one figure to ``out`` (written atomically); Fig. 18 reports agreement and,
     with ``csv_paths`` (checked ones, one per panel), writes its sweeps."""
-    from . import compare, figures
-    from ._plotting import pyplot
+    from ._plot import figures
+    from ._studies import compare
+    from ._plot.backend import pyplot
     plt = pyplot()
     if number == 18:
         data = [compare.fig18_data(p, progress=progress, exact=exact)
@@ -424,7 +426,7 @@ def _draw(args, number: int, out: str, progress: bool, exact: bool = False,
     else:
         fig = figures.figure(number)
     try:
-        with _output.atomic_path(out, "--out", FIGURE_FORMATS) as tmp:
+        with files.atomic_path(out, "--out", FIGURE_FORMATS) as tmp:
             fig.savefig(tmp, dpi=FIGURE_DPI, format=os.path.splitext(out)[1][1:].lower())
     finally:
         plt.close(fig)
@@ -433,7 +435,7 @@ def _draw(args, number: int, out: str, progress: bool, exact: bool = False,
 
 def format_agreement(data) -> str:
     """Fig. 18 panel: engine against HBM by frequency band, as text."""
-    from .compare import fig18_agreement
+    from ._studies.compare import fig18_agreement
     r, p = data.sweep, data.params
     lines = [f"Fig. 18, gamma = {p.gamma:g}: {r.summary()}",
              "  |X_rkf45 / X_HBM - 1| where HBM is single-valued:"]
@@ -446,11 +448,11 @@ def format_agreement(data) -> str:
 
 def format_folds(data) -> str:
     """Extended Fig. 18 panel: jump frequencies by shooting, HBM and the up/down sweeps."""
-    from . import hbm
-    from .compare import hysteresis_range
+    from ._analytic import single_harmonic
+    from ._studies.compare import hysteresis_range
     W = data.sweep.Omega
     exact = ", ".join(f"{w:.6g}" for w in data.exact.folds.Omega) or "none"
-    hb = ", ".join(f"{w:.6g}" for w in hbm.folds(data.params, (W.min(), W.max()))[0]) or "none"
+    hb = ", ".join(f"{w:.6g}" for w in single_harmonic.folds(data.params, (W.min(), W.max()))[0]) or "none"
     apart = hysteresis_range(data)
     sweeps = (f"up and down differ on Omega {apart.min():.4g}-{apart.max():.4g} "
               f"({apart.size} grid points)") if apart.size else "up and down agree everywhere"
@@ -462,11 +464,11 @@ def run_figure(args) -> int:
     for flag, value in (("--exact", args.exact), ("--csv", args.csv)):
         if value and args.number != 18:
             raise ValueError(f"{flag} is for figure 18 only, got figure {args.number}")
-    out = _output.check_file("--out", args.out, FIGURE_FORMATS)
+    out = files.check_file("--out", args.out, FIGURE_FORMATS)
     csv_paths = None
     if args.csv is not None:
         csv_paths = fig18_csv_paths(args.csv)
-        if out in [_output.check_file("--csv", path) for path in csv_paths]:
+        if out in [files.check_file("--csv", path) for path in csv_paths]:
             raise ValueError(f"--csv {args.csv!r} would overwrite the figure {args.out!r}")
     _draw(args, args.number, args.out, progress=not args.no_progress, exact=args.exact,
           csv_paths=csv_paths)
@@ -476,8 +478,8 @@ def run_figure(args) -> int:
 
 def run_figures(args) -> int:
     import time
-    from .figures import EXTRA_FIGURES, FIGURES
-    outdir = _output.check_directory("--outdir", args.outdir)
+    from ._plot.figures import EXTRA_FIGURES, FIGURES
+    outdir = files.check_directory("--outdir", args.outdir)
     outs = {n: os.path.join(args.outdir, f"fig{n}.{args.format}")
             for n in sorted(FIGURES) + list(EXTRA_FIGURES)}
     for out in outs.values():
@@ -575,7 +577,7 @@ def parse_range(option: str, text: str, log: bool) -> np.ndarray:
 
 def add_grid_parser(sub) -> None:
     """The ``zener grid`` subcommand."""
-    from .grid import BLOCK, RETRIES
+    from ._studies.grid import BLOCK, RETRIES
     s = sub.add_parser("grid", help="sweep frequencies x parameter ranges into a Zarr store",
                        description="Integrate eq. 18 over the Cartesian product of "
                                    "frequency and parameter ranges,\nin tasks of one parameter "
@@ -632,7 +634,7 @@ def _warnings_to_stderr(command: str, category):
 
 
 def run_grid(args) -> int:
-    from .grid import STATUS_NAMES, StoreDamageWarning, check, grid
+    from ._studies.grid import STATUS_NAMES, StoreDamageWarning, check, grid
     axes = {dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
             for option, dest in GRID_RANGES.items()}
     kwargs = dict(N=axes["N"], xi0=axes["xi0"], gamma=axes["gamma"], X0=axes["X0"],
@@ -640,7 +642,7 @@ def run_grid(args) -> int:
                   threads=args.threads, progress=not args.no_progress, t_end=args.t_end,
                   window=args.window, method=args.method, rtol=args.rtol, atol=args.atol,
                   max_steps=args.max_steps, coordinates=args.coordinates, settle=args.settle)
-    _output.check_parent("--out", args.out)
+    files.check_parent("--out", args.out)
     check(axes["omega"], **kwargs)  # everything, before connecting or creating anything
     client = None if args.scheduler is None else _connect(args.scheduler)
     args.grid_store = args.out
@@ -680,7 +682,7 @@ def _raise_terminated(signum, frame):
 
 @contextlib.contextmanager
 def _sigterm_as_exception():
-    """SIGTERM raises :class:`zener._output.Terminated` (a KeyboardInterrupt) while inside,
+    """SIGTERM raises :class:`zener._output.files.Terminated` (a KeyboardInterrupt) while inside,
     unless SIGTERM is ignored, or this is not the main thread (where handlers live)."""
     import threading
     if (threading.current_thread() is not threading.main_thread()
@@ -698,7 +700,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(attach_dash_values(sys.argv[1:] if argv is None else argv))
     args.written = []  # output files completed so far
-    from .grid import StoreLockedError
+    from ._studies.grid import StoreLockedError
     try:
         with _sigterm_as_exception():
             return args.run(args)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _checks
+from .._base import checks
 
 __all__ = ["NEWTON_STEPS", "DOUBLE_ROOT_TOL", "depressed", "scaled_discriminant",
            "depressed_roots", "quadratic_roots", "closed_form", "horner", "newton",
@@ -181,7 +181,7 @@ def cubic_roots(a, b, c, d):
     Tables and Formulae (2002) [18].
     """
     # real coefficients only: a complex one would lose its imaginary part
-    a, b, c, d = np.broadcast_arrays(*(_checks.real_array(name, v)
+    a, b, c, d = np.broadcast_arrays(*(checks.real_array(name, v)
                                        for name, v in zip("abcd", (a, b, c, d))))
     x = closed_form(a, b, c, d)
     x, _ = newton(x, lambda v: horner(v, a[..., None], b[..., None], c[..., None], d[..., None]))

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 __all__ = ["real", "positive", "real_array", "positive_array", "frequencies", "integer",
-           "choice", "params", "threads", "frequency_range", "damping", "event", "show"]
+           "choice", "threads", "frequency_range", "event", "pair", "show"]
 
 #: Longest rendering of a bad value inside a message.
 SHOW_CHARS = 80
@@ -184,14 +184,6 @@ def choice(name: str, value, options):
     raise ValueError(f"{name} must be one of {listed}; got {show(value)}")
 
 
-def params(p):
-    """``p`` if it is a :class:`zener.Params`."""
-    from .params import Params  # params.py builds on this module
-    if not isinstance(p, Params):
-        raise ValueError(f"p must be a zener.Params, got {type(p).__name__}")
-    return p
-
-
 def threads(value, maximum: int | None = None) -> int:
     """Worker threads: an int in ``[1, maximum]``, or None for every online core (0 for C)."""
     if value is None:
@@ -235,15 +227,3 @@ def frequency_range(value, name: str = "Omega_range") -> tuple[float, float]:
     if hi <= lo:
         raise ValueError(f"{name} must be increasing, got {show(value)}")
     return lo, hi
-
-
-def damping(p, xi0) -> np.ndarray | float:
-    """The damping ratio to evaluate at: ``p.xi0``, or ``xi0`` (array_like, > 0) when given.
-
-    The one way every analytic function scans damping: ``f(Omega, p, xi0=...)``
-    broadcasts ``xi0`` against ``Omega`` as NumPy does.
-    """
-    if xi0 is None:
-        return params(p).xi0
-    params(p)
-    return positive_array("xi0", xi0)

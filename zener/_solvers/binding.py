@@ -5,7 +5,7 @@ Private to the package.  :mod:`zener.engine` and :mod:`zener.periodic` are its
 public faces (and :mod:`zener.grid` builds on it), so its names carry no
 leading underscore.  Everything the C core defines (defaults, method, status
 and coordinate names, struct layouts) is read from ``zener._core`` rather than
-written again here; arguments are checked with :mod:`zener._checks`.
+written again here; arguments are checked with :mod:`zener._base.checks`.
 """
 from __future__ import annotations
 
@@ -14,10 +14,10 @@ import time
 
 import numpy as np
 
-from . import _checks
-from ._core import ffi, lib
+from .._base import checks
+from .._core import ffi, lib
 
-__all__ = ["ffi", "lib", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
+__all__ = ["ffi", "lib", "names", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
            "SPECIAL_KINDS", "DIRECTIONS",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
            "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
@@ -30,7 +30,7 @@ JOIN_POLL_S = 0.05      # how often a thread waiting for the cancelled worker lo
 DIRECTIONS = ("up", "down")   # continuation and sequential sweeps: ascending, descending Omega
 
 
-def _names(name_of) -> tuple:
+def names(name_of) -> tuple:
     """The names a C naming function gives codes 0, 1, ... until NULL or ``"unknown"``."""
     names = []
     while True:
@@ -41,7 +41,7 @@ def _names(name_of) -> tuple:
 
 
 #: GSL steppers (enum zener_method, in order).
-METHODS = _names(lib.zener_method_name)
+METHODS = names(lib.zener_method_name)
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
 EXPLICIT_METHODS = tuple(m for i, m in enumerate(METHODS) if lib.zener_method_explicit(i))
 #: method="auto" is stiff where alpha / max(Omega, 1) exceeds this (zener_method_for).
@@ -53,11 +53,11 @@ def methods_used(c_params, c_settings, Omega) -> np.ndarray:
     codes = [lib.zener_method_for(c_params, c_settings, float(w)) for w in Omega]
     return np.array([METHODS[c] for c in codes])
 #: State the integrator carries (enum zener_coordinates, in order).
-COORDINATES = _names(lib.zener_coordinates_name)
+COORDINATES = names(lib.zener_coordinates_name)
 #: Status of every result and return code of every C function (enum zener_status, in order).
-STATUSES = _names(lib.zener_status_name)
+STATUSES = names(lib.zener_status_name)
 #: Special points of a continued branch (enum zener_special_kind, in order).
-SPECIAL_KINDS = _names(lib.zener_special_name)
+SPECIAL_KINDS = names(lib.zener_special_name)
 
 
 def _default(ctype: str, fill):
@@ -96,12 +96,12 @@ C_SIZE_MAX = 2 ** (8 * ffi.sizeof("size_t")) - 1
 
 def c_int(name: str, value, minimum: int) -> int:
     """An integer argument passed to C as ``int``: in ``[minimum, INT_MAX]``."""
-    return _checks.integer(name, value, minimum, C_INT_MAX)
+    return checks.integer(name, value, minimum, C_INT_MAX)
 
 
 def c_long(name: str, value, minimum: int) -> int:
     """An integer argument passed to C as ``long``: in ``[minimum, LONG_MAX]``."""
-    return _checks.integer(name, value, minimum, C_LONG_MAX)
+    return checks.integer(name, value, minimum, C_LONG_MAX)
 
 
 def _omega_bound(W: np.ndarray, name: str) -> None:
@@ -115,15 +115,15 @@ def _omega_bound(W: np.ndarray, name: str) -> None:
 
 
 def frequencies(value, name: str = "Omega") -> np.ndarray:
-    """Frequencies handed to C: as :func:`zener._checks.frequencies`, each <= :data:`OMEGA_MAX`."""
-    W = _checks.frequencies(value, name)
+    """Frequencies handed to C: as :func:`zener._base.checks.frequencies`, each <= :data:`OMEGA_MAX`."""
+    W = checks.frequencies(value, name)
     _omega_bound(W, name)
     return W
 
 
 def frequency(name: str, value) -> float:
     """One frequency handed to C: finite, > 0 and <= :data:`OMEGA_MAX`."""
-    W = _checks.positive(name, value)
+    W = checks.positive(name, value)
     _omega_bound(np.asarray(W), name)
     return W
 
@@ -193,28 +193,28 @@ def initial_state(y0):
     """
     if y0 is None:
         return ffi.NULL, None
-    v = np.array(_checks.real_array("y0", y0, "three real numbers (z, z', z'')"),
+    v = np.array(checks.real_array("y0", y0, "three real numbers (z, z', z'')"),
                  dtype=np.float64).ravel()
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"y0 must be three finite numbers (z, z', z'') at tau = 0, got "
-                         f"{_checks.show(y0)}")
+                         f"{checks.show(y0)}")
     return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
 
 
 def _integration(method, rtol, atol, escape_factor, coordinates, methods=METHODS) -> dict:
     """The settings every integration has, checked (zener_settings and zener_periodic_settings)."""
-    escape_factor = _checks.real("escape_factor", escape_factor)
+    escape_factor = checks.real("escape_factor", escape_factor)
     if escape_factor <= 1.0:
         raise ValueError(f"escape_factor must be > 1, got {escape_factor!r}")
     tolerances = {}
     for name, value in (("rtol", rtol), ("atol", atol)):
-        tolerances[name] = _checks.positive(name, value)
+        tolerances[name] = checks.positive(name, value)
         if tolerances[name] > TOLERANCE_MAX:
             raise ValueError(f"{name} must be <= {TOLERANCE_MAX!r} (looser tolerances give "
                              f"results that mean nothing), got {value!r}")
-    return dict(method=_checks.choice("method", method, methods), **tolerances,
+    return dict(method=checks.choice("method", method, methods), **tolerances,
                 escape_factor=escape_factor,
-                coordinates=_checks.choice("coordinates", coordinates, COORDINATES))
+                coordinates=checks.choice("coordinates", coordinates, COORDINATES))
 
 
 def _fill(c, settings: dict, fields) -> None:
@@ -232,8 +232,8 @@ def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_fact
     The arguments are those of :func:`zener.sweep`; ``h0`` and ``settle`` None
     mean the core's choice (first step) and the fixed window.
     """
-    t_end = _checks.positive("t_end", t_end)
-    window = _checks.real("window", window)
+    t_end = checks.positive("t_end", t_end)
+    window = checks.real("window", window)
     if not 0.0 < window <= 1.0:
         raise ValueError(f"window must be in (0, 1], got {window!r}")
     if not lib.zener_window_check(t_end, window):
@@ -242,10 +242,10 @@ def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_fact
                          f"place of t_end), got {window!r}")
     shared = _integration(method, rtol, atol, escape_factor, coordinates)
     settings = dict(t_end=t_end, window=window, method=shared["method"], rtol=shared["rtol"],
-                    atol=shared["atol"], h0=None if h0 is None else _checks.positive("h0", h0),
+                    atol=shared["atol"], h0=None if h0 is None else checks.positive("h0", h0),
                     max_steps=c_long("max_steps", max_steps, 1),
                     escape_factor=shared["escape_factor"], coordinates=shared["coordinates"],
-                    settle=None if settle is None else _checks.positive("settle", settle))
+                    settle=None if settle is None else checks.positive("settle", settle))
     c = _sweep_default()
     _fill(c, settings, ("t_end", "window", "max_steps") + tuple(shared))
     c.h0 = 0.0 if h0 is None else settings["h0"]
@@ -262,7 +262,7 @@ def periodic_settings(method, rtol, atol, tol, max_iter, steps_per_period, escap
     """
     shared = _integration(method, rtol, atol, escape_factor, coordinates, EXPLICIT_METHODS)
     settings = dict(method=shared["method"], rtol=shared["rtol"], atol=shared["atol"],
-                    tol=_checks.positive("tol", tol),
+                    tol=checks.positive("tol", tol),
                     max_iter=c_int("max_iter", max_iter, 1),
                     steps_per_period=c_int("steps_per_period", steps_per_period, 8),
                     escape_factor=shared["escape_factor"], coordinates=shared["coordinates"])
@@ -286,10 +286,10 @@ def hb_settings(H, full_basis, samples, tol, max_iter):
     """
     H = c_int("H", H, 1)
     if not isinstance(full_basis, (bool, np.bool_)):
-        raise ValueError(f"full_basis must be True or False, got {_checks.show(full_basis)}")
+        raise ValueError(f"full_basis must be True or False, got {checks.show(full_basis)}")
     settings = dict(H=H, full_basis=bool(full_basis),
                     samples=0 if samples is None else c_int("samples", samples, 4 * H + 1),
-                    tol=_checks.positive("tol", tol), max_iter=c_int("max_iter", max_iter, 1))
+                    tol=checks.positive("tol", tol), max_iter=c_int("max_iter", max_iter, 1))
     c = _hb_default()
     c.H, c.full_basis, c.samples = H, int(settings["full_basis"]), settings["samples"]
     c.tol, c.max_iter = settings["tol"], settings["max_iter"]
@@ -308,16 +308,16 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     The arguments are those of :func:`zener.periodic.continuation`; ``direction``
     is ``"up"`` or ``"down"``.
     """
-    lo, hi = _checks.frequency_range(Omega_range)
+    lo, hi = checks.frequency_range(Omega_range)
     _omega_bound(np.asarray(hi), "Omega_range[1]")
-    direction = _checks.choice("direction", direction, DIRECTIONS)
-    ds_min = _checks.positive("ds_min", ds_min)
-    ds = _checks.positive("ds", ds)
-    ds_max = _checks.positive("ds_max", ds_max)
+    direction = checks.choice("direction", direction, DIRECTIONS)
+    ds_min = checks.positive("ds_min", ds_min)
+    ds = checks.positive("ds", ds)
+    ds_max = checks.positive("ds_max", ds_max)
     if not ds_min <= ds <= ds_max:
         raise ValueError(f"need ds_min <= ds <= ds_max, got {ds_min!r}, {ds!r}, {ds_max!r}")
     settings = dict(Omega_range=(lo, hi), direction=direction, ds=ds, ds_min=ds_min,
-                    ds_max=ds_max, max_turn=_checks.positive("max_turn", max_turn))
+                    ds_max=ds_max, max_turn=checks.positive("max_turn", max_turn))
     c = _continuation_default()
     c.Omega_min, c.Omega_max = lo, hi
     c.direction = 1 if direction == "up" else -1
@@ -364,7 +364,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     is still running (bpo-45274), after which ``join`` and ``is_alive`` lie.
     The worker reports its end through a flag and a lock of its own.
     """
-    cancel = _checks.event("cancel", cancel)
+    cancel = checks.event("cancel", cancel)
     ctl = ffi.new("zener_progress *")
     state = {"finished": False}
     done = threading.Lock()   # held while the worker runs; released by it at the very end

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _binding, hbm
+from .._analytic import single_harmonic
+from . import binding
 
 __all__ = ["harmonic_start", "orbit_arrays", "special_arrays", "start_frequency", "branch_arrays"]
 
@@ -19,7 +20,7 @@ def harmonic_start(W, p, branch):
     ``phi = atan2(Omega, alpha)`` (Section 3.1); in a one-root region the only
     root serves as ``"lower"`` and ``"upper"``, ``"middle"`` is absent.
     """
-    r = hbm.response(W, p)
+    r = single_harmonic.response(W, p)
     n_roots = r.n_roots
     column = {"lower": np.zeros_like(n_roots), "middle": np.ones_like(n_roots),
               "upper": np.maximum(n_roots - 1, 0)}[branch]
@@ -41,7 +42,7 @@ def orbit_arrays(rec):
 
 def special_arrays(sp):
     """The fields of :class:`zener.periodic.SpecialPoints` from zener_special_point records."""
-    return dict(kind=np.array(_binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
+    return dict(kind=np.array(binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
                 index=sp["index"].astype(np.int64), located=sp["located"] != 0,
                 s=sp["s"].copy(), Omega=sp["Omega"].copy(), X=sp["X"].copy(),
                 Z=sp["Z"].copy(), mu=sp["mu_re"] + 1j * sp["mu_im"])
@@ -53,7 +54,7 @@ def start_frequency(cont: dict, Omega_start, direction: str) -> float:
     lo, hi = cont["Omega_range"]
     if Omega_start is None:
         return lo if direction == "up" else hi
-    W0 = _binding.frequency("Omega_start", Omega_start)
+    W0 = binding.frequency("Omega_start", Omega_start)
     if not lo <= W0 <= hi:
         raise ValueError(f"Omega_start must lie in Omega_range {cont['Omega_range']!r}, "
                          f"got {W0!r}")
@@ -63,8 +64,8 @@ def start_frequency(cont: dict, Omega_start, direction: str) -> float:
 def branch_arrays(c_branch, points, special, rc) -> tuple[dict, dict]:
     """(fields of :class:`zener.periodic.Branch` but ``special``, fields of its
     ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``."""
-    pts = _binding.records(points, _binding.BRANCH_POINT, c_branch.n_points)
-    sp = _binding.records(special, _binding.SPECIAL_POINT, c_branch.n_special)
+    pts = binding.records(points, binding.BRANCH_POINT, c_branch.n_points)
+    sp = binding.records(special, binding.SPECIAL_POINT, c_branch.n_special)
     fields = dict(orbit_arrays(pts["orbit"]), s=pts["s"].copy(),
-                  dOmega_ds=pts["dOmega_ds"].copy(), status=str(_binding.status_names(rc)))
+                  dOmega_ds=pts["dOmega_ds"].copy(), status=str(binding.status_names(rc)))
     return fields, special_arrays(sp)

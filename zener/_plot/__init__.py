@@ -1,0 +1,1 @@
+"""Layer 4: the figures (drawing only; every number comes from the layers below)."""

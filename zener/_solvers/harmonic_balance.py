@@ -1,0 +1,326 @@
+"""Multi-harmonic balance of eq. 18: periodic orbits as truncated Fourier series.
+
+The relative displacement is sought as ``z/X0 = c_0 + sum_k a_k cos(k Omega tau) +
+b_k sin(k Omega tau)`` over the odd harmonics ``k = 1, 3, ... <= H`` (default)
+or, with ``full_basis``, the constant and every ``k = 1 ... H`` (``H`` is the
+highest harmonic).  The C core (``csrc/hb.c``) balances each harmonic of eq. 18,
+the cubic terms ``gamma (3 z^2 z' + alpha z^3) = gamma (d/dtau + alpha) z^3`` by
+alternating frequency-time with at least ``4 H + 1`` samples per period (so the
+projection of ``z^3`` on the harmonics is exact), solves by Newton with the
+analytic Jacobian, and continues the balance through its folds with the same
+pseudo-arclength driver as shooting (:func:`zener.periodic.continuation`).
+Stability comes from the Floquet multipliers of the balanced orbit: the
+variational equations of eq. 18 are integrated along the series itself (GSL
+rk8pd, over half a period in the odd basis, whose orbits have
+``z(tau + T/2) = -z(tau)``) and the monodromy's eigenvalues taken; the tests check
+them against Hill's method (the eigenvalues of the Fourier matrix of the same
+equations) and Liouville's identity.  At a fold of the balance a multiplier is
+then +1 up to the truncation (5e-7 at ``H = 9`` on Fig. 18 (a)).  At low ``H``
+these are the multipliers of a poor orbit: along a one-harmonic orbit they are far
+off and do not reach +1 at its folds (Fig. 18 (a): 0.957 and 0.004); the paper's
+single-harmonic stability is eq. 38 (:mod:`zener.stability`).  Use ``H >= 7`` (or
+``"auto"``) where stability matters.
+
+``H="auto"`` raises ``H`` through :data:`H_AUTO` until the highest retained
+harmonic and the change of the result from the previous ``H`` are both below
+``auto_tol``, and records the estimate it stopped at in ``settings["auto"]``.
+
+``H = 1`` is the single-harmonic balance of eqs. 19-29 (:mod:`zener.hbm`); as
+``H`` grows the orbit converges to the exact periodic one (:mod:`zener.periodic`).
+
+References
+----------
+Eqs. 18 (the ODE) and 19-29 (the single-harmonic balance, here the start and the
+``H = 1`` case) of the source paper.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+import warnings
+
+import numpy as np
+
+from .._base import checks, params
+from .._base.params import Params
+from . import binding, orbits
+from .binding import ffi, lib
+from .results import (BRANCHES, DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_POINTS, MAX_SPECIAL,
+                      MAX_TURN, STATUSES, Branch, PeriodicResult, SpecialPoints)
+
+__all__ = ["solve", "continuation", "HBResult", "H", "H_AUTO", "AUTO_TOL", "TOL", "MAX_ITER"]
+
+#: Default highest harmonic.
+H = 9
+#: The highest harmonics ``H="auto"`` tries, in order (odd: the odd basis gains a harmonic
+#: at each).
+H_AUTO = (1, 3, 5, 7, 9, 11, 13, 15, 19, 23, 27, 31, 39, 47, 55, 63)
+#: ``H="auto"`` stops once the highest harmonic's amplitude relative to the peak of
+#: ``z`` and the relative change of the result are below this.
+AUTO_TOL = 1e-8
+TOL = binding.HB_DEFAULTS.tol   # Newton, on the largest scaled balance residual
+MAX_ITER = binding.HB_DEFAULTS.max_iter
+
+
+@dataclasses.dataclass(frozen=True)
+class HBResult(PeriodicResult):
+    """Harmonic-balance orbits, one per frequency: :class:`zener.periodic.PeriodicResult`
+    (``residual`` is the largest scaled balance residual, ``steps`` those of the
+    stability integration) plus
+
+    Attributes
+    ----------
+    coefficients : ndarray, shape (n, dim)
+        Fourier coefficients of ``z/X0``: ``c_0`` first in the full basis, then
+        ``a_k, b_k`` for each harmonic ``k`` ascending.
+    """
+
+    coefficients: np.ndarray = None
+
+
+def _a1_index(full_basis: bool) -> int:
+    return 1 if full_basis else 0
+
+
+def _guesses(W, p, branch, guess, dim, full_basis):
+    """Newton starts (n, dim): the single-harmonic root of the branch, or the caller's."""
+    if guess is None:
+        Z, psi = orbits.harmonic_start(W, p, checks.choice("branch", branch, BRANCHES))
+        g = np.zeros((len(W), dim))
+        j = _a1_index(full_basis)
+        g[:, j] = Z / p.X0 * np.cos(psi)
+        g[:, j + 1] = -Z / p.X0 * np.sin(psi)
+        return g, branch
+    g = checks.real_array("guess", guess, "real numbers (Fourier coefficients)")
+    if g.shape == (dim,):
+        g = np.broadcast_to(g, (len(W), dim))
+    rows_ok = g.ndim == 2 and np.all(np.isfinite(g) | np.isnan(g).all(axis=-1, keepdims=True))
+    if g.shape != (len(W), dim) or not rows_ok:
+        raise ValueError(f"guess must be {dim} finite coefficients or an array of shape "
+                         f"({len(W)}, {dim}) of finite rows (or rows of NaN: no start), "
+                         f"got shape {g.shape}")
+    return np.ascontiguousarray(g, dtype=float), None
+
+
+def _auto_check(H_arg, guess, samples, tol, auto_tol):
+    """auto_tol checked when H is "auto" (which takes no guess or samples)."""
+    if not (isinstance(H_arg, str) and H_arg == "auto"):
+        return None
+    if guess is not None or samples is not None:
+        raise ValueError('H="auto" chooses the start and the samples itself: give no guess '
+                         'and no samples')
+    auto_tol = checks.positive("auto_tol", auto_tol)
+    if auto_tol < checks.positive("tol", tol):
+        raise ValueError(f"auto_tol = {auto_tol!r} is below Newton's tol = {tol!r}, which "
+                         f"bounds what the change of a harmonic can show")
+    return auto_tol
+
+
+def _auto(run, estimate, full_basis, auto_tol):
+    """Results of run(H) for H in H_AUTO (within the basis) until estimate(previous,
+    result) <= auto_tol; the last one, with settings["auto"] saying how it stopped."""
+    H_max = 31 if full_basis else 63
+    tried, previous, est = [], None, np.inf
+    for H_try in [h for h in H_AUTO if h <= H_max]:
+        result = run(H_try)
+        tried.append(H_try)
+        if previous is not None:
+            est = estimate(previous, result)
+            if est <= auto_tol:
+                break
+        previous = result
+    converged = bool(est <= auto_tol)
+    if not converged:
+        warnings.warn(f'H="auto" stopped at H = {tried[-1]} with the estimate {est:.3g} above '
+                      f'auto_tol = {auto_tol:g}', RuntimeWarning, stacklevel=3)
+    result.settings["auto"] = dict(tol=auto_tol, estimate=float(est), H_tried=tried,
+                                   converged=converged)
+    return result
+
+
+def _relative_change(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.abs(b - a) / np.maximum(np.abs(a), np.finfo(float).tiny)
+
+
+def _highest_harmonic(coefficients, Z):
+    """Amplitude of the highest retained harmonic relative to the peak of z."""
+    return np.hypot(coefficients[:, -2], coefficients[:, -1]) / Z
+
+
+def _solve_estimate(previous, result):
+    """Largest of the highest harmonic and the change of X, Z and the largest multiplier,
+    over the points the previous H solved (inf if one of them is lost)."""
+    was = previous.ok
+    if not was.any() or not np.all(result.ok[was]):
+        return np.inf
+    mu_p, mu = previous.multipliers[was, 0], result.multipliers[was, 0]
+    return float(max(np.max(_highest_harmonic(result.coefficients[was], result.Z[was])),
+                     np.max(_relative_change(previous.X[was], result.X[was])),
+                     np.max(_relative_change(previous.Z[was], result.Z[was])),
+                     np.max(np.abs(mu - mu_p) / np.maximum(1.0, np.abs(mu_p)))))
+
+
+def _branch_estimate(previous, result):
+    """Largest of the highest harmonic along the curve and the change of its folds
+    (Omega and X) and of its peak X (inf if a fold appears or vanishes)."""
+    if result.status != "ok" or len(result.folds.Omega) != len(previous.folds.Omega):
+        return np.inf
+    changes = [_relative_change(previous.folds.Omega, result.folds.Omega),
+               _relative_change(previous.folds.X, result.folds.X),
+               _relative_change(np.max(previous.X), np.max(result.X))]
+    tail = _highest_harmonic(result.coefficients, result.Z)
+    return float(max(np.max(tail), *(np.max(c, initial=0.0) for c in changes)))
+
+
+def solve(Omega, p: Params, H: int = H, branch: str = "lower", guess=None,
+          full_basis: bool = False, samples=None, tol: float = TOL,
+          max_iter: int = MAX_ITER, auto_tol: float = AUTO_TOL) -> HBResult:
+    """The periodic orbit of eq. 18 at each frequency by multi-harmonic balance.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratios (finite, > 0, at most 1e8), scalar or 1-D.
+    p : Params
+    H : int or "auto", optional
+        Highest harmonic (at most 64 unknowns: ``H <= 63`` odd, ``H <= 31`` full).
+        ``"auto"``: each ``H`` of :data:`H_AUTO` in turn, each started from the
+        previous one's solution, until the highest harmonic (relative to the peak
+        of ``z``) and the change of X, Z and the largest multiplier at every point
+        are at most ``auto_tol``; ``settings["H"]`` is the ``H`` it stopped at and
+        ``settings["auto"]`` holds the estimate, the ``H`` tried and whether it
+        converged (a RuntimeWarning if not).
+    branch : {"lower", "middle", "upper"}, optional
+        Single-harmonic branch (eqs. 21-24, :func:`zener.hbm.response`) whose
+        closed-form root is the Newton start; ``"middle"`` gives ``"no_branch"``
+        where only one root exists.
+    guess : array_like, optional
+        Start instead: the coefficients (see :class:`HBResult`), one set for all
+        frequencies or shape ``(n, dim)``; a row of NaN is no start (``"no_branch"``).
+    full_basis : bool, optional
+        The constant and all harmonics instead of the odd ones.
+    samples : int, optional
+        AFT samples per period, at least ``4 H + 1`` (the default).
+    tol, max_iter : optional
+        Newton stops once the largest scaled residual is ``<= tol``.
+    auto_tol : float, optional
+        The tolerance of ``H="auto"``.
+
+    Returns
+    -------
+    HBResult
+
+    Raises
+    ------
+    ValueError
+        For any bad argument, naming it and its value.
+
+    References
+    ----------
+    Eqs. 18 and 19-29 of the source paper.
+    """
+    auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
+    if auto_tol is not None:
+        W = binding.frequencies(Omega)
+        last = [None]
+
+        def run(H_try):
+            start = None
+            if last[0] is not None:  # the previous solution, the new harmonics zero
+                start = np.zeros((len(W), binding.hb_settings(H_try, full_basis, None, tol,
+                                                               max_iter)[2]))
+                start[:, :last[0].coefficients.shape[1]] = last[0].coefficients
+                start[~last[0].ok] = np.nan
+            r = solve(W, p, H_try, branch, start, full_basis, None, tol, max_iter)
+            last[0] = dataclasses.replace(r, branch=branch, settings={**r.settings,
+                                                                       "branch": branch})
+            return last[0]
+        return _auto(run, _solve_estimate, full_basis, auto_tol)
+    W = binding.frequencies(Omega)
+    p = params.check(p)
+    settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
+    g, branch_used = _guesses(W, p, branch, guess, dim, settings["full_basis"])
+    settings.update(branch=branch_used, guess_given=guess is not None)
+    rec = np.zeros(len(W), dtype=binding.ORBIT)
+    coefficients = np.full((len(W), dim), np.nan)
+    c_params = binding.c_params(p)
+    orbit = ffi.new("zener_orbit *")
+    v_out = ffi.new("double[]", dim)
+    start = time.perf_counter()
+    for i in range(len(W)):
+        if not np.all(np.isfinite(g[i])):
+            for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
+                rec[name][i] = np.nan
+            rec["Omega"][i] = W[i]
+            rec["status"][i] = STATUSES.index("no_branch")
+            continue
+        lib.zener_hb_solve(c_params, c_settings, float(W[i]),
+                           ffi.from_buffer("double[]", np.ascontiguousarray(g[i])), v_out, orbit)
+        rec[i] = binding.records(orbit, binding.ORBIT, 1)[0]
+        coefficients[i] = np.frombuffer(ffi.buffer(v_out), dtype=float, count=dim)
+    wall = time.perf_counter() - start
+    arrays = orbits.orbit_arrays(rec)
+    arrays["Omega"] = W
+    return HBResult(**arrays, steps=rec["steps"].astype(np.int64),
+                    status=binding.status_names(rec["status"], STATUSES[-1:]),
+                    branch=branch_used, params=p, settings=settings, wall_time=wall,
+                    coefficients=coefficients)
+
+
+def continuation(p: Params, Omega_range=(0.1, 100.0), H: int = H, Omega_start=None,
+                 branch: str = "lower", guess=None, direction: str = "up",
+                 ds: float = DS, ds_min: float = DS_MIN, ds_max: float = DS_MAX,
+                 max_turn: float = MAX_TURN, max_points: int = MAX_POINTS,
+                 max_special: int = MAX_SPECIAL,
+                 full_basis: bool = False, samples=None, tol: float = TOL,
+                 max_iter: int = MAX_ITER, progress: bool = False, cancel=None,
+                 auto_tol: float = AUTO_TOL) -> Branch:
+    """Trace the harmonic-balance response curve of eq. 18 through its folds.
+
+    The pseudo-arclength driver of :func:`zener.periodic.continuation` on the
+    balance residual in ``(coefficients, ln Omega)``.  Parameters as in
+    :func:`zener.periodic.continuation` and :func:`solve`; ``Branch.s`` is the
+    arclength in the coefficients of ``z/X0`` and ``ln Omega``, and
+    ``Branch.coefficients`` holds each point's.  ``H="auto"`` traces the curve at
+    each ``H`` of :data:`H_AUTO` until the highest harmonic along it and the change
+    of its folds (Omega and X) and of its peak X are at most ``auto_tol``
+    (``settings["auto"]`` as in :func:`solve`).
+
+    Returns
+    -------
+    zener.periodic.Branch
+
+    References
+    ----------
+    Eqs. 18 and 19-29 of the source paper.
+    """
+    auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
+    if auto_tol is not None:
+        return _auto(lambda H_try: continuation(
+            p, Omega_range, H_try, Omega_start, branch, None, direction, ds, ds_min, ds_max,
+            max_turn, max_points, max_special, full_basis, None, tol, max_iter, progress,
+            cancel), _branch_estimate, full_basis, auto_tol)
+    p = params.check(p)
+    cont, c_cont = binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
+                                                  max_turn)
+    W0 = orbits.start_frequency(cont, Omega_start, direction)
+    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
+    g, branch_used = _guesses(np.array([W0]), p, branch, guess, dim, settings["full_basis"])
+    if not np.all(np.isfinite(g)):
+        raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
+    settings.update(cont, Omega_start=W0, branch=branch_used)
+    coefficients = np.full((max_points, dim), np.nan)
+    c_branch, points, special = binding.new_branch(max_points, max_special, coefficients)
+    c_params = binding.c_params(p)
+    c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(g[0]))
+    start = time.perf_counter()
+    rc = binding.run(lambda ctl: lib.zener_hb_continue(c_params, c_settings, c_cont, W0,
+                                                        c_guess, c_branch, ctl),
+                      max_points, progress, cancel, "hb continuation")
+    wall = time.perf_counter() - start
+    fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
+    return Branch(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
+                  wall_time=wall, coefficients=coefficients[:len(fields["Omega"])].copy())

@@ -1,0 +1,236 @@
+"""The result types of the periodic solvers and the continuation defaults they share.
+
+Shooting (:mod:`zener.periodic`), multi-harmonic balance (:mod:`zener.hb`) and the fold
+curves of :mod:`zener.design` return the same shapes: :class:`PeriodicResult` (one orbit
+per frequency), :class:`Branch` (a curve traced by continuation) with its
+:class:`SpecialPoints`; the continuation driver's step defaults are the C core's.
+
+References
+----------
+Eqs. 18 and 30-38 of the source paper (the orbits and their stability).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._base.params import Params
+from .._output.files import write_table
+from .._output.tables import Tables
+from . import binding
+
+__all__ = ["PeriodicResult", "Branch", "SpecialPoints", "BRANCHES", "STATUSES", "SPECIAL_KINDS",
+           "N_HARMONICS", "DS", "DS_MIN", "DS_MAX", "MAX_TURN", "MAX_POINTS", "MAX_SPECIAL",
+           "MAX_CAPACITY"]
+
+#: Branches of the harmonic-balance solution a guess can be taken from (``Z`` ascending).
+BRANCHES = ("lower", "middle", "upper")
+#: Status of a point: the C core's, and ``"no_branch"`` where the branch asked for does not exist.
+STATUSES = binding.STATUSES + ("no_branch",)
+SPECIAL_KINDS = binding.SPECIAL_KINDS
+N_HARMONICS = binding.ORBIT["X_h"].shape[0]
+
+DS = binding.CONTINUATION_DEFAULTS.ds
+DS_MIN = binding.CONTINUATION_DEFAULTS.ds_min
+DS_MAX = binding.CONTINUATION_DEFAULTS.ds_max
+MAX_TURN = binding.CONTINUATION_DEFAULTS.max_turn
+MAX_POINTS = 20_000
+MAX_SPECIAL = 64
+#: Largest ``max_points`` / ``max_special`` of :func:`continuation`: the branch buffers are
+#: allocated (and zeroed) up front, ~230 MB at this bound.
+MAX_CAPACITY = 1_000_000
+
+
+@dataclass(frozen=True)
+class _Orbits(Tables):
+    """Per-orbit arrays shared by :class:`PeriodicResult` and :class:`Branch` (see there),
+    and their tables (``to_pandas``, ``to_xarray``)."""
+
+    Omega: np.ndarray
+    X: np.ndarray
+    Z: np.ndarray
+    X_h: np.ndarray
+    Z_h: np.ndarray
+    multipliers: np.ndarray
+    stable: np.ndarray
+    y0: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+
+    def _arrays(self) -> dict:
+        """The per-orbit fields with a second dimension (and the coefficients, if any)."""
+        out = {name: getattr(self, name) for name in ("X_h", "Z_h", "multipliers", "y0")}
+        if getattr(self, "coefficients", None) is not None:
+            out["coefficients"] = self.coefficients
+        return out
+
+
+@dataclass(frozen=True)
+class PeriodicResult(_Orbits, binding.StatusMask):
+    """Periodic orbits of eq. 18, one per frequency.
+
+    Attributes
+    ----------
+    Omega : ndarray
+        Frequency ratios.
+    X, Z : ndarray
+        Peak ``|x|/X0`` and ``|z|/X0`` over one period of the orbit, on the
+        continuous (interpolated) solution; NaN where not converged.
+    X_h, Z_h : ndarray, shape (n, N_HARMONICS)
+        Amplitudes of the harmonics ``k = 1 ... N_HARMONICS`` of ``x/X0`` and
+        ``z/X0``; column 0 is what the single-harmonic balance approximates
+        (eqs. 23, 27).
+    multipliers : ndarray of complex, shape (n, 3)
+        Floquet multipliers (eigenvalues of the monodromy), ``|mu|`` descending.
+    stable : ndarray of bool
+        Every ``|mu| < 1``.
+    y0 : ndarray, shape (n, 3)
+        ``(z, z', z'')`` at ``tau = 0`` in length units: the orbit's start, a
+        valid ``y0`` for :func:`zener.sweep` and for this function.
+    iterations, residual, steps : ndarray
+        Newton iterations, final ``max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|)``
+        (``s_i`` as in :func:`solve`), accepted integrator steps.
+    status : ndarray of str
+        ``"ok"`` (Newton converged), ``"not_converged"``, ``"escaped"``,
+        ``"max_steps"``, ``"failed"``, ``"no_branch"`` (the HBM branch asked for
+        does not exist there), ... (:data:`STATUSES`).
+    branch : str or None
+        The HBM branch the guesses came from (None when ``y0`` was given).
+    params : Params
+    settings : dict
+    wall_time : float
+        Seconds the C call took.
+    """
+
+    steps: np.ndarray
+    status: np.ndarray
+    branch: str | None
+    params: Params
+    settings: dict = field(repr=False)
+    wall_time: float = 0.0
+
+    def _frame(self):
+        columns = {name: getattr(self, name)
+                   for name in ("X", "Z", "stable", "iterations", "residual", "steps", "status")}
+        return "Omega", self.Omega, columns, self._arrays(), {"branch": str(self.branch)}
+
+
+@dataclass(frozen=True)
+class SpecialPoints:
+    """Folds, period doublings and Neimark-Sacker points met along a branch (and turns
+    and cusps along a fold curve).
+
+    Attributes
+    ----------
+    kind : ndarray of str
+        ``"fold"`` (``dOmega/ds = 0``, a multiplier at +1), ``"period_doubling"``
+        (a real multiplier crossing -1), ``"neimark_sacker"`` (a complex pair
+        crossing ``|mu| = 1``); on a fold curve (:func:`zener.design.fold_curve`)
+        also ``"turn"`` (its second parameter turns) and ``"cusp"`` (a turn where
+        Omega stops too).
+    index : ndarray of int
+        Lies between branch points ``index`` and ``index + 1``.
+    located : ndarray of bool
+        Refined until the tangent's Omega component vanishes (folds); otherwise
+        linearly interpolated between the two branch points.
+    s, Omega, X, Z : ndarray
+        Arclength, frequency and peak amplitudes (units of X0) there.
+    mu : ndarray of complex
+        The critical multiplier.
+    """
+
+    kind: np.ndarray
+    index: np.ndarray
+    located: np.ndarray
+    s: np.ndarray
+    Omega: np.ndarray
+    X: np.ndarray
+    Z: np.ndarray
+    mu: np.ndarray
+
+    def select(self, kind: str) -> "SpecialPoints":
+        """The points of one kind."""
+        m = self.kind == kind
+        return SpecialPoints(*(getattr(self, f)[m] for f in self.__dataclass_fields__))
+
+
+@dataclass(frozen=True)
+class Branch(_Orbits):
+    """A response curve traced by continuation, points in order along it.
+
+    Attributes
+    ----------
+    Omega, X, Z, X_h, Z_h, multipliers, stable, y0, iterations, residual
+        As in :class:`PeriodicResult`, per branch point.
+    s : ndarray
+        Pseudo-arclength from the start, in ``(y_0, y_1/Omega, y_2/Omega^2)/X0``
+        (the integrator's state at ``tau = 0``, all of the orbit's size) and
+        ``ln Omega``.
+    dOmega_ds : ndarray
+        Omega component of the unit tangent; its sign changes at each fold.
+    special : SpecialPoints
+    status : str
+        ``"ok"``: traced to the end of the range; ``"not_converged"``: the
+        step fell below ``ds_min``; ``"full"``: ``max_points`` reached; else
+        why the first orbit was not found (as in :class:`PeriodicResult`).
+    params : Params
+    settings : dict
+    wall_time : float
+    coefficients : ndarray or None
+        Harmonic balance (:func:`zener.hb.continuation`) only: each point's
+        Fourier coefficients, as in :class:`zener.hb.HBResult`.
+    """
+
+    s: np.ndarray
+    dOmega_ds: np.ndarray
+    special: SpecialPoints
+    status: str
+    params: Params
+    settings: dict = field(repr=False)
+    wall_time: float = 0.0
+    coefficients: np.ndarray = field(default=None, repr=False)
+
+    def to_csv(self, path) -> None:
+        """Write one row per branch point, the special points and settings as ``#`` comments.
+
+        Columns: Omega, X, Z, X_h1 (first harmonic of x/X0), stable (1/0), mu_abs,
+        mu_re, mu_im (the largest multiplier), s, dOmega_ds, iterations, residual.
+        Written atomically, as :meth:`zener.SweepResult.to_csv`.
+        """
+        write_table(path, *self._table())
+
+    def _table(self) -> tuple[list, dict]:
+        """The CSV's comment lines and columns."""
+        p = self.params
+        mu = self.multipliers[:, 0]
+        comments = [f"zener {self._kind}: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
+                    f"status={self.status}",
+                    " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+                    "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet "
+                    "multiplier"]
+        comments += self._special_lines()
+        columns = {"Omega": self.Omega, "X": self.X, "Z": self.Z, "X_h1": self.X_h[:, 0],
+                   "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
+                   "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
+                   "iterations": self.iterations, "residual": self.residual}
+        return comments, columns
+
+    _kind = "branch"  # the CSV's first word after "zener"
+
+    def _special_lines(self) -> list:
+        """One line per special point, as the CSV's comments and the tables' attribute."""
+        sp = self.special
+        return [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} mu={complex(m)!r}"
+                for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z, sp.mu)]
+
+    def _frame(self):
+        columns = {name: getattr(self, name) for name in ("Omega", "X", "Z", "stable", "s",
+                                                          "dOmega_ds", "iterations", "residual")}
+        return ("point", np.arange(len(self.Omega)), columns, self._arrays(),
+                {"status": self.status, "special": "\n".join(self._special_lines())})
+
+    @property
+    def folds(self) -> SpecialPoints:
+        """The fold points (jump frequencies), in order along the branch."""
+        return self.special.select("fold")

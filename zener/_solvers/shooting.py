@@ -1,0 +1,249 @@
+"""Periodic steady states of eq. 18 directly: shooting, Floquet stability, continuation.
+
+For the forcing period ``T = 2 pi / Omega`` the steady state is a fixed point
+of the period map, ``phi_T(y0) = y0`` with ``y0 = (z, z', z'')`` at ``tau = 0``.
+The C core (``csrc/flow.c``, ``csrc/shoot.c``) finds it by Newton iteration,
+the monodromy matrix ``dphi_T/dy0`` coming from the variational equations of
+eq. 18 integrated alongside it (GSL, rk8pd by default).  The eigenvalues of
+the monodromy are the Floquet multipliers: the orbit is stable when all lie
+inside the unit circle; their product is ``exp(-alpha T)``.  Unlike a time
+integration from rest, shooting finds the unstable (middle) branch as well,
+and pseudo-arclength continuation in ``(y0, ln Omega)`` (``csrc/continue.c``)
+traces a whole response curve through its folds, where a multiplier crosses
++1 and the jumps happen.
+
+:func:`solve` starts each frequency from the single-harmonic balance solution
+(eqs. 21-22, :func:`zener.hbm.response`) of the branch asked for, or from a
+state the caller gives; :func:`continuation` traces the curve.
+
+References
+----------
+Eqs. 18, 21-23 and 30-38 (stability, here exact rather than single-harmonic)
+of the source paper.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .._base import checks, params
+from .._base.params import Params
+from . import binding, orbits
+from .binding import ffi, lib
+from .results import (BRANCHES, DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_POINTS, MAX_SPECIAL,
+                      MAX_TURN, N_HARMONICS, SPECIAL_KINDS, STATUSES, Branch, PeriodicResult,
+                      SpecialPoints)
+
+__all__ = ["solve", "continuation", "PeriodicResult", "Branch", "SpecialPoints", "BRANCHES",
+           "STATUSES", "SPECIAL_KINDS", "N_HARMONICS", "RTOL", "ATOL", "TOL", "MAX_ITER",
+           "STEPS_PER_PERIOD", "ESCAPE_FACTOR", "DS", "DS_MIN", "DS_MAX", "MAX_TURN",
+           "MAX_POINTS", "MAX_SPECIAL", "MAX_CAPACITY"]
+
+RTOL = binding.PERIODIC_DEFAULTS.rtol
+ATOL = binding.PERIODIC_DEFAULTS.atol   # in units of X0
+TOL = binding.PERIODIC_DEFAULTS.tol   # Newton, on max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|)
+MAX_ITER = binding.PERIODIC_DEFAULTS.max_iter
+STEPS_PER_PERIOD = binding.PERIODIC_DEFAULTS.steps_per_period
+ESCAPE_FACTOR = binding.PERIODIC_DEFAULTS.escape_factor
+
+
+def _harmonic_guess(W, p, branch):
+    """``(z, z', z'')`` at ``tau = 0`` (length units) of the HBM solution, NaN where absent."""
+    Z, psi = orbits.harmonic_start(W, p, branch)
+    return np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
+
+
+def _guesses(W, p, branch, y0):
+    if y0 is None:
+        return _harmonic_guess(W, p, checks.choice("branch", branch, BRANCHES)), branch
+    g = checks.real_array("y0", y0, "real numbers (z, z', z'')")
+    if g.shape == (3,):
+        g = np.broadcast_to(g, (len(W), 3))
+    if g.shape != (len(W), 3) or not np.all(np.isfinite(g)):
+        raise ValueError(f"y0 must be three finite numbers (z, z', z'') or an array of shape "
+                         f"({len(W)}, 3), got shape {g.shape}")
+    return g, None
+
+
+def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd",
+          rtol: float = RTOL, atol: float = ATOL, tol: float = TOL, max_iter: int = MAX_ITER,
+          steps_per_period: int = STEPS_PER_PERIOD, escape_factor: float = ESCAPE_FACTOR,
+          coordinates: str = "absolute", progress: bool = False, cancel=None) -> PeriodicResult:
+    """The T-periodic orbit of eq. 18 at each frequency, by shooting.
+
+    Parameters
+    ----------
+    Omega : array_like
+        Frequency ratios (finite, > 0, at most ``zener_omega_max()`` = 1e8, the
+        C core's bound), scalar or 1-D.
+    p : Params
+    branch : {"lower", "middle", "upper"}, optional
+        Harmonic-balance branch (eqs. 21-24, ``Z`` ascending) whose solution is
+        the Newton start.  Where only one branch exists ``"lower"`` and
+        ``"upper"`` both take it and ``"middle"`` gives status ``"no_branch"``.
+        It names the start, not the orbit found: in the jump region, where the
+        single-harmonic balance is off by several per cent and its three-root
+        range differs from the exact one, Newton may not converge or may land
+        on another branch (compare ``X``); :func:`continuation` traces every
+        branch there reliably.
+    y0 : array_like, optional
+        Start instead of the HBM guess: ``(z, z', z'')`` at ``tau = 0`` in
+        length units, one for all frequencies or shape ``(n, 3)``.
+    method : {"rkf45", "rkck", "rk8pd", "rk4", "rk2"}, optional
+        GSL stepper for eq. 18 and its variational equations (explicit Runge-Kutta:
+        the variational equations have no Jacobian).
+    rtol, atol : float, optional
+        Step control over state and monodromy; ``atol`` is in units of X0
+        times the size ``s_i`` of each component.
+    tol : float, optional
+        Newton stops once ``max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) <= tol``
+        (absolute for small orbits, relative for large ones), with the
+        component sizes ``s_i = max(1, Omega)^(i - 2)`` for the absolute state
+        ``(x, x', x'')/X0`` (``max(1, Omega)^i`` for ``(z, z', z'')/X0``): all
+        O(1) below resonance, ``x ~ Omega^-2`` above it.
+    max_iter : int, optional
+        Newton iterations (a C ``int``).
+    steps_per_period : int, optional
+        The step is at most ``T / steps_per_period`` (dense-output accuracy of
+        the peaks and harmonics).
+    escape_factor : float, optional
+        As in :func:`zener.sweep`: a trial orbit past the softening barrier is
+        escaped (Newton then halves its step).
+    coordinates : {"absolute", "relative"}, optional
+        State carried by the integrator, as in :func:`zener.sweep`.
+    progress : bool, optional
+        Show a tqdm progress bar.
+    cancel : threading.Event, optional
+        Setting it stops; unfinished points get status ``"cancelled"``.
+
+    Returns
+    -------
+    PeriodicResult
+
+    Raises
+    ------
+    ValueError
+        For any bad argument, naming it and its value.
+
+    References
+    ----------
+    Eqs. 18 (the ODE), 21-24 (the HBM start) and 30-38 (stability, here from
+    the exact monodromy) of the source paper.
+    """
+    W = binding.frequencies(Omega)
+    p = params.check(p)
+    settings, c_settings = binding.periodic_settings(method, rtol, atol, tol, max_iter,
+                                                      steps_per_period, escape_factor, coordinates)
+    guess, branch_used = _guesses(W, p, branch, y0)
+    settings.update(branch=branch_used, y0_given=y0 is not None)
+    run = np.all(np.isfinite(guess), axis=1)
+    idx = np.flatnonzero(run)
+    c_W = np.ascontiguousarray(W[idx])
+    c_y0 = np.ascontiguousarray(guess[idx])
+    c_orbits = ffi.new("zener_orbit[]", max(len(idx), 1))
+    c_params = binding.c_params(p)
+    start = time.perf_counter()
+    if len(idx):
+        binding.run(lambda ctl: lib.zener_shoot_many(c_params, c_settings, len(idx),
+                                                      ffi.from_buffer("double[]", c_W),
+                                                      ffi.from_buffer("double[]", c_y0), c_orbits,
+                                                      ctl),
+                     len(idx), progress, cancel, "shoot")
+    wall = time.perf_counter() - start
+
+    rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a guess: "no_branch", NaN
+    for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
+        rec[name] = np.nan
+    rec["status"] = STATUSES.index("no_branch")
+    rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
+    arrays = orbits.orbit_arrays(rec)
+    arrays["Omega"] = W
+    return PeriodicResult(**arrays, steps=rec["steps"].astype(np.int64),
+                          status=binding.status_names(rec["status"], STATUSES[-1:]),
+                          branch=branch_used, params=p, settings=settings, wall_time=wall)
+
+
+def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: str = "lower",
+                 y0=None, direction: str = "up", ds: float = DS, ds_min: float = DS_MIN,
+                 ds_max: float = DS_MAX, max_turn: float = MAX_TURN,
+                 max_points: int = MAX_POINTS, max_special: int = MAX_SPECIAL,
+                 method: str = "rk8pd", rtol: float = RTOL, atol: float = ATOL,
+                 tol: float = TOL, max_iter: int = MAX_ITER,
+                 steps_per_period: int = STEPS_PER_PERIOD, escape_factor: float = ESCAPE_FACTOR,
+                 coordinates: str = "absolute", progress: bool = False, cancel=None) -> Branch:
+    """Trace the periodic response curve of eq. 18 through its folds.
+
+    Pseudo-arclength continuation in ``(y0, ln Omega)``, ``y0 = (x, x', x'')``
+    at ``tau = 0`` scaled to ``(x, x'/Omega, x''/Omega^2)/X0``: an Euler predictor
+    along the unit tangent, a Newton corrector on the period map with the
+    arclength condition, ``dphi_T/dOmega`` from the variational equations.
+    Folds (``dOmega/ds = 0``, a multiplier at +1) are located by refining the
+    sign change of the tangent's Omega component; period doubling (a real
+    multiplier through -1) and Neimark-Sacker (a complex pair through
+    ``|mu| = 1``) are flagged between branch points.
+
+    Parameters
+    ----------
+    p : Params
+    Omega_range : (float, float), optional
+        The curve is traced until Omega leaves this range; the last point lies
+        on the bound.
+    Omega_start : float, optional
+        Frequency of the first point; default the end of the range the trace
+        starts from (``Omega_range[0]`` for ``direction="up"``).
+    branch, y0 :
+        The first orbit's Newton start, as in :func:`solve`.
+    direction : {"up", "down"}, optional
+        Initial direction in Omega.
+    ds, ds_min, ds_max : float, optional
+        First, smallest and largest step in arclength (see ``Branch.s``).
+    max_turn : float, optional
+        A step is retried shorter when the tangent turns by more (radians).
+    max_points, max_special : int, optional
+        Capacity of the output, each at most :data:`MAX_CAPACITY`.
+    method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
+        As in :func:`solve`.
+    progress : bool, optional
+        Show a tqdm bar counting branch points (the total is not known).
+    cancel : threading.Event, optional
+
+    Returns
+    -------
+    Branch
+
+    Raises
+    ------
+    ValueError
+        For any bad argument, naming it and its value.
+
+    References
+    ----------
+    Eqs. 18 and 21-24 (HBM start) of the source paper; the folds are where
+    eq. 38 predicts the jumps.
+    """
+    p = params.check(p)
+    cont, c_cont = binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
+                                                  max_turn)
+    W0 = orbits.start_frequency(cont, Omega_start, direction)
+    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    settings, c_settings = binding.periodic_settings(method, rtol, atol, tol, max_iter,
+                                                      steps_per_period, escape_factor, coordinates)
+    guess, branch_used = _guesses(np.array([W0]), p, branch, y0)
+    if not np.all(np.isfinite(guess)):
+        raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
+    settings.update(cont, Omega_start=W0, branch=branch_used)
+
+    c_branch, points, special = binding.new_branch(max_points, max_special)
+    c_params = binding.c_params(p)
+    c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(guess[0]))
+    start_time = time.perf_counter()
+    rc = binding.run(lambda ctl: lib.zener_continue(c_params, c_settings, c_cont, W0, c_y0,
+                                                     c_branch, ctl),
+                      max_points, progress, cancel, "continuation")
+    wall = time.perf_counter() - start_time
+
+    fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
+    return Branch(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
+                  wall_time=wall)
