@@ -80,8 +80,8 @@ def parse_omega(text: str, log: bool, option: str = "--omega") -> np.ndarray:
     """``START:STOP:NUM`` (linear, or geometric with ``log``), or ``A,B,C``, or one value."""
     try:
         if ":" in text:
-            start, stop, num = text.split(":")
-            num = int(num)
+            start, stop, count = text.split(":")
+            num = int(count)
             if num < 1:
                 raise ValueError
             space = np.geomspace if log else np.linspace
@@ -316,11 +316,11 @@ def run_design(args) -> int:
     from ._studies import design
     values = {name: parse_omega(getattr(args, name), args.log, f"--{name}")
               for name in ("X0", "gamma")}
-    over = [name for name, v in values.items() if len(v) > 1]
-    if len(over) != 1:
+    scanned = [name for name, v in values.items() if len(v) > 1]
+    if len(scanned) != 1:
         raise ValueError(f"exactly one of --X0 and --gamma must hold several values, got "
                          f"--X0 {args.X0!r} --gamma {args.gamma!r}")
-    over = over[0]
+    over = scanned[0]
     fixed = {name: float(v[0]) for name, v in values.items() if name != over}
     p = Params(N=args.N, xi0=0.1, **fixed, **{over: float(values[over][0])})
     out = files.check_file("--out", args.out)
@@ -404,7 +404,7 @@ def fig18_csv_paths(prefix: str) -> list:
     return [f"{prefix}_gamma{p.gamma:g}.csv" for p in FIG18_PARAMS]
 
 
-def _draw(args, number: int, out: str, progress: bool, exact: bool = False,
+def _draw(args, number: int | str, out: str, progress: bool, exact: bool = False,
           csv_paths=None) -> None:
     """Draw one figure to ``out`` (written atomically); Fig. 18 reports agreement and,
     with ``csv_paths`` (checked ones, one per panel), writes its sweeps."""

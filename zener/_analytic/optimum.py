@@ -372,7 +372,7 @@ def cusps(p, parameter: str = "xi0") -> Cusps:
     found = []  # (q, Omega, r)
     if parameter == "xi0":
         if g == 0.0:
-            return Cusps(parameter, *(np.empty(0) for _ in range(3)), np.empty(0, dtype=bool))
+            return Cusps(parameter, np.empty(0), np.empty(0), np.empty(0), np.empty(0, dtype=bool))
         W = np.logspace(-CUSP_DECADES, CUSP_DECADES, 2 * CUSP_DECADES * CUSP_GRID_PER_DECADE + 1)
         for k in range(2):
             def excess(w, k=k):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 import time
+from typing import Any
 
 import numpy as np
 
@@ -32,12 +33,12 @@ DIRECTIONS = ("up", "down")   # continuation and sequential sweeps: ascending, d
 
 def names(name_of) -> tuple:
     """The names a C naming function gives codes 0, 1, ... until NULL or ``"unknown"``."""
-    names = []
+    found: list[str] = []
     while True:
-        c = name_of(len(names))
+        c = name_of(len(found))
         if c == ffi.NULL or ffi.string(c) == b"unknown":
-            return tuple(names)
-        names.append(ffi.string(c).decode())
+            return tuple(found)
+        found.append(ffi.string(c).decode())
 
 
 #: GSL steppers (enum zener_method, in order).
@@ -136,7 +137,7 @@ def dtype(ctype: str) -> np.dtype:
     """NumPy structured dtype with the layout of a C struct of the core (nested structs, arrays)."""
     names, formats, offsets = [], [], []
     for name, f in ffi.typeof(ctype).fields:
-        t, shape = f.type, ()
+        t, shape = f.type, tuple[int, ...]()
         if t.kind == "array":
             shape, t = (t.length,), t.item
         fmt = dtype(t.cname) if t.kind == "struct" else _SCALARS[t.cname]
@@ -171,6 +172,8 @@ def status_names(codes, extra: tuple = ()) -> np.ndarray:
 
 class StatusMask:
     """Mixin of the result classes: ``ok`` from their ``status`` array."""
+
+    status: np.ndarray
 
     @property
     def ok(self) -> np.ndarray:
@@ -366,7 +369,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     """
     cancel = checks.event("cancel", cancel)
     ctl = ffi.new("zener_progress *")
-    state = {"finished": False}
+    state: dict[str, Any] = {"finished": False}
     done = threading.Lock()   # held while the worker runs; released by it at the very end
     done.acquire()
 

@@ -41,7 +41,7 @@ MAX_SAMPLES = 10_000_000
 #: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
 DIRECTIONS = (None,) + binding.DIRECTIONS
 
-_POINT_FIELDS = binding.POINT.names   # per-point results, in the C struct's (and the CSV's) order
+_POINT_FIELDS: tuple[str, ...] = binding.POINT.names or ()   # per-point results, in the C struct's (and the CSV's) order
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ class SweepResult(binding.StatusMask, Tables):
     params: Params
     settings: dict = field(repr=False)
     wall_time: float = 0.0
-    method: np.ndarray = field(default=None, repr=False)
+    method: np.ndarray | None = field(default=None, repr=False)
 
     def counts(self) -> dict:
         """Number of points per status, in the order of ``STATUSES``."""

@@ -75,7 +75,7 @@ class HBResult(PeriodicResult):
         ``a_k, b_k`` for each harmonic ``k`` ascending.
     """
 
-    coefficients: np.ndarray = None
+    coefficients: np.ndarray | None = None
 
 
 def _a1_index(full_basis: bool) -> int:

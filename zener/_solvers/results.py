@@ -61,8 +61,9 @@ class _Orbits(Tables):
     def _arrays(self) -> dict:
         """The per-orbit fields with a second dimension (and the coefficients, if any)."""
         out = {name: getattr(self, name) for name in ("X_h", "Z_h", "multipliers", "y0")}
-        if getattr(self, "coefficients", None) is not None:
-            out["coefficients"] = self.coefficients
+        coefficients = getattr(self, "coefficients", None)  # harmonic balance's only
+        if coefficients is not None:
+            out["coefficients"] = coefficients
         return out
 
 
@@ -189,7 +190,7 @@ class Branch(_Orbits):
     params: Params
     settings: dict = field(repr=False)
     wall_time: float = 0.0
-    coefficients: np.ndarray = field(default=None, repr=False)
+    coefficients: np.ndarray | None = field(default=None, repr=False)
 
     def to_csv(self, path) -> None:
         """Write one row per branch point, the special points and settings as ``#`` comments.

@@ -91,9 +91,9 @@ class Fig18Data:
     rel_diff: np.ndarray
     single: np.ndarray
     settled: np.ndarray
-    exact: object = None
-    up: object = None
-    down: object = None
+    exact: shooting.Branch | None = None
+    up: engine.SweepResult | None = None
+    down: engine.SweepResult | None = None
 
 
 def nearest_branch(branches, X):
@@ -153,7 +153,7 @@ def fig18_data(p: Params, Omega=None, progress: bool = False, exact: bool = Fals
     at = single_harmonic.response(r.Omega, p)
     chosen = nearest_branch(np.where(at.stable, at.X_over_X0, np.nan), r.X)
     Omega_range = (float(W.min()), float(W.max()))
-    extra = {}
+    extra: dict = {}
     if exact:
         extra["exact"] = shooting.continuation(p, Omega_range)
         with ThreadPoolExecutor(max_workers=2) as pool:
@@ -177,6 +177,8 @@ def exact_hbm_gap(data: Fig18Data) -> np.ndarray:
         One value per point of ``data.exact.Omega``.
     """
     b = data.exact
+    if b is None:
+        raise ValueError("data has no exact solution: make it with fig18_data(..., exact=True)")
     X_hb = single_harmonic.response(b.Omega, data.params).X_over_X0
     return np.abs(nearest_branch(X_hb, b.X) / b.X - 1.0)
 
@@ -191,6 +193,8 @@ def hysteresis_range(data: Fig18Data) -> np.ndarray:
         the grid spacing.
     """
     up, down = data.up, data.down
+    if up is None or down is None:
+        raise ValueError("data has no up and down sweeps: make it with fig18_data(..., exact=True)")
     with np.errstate(invalid="ignore"):
         apart = np.abs(up.X / down.X - 1.0) > HYSTERESIS
     apart |= up.ok != down.ok

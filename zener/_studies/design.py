@@ -95,8 +95,8 @@ class FoldCurve(Branch):
     """
 
     parameter: str = "xi0"
-    q: np.ndarray = None
-    special_q: np.ndarray = None
+    q: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
+    special_q: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
 
     _kind = "fold curve"
 
@@ -566,7 +566,7 @@ def optimum_map(p: Params, over: str = "gamma", values=None, H: int = harmonic_b
     begin = time.perf_counter()
     columns = {}
     for obj in OBJECTIVES:
-        found = []
+        found: list[Optimum | None] = []
         for v in values:
             try:
                 found.append(optimum_damping(_with(p, over, v), obj, H))

@@ -424,7 +424,7 @@ def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, blo
     chunks = (block,) + (1,) * (len(AXES) - 1)
     for name in fields + (DIGEST,):
         dtype, fill = _field_dtype(name)
-        attrs = dict(_VAR_ATTRS.get(name, {}))
+        attrs: dict[str, object] = dict(_VAR_ATTRS.get(name, {}))
         if name == "status":
             attrs.update(flag_values=list(range(len(STATUS_NAMES))),
                          flag_meanings=" ".join(STATUS_NAMES), missing_value=STATUS_MISSING)
@@ -533,7 +533,8 @@ def _read_store(arrays: dict, tasks: list, shape: tuple) -> tuple:
     not match, or that does not decode), it is read again task by task, and
     the chunks that fail are listed by task, their points left at the fill value.
     """
-    values, unreadable = {}, {}
+    values: dict[str, np.ndarray] = {}
+    unreadable: dict[int, list] = {}
     for name, array in arrays.items():
         try:
             values[name] = array[...]
