@@ -1,6 +1,6 @@
 """zener: C-accelerated ODE sweeps and harmonic-balance analysis of the nonlinear Zener isolator."""
 from . import compare, design, hb, hbm, linear, optimum, periodic, stability
-from .engine import SweepResult, TimeSeries, simulate, sweep
+from .engine import STATUS_MESSAGES, SweepResult, TimeSeries, simulate, sweep
 from .grid import grid
 from .params import Params
 
@@ -11,4 +11,5 @@ except Exception:  # not installed (a bare source tree on sys.path)
     __version__ = "unknown"
 
 __all__ = ["__version__", "Params", "sweep", "simulate", "grid", "SweepResult", "TimeSeries",
+           "STATUS_MESSAGES",
            "linear", "hbm", "stability", "optimum", "periodic", "hb", "compare", "design"]

@@ -261,6 +261,8 @@ def run_hb(args) -> int:
         print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}")
     if not len(b.folds.Omega):
         print("no folds: the response does not jump")
+    if b.status != "ok":
+        print(f"{b.status}: {engine.STATUS_MESSAGES[b.status]}")
     print(f"wrote {args.out}")
     return 0 if b.status == "ok" else 1
 
@@ -659,6 +661,9 @@ def run_grid(args) -> int:
                if a["tasks_damaged"] else "")
     print(f"{a['tasks']} tasks: {a['tasks_run']} run{damaged}, {a['tasks_reused']} already "
           f"stored; {status.size} points: {counts}; {a['wall_time']:.2f} s")
+    for s in STATUS_NAMES:
+        if s != "ok" and s in engine.STATUS_MESSAGES and np.any(status == s):
+            print(f"  {s}: {engine.STATUS_MESSAGES[s]}")
     print(f"wrote {args.out}")
     return 0
 

@@ -19,7 +19,7 @@ from .._base import checks
 from .._core import ffi, lib
 
 __all__ = ["ffi", "lib", "names", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
-           "SPECIAL_KINDS", "DIRECTIONS",
+           "SPECIAL_KINDS", "DIRECTIONS", "NO_BRANCH", "STATUS_MESSAGES",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
            "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
            "dtype", "records", "status_names", "StatusMask", "c_params", "c_int", "c_long",
@@ -57,6 +57,14 @@ def methods_used(c_params, c_settings, Omega) -> np.ndarray:
 COORDINATES = names(lib.zener_coordinates_name)
 #: Status of every result and return code of every C function (enum zener_status, in order).
 STATUSES = names(lib.zener_status_name)
+#: A periodic solver's point with no guess: the single-harmonic branch asked for does not
+#: exist there (the one status the Python side adds to the C core's).
+NO_BRANCH = "no_branch"
+#: What each status means and what to try: the C core's sentences (zener_status_message) and
+#: the one for NO_BRANCH; summary(), the command line and the docs show them.
+STATUS_MESSAGES = {**dict(zip(STATUSES, names(lib.zener_status_message), strict=True)),
+                   NO_BRANCH: "the single-harmonic balance has no such branch at this frequency: "
+                              "ask for another branch, or give y0 (a state on the orbit)"}
 #: Special points of a continued branch (enum zener_special_kind, in order).
 SPECIAL_KINDS = names(lib.zener_special_name)
 
@@ -171,7 +179,7 @@ def status_names(codes, extra: tuple = ()) -> np.ndarray:
 
 
 class StatusMask:
-    """Mixin of the result classes: ``ok`` from their ``status`` array."""
+    """Mixin of the result classes: ``ok``, counts and advice from their ``status`` array."""
 
     status: np.ndarray
 
@@ -179,6 +187,15 @@ class StatusMask:
     def ok(self) -> np.ndarray:
         """Boolean mask of the points whose status is ``"ok"`` (their results are valid)."""
         return self.status == "ok"
+
+    def counts(self) -> dict:
+        """Number of points per status present, in the order of :data:`STATUS_MESSAGES`."""
+        return {s: int(np.count_nonzero(self.status == s)) for s in STATUS_MESSAGES
+                if np.any(self.status == s)}
+
+    def advice(self) -> list:
+        """One line per status other than ``"ok"`` present: what it means, what to try."""
+        return [f"{s} ({n}): {STATUS_MESSAGES[s]}" for s, n in self.counts().items() if s != "ok"]
 
 
 def c_params(p):

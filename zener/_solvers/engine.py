@@ -17,11 +17,12 @@ from .._base.params import Params
 from .._output.files import write_table
 from .._output.tables import Tables
 from . import binding
-from .binding import COORDINATES, METHODS, STATUSES, ffi, lib
+from .binding import COORDINATES, METHODS, STATUS_MESSAGES, STATUSES, ffi, lib
 
 __all__ = ["sweep", "simulate", "auto_method", "SweepResult", "TimeSeries", "METHODS",
            "AUTO_STIFFNESS", "COORDINATES", "STATUSES", "DIRECTIONS", "MAX_SAMPLES", "OMEGA_MAX",
-           "T_END", "WINDOW", "RTOL", "ATOL", "MAX_STEPS", "ESCAPE_FACTOR", "SAMPLES_PER_PERIOD"]
+           "T_END", "WINDOW", "RTOL", "ATOL", "MAX_STEPS", "ESCAPE_FACTOR", "SAMPLES_PER_PERIOD",
+           "STATUS_MESSAGES"]
 
 T_END = binding.SWEEP_DEFAULTS.t_end            # paper: 600 units of nondimensional time
 WINDOW = binding.SWEEP_DEFAULTS.window          # paper: the last 10 %
@@ -101,16 +102,13 @@ class SweepResult(binding.StatusMask, Tables):
     wall_time: float = 0.0
     method: np.ndarray | None = field(default=None, repr=False)
 
-    def counts(self) -> dict:
-        """Number of points per status, in the order of ``STATUSES``."""
-        return {s: int(np.count_nonzero(self.status == s)) for s in STATUSES
-                if np.any(self.status == s)}
-
     def summary(self) -> str:
-        """One line: points per status, total steps, wall time."""
+        """Points per status, total steps, wall time; then, for each status other than
+        ``"ok"`` present, a line saying what it means and what to try."""
         parts = ", ".join(f"{n} {s}" for s, n in self.counts().items())
-        return (f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
+        head = (f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
                 f"{self.wall_time:.2f} s")
+        return "\n".join([head] + ["  " + line for line in self.advice()])
 
     def _frame(self):
         columns = {name: np.asarray(getattr(self, name))

@@ -253,7 +253,7 @@ def solve(Omega, p: Params, H: int = H, branch: str = "lower", guess=None,
             for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
                 rec[name][i] = np.nan
             rec["Omega"][i] = W[i]
-            rec["status"][i] = STATUSES.index("no_branch")
+            rec["status"][i] = STATUSES.index(binding.NO_BRANCH)
             continue
         lib.zener_hb_solve(c_params, c_settings, float(W[i]),
                            ffi.from_buffer("double[]", np.ascontiguousarray(g[i])), v_out, orbit)

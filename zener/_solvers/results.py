@@ -27,7 +27,7 @@ __all__ = ["PeriodicResult", "Branch", "SpecialPoints", "BRANCHES", "STATUSES", 
 #: Branches of the harmonic-balance solution a guess can be taken from (``Z`` ascending).
 BRANCHES = ("lower", "middle", "upper")
 #: Status of a point: the C core's, and ``"no_branch"`` where the branch asked for does not exist.
-STATUSES = binding.STATUSES + ("no_branch",)
+STATUSES = binding.STATUSES + (binding.NO_BRANCH,)
 SPECIAL_KINDS = binding.SPECIAL_KINDS
 N_HARMONICS = binding.ORBIT["X_h"].shape[0]
 

@@ -155,7 +155,7 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a guess: "no_branch", NaN
     for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
         rec[name] = np.nan
-    rec["status"] = STATUSES.index("no_branch")
+    rec["status"] = STATUSES.index(binding.NO_BRANCH)
     rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
     arrays = orbits.orbit_arrays(rec)
     arrays["Omega"] = W
