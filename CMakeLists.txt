@@ -27,9 +27,9 @@ if(SKBUILD)
   set(CORE_C ${CMAKE_CURRENT_BINARY_DIR}/_core.c)
   add_custom_command(
     OUTPUT ${CORE_C}
-    COMMAND Python::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/csrc/gen_cffi.py
+    COMMAND Python::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/gen_cffi.py
             ${CMAKE_CURRENT_SOURCE_DIR}/csrc/zener.h ${CORE_C}
-    DEPENDS csrc/gen_cffi.py csrc/zener.h
+    DEPENDS tools/gen_cffi.py csrc/zener.h
     COMMENT "Generating the cffi extension source from csrc/zener.h")
   python_add_library(_core MODULE WITH_SOABI ${CORE_C})
   target_link_libraries(_core PRIVATE zener_core)

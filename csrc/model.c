@@ -1,5 +1,6 @@
 /* model.c: eq. 18's right-hand side, the initial state, the escape and cancel
- * tests, the GSL workspace and error handler, input checks and names. */
+ * tests, the GSL workspace and error handler, input checks, the stepper table, and
+ * the names and messages. */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -11,11 +12,38 @@
 
 #include "model.h"
 
-static const char *const METHOD_NAMES[] = {"rkf45",  "rkck",  "rk8pd",   "rk4",   "rk2",   "rk4imp",
-                                            "bsimp",  "msadams", "msbdf", "dop853", "auto"};
+/* The stepper table: one row per stepper, in the order of enum zener_method (as GSL's
+ * step types and SciPy's METHODS).  The names, zener_stepper's dispatch, the explicit
+ * test, the order and the fuzzers all read it; a new stepper is one row here and its
+ * value in enum zener_method.  GSL's step types are pointer variables, not constants,
+ * hence the address of each. */
+typedef struct {
+    const char *name;
+    const gsl_odeiv2_step_type *const *type;
+    int explicit_rk;     /* explicit one-step Runge-Kutta: no Jacobian, no driver */
+    int needs_jacobian;  /* reads the analytic Jacobian of eq. 18 and its df/dt */
+    int order;           /* of the solution it carries on (variable order: the highest) */
+} stepper_row;
+
+static const stepper_row STEPPERS[] = {
+    [ZENER_RKF45] = {"rkf45", &gsl_odeiv2_step_rkf45, 1, 0, 5},
+    [ZENER_RKCK] = {"rkck", &gsl_odeiv2_step_rkck, 1, 0, 5},
+    [ZENER_RK8PD] = {"rk8pd", &gsl_odeiv2_step_rk8pd, 1, 0, 8},
+    [ZENER_RK4] = {"rk4", &gsl_odeiv2_step_rk4, 1, 0, 4},
+    [ZENER_RK2] = {"rk2", &gsl_odeiv2_step_rk2, 1, 0, 2},
+    [ZENER_RK4IMP] = {"rk4imp", &gsl_odeiv2_step_rk4imp, 0, 1, 4},
+    [ZENER_BSIMP] = {"bsimp", &gsl_odeiv2_step_bsimp, 0, 1, 12},
+    [ZENER_MSADAMS] = {"msadams", &gsl_odeiv2_step_msadams, 0, 0, 12},  /* functional iteration */
+    [ZENER_MSBDF] = {"msbdf", &gsl_odeiv2_step_msbdf, 0, 1, 5},
+    [ZENER_DOP853] = {"dop853", &zener_step_dop853, 1, 0, 8},
+};
+#define N_STEPPERS ((int)(sizeof STEPPERS / sizeof STEPPERS[0]))
+_Static_assert(N_STEPPERS == ZENER_STEPPERS, "a row for every stepper of enum zener_method");
+/* "auto" is named too, after the steppers (Python reads the names 0, 1, ... until NULL) */
+static const char AUTO_NAME[] = "auto";
+
 /* method="auto": stiff where alpha / max(Omega, 1) exceeds this (zener_method_for) */
 #define AUTO_STIFFNESS 100.0
-#define N_METHODS ((int)(sizeof METHOD_NAMES / sizeof METHOD_NAMES[0]))
 
 static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
 #define N_COORDINATES ((int)(sizeof COORDINATE_NAMES / sizeof COORDINATE_NAMES[0]))
@@ -26,6 +54,41 @@ static const char *const STATUS_NAMES[] = {"ok",        "escaped",   "max_steps"
                                            "unresolved"};
 #define N_STATUSES ((int)(sizeof STATUS_NAMES / sizeof STATUS_NAMES[0]))
 _Static_assert(N_STATUSES == ZENER_UNRESOLVED + 1, "a name for every enum zener_status");
+
+/* What each status means and what to try, for users: the Python binding shows these
+ * (summary(), the CLI), so settings go by their Python names. */
+static const char *const STATUS_MESSAGES[] = {
+    /* ok */
+    "done: integrated to t_end, Newton converged, or the branch traced to the end of its range",
+    /* escaped */
+    "the response passed the escape bound beyond the softening barrier (gamma < 0), or became "
+    "non-finite: the mass was thrown over the barrier, which is physics, not an error; a larger "
+    "escape_factor only follows it further",
+    /* max_steps */
+    "the step budget ran out before t_end (shooting: within one period): raise max_steps, or "
+    "use method=\"auto\" (an implicit stepper where the damper is stiff)",
+    /* failed */
+    "a GSL stepper, controller or eigensolver returned an error, or a Newton or tangent matrix "
+    "was singular: try another method or a tighter rtol and atol; for an orbit, another guess",
+    /* bad_input */
+    "a parameter, setting or argument is out of range (in a sequential sweep also a window too "
+    "short to measure at the continued start time): check the values against their bounds",
+    /* cancelled */
+    "cancelled (an interrupt, or the cancel flag) before the work finished: run it again",
+    /* no_memory */
+    "a GSL workspace could not be allocated: free memory, or use fewer threads or a smaller H",
+    /* not_converged */
+    "Newton did not converge in max_iter iterations (continuation: the step fell below ds_min, "
+    "or the start lies outside the range): raise max_iter, loosen tol, or start nearer",
+    /* full */
+    "the branch filled its max_points before leaving the range: raise max_points, or narrow "
+    "the range",
+    /* unresolved */
+    "integrated to t_end, but the peak X is below 100 atol, so the step control does not "
+    "resolve it: lower atol",
+};
+_Static_assert(sizeof STATUS_MESSAGES / sizeof STATUS_MESSAGES[0] == N_STATUSES,
+               "a message for every enum zener_status");
 
 /* See zener_tolerance_max in zener.h. */
 #define TOLERANCE_MAX 1e-2
@@ -124,24 +187,44 @@ int zener_periodic_settings_check(const zener_periodic_settings *s)
     return ZENER_OK;
 }
 
+/* The row of a stepper, NULL for ZENER_AUTO and unknown codes. */
+static const stepper_row *stepper(int method)
+{
+    return (method >= 0 && method < N_STEPPERS) ? &STEPPERS[method] : NULL;
+}
+
 int zener_method_from_name(const char *name)
 {
     if (name == NULL)
         return -1;
-    for (int i = 0; i < N_METHODS; i++)
-        if (strcmp(name, METHOD_NAMES[i]) == 0)
+    for (int i = 0; i <= ZENER_AUTO; i++)
+        if (strcmp(name, zener_method_name(i)) == 0)
             return i;
     return -1;
 }
 
 const char *zener_method_name(int method)
 {
-    return (method >= 0 && method < N_METHODS) ? METHOD_NAMES[method] : NULL;
+    const stepper_row *row = stepper(method);
+    return (row != NULL) ? row->name : (method == ZENER_AUTO) ? AUTO_NAME : NULL;
 }
 
 int zener_method_explicit(int method)
 {
-    return (method >= ZENER_RKF45 && method <= ZENER_RK2) || method == ZENER_DOP853;
+    const stepper_row *row = stepper(method);
+    return row != NULL && row->explicit_rk;
+}
+
+int zener_method_needs_jacobian(int method)
+{
+    const stepper_row *row = stepper(method);
+    return row != NULL && row->needs_jacobian;
+}
+
+int zener_method_order(int method)
+{
+    const stepper_row *row = stepper(method);
+    return (row != NULL) ? row->order : 0;
 }
 
 double zener_auto_stiffness(void)
@@ -182,21 +265,15 @@ const char *zener_status_name(int status)
     return (status >= 0 && status < N_STATUSES) ? STATUS_NAMES[status] : "unknown";
 }
 
+const char *zener_status_message(int status)
+{
+    return (status >= 0 && status < N_STATUSES) ? STATUS_MESSAGES[status] : "unknown";
+}
+
 const gsl_odeiv2_step_type *zener_stepper(int method)
 {
-    switch (method) {
-    case ZENER_RKF45: return gsl_odeiv2_step_rkf45;
-    case ZENER_RKCK: return gsl_odeiv2_step_rkck;
-    case ZENER_RK8PD: return gsl_odeiv2_step_rk8pd;
-    case ZENER_RK4: return gsl_odeiv2_step_rk4;
-    case ZENER_RK2: return gsl_odeiv2_step_rk2;
-    case ZENER_RK4IMP: return gsl_odeiv2_step_rk4imp;
-    case ZENER_BSIMP: return gsl_odeiv2_step_bsimp;
-    case ZENER_MSADAMS: return gsl_odeiv2_step_msadams;
-    case ZENER_MSBDF: return gsl_odeiv2_step_msbdf;
-    case ZENER_DOP853: return zener_step_dop853;
-    default: return NULL;
-    }
+    const stepper_row *row = stepper(method);
+    return (row != NULL) ? *row->type : NULL;
 }
 
 void zener_model_init(zener_model *m, const zener_params *p, double Omega, int coordinates,
@@ -389,7 +466,7 @@ int zener_workspace_scale(zener_workspace *w, const double *scale)
 
 zener_workspace *zener_workspace_for(zener_workspaces *set, int method)
 {
-    if (method < 0 || method >= ZENER_AUTO)
+    if (stepper(method) == NULL)
         return NULL;
     if (set->by_method[method] == NULL)
         set->by_method[method] = zener_workspace_alloc(method, 3, set->atol, set->rtol);
@@ -398,7 +475,7 @@ zener_workspace *zener_workspace_for(zener_workspaces *set, int method)
 
 void zener_workspaces_free(zener_workspaces *set)
 {
-    for (int i = 0; i < ZENER_AUTO; i++)
+    for (int i = 0; i < N_STEPPERS; i++)
         zener_workspace_free(set->by_method[i]);
 }
 

@@ -107,6 +107,9 @@ void zener_initial_state(const zener_model *m, const double *y0_length, double X
 /* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape
  * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
 int zener_escaped(const zener_model *m, double c, const double *y, size_t dim);
+/* Steppers in the table of model.c: the codes of enum zener_method before ZENER_AUTO. */
+#define ZENER_STEPPERS ZENER_AUTO
+/* The GSL step type of a stepper (the table's row), NULL for ZENER_AUTO and unknown codes. */
 const gsl_odeiv2_step_type *zener_stepper(int method);
 /* The Dormand-Prince 8(5,3) step type (dop853.c). */
 extern const gsl_odeiv2_step_type *zener_step_dop853;
@@ -152,7 +155,7 @@ void zener_workspace_free(zener_workspace *w);
  * allocated on first use with dim 3 and the tolerances here. */
 typedef struct {
     double atol, rtol;
-    zener_workspace *by_method[ZENER_AUTO];
+    zener_workspace *by_method[ZENER_STEPPERS];
 } zener_workspaces;
 
 /* The workspace of method (a stepper, not ZENER_AUTO), or NULL if out of memory. */

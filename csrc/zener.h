@@ -20,12 +20,17 @@
  * decides what GSL errors do inside these functions too.
  *
  * This file is also the cffi cdef of the Python binding (zener._core): keep it
- * to plain declarations (preprocessor lines are stripped by the generator).
+ * to plain declarations (preprocessor lines, and the extern "C" braces between
+ * them, are stripped by the generator, tools/gen_cffi.py).
  */
 #ifndef ZENER_H
 #define ZENER_H
 
 #include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* The return code of every function, and the status of every result (a
  * frequency point, an orbit, a traced branch).  zener_status_name names them. */
@@ -48,15 +53,17 @@ enum zener_status {
                                  step control does not resolve it (tighten atol) */
 };
 
-/* GSL steppers, selectable by name (zener_method_from_name).  The first five and
- * dop853 (our own step type for GSL) are explicit Runge-Kutta
- * (zener_method_explicit); the others take the analytic Jacobian of eq. 18 and its
- * df/dt: rk4imp (implicit Gauss, 4th order), bsimp
- * (Bader-Deuflhard semi-implicit extrapolation), msadams (variable-order Adams
- * in Nordsieck form, functional iteration) and msbdf (variable-order BDF, for
- * stiff points: large alpha = N / (2 xi0)).  "auto" chooses per point
- * (zener_method_for).  The periodic solvers (shooting, continuation, the
- * stability of harmonic balance) take the explicit ones only. */
+/* GSL steppers, selectable by name (zener_method_from_name); each is one row of the
+ * stepper table in model.c, which zener_method_name, _explicit, _needs_jacobian and
+ * _order read.  The first five and dop853 (our own step type for GSL) are explicit
+ * Runge-Kutta (zener_method_explicit); rk4imp (implicit Gauss, 4th order), bsimp
+ * (Bader-Deuflhard semi-implicit extrapolation) and msbdf (variable-order BDF, for
+ * stiff points: large alpha = N / (2 xi0)) take the analytic Jacobian of eq. 18 and
+ * its df/dt (zener_method_needs_jacobian); msadams (variable-order Adams in Nordsieck
+ * form) iterates without it.  "auto" chooses per point (zener_method_for).  The
+ * periodic solvers (shooting, continuation, the stability of harmonic balance) take
+ * the explicit ones only.  A new stepper: its value here (before ZENER_AUTO), its row
+ * in the table. */
 enum zener_method {
     ZENER_RKF45 = 0,  /* gsl_odeiv2_step_rkf45, the paper's integrator */
     ZENER_RKCK = 1,
@@ -141,6 +148,10 @@ int zener_settings_check(const zener_settings *settings);
 int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if unknown */
 const char *zener_method_name(int method);     /* NULL if unknown */
 int zener_method_explicit(int method);         /* 1 for the explicit Runge-Kutta steppers */
+int zener_method_needs_jacobian(int method);   /* 1 for the steppers that read eq. 18's Jacobian */
+/* The order of the solution a stepper carries on (variable-order ones: the highest);
+ * 0 for ZENER_AUTO and unknown codes. */
+int zener_method_order(int method);
 /* The stepper a point at Omega is integrated with: settings->method, or with
  * ZENER_AUTO, bsimp where the damper's relaxation is stiff against the motion,
  * alpha / max(Omega, 1) > zener_auto_stiffness() (alpha = N / (2 xi0)), else rk8pd.
@@ -150,6 +161,9 @@ int zener_method_for(const zener_params *params, const zener_settings *settings,
 double zener_auto_stiffness(void);
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */
 const char *zener_status_name(int status);     /* "ok", ... "unresolved"; "unknown" otherwise */
+/* One or two sentences for users: what the status means and what to try (settings by
+ * their Python names); "unknown" past the end, as zener_status_name. */
+const char *zener_status_message(int status);
 /* The largest frequency ratio any function takes (ZENER_BAD_INPUT above it):
  * there |x|/X0 ~ (N + 1) / Omega^2 is below the rounding of the base motion, and
  * Omega^3 in eq. 18 nears overflow long before Omega^2 does. */
@@ -436,5 +450,9 @@ int zener_hb_fold_continue(const zener_params *params, const zener_hb_settings *
                            double q_min, double q_max, double Omega,
                            const double *coefficients_guess, zener_branch *branch,
                            zener_progress *progress);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
