@@ -15,7 +15,7 @@
 
 #include "continue.h"
 
-/* Step control: grow after an easy corrector, shrink after a hard one. */
+/* Step control (step_control): grow after an easy corrector, shrink after a hard one. */
 #define EASY_ITER 3
 #define HARD_ITER 6
 #define STEP_GROW 1.5
@@ -351,34 +351,116 @@ static void progress_set(zener_progress *progress, size_t done)
         __atomic_store_n(&progress->done, (long)done, __ATOMIC_RELAXED);
 }
 
-static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress *progress)
+/* The first point, corrected from u0 at fixed Omega, its tangent pointing in the
+ * direction asked for: branch point 0 and *node. */
+static int trace_start(tracer *tr, const double *u0, zener_branch *br, branch_node *node)
 {
-    const zener_continuation_settings *cs = tr->cs;
     const size_t n = tr->n, last = n - 1;
-    branch_node node, next;
-    int iterations;
-    long steps = 0;
-
-    /* the first point at fixed Omega, its tangent pointing in the direction asked for */
     double u_p[MAX_UNKNOWNS], fix_omega[MAX_UNKNOWNS] = {0.0}, t_dir[MAX_UNKNOWNS] = {0.0};
     fix_omega[last] = 1.0;
-    t_dir[last] = (cs->direction > 0) ? 1.0 : -1.0;
+    t_dir[last] = (tr->cs->direction > 0) ? 1.0 : -1.0;
     memcpy(u_p, u0, n * sizeof u0[0]);
+    int iterations;
+    long steps = 0;
     int rc = correct(tr, tr->r->max_iter, u_p, fix_omega, &iterations, &steps);
     size_t c;
     double bound;
     if (rc == ZENER_OK && past_end(tr, tr->u, &c, &bound))
         rc = ZENER_NOT_CONVERGED;  /* found, but its parameter outside the range */
     if (rc == ZENER_OK)
-        rc = tangent(tr, t_dir, node.t);
+        rc = tangent(tr, t_dir, node->t);
     if (rc != ZENER_OK)
         return rc;
-    memcpy(node.u, tr->u, n * sizeof tr->u[0]);
-    node.s = 0.0;
-    if (point_fill(tr, &node, iterations, steps, br, 0) != ZENER_OK)
+    memcpy(node->u, tr->u, n * sizeof tr->u[0]);
+    node->s = 0.0;
+    if (point_fill(tr, node, iterations, steps, br, 0) != ZENER_OK)
         return ZENER_GSL_FAILED;
     br->n_points = 1;
+    return ZENER_OK;
+}
 
+/* Predictor and corrector: the point corrected from arclength ds along node's tangent
+ * (in tr->u), its tangent in next->t.  ZENER_OK, or not when the corrector or the
+ * tangent failed or the tangent turned by more than max_turn (min_turn_cos). */
+static int predict_correct(tracer *tr, const branch_node *node, double ds, double min_turn_cos,
+                           branch_node *next, int *iterations, long *steps)
+{
+    const size_t n = tr->n;
+    double u_p[MAX_UNKNOWNS];
+    for (size_t i = 0; i < n; i++)
+        u_p[i] = node->u[i] + ds * node->t[i];
+    int rc = correct(tr, tr->cs->max_iter, u_p, node->t, iterations, steps);
+    if (rc == ZENER_OK)
+        rc = tangent(tr, node->t, next->t);
+    if (rc != ZENER_OK)
+        return rc;
+    double turn_cos = 0.0;
+    for (size_t i = 0; i < n; i++)
+        turn_cos += node->t[i] * next->t[i];
+    return (turn_cos < min_turn_cos) ? ZENER_NOT_CONVERGED : ZENER_OK;
+}
+
+/* The range end: a corrected point past an end of the range, Omega's or the
+ * parameter's, is corrected again on the bound itself (*at_end then 1).  *step is the
+ * arclength from node to the point kept. */
+static int range_end(tracer *tr, const branch_node *node, branch_node *next, double ds,
+                     double *step, int *at_end, int *iterations, long *steps)
+{
+    const size_t n = tr->n;
+    size_t c;
+    double bound;
+    *step = ds;
+    *at_end = 0;
+    if (!past_end(tr, tr->u, &c, &bound))
+        return ZENER_OK;
+    const double f = (bound - node->u[c]) / (tr->u[c] - node->u[c]);
+    double u_p[MAX_UNKNOWNS], fix[MAX_UNKNOWNS] = {0.0};
+    fix[c] = 1.0;
+    for (size_t i = 0; i < n; i++)
+        u_p[i] = node->u[i] + f * (tr->u[i] - node->u[i]);
+    u_p[c] = bound;
+    int rc = correct(tr, tr->cs->max_iter, u_p, fix, iterations, steps);
+    if (rc == ZENER_OK)
+        rc = tangent(tr, node->t, next->t);
+    if (rc != ZENER_OK)
+        return rc;
+    *step = f * ds;
+    *at_end = 1;
+    return ZENER_OK;
+}
+
+/* The corrected point (tr->u) as the next branch point, step on from node, with the
+ * special points between the two. */
+static int accept(tracer *tr, const branch_node *node, branch_node *next, double step,
+                  int iterations, long steps, zener_branch *br)
+{
+    memcpy(next->u, tr->u, tr->n * sizeof tr->u[0]);
+    next->s = node->s + step;
+    const size_t k = br->n_points;
+    if (point_fill(tr, next, iterations, steps, br, k) != ZENER_OK)
+        return ZENER_GSL_FAILED;
+    br->n_points = k + 1;
+    detect_special(tr, node, next, step, br, k, &br->points[k].orbit.steps);
+    return ZENER_OK;
+}
+
+/* Step control: grow after an easy corrector, shrink after a hard one. */
+static double step_control(const zener_continuation_settings *cs, double ds, int iterations)
+{
+    if (iterations <= EASY_ITER)
+        return fmin(ds * STEP_GROW, cs->ds_max);
+    if (iterations >= HARD_ITER)
+        return ds * STEP_SHRINK;
+    return ds;
+}
+
+static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress *progress)
+{
+    const zener_continuation_settings *cs = tr->cs;
+    branch_node node, next;
+    int rc = trace_start(tr, u0, br, &node);
+    if (rc != ZENER_OK)
+        return rc;
     double ds = cs->ds;
     const double min_turn_cos = cos(cs->max_turn);
     for (;;) {
@@ -389,55 +471,22 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             return ZENER_FULL;
         if (ds < cs->ds_min)
             return ZENER_NOT_CONVERGED;
-        steps = 0;
-        for (size_t i = 0; i < n; i++)
-            u_p[i] = node.u[i] + ds * node.t[i];
-        rc = correct(tr, cs->max_iter, u_p, node.t, &iterations, &steps);
-        if (rc == ZENER_OK)
-            rc = tangent(tr, node.t, next.t);
-        double turn_cos = 0.0;
-        for (size_t i = 0; rc == ZENER_OK && i < n; i++)
-            turn_cos += node.t[i] * next.t[i];
-        if (rc != ZENER_OK || turn_cos < min_turn_cos) {
-            ds *= STEP_SHRINK;
+        int iterations, at_end;
+        long steps = 0;
+        double step;
+        if (predict_correct(tr, &node, ds, min_turn_cos, &next, &iterations, &steps) != ZENER_OK ||
+            range_end(tr, &node, &next, ds, &step, &at_end, &iterations, &steps) != ZENER_OK) {
+            ds *= STEP_SHRINK;  /* retried shorter */
             continue;
         }
-        double step = ds;
-        int at_end = 0;
-        if (past_end(tr, tr->u, &c, &bound)) {
-            /* past an end of the range: the last point on the bound itself */
-            const double f = (bound - node.u[c]) / (tr->u[c] - node.u[c]);
-            double fix[MAX_UNKNOWNS] = {0.0};
-            fix[c] = 1.0;
-            for (size_t i = 0; i < n; i++)
-                u_p[i] = node.u[i] + f * (tr->u[i] - node.u[i]);
-            u_p[c] = bound;
-            rc = correct(tr, cs->max_iter, u_p, fix, &iterations, &steps);
-            if (rc == ZENER_OK)
-                rc = tangent(tr, node.t, next.t);
-            if (rc != ZENER_OK) {
-                ds *= STEP_SHRINK;
-                continue;
-            }
-            step = f * ds;
-            at_end = 1;
-        }
-        memcpy(next.u, tr->u, n * sizeof tr->u[0]);
-        next.s = node.s + step;
-        const size_t k = br->n_points;
-        if (point_fill(tr, &next, iterations, steps, br, k) != ZENER_OK)
+        if (accept(tr, &node, &next, step, iterations, steps, br) != ZENER_OK)
             return ZENER_GSL_FAILED;
-        br->n_points = k + 1;
-        detect_special(tr, &node, &next, step, br, k, &br->points[k].orbit.steps);
         if (at_end) {
             progress_set(progress, br->n_points);
             return ZENER_OK;
         }
         node = next;
-        if (iterations <= EASY_ITER)
-            ds = fmin(ds * STEP_GROW, cs->ds_max);
-        else if (iterations >= HARD_ITER)
-            ds *= STEP_SHRINK;
+        ds = step_control(cs, ds, iterations);
     }
 }
 

@@ -139,6 +139,159 @@ void zener_rest_state(const zener_model *m, const double *y0_length, double X0, 
     zener_initial_state(m, y0_length, X0, st->y);
 }
 
+/* One point being integrated: the model, GSL's system, the last step and the
+ * septic fit over it (x and z read the fit). */
+typedef struct {
+    zener_model m;
+    gsl_odeiv2_system sys;
+    double t0, t, h, h_max, period;
+    double *y;                  /* the state, the caller's */
+    double t_prev, y_prev[3];   /* the step's start */
+    double jerk_prev, t_jerk;   /* q''' at t_jerk, for the septic fit */
+    dense_hermite q;
+    dense_signal x, z;
+} point_run;
+
+/* The sampled output of zener_simulate: times from t0, next sample k. */
+typedef struct {
+    size_t n, k;
+    const double *t;
+    double *x, *z, *x1;
+} samples;
+
+/* Early steady state (settle_tol > 0): the Poincare sections met so far. */
+typedef struct {
+    double spacing;             /* whole periods between sections */
+    double section_prev[3], change_prev;
+    long n;                     /* the next section's number */
+    int calm;                   /* calm sections in a row */
+} settling;
+
+static void point_run_init(point_run *r, const zener_params *p, const zener_settings *s,
+                           double Omega, zener_state *st)
+{
+    zener_model_init(&r->m, p, Omega, s->coordinates, s->escape_factor);
+    r->sys = zener_model_system(&r->m);
+    const int absolute = (r->m.coordinates == ZENER_ABSOLUTE);
+    r->x = (dense_signal){&r->q, absolute ? 0.0 : 1.0, Omega};
+    r->z = (dense_signal){&r->q, absolute ? -1.0 : 0.0, Omega};
+    r->t0 = r->t = st->t;
+    r->y = st->y;
+    r->period = 2.0 * M_PI / Omega;
+    r->h_max = r->period / STEPS_PER_PERIOD_MIN;
+    r->h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * r->period);
+    r->jerk_prev = r->t_jerk = NAN;
+}
+
+/* One accepted step towards t_stop, within the budget and unless cancelled:
+ * ZENER_OK, or the status that ends the point. */
+static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s, double t_stop,
+                      long *steps, zener_progress *progress)
+{
+    if (*steps >= s->max_steps)
+        return ZENER_MAX_STEPS;
+    if (zener_cancelled(progress))  /* a relaxed load: nothing beside a step */
+        return ZENER_CANCELLED;
+    r->t_prev = r->t;
+    memcpy(r->y_prev, r->y, sizeof r->y_prev);
+    r->h = fmin(r->h, r->h_max);
+    const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
+                                           t_stop, &r->h, r->y);
+    double c, s_unused;
+    zener_forcing(&r->m, r->t, &c, &s_unused);
+    if (rc != GSL_SUCCESS)
+        return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+    (*steps)++;
+    return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_OK;
+}
+
+/* The septic fit over the last step: q''' from eq. 18 at the ends (one evaluation
+ * a step).  ZENER_ESCAPED if it is not finite. */
+static int point_fit(point_run *r)
+{
+    if (r->t_jerk != r->t_prev)
+        r->jerk_prev = zener_model_jerk(&r->m, r->t_prev, r->y_prev);
+    const double jerk = zener_model_jerk(&r->m, r->t, r->y);
+    dense_hermite_fit7(&r->q, r->t_prev, r->y_prev, r->jerk_prev, r->t, r->y, jerk);
+    r->jerk_prev = jerk;
+    r->t_jerk = r->t;
+    return dense_hermite_finite(&r->q) ? ZENER_OK : ZENER_ESCAPED;
+}
+
+/* The sections within the last step; once settled, the window becomes the few
+ * periods from there (*w and *t_stop) and out->t_settled is set. */
+static void settle_sections(point_run *r, settling *st, const zener_settings *s,
+                            window_stats *w, double *t_stop, zener_point *out)
+{
+    const double t0 = r->t0, Omega = r->m.Omega;
+    double section[3];
+    for (double t_sec = t0 + st->n * st->spacing; t_sec <= r->t;
+         t_sec = t0 + (++st->n) * st->spacing) {
+        hermite_state(&r->q, r->y_prev, r->y, t_sec, section);
+        /* a transient decaying by rho per section, changing by d now, is still
+           about d rho / (1 - rho) from the steady state */
+        const double change = (st->n > 1) ? section_change(section, st->section_prev, Omega) : NAN;
+        const double rho = change / st->change_prev;
+        const int calm = (rho < 1.0 && change * rho / (1.0 - rho) < s->settle_tol);
+        st->calm = calm ? st->calm + 1 : 0;
+        st->change_prev = change;
+        memcpy(st->section_prev, section, sizeof section);
+        const double t_done = t_sec + SETTLED_WINDOW_PERIODS * r->period;
+        if (st->calm >= SETTLE_CALM_SECTIONS && t_done <= t0 + s->t_end) {
+            /* settled: the steady state is read over a few periods from here */
+            out->t_settled = t_sec - t0;
+            *t_stop = t_done;
+            window_init(w, t_sec, *t_stop, Omega);
+            return;
+        }
+    }
+}
+
+/* The samples at times <= 0, before the first step: the state itself. */
+static void sample_start(const point_run *r, samples *out)
+{
+    for (; out->k < out->n && out->t[out->k] <= 0.0; out->k++)
+        sample_state(&r->m, r->x.shift, r->t0, r->y, &out->x[out->k], &out->z[out->k],
+                     &out->x1[out->k]);
+}
+
+/* The samples up to the end of the last step, from the fit. */
+static void sample_step(const point_run *r, samples *out)
+{
+    for (; out->k < out->n && r->t0 + out->t[out->k] <= r->t; out->k++) {
+        double qd[3];
+        hermite_state(&r->q, r->y_prev, r->y, r->t0 + out->t[out->k], qd);
+        sample_state(&r->m, r->x.shift, r->t0 + out->t[out->k], qd, &out->x[out->k],
+                     &out->z[out->k], &out->x1[out->k]);
+    }
+}
+
+/* Step from r's state to t0 + t_end, or to the end of a settled window (then on to
+ * the last sample), or until a status ends the point. */
+static int point_loop(point_run *r, zener_workspace *ws, const zener_settings *s, samples *smp,
+                      window_stats *w, zener_point *out, zener_progress *progress)
+{
+    double t_stop = r->t0 + s->t_end;
+    settling st = {r->period * ceil(SETTLE_SPAN / r->period * (1.0 - 1e-12)), {0.0}, NAN, 1, 0};
+    while (r->t < t_stop) {
+        int status = point_step(r, ws, s, t_stop, &out->steps, progress);
+        if (status != ZENER_OK)
+            return status;
+        const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
+        if ((r->t > w->t_window || want_sections || smp->k < smp->n) &&
+            (status = point_fit(r)) != ZENER_OK)
+            return status;
+        if (want_sections)
+            settle_sections(r, &st, s, w, &t_stop, out);
+        if (r->t > w->t_window)
+            window_add(w, &r->q, &r->x, &r->z);
+        sample_step(r, smp);
+        if (r->t >= t_stop && smp->k < smp->n)  /* settled early: on to the last sample */
+            t_stop = r->t0 + smp->t[smp->n - 1];
+    }
+    return ZENER_OK;
+}
+
 int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_settings *s,
                     double Omega, zener_state *st, size_t n_samples, const double *t_samples,
                     double *xs, double *zs, double *x1s, zener_point *out,
@@ -153,117 +306,22 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         zener_point_invalid(out, ZENER_BAD_INPUT);
         return ZENER_BAD_INPUT;
     }
-
-    zener_model m;
-    zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
-    gsl_odeiv2_system sys = zener_model_system(&m);
+    point_run r;
+    point_run_init(&r, p, s, Omega, st);
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
-
-    const double t0 = st->t;
-    double *y = st->y, y_prev[3];
-    const int absolute = (m.coordinates == ZENER_ABSOLUTE);
-    dense_hermite q;
-    const dense_signal x = {&q, absolute ? 0.0 : 1.0, Omega}, z = {&q, absolute ? -1.0 : 0.0, Omega};
-
-    size_t k = 0;  /* next sample; sample times count from the start, t0 */
-    for (; k < n_samples && t_samples[k] <= 0.0; k++)
-        sample_state(&m, x.shift, t0, y, &xs[k], &zs[k], &x1s[k]);
-
-    const double period = 2.0 * M_PI / Omega, h_max = period / STEPS_PER_PERIOD_MIN;
-    const double spacing = period * ceil(SETTLE_SPAN / period * (1.0 - 1e-12));
-    double t_stop = t0 + s->t_end;
+    samples smp = {n_samples, 0, t_samples, xs, zs, x1s};
+    sample_start(&r, &smp);  /* sample times count from the start, t0 */
     window_stats w;
-    window_init(&w, t0 + s->t_end * (1.0 - s->window), t_stop, Omega);
+    window_init(&w, r.t0 + s->t_end * (1.0 - s->window), r.t0 + s->t_end, Omega);
 
-    /* early steady state: Poincare sections one period apart */
-    const int settling = (s->settle_tol > 0.0);
-    double section_prev[3], section[3], change_prev = NAN;
-    long n_section = 1;
-    int calm_sections = 0;
-
-    double t = t0, h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * period);
-    double jerk_prev = NAN, t_jerk = NAN;  /* q''' at t_jerk, for the septic fit */
-    int status = ZENER_OK;
-    while (t < t_stop) {
-        if (out->steps >= s->max_steps) {
-            status = ZENER_MAX_STEPS;
-            break;
-        }
-        if (zener_cancelled(progress)) {  /* a relaxed load: nothing beside a step */
-            status = ZENER_CANCELLED;
-            break;
-        }
-        const double t_prev = t;
-        y_prev[0] = y[0];
-        y_prev[1] = y[1];
-        y_prev[2] = y[2];
-        h = fmin(h, h_max);
-        const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t,
-                                               t_stop, &h, y);
-        double c, s_unused;
-        zener_forcing(&m, t, &c, &s_unused);
-        if (rc != GSL_SUCCESS) {
-            status = zener_escaped(&m, c, y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
-            break;
-        }
-        out->steps++;
-        if (zener_escaped(&m, c, y, 3)) {
-            status = ZENER_ESCAPED;
-            break;
-        }
-        const int want_sections = settling && isnan(out->t_settled);
-        const int in_window = (t > w.t_window);
-        if (in_window || want_sections || k < n_samples) {
-            /* the septic fit: q''' from eq. 18 at the ends (one evaluation a step) */
-            if (t_jerk != t_prev)
-                jerk_prev = zener_model_jerk(&m, t_prev, y_prev);
-            const double jerk = zener_model_jerk(&m, t, y);
-            dense_hermite_fit7(&q, t_prev, y_prev, jerk_prev, t, y, jerk);
-            jerk_prev = jerk;
-            t_jerk = t;
-            if (!dense_hermite_finite(&q)) {
-                status = ZENER_ESCAPED;
-                break;
-            }
-        }
-        for (double t_sec = t0 + n_section * spacing; want_sections && t_sec <= t;
-             t_sec = t0 + (++n_section) * spacing) {
-            hermite_state(&q, y_prev, y, t_sec, section);
-            /* a transient decaying by rho per section, changing by d now, is still
-               about d rho / (1 - rho) from the steady state */
-            const double change = (n_section > 1) ? section_change(section, section_prev, Omega) : NAN;
-            const double rho = change / change_prev;
-            const int calm = (rho < 1.0 && change * rho / (1.0 - rho) < s->settle_tol);
-            calm_sections = calm ? calm_sections + 1 : 0;
-            change_prev = change;
-            memcpy(section_prev, section, sizeof section);
-            const double t_done = t_sec + SETTLED_WINDOW_PERIODS * period;
-            if (calm_sections >= SETTLE_CALM_SECTIONS && t_done <= t0 + s->t_end) {
-                /* settled: the steady state is read over a few periods from here */
-                out->t_settled = t_sec - t0;
-                t_stop = t_done;
-                window_init(&w, t_sec, t_stop, Omega);
-                break;
-            }
-        }
-        if (t > w.t_window)
-            window_add(&w, &q, &x, &z);
-        for (; k < n_samples && t0 + t_samples[k] <= t; k++) {
-            double qd[3];
-            hermite_state(&q, y_prev, y, t0 + t_samples[k], qd);
-            sample_state(&m, x.shift, t0 + t_samples[k], qd, &xs[k], &zs[k], &x1s[k]);
-        }
-        if (t >= t_stop && k < n_samples)  /* settled early: on to the last sample */
-            t_stop = t0 + t_samples[n_samples - 1];
-    }
-    for (; k < n_samples; k++)
-        xs[k] = zs[k] = x1s[k] = NAN;
-    st->t = t;
-
+    int status = point_loop(&r, ws, s, &smp, &w, out, progress);
+    for (; smp.k < n_samples; smp.k++)
+        xs[smp.k] = zs[smp.k] = x1s[smp.k] = NAN;
+    st->t = r.t;
     if (status == ZENER_OK) {
         window_finish(&w, out);
-        out->periods = (w.t_end - w.t_window) / period;
+        out->periods = (w.t_end - w.t_window) / r.period;
         if (!(out->X >= RESOLVED_ATOLS * s->atol))
             status = ZENER_UNRESOLVED;
     }
