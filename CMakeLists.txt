@@ -10,11 +10,13 @@ endif()
 find_package(GSL REQUIRED)
 find_package(Threads REQUIRED)
 
-# The C core: eq. 18, the window analysis, the threaded sweep, the period map,
-# shooting, harmonic balance and its fold curves, the continuation driver and the DOP853
-# step type.
-add_library(zener_core STATIC csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c csrc/hb.c
-            csrc/continue.c csrc/dop853.c csrc/fold.c)
+# The C core, the one source list: eq. 18 and the stepper table, one point's
+# integration, the threaded sweep, the period map, shooting, harmonic balance and
+# its fold curves, the continuation driver, and our own step types.  The Python
+# binding, the C tests, the fuzz harness and bench's C programs all link zener_core.
+set(ZENER_SOURCES csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
+    csrc/hb.c csrc/fold.c csrc/continue.c csrc/dop853.c)
+add_library(zener_core STATIC ${ZENER_SOURCES})
 set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(zener_core PUBLIC csrc)
 target_compile_definitions(zener_core PRIVATE _GNU_SOURCE)  # M_PI from math.h
@@ -36,16 +38,33 @@ if(SKBUILD)
   install(TARGETS _core DESTINATION zener)
 endif()
 
-# C tests of the public surface (ctest), and the fuzz harness over it, which runs for
-# a time budget (`make fuzz`, under ASan + UBSan) rather than as a ctest test.
+# C tests (ctest), one executable and one ctest test per family of csrc/tests/, and
+# the fuzz harness over zener.h, which runs for a time budget (`make fuzz`, under
+# ASan + UBSan) rather than as a ctest test.
 include(CTest)
 if(BUILD_TESTING)
-  add_executable(test_zener csrc/test_zener.c)
-  target_link_libraries(test_zener PRIVATE zener_core)
-  add_test(NAME test_zener COMMAND test_zener)
-  # a regression of the bounded-work tests hangs rather than fails: cut it short
-  set_tests_properties(test_zener PROPERTIES TIMEOUT 300)
-  add_executable(fuzz_zener csrc/fuzz_zener.c)
+  foreach(family model steppers integrate sweep shoot hb continue)
+    add_executable(test_${family} csrc/tests/test_${family}.c)
+    target_link_libraries(test_${family} PRIVATE zener_core)
+    target_compile_options(test_${family} PRIVATE -Wall -Wextra)
+    add_test(NAME ${family} COMMAND test_${family})
+    # a regression of the bounded-work tests hangs rather than fails: cut it short
+    set_tests_properties(${family} PROPERTIES TIMEOUT 300)
+  endforeach()
+  add_executable(fuzz_zener csrc/tests/fuzz_harness.c csrc/tests/fuzz_draw.c csrc/tests/fuzz_checks.c
+                 csrc/tests/fuzz_integrate.c csrc/tests/fuzz_sweep.c csrc/tests/fuzz_shoot.c
+                 csrc/tests/fuzz_continue.c csrc/tests/fuzz_hb.c)
   target_link_libraries(fuzz_zener PRIVATE zener_core)
   target_compile_options(fuzz_zener PRIVATE -Wall -Wextra)
+endif()
+
+# bench/'s C programs (bench/bench_sweep.py builds the yardstick with
+# -DZENER_BENCH=ON; the test builds compile them too, so that they keep building).
+option(ZENER_BENCH "build bench/yardstick.c and bench/profile_point.c" OFF)
+if(ZENER_BENCH OR BUILD_TESTING)
+  foreach(program yardstick profile_point)
+    add_executable(${program} bench/${program}.c)
+    target_link_libraries(${program} PRIVATE zener_core)
+    target_compile_options(${program} PRIVATE -Wall -Wextra)
+  endforeach()
 endif()

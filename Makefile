@@ -52,7 +52,7 @@ docs: setup
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
 	@echo "docs: $(CURDIR)/docs/_build/html/index.html"
 
-# The C tests and the fuzz harness (csrc/fuzz_zener.c) under AddressSanitizer and
+# The C tests and the fuzz harness (csrc/tests/) under AddressSanitizer and
 # UndefinedBehaviorSanitizer, with float-cast-overflow, which gcc leaves out of
 # "undefined" (a double beyond INT_MAX converted to int): any report stops the run and
 # fails it.  The harness runs for FUZZ_SECONDS (FUZZ_SEED replays a run; it prints its seed).

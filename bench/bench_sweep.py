@@ -123,23 +123,20 @@ def compiler() -> str:
 
 
 def build_yardstick() -> Path:
-    """Compile ``bench/yardstick.c`` with the engine's csrc/model.c and dop853.c (its right-hand side,
-    forcing and dense output) into ``build/bench/``, when a source is newer."""
-    exe = BUILD_DIR / "yardstick"
-    csrc = REPO_DIR / "csrc"
-    sources = [YARDSTICK_SRC, csrc / "model.c", csrc / "dop853.c", csrc / "model.h",
-               csrc / "dense.h", csrc / "zener.h"]
-    if exe.exists() and all(exe.stat().st_mtime >= f.stat().st_mtime for f in sources):
-        return exe
-    BUILD_DIR.mkdir(parents=True, exist_ok=True)
+    """Build ``bench/yardstick.c`` through CMake, target ``yardstick`` (linked with the
+    engine's zener_core: its right-hand side, forcing and dense output), into
+    ``build/bench/`` with ``YARDSTICK_CFLAGS``; CMake rebuilds what a change touched."""
+    cmake = shutil.which("cmake", path=str(Path(sys.executable).parent)) or shutil.which("cmake")
+    if cmake is None:
+        raise RuntimeError("cmake not found (`make setup` installs it into .venv)")
     if shutil.which(compiler()) is None:
         raise RuntimeError(f"no C compiler: {compiler()!r} not found (set CC)")
-    gsl = subprocess.run(["gsl-config", "--cflags", "--libs"], check=True, capture_output=True,
-                         text=True).stdout.split()
-    subprocess.run([compiler(), *YARDSTICK_CFLAGS, f"-I{csrc}", "-o", str(exe), str(YARDSTICK_SRC),
-                    str(csrc / "model.c"), str(csrc / "dop853.c"), *gsl, "-lpthread", "-lm"],
-                   check=True)
-    return exe
+    quiet = dict(check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([cmake, "-S", str(REPO_DIR), "-B", str(BUILD_DIR), "-DCMAKE_BUILD_TYPE=Release",
+                    f"-DCMAKE_C_FLAGS_RELEASE={' '.join(YARDSTICK_CFLAGS)}",
+                    "-DBUILD_TESTING=OFF", "-DZENER_BENCH=ON"], **quiet)
+    subprocess.run([cmake, "--build", str(BUILD_DIR), "--target", "yardstick"], **quiet)
+    return BUILD_DIR / "yardstick"
 
 
 # --------------------------------------------------------------------------- C rows

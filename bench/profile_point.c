@@ -1,8 +1,11 @@
 /* profile_point.c: one frequency point through the public API, for instruction counts.
  *
- *   gcc -O3 -DNDEBUG -g -Icsrc bench/profile_point.c csrc/{model,integrate,sweep,flow,shoot,hb,continue,dop853,fold}.c \
- *       -lgsl -lgslcblas -lm -lpthread -o /tmp/profile_point
- *   valgrind --tool=callgrind /tmp/profile_point dop853 2.0 1e-8
+ *   cmake -S . -B build/profile -DZENER_BENCH=ON -DBUILD_TESTING=OFF -DCMAKE_C_FLAGS=-g
+ *   cmake --build build/profile --target profile_point
+ *   valgrind --tool=callgrind build/profile/profile_point dop853 2.0 1e-8
+ *
+ * (CMake's Release build, -O3 -DNDEBUG, with symbols; the library from its one source
+ * list, ZENER_SOURCES in CMakeLists.txt.)
  *
  * Fig. 18 (a)'s isolator (N = 3, xi0 = 0.1, gamma = -0.1, X0 = 1) at Omega (argv 2), the
  * stepper of argv 1, rtol argv 3 (atol 1e-3 rtol), the paper's 600 time units; prints the

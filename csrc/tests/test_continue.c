@@ -1,0 +1,209 @@
+/* test_continue.c: the continuation driver on residuals known in closed form (an
+ * S-curve with two folds, the cusp's normal form): nothing of a period map, so the
+ * driver alone is tested. */
+#include <math.h>
+#include <string.h>
+
+#include "harness.h"
+#include "continue.h"  /* the driver and its residual interface (internal) */
+
+/* ---- the continuation driver on a residual known in closed form ----
+ *
+ * F(v, l) = (v_0^3 - 3 v_0 - l, v_1 - v_0, ..., v_{dim-1} - v_0) with l = ln Omega:
+ * the branch l = v_0^3 - 3 v_0 is an S-curve with folds at v_0 = -1 (Omega = e^2)
+ * and v_0 = 1 (Omega = e^-2).  Its "multiplier" mu = exp(3 - 3 v_0^2) is 1 at the
+ * folds and above 1 between them, so the middle part is unstable, as shooting's is.
+ * Nothing of a period map: the driver must trace this as it traces shooting. */
+typedef struct {
+    size_t dim;
+    double u[ZENER_CONTINUE_MAX_DIM + 1];  /* the last evaluated point */
+} s_curve;
+
+static int s_curve_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                            long *steps)
+{
+    s_curve *c = state;
+    const size_t n = c->dim + 1;
+    const double v = u[0];
+    memcpy(c->u, u, n * sizeof u[0]);
+    memset(J, 0, c->dim * n * sizeof J[0]);
+    F[0] = v * v * v - 3.0 * v - u[c->dim];
+    J[0] = 3.0 * v * v - 3.0;
+    J[c->dim] = -1.0;
+    *norm = fabs(F[0]);
+    for (size_t i = 1; i < c->dim; i++) {
+        F[i] = u[i] - v;
+        J[i * n] = -1.0;
+        J[i * n + i] = 1.0;
+        *norm = fmax(*norm, fabs(F[i]));
+    }
+    (*steps)++;
+    return ZENER_OK;
+}
+
+static int s_curve_orbit(void *state, zener_orbit *out)
+{
+    const s_curve *c = state;
+    const double v = c->u[0];
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(c->u[c->dim]);
+    out->y0[0] = v;
+    out->X = out->Z = fabs(v);
+    out->mu_re[0] = exp(3.0 - 3.0 * v * v);
+    out->mu_re[1] = out->mu_re[2] = 0.5;
+    out->stable = out->mu_re[0] < 1.0;
+    return ZENER_OK;
+}
+
+static const zener_residual_type S_CURVE = {"s_curve", s_curve_evaluate, s_curve_orbit};
+
+#define S_POINTS 4000
+static zener_branch_point s_points[S_POINTS];
+
+/* Trace the S-curve with dim unknowns besides ln Omega over Omega in [e^-3, e^3],
+ * from the end that direction starts at, into s_points and *b. */
+static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_branch *b,
+                         zener_progress *progress)
+{
+    static zener_special_point special[8];
+    static s_curve c;
+    c.dim = dim;
+    const zener_residual r = {&S_CURVE, &c, dim, 1e-13, 20, .has_parameter = 0};
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-3.0);
+    cs.Omega_max = exp(3.0);
+    cs.direction = direction;
+    double u0[ZENER_CONTINUE_MAX_DIM + 2];  /* room for the too-large dim that must be refused */
+    for (size_t i = 0; i < dim; i++)
+        u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
+    u0[dim] = (direction > 0) ? -3.0 : 3.0;
+    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL, NULL};
+    *b = out;
+    return zener_trace(&r, &cs, u0, b, progress);
+}
+
+static void test_driver_traces_a_closed_form_s_curve(size_t dim, int direction)
+{
+    zener_branch b;
+    CHECK(s_curve_trace(dim, direction, S_POINTS, &b, NULL) == ZENER_OK);
+    CHECK(b.n_points > 100 && b.n_points < S_POINTS);
+    const double W_first = (direction > 0) ? exp(-3.0) : exp(3.0);
+    CHECK(fabs(s_points[0].orbit.Omega / W_first - 1.0) < 1e-14);
+    CHECK(fabs(s_points[b.n_points - 1].orbit.Omega / (1.0 / W_first) - 1.0) < 1e-14);
+    int on_curve = 1, turns = 0;
+    for (size_t k = 0; k < b.n_points; k++) {
+        const double v = s_points[k].orbit.y0[0], l = log(s_points[k].orbit.Omega);
+        on_curve &= fabs(v * v * v - 3.0 * v - l) <= 1e-12 && s_points[k].orbit.status == ZENER_OK;
+        turns += (k > 0 && (s_points[k].dOmega_ds < 0.0) != (s_points[k - 1].dOmega_ds < 0.0));
+    }
+    CHECK(on_curve);
+    CHECK(turns == 2);
+    /* the folds, in the order met, located where the closed form has them */
+    CHECK(b.n_special == 2);
+    const double folds[2] = {exp(2.0), exp(-2.0)};
+    for (size_t i = 0; i < b.n_special && i < 2; i++) {
+        const zener_special_point *sp = &b.special[i];
+        const double W = (direction > 0) ? folds[i] : folds[1 - i];
+        CHECK(sp->kind == ZENER_FOLD && sp->located == 1);
+        CHECK(fabs(sp->Omega / W - 1.0) < 1e-12);
+        CHECK(fabs(sp->X - 1.0) < 1e-6 && fabs(sp->mu_re - 1.0) < 1e-9 && sp->mu_im == 0.0);
+        const zener_branch_point *pa = &s_points[sp->index], *pb = &s_points[sp->index + 1];
+        CHECK((pa->dOmega_ds < 0.0) != (pb->dOmega_ds < 0.0));
+        CHECK(pa->orbit.stable != pb->orbit.stable);  /* stability changes at each fold */
+    }
+}
+
+static void test_driver_stops_as_told(void)
+{
+    zener_branch b;
+    CHECK(s_curve_trace(1, 1, 5, &b, NULL) == ZENER_FULL && b.n_points == 5);
+    zener_progress progress = {0, 1};
+    CHECK(s_curve_trace(2, 1, S_POINTS, &b, &progress) == ZENER_CANCELLED);
+    CHECK(b.n_points == 1 && progress.done == 1);
+    CHECK(s_curve_trace(0, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
+    CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM + 1, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
+    CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM, 1, S_POINTS, &b, NULL) == ZENER_OK);
+}
+
+/* The cusp's normal form as a fold curve with a parameter: u = (v, q, ln Omega),
+ * F = (v^3 + q v - ln Omega, 3 v^2 + q), whose solutions (q, ln Omega) = (-3 v^2, -2 v^3)
+ * have a cusp at v = 0: q turns, and Omega stops without turning. */
+typedef struct {
+    double u[3];
+} cusp_form;
+
+static int cusp_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                         long *steps)
+{
+    cusp_form *c = state;
+    memcpy(c->u, u, sizeof c->u);
+    const double v = u[0], q = u[1];
+    F[0] = v * v * v + q * v - u[2];
+    F[1] = 3.0 * v * v + q;
+    const double rows[6] = {3.0 * v * v + q, v, -1.0, 6.0 * v, 1.0, 0.0};
+    memcpy(J, rows, sizeof rows);
+    *norm = fmax(fabs(F[0]), fabs(F[1]));
+    (void)steps;
+    return ZENER_OK;
+}
+
+static int cusp_orbit(void *state, zener_orbit *out)
+{
+    const cusp_form *c = state;
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(c->u[2]);
+    out->X = out->Z = fabs(c->u[0]);
+    out->mu_re[0] = out->mu_re[1] = out->mu_re[2] = 0.5;
+    out->stable = 1;
+    return ZENER_OK;
+}
+
+static const zener_residual_type CUSP_FORM = {"cusp_form", cusp_evaluate, cusp_orbit};
+
+static void test_driver_finds_the_cusp_of_a_curve_in_two_parameters(void)
+{
+    static zener_branch_point points[4000];
+    zener_special_point special[8];
+    double unknowns[4000 * 2], special_unknowns[8 * 2];
+    cusp_form c;
+    const zener_residual r = {&CUSP_FORM, &c, 2, 1e-14, 20, .has_parameter = 1, .parameter = 1,
+                              .lower = -3.5, .upper = 1.0};
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-3.0);
+    cs.Omega_max = exp(3.0);
+    cs.direction = -1;
+    zener_branch b = {4000, points, 0, 8, special, 0, unknowns, special_unknowns};
+    const double u0[3] = {-1.0, -3.0, 2.0};  /* v = -1 on the curve */
+    CHECK(zener_trace(&r, &cs, u0, &b, NULL) == ZENER_OK);
+    /* it ends on the parameter's bound, past the cusp */
+    CHECK(b.n_points > 20 && fabs(unknowns[2 * (b.n_points - 1) + 1] + 3.5) < 1e-14);
+    int on_curve = 1;
+    for (size_t k = 0; k < b.n_points; k++) {
+        const double v = unknowns[2 * k], q = unknowns[2 * k + 1];
+        on_curve &= fabs(q + 3.0 * v * v) < 1e-12 &&
+                    fabs(log(points[k].orbit.Omega) + 2.0 * v * v * v) < 1e-12;
+    }
+    CHECK(on_curve);
+    /* a fold in Omega and a turn in q, both located at the cusp v = 0, q = 0, Omega = 1 */
+    /* one special point: q turns at the cusp v = 0, q = 0, Omega = 1, where Omega stops
+       too (its tangent component has a double zero there, so no fold is flagged) */
+    CHECK(b.n_special == 1 && special[0].kind == ZENER_CUSP && special[0].located == 1);
+    CHECK(fabs(special[0].Omega - 1.0) < 1e-12);
+    CHECK(fabs(special_unknowns[0]) < 1e-9 && fabs(special_unknowns[1]) < 1e-15);
+    CHECK(strcmp(zener_special_name(ZENER_CUSP), "cusp") == 0);
+    /* a start outside the parameter's range is refused */
+    const double outside[3] = {-1.2, -4.32, 3.456};
+    CHECK(zener_trace(&r, &cs, outside, &b, NULL) == ZENER_BAD_INPUT);
+}
+
+int main(void)
+{
+    test_driver_traces_a_closed_form_s_curve(1, 1);
+    test_driver_traces_a_closed_form_s_curve(1, -1);
+    test_driver_traces_a_closed_form_s_curve(4, 1);
+    test_driver_stops_as_told();
+    test_driver_finds_the_cusp_of_a_curve_in_two_parameters();
+    return harness_report("continue");
+}

@@ -1,0 +1,131 @@
+/* test_hb.c: multi-harmonic balance: the analytic Jacobian against differences, the
+ * AFT projection's aliasing bound, input checks. */
+#include <math.h>
+#include <string.h>
+
+#include "harness.h"
+#include "hb.h"  /* the balance problem, for its projection (internal) */
+
+/* A non-trivial point: the coefficients of a made-up orbit of every harmonic. */
+static void hb_point(size_t dim, double *v)
+{
+    for (size_t j = 0; j < dim; j++)
+        v[j] = 0.7 * cos(1.3 * (double)j + 0.4) / (1.0 + (double)j);
+}
+
+static void test_hb_jacobian_is_the_derivative_of_the_residual(int full_basis)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    s.H = 7;
+    s.full_basis = full_basis;
+    const size_t dim = zener_hb_dim(&s), cols = dim + 1;
+    CHECK(dim == (full_basis ? 15u : 8u));
+    double v[ZENER_CONTINUE_MAX_DIM], F[ZENER_CONTINUE_MAX_DIM], Fp[ZENER_CONTINUE_MAX_DIM],
+        Fm[ZENER_CONTINUE_MAX_DIM], J[ZENER_CONTINUE_MAX_DIM * (ZENER_CONTINUE_MAX_DIM + 1)],
+        Jd[ZENER_CONTINUE_MAX_DIM * (ZENER_CONTINUE_MAX_DIM + 1)];
+    const double Omega = 0.68;
+    hb_point(dim, v);
+    CHECK(zener_hb_residual(&PAPER, &s, Omega, v, F, J) == ZENER_OK);
+    /* central differences, in v_l and in ln Omega */
+    double worst = 0.0, size = 0.0;
+    for (size_t l = 0; l <= dim; l++) {
+        const double h = 1e-6;
+        double vp[ZENER_CONTINUE_MAX_DIM], vm[ZENER_CONTINUE_MAX_DIM];
+        memcpy(vp, v, sizeof vp);
+        memcpy(vm, v, sizeof vm);
+        double Wp = Omega, Wm = Omega;
+        if (l < dim) {
+            vp[l] += h;
+            vm[l] -= h;
+        } else {
+            Wp = Omega * exp(h);
+            Wm = Omega * exp(-h);
+        }
+        CHECK(zener_hb_residual(&PAPER, &s, Wp, vp, Fp, NULL) == ZENER_OK);
+        CHECK(zener_hb_residual(&PAPER, &s, Wm, vm, Fm, NULL) == ZENER_OK);
+        for (size_t i = 0; i < dim; i++) {
+            Jd[i * cols + l] = (Fp[i] - Fm[i]) / (2.0 * h);
+            worst = fmax(worst, fabs(Jd[i * cols + l] - J[i * cols + l]));
+            size = fmax(size, fabs(J[i * cols + l]));
+        }
+    }
+    CHECK(size > 0.1);
+    CHECK(worst <= 1e-7 * size);
+}
+
+/* z^3 of a series of highest harmonic H has harmonics up to 3 H: M samples fold
+ * harmonic 3 H onto M - 3 H, which lands on a balanced harmonic unless M >= 4 H + 1. */
+static void test_hb_projection_is_exact_from_4H_plus_1_samples(void)
+{
+    const int H = 5;
+    double v[ZENER_CONTINUE_MAX_DIM], F_exact[ZENER_CONTINUE_MAX_DIM],
+        F[ZENER_CONTINUE_MAX_DIM];
+    const int M[4] = {4 * H + 1, 4 * H + 2, 8 * H + 3, 4 * H};
+    for (int full = 0; full <= 1; full++) {
+        for (int c = 0; c < 4; c++) {
+            zener_hb *h = zener_hb_alloc(&PAPER, H, full, M[c], 1000000);
+            CHECK(h != NULL);
+            if (h == NULL)
+                return;
+            hb_point(h->dim, v);
+            zener_hb_evaluate(h, 0.68, v, c == 0 ? F_exact : F, NULL);
+            double diff = 0.0;
+            for (size_t i = 0; c > 0 && i < h->dim; i++)
+                diff = fmax(diff, fabs(F[i] - F_exact[i]));
+            if (c == 1 || c == 2)
+                CHECK(diff <= 1e-14);
+            if (c == 3)
+                CHECK(diff >= 1e-8);  /* aliased (the exact ones agree to rounding, 1e-14) */
+            zener_hb_free(h);
+        }
+    }
+}
+
+static void test_hb_inputs_are_checked(void)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    CHECK(zener_hb_settings_check(&s) == ZENER_OK && zener_hb_dim(&s) == 10);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, H, 0);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, H, 65);   /* odd basis: H = 64 is 64 unknowns, 65 is 66 */
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, samples, 4 * 9);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, samples, 5000);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, tol, 0.0);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, tol, NAN);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, max_iter, 0);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, max_steps, 0);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, full_basis, 2);
+    s.full_basis = 1;
+    s.H = 32;
+    CHECK(zener_hb_settings_check(&s) == ZENER_BAD_INPUT && zener_hb_dim(&s) == 0);
+    s.H = 31;
+    CHECK(zener_hb_settings_check(&s) == ZENER_OK && zener_hb_dim(&s) == 63);
+    zener_hb_settings_default(&s);
+    double v[10] = {0.5}, F[10], out_v[10];
+    zener_orbit o;
+    CHECK(zener_hb_residual(&PAPER, &s, 0.0, v, F, NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_residual(&PAPER, &s, 1.0, NULL, F, NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_residual(&PAPER, &s, 1.0, v, NULL, NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_solve(&PAPER, &s, 1.0, v, out_v, NULL) == ZENER_BAD_INPUT);
+    v[3] = NAN;
+    CHECK(zener_hb_solve(&PAPER, &s, 1.0, v, out_v, &o) == ZENER_BAD_INPUT &&
+          o.status == ZENER_BAD_INPUT && isnan(o.X));
+    v[3] = 0.0;
+    CHECK(zener_hb_solve(&PAPER, &s, 2.0, v, out_v, &o) == ZENER_OK && o.status == ZENER_OK &&
+          o.residual <= s.tol && isfinite(o.X) && isfinite(o.mu_re[0]));
+    zener_branch b = {0};
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    CHECK(zener_hb_continue(&PAPER, &s, &cs, 1.0, v, &b, NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue(&PAPER, &s, &cs, 1.0, v, NULL, NULL) == ZENER_BAD_INPUT);
+}
+
+int main(void)
+{
+    test_hb_jacobian_is_the_derivative_of_the_residual(0);
+    test_hb_jacobian_is_the_derivative_of_the_residual(1);
+    test_hb_projection_is_exact_from_4H_plus_1_samples();
+    test_hb_inputs_are_checked();
+    return harness_report("hb");
+}
