@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.zener-installed
 
-.PHONY: demo test setup gsl ctest pytest docs fuzz sanitizers clean
+.PHONY: demo test setup gsl ctest pytest lint docs fuzz sanitizers clean
 
 # The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
@@ -39,6 +39,16 @@ ctest: setup
 
 pytest: setup
 	$(BIN)/python -m pytest -q
+
+# ruff (lint and format check) and mypy on the package, at the versions of the `lint` extra
+# (pyproject.toml), installed when missing.
+lint: setup
+	@$(BIN)/python -c "import subprocess, sys, tomllib; \
+	  deps = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['lint']; \
+	  subprocess.check_call([sys.executable, '-m', 'pip', 'install', '-q', *deps])"
+	$(BIN)/ruff check zener
+	$(BIN)/ruff format --check zener
+	$(BIN)/mypy
 
 # The documentation site (Sphinx, docs/conf.py) into docs/_build/html, warnings as errors;
 # sphinx-gallery runs every script of examples/.  Installs the `docs` extra's packages

@@ -505,7 +505,7 @@ def test_omega_above_the_c_bound_is_refused_naming_it():
 
 # ---- issue 13: more GSL steppers, the analytic Jacobian ------------------------------
 
-IMPLICIT = ("rk4imp", "bsimp", "msadams", "msbdf")
+IMPLICIT = tuple(m for m, row in binding.STEPPERS.items() if not row["explicit"])
 NEW_STEPPERS = IMPLICIT + ("dop853",)
 STIFF = PAPER_SOFT.replace(xi0=0.001)   # alpha = N / (2 xi0) = 1500
 STEPPER_SETUP = dict(t_end=200.0, rtol=1e-10, atol=1e-13, threads=1)
@@ -531,9 +531,11 @@ def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepp
 
 
 def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones():
+    # the paper's rkf45 first; the implicit ones are GSL's four
     assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + NEW_STEPPERS + ("auto",)
+    assert IMPLICIT == ("rk4imp", "bsimp", "msadams", "msbdf")
     with pytest.raises(ValueError,
-                       match="method must be one of rkf45, rkck, rk8pd, rk4, rk2, dop853;"):
+                       match="method must be one of " + ", ".join(binding.EXPLICIT_METHODS) + ";"):
         zener.periodic.solve(1.0, PAPER_SOFT, method="msbdf")
     with pytest.raises(ValueError, match="method must be one of"):
         zener.sweep([1.0], PAPER_SOFT, method="radau")

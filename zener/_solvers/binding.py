@@ -18,7 +18,7 @@ import numpy as np
 from .._base import checks
 from .._core import ffi, lib
 
-__all__ = ["ffi", "lib", "names", "METHODS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
+__all__ = ["ffi", "lib", "names", "METHODS", "STEPPERS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
            "SPECIAL_KINDS", "DIRECTIONS", "NO_BRANCH", "STATUS_MESSAGES",
            "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
            "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
@@ -43,8 +43,14 @@ def names(name_of) -> tuple:
 
 #: GSL steppers (enum zener_method, in order).
 METHODS = names(lib.zener_method_name)
+#: The C core's stepper table (model.c), a row per stepper ("auto" is none): whether it is an
+#: explicit Runge-Kutta method, whether it reads eq. 18's Jacobian, and its order.
+STEPPERS = {m: {"explicit": bool(lib.zener_method_explicit(i)),
+                "jacobian": bool(lib.zener_method_needs_jacobian(i)),
+                "order": int(lib.zener_method_order(i))}
+            for i, m in enumerate(METHODS) if m != "auto"}
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
-EXPLICIT_METHODS = tuple(m for i, m in enumerate(METHODS) if lib.zener_method_explicit(i))
+EXPLICIT_METHODS = tuple(m for m, row in STEPPERS.items() if row["explicit"])
 #: method="auto" is stiff where alpha / max(Omega, 1) exceeds this (zener_method_for).
 AUTO_STIFFNESS = lib.zener_auto_stiffness()
 
