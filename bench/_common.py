@@ -86,29 +86,77 @@ def median_time(fn, repeats: int) -> Timing:
 
 
 # --------------------------------------------------------------------------- eq. 18 for peers
+#
+# Eq. 18 for every Python peer is written once, in eq18_jerk: plain Python on floats, so
+# SciPy and pygslodeiv2 call it as it is and numba compiles the same function (njit) into
+# numbalsoda's cfunc.  The forms below only place its value where each solver expects it.
+
+
+def eq18_coefficients(p, Omega: float) -> tuple:
+    """``(alpha, N + 1, gamma X0^2, Omega)``: the four numbers eq. 18 takes in the state
+    ``(x, x', x'')/X0`` (numbalsoda's ``data``)."""
+    return (p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, float(Omega))
+
+
+def eq18_jerk(t, x, dx, ddx, a, N1, g, W):
+    """The third derivative of ``x`` by eq. 18 in absolute coordinates, ``x = z + cos(W t)``.
+
+    Lengths over X0; ``(a, N1, g, W)`` are :func:`eq18_coefficients`.  The same
+    right-hand side as the engine's default (``rhs`` in csrc/model.c), written as a
+    user would.
+    """
+    c, s = math.cos(W * t), math.sin(W * t)
+    z, dz = x - c, dx + W * s
+    return -a * ddx - N1 * dx - a * x - g * z * z * (3.0 * dz + a * z) + a * c - N1 * W * s
 
 
 def eq18_rhs(p, Omega: float):
-    """Eq. 18 in absolute coordinates, ``f(t, y) -> dy/dt``, written as a user would.
-
-    State ``y = (x, x', x'')/X0``; the same right-hand side as the engine's
-    default (``rhs`` in csrc/model.c), for the Python peers.
-    """
-    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
+    """Eq. 18 as ``f(t, y) -> dy/dt`` (SciPy's ``solve_ivp``), state ``y = (x, x', x'')/X0``."""
+    a, N1, g, W = eq18_coefficients(p, Omega)
 
     def rhs(t, y):
-        c, s = math.cos(W * t), math.sin(W * t)
-        z, dz = y[0] - c, y[1] + W * s
-        return [y[1], y[2],
-                -a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3.0 * dz + a * z)
-                + a * c - N1 * W * s]
+        return [y[1], y[2], eq18_jerk(t, y[0], y[1], y[2], a, N1, g, W)]
+
+    return rhs
+
+
+def eq18_rhs_inplace(p, Omega: float):
+    """Eq. 18 as ``f(t, y, out)`` filling ``out`` (pygslodeiv2's form)."""
+    a, N1, g, W = eq18_coefficients(p, Omega)
+
+    def rhs(t, y, out):
+        out[0] = y[1]
+        out[1] = y[2]
+        out[2] = eq18_jerk(t, y[0], y[1], y[2], a, N1, g, W)
+
+    return rhs
+
+
+def eq18_cfunc():
+    """Eq. 18 as a numba cfunc of numbalsoda's signature ``rhs(t, y, dy, data)``, with
+    ``data`` = :func:`eq18_coefficients`: :func:`eq18_jerk` compiled by ``numba.njit``.
+
+    Needs numba and numbalsoda; compiling takes seconds, so call it once.  The stores
+    come one by one, ``dy[2]`` last, as in a hand-written cfunc: computing the jerk
+    before storing ``dy[0]`` and ``dy[1]`` makes numbalsoda's dop853 measurably slower.
+    """
+    from numba import cfunc, njit
+    from numbalsoda import lsoda_sig
+
+    jerk = njit(eq18_jerk)
+
+    @cfunc(lsoda_sig)
+    def rhs(t, y, dy, d):
+        dy[0] = y[1]
+        dy[1] = y[2]
+        dy[2] = jerk(t, y[0], y[1], y[2], d[0], d[1], d[2], d[3])
 
     return rhs
 
 
 def eq18_jacobian(p, Omega: float):
-    """Its Jacobian ``J(t, y)`` (rows (0 1 0), (0 0 1) and eq. 18's gradient)."""
-    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
+    """Its Jacobian ``J(t, y)``: rows (0 1 0), (0 0 1) and the gradient of :func:`eq18_jerk`."""
+    a, N1, g, W = eq18_coefficients(p, Omega)
 
     def jac(t, y):
         c, s = math.cos(W * t), math.sin(W * t)

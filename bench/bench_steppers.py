@@ -37,8 +37,8 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from _common import (RESULTS_DIR, describe_machine, eq18_jacobian, eq18_rhs,  # noqa: E402
-                     machine_sentence, write_results)
+from _common import (RESULTS_DIR, describe_machine, eq18_cfunc, eq18_coefficients,  # noqa: E402
+                     eq18_jacobian, eq18_rhs, machine_sentence, write_results)
 import zener  # noqa: E402
 
 T_END, WINDOW = 600.0, 0.1
@@ -136,30 +136,19 @@ _NB = {}
 
 
 def _numba_rhs():
+    """The address of eq. 18's cfunc (bench/_common.py), compiled and warmed up once."""
     if "rhs" not in _NB:
-        from numba import cfunc
-        from numbalsoda import lsoda_sig
-
-        @cfunc(lsoda_sig)
-        def rhs(t, y, dy, d):
-            a, N1, g, W = d[0], d[1], d[2], d[3]
-            c, s = np.cos(W * t), np.sin(W * t)
-            z, dz = y[0] - c, y[1] + W * s
-            dy[0] = y[1]
-            dy[1] = y[2]
-            dy[2] = (-a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3 * dz + a * z)
-                     + a * c - N1 * W * s)
-        _NB["rhs"] = rhs.address
         import numbalsoda as nb
+        _NB["rhs"] = eq18_cfunc().address
         for solver in (nb.dop853, nb.lsoda):  # the first call compiles its wrapper: not timed
-            solver(rhs.address, np.array([1.0, 0.0, 0.0]), np.linspace(0.0, 1.0, 3),
+            solver(_NB["rhs"], np.array([1.0, 0.0, 0.0]), np.linspace(0.0, 1.0, 3),
                    data=np.array([15.0, 4.0, -0.1, 2.0]), rtol=1e-6, atol=1e-9, mxstep=10**9)
     return _NB["rhs"]
 
 
 def numbalsoda_run(p, W, method, rtol, atol):
     import numbalsoda
-    data = np.array([alpha_of(p.N, p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, W])
+    data = np.array(eq18_coefficients(p, W))
     te = window_times(W)
     u0 = np.array([1.0, 0.0, 0.0])
     solver = numbalsoda.dop853 if method == "dop853" else numbalsoda.lsoda

@@ -39,8 +39,8 @@ from pathlib import Path
 import numpy as np
 
 import zener
-from _common import (BENCH_DIR, REPO_DIR, RESULTS_DIR, cpu_model, eq18_rhs, load, versions,
-                     write_results)
+from _common import (BENCH_DIR, REPO_DIR, RESULTS_DIR, cpu_model, eq18_rhs, eq18_rhs_inplace,
+                     load, versions, write_results)
 from zener import engine
 
 YARDSTICK_SRC = BENCH_DIR / "yardstick.c"
@@ -189,21 +189,6 @@ def yardstick_points(exe, Omega, p, cfg, window, repeats) -> dict:
 # --------------------------------------------------------------------------- Python peers
 
 
-def python_rhs_inplace(p: zener.Params, Omega: float):
-    """The same right-hand side, ``f(t, y, out)`` filling ``out`` (pygslodeiv2's form)."""
-    a, N1, g, W = p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, Omega
-
-    def rhs(t, y, out):
-        c, s = math.cos(W * t), math.sin(W * t)
-        z, dz = y[0] - c, y[1] + W * s
-        out[0] = y[1]
-        out[1] = y[2]
-        out[2] = (-a * y[2] - N1 * y[1] - a * y[0] - g * z * z * (3.0 * dz + a * z)
-                  + a * c - N1 * W * s)
-
-    return rhs
-
-
 def _quintic(t, y):
     """Coefficients (6, n) of the quintic Hermite of x on each step, in s in [0, 1]."""
     h = np.diff(t)
@@ -273,7 +258,7 @@ def pygsl_point(p, Omega, cfg, window):
     from pygslodeiv2 import integrate_adaptive
 
     start = time.perf_counter()
-    t, y, info = integrate_adaptive(python_rhs_inplace(p, Omega), None, rest_state(), 0.0,
+    t, y, info = integrate_adaptive(eq18_rhs_inplace(p, Omega), None, rest_state(), 0.0,
                                     cfg["t_end"], cfg["atol"], cfg["rtol"],
                                     dx0=first_step(Omega), method="rkf45",
                                     nsteps=engine.MAX_STEPS)

@@ -119,3 +119,40 @@ def test_steppers_quick_mode_runs_every_engine_stepper(tmp_path):
         assert runs["engine auto"]["error"] < 1e-6 and runs["engine rkf45"]["error"] < 1e-8
     assert (tmp_path / "steppers.png").stat().st_size > 0
     assert "| 15000 | 3 | 3 |" in (tmp_path / "steppers.md").read_text()
+
+
+def test_every_python_peer_integrates_the_one_eq18_of_common():
+    """SciPy's, pygslodeiv2's and numbalsoda's right-hand sides are eq18_jerk of
+    bench/_common.py (one definition), so the peers integrate the same equation in the same
+    coordinates; no script writes eq. 18 again."""
+    import ctypes
+
+    sys.path.insert(0, str(BENCH_DIR))
+    try:
+        import _common
+    finally:
+        sys.path.remove(str(BENCH_DIR))
+    p = zener.Params(N=3.0, xi0=0.1, gamma=-0.1, X0=1.5)
+    t, y = 1.7, np.array([0.4, -0.3, 0.9])
+    jerk = _common.eq18_jerk(t, *y, *_common.eq18_coefficients(p, 2.5))
+    # z = x - x0 with the base motion cos(Omega t) (over X0), eq. 18 solved for z''' + x0'''
+    W, c, s = 2.5, np.cos(2.5 * t), np.sin(2.5 * t)
+    z, dz, ddz = y[0] - c, y[1] + W * s, y[2] + W * W * c
+    a, g = p.alpha, p.gamma * p.X0 ** 2
+    A, phi = W * W * np.hypot(a, W), np.arctan2(W, a)
+    dddz = A * np.cos(W * t + phi) - a * ddz - (p.N + 1 + 3 * g * z * z) * dz - a * (1 + g * z * z) * z
+    assert jerk == pytest.approx(dddz + W ** 3 * s, rel=1e-12)
+    assert _common.eq18_rhs(p, 2.5)(t, y) == [y[1], y[2], jerk]
+    out = np.zeros(3)
+    _common.eq18_rhs_inplace(p, 2.5)(t, y, out)
+    assert out.tolist() == [y[1], y[2], jerk]
+    for script in ("bench_sweep.py", "bench_steppers.py"):
+        assert "dz + a * z" not in (BENCH_DIR / script).read_text(), script
+    pytest.importorskip("numba")
+    pytest.importorskip("numbalsoda")
+    dbl = ctypes.POINTER(ctypes.c_double)
+    data, dy = np.array(_common.eq18_coefficients(p, 2.5)), np.zeros(3)
+    _common.eq18_cfunc().ctypes(t, y.ctypes.data_as(dbl), dy.ctypes.data_as(dbl),
+                                data.ctypes.data_as(dbl))
+    # compiled by LLVM, not CPython: the same operations, to rounding
+    assert dy.tolist() == pytest.approx([y[1], y[2], jerk], rel=1e-14)
