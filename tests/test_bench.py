@@ -140,7 +140,8 @@ def test_every_python_peer_integrates_the_one_eq18_of_common():
     z, dz, ddz = y[0] - c, y[1] + W * s, y[2] + W * W * c
     a, g = p.alpha, p.gamma * p.X0 ** 2
     A, phi = W * W * np.hypot(a, W), np.arctan2(W, a)
-    dddz = A * np.cos(W * t + phi) - a * ddz - (p.N + 1 + 3 * g * z * z) * dz - a * (1 + g * z * z) * z
+    dddz = (A * np.cos(W * t + phi) - a * ddz - (p.N + 1 + 3 * g * z * z) * dz
+            - a * (1 + g * z * z) * z)
     assert jerk == pytest.approx(dddz + W ** 3 * s, rel=1e-12)
     assert _common.eq18_rhs(p, 2.5)(t, y) == [y[1], y[2], jerk]
     out = np.zeros(3)
