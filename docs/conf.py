@@ -42,6 +42,31 @@ sphinx_gallery_conf = {
     "within_subsection_order": "FileNameSortKey",
 }
 
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    """Write a generated page part only when it changed (Sphinx rebuilds what changed)."""
+    if not path.exists() or path.read_text() != text:
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(text)
+
+
+def _registry_tables() -> None:
+    """The conventions page's tables, from the C core's status and stepper tables
+    (zener.STATUS_MESSAGES, zener._solvers.binding.STEPPERS): never typed twice."""
+    from zener._solvers.binding import STEPPERS
+    rows = [f"| `{s}` | {m} |" for s, m in zener.STATUS_MESSAGES.items()]
+    _write_if_changed(ROOT / "docs" / "_generated" / "statuses.md",
+                      "| status | what it means, what to try |\n|---|---|\n" + "\n".join(rows) + "\n")
+    rows = [f"| `{m}` | {'explicit' if r['explicit'] else 'implicit'} | "
+            f"{'yes' if r['jacobian'] else 'no'} | {r['order']} |" for m, r in STEPPERS.items()]
+    _write_if_changed(ROOT / "docs" / "_generated" / "methods.md",
+                      "| method | kind | reads the Jacobian | order |\n|---|---|---|---|\n"
+                      + "\n".join(rows) + "\n")
+
+
+_registry_tables()
+
 html_theme = "pydata_sphinx_theme"
 html_title = f"zener {release}"
 html_static_path = ["_static"]

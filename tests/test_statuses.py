@@ -55,6 +55,16 @@ def test_the_command_line_prints_the_sentence(tmp_path, capsys):
     assert zener.STATUS_MESSAGES["max_steps"] in capsys.readouterr().out
 
 
-def test_the_docs_list_every_status_from_the_table():
-    conf = (DOCS / "conf.py").read_text()
-    assert "STATUS_MESSAGES" in conf  # the conventions page's table is generated from it
+def test_the_docs_tables_are_generated_from_the_c_tables(monkeypatch):
+    """docs/conf.py writes the conventions page's status and method tables from the registry."""
+    import runpy
+    import sys
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    runpy.run_path(str(DOCS / "conf.py"))
+    statuses = (DOCS / "_generated" / "statuses.md").read_text()
+    for status, sentence in zener.STATUS_MESSAGES.items():
+        assert f"| `{status}` | {sentence} |" in statuses
+    methods = (DOCS / "_generated" / "methods.md").read_text()
+    assert [line.split("`")[1] for line in methods.splitlines()[2:]] == list(engine.METHODS[:-1])
+    page = (DOCS / "conventions.md").read_text()
+    assert "_generated/statuses.md" in page and "_generated/methods.md" in page

@@ -183,12 +183,11 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
         Fraction of ``t_end``, at the end, over which the steady state is read
         (paper: 0.1).
     method : str, optional
-        GSL stepper, one of :data:`METHODS` (paper: rkf45).  rkf45, rkck, rk8pd, rk4,
-        rk2 and dop853 (Dormand-Prince 8(5,3), csrc/dop853.c) are explicit Runge-Kutta;
-        rk4imp (implicit Gauss), bsimp (semi-implicit
-        extrapolation), msadams (variable-order Adams) and msbdf (variable-order BDF,
-        for stiff points, large ``alpha = N / (2 xi0)``) use the analytic Jacobian of
-        eq. 18.  ``"auto"`` chooses per point (:func:`auto_method`;
+        A row of the C core's stepper table, one of :data:`METHODS` (paper: rkf45): the
+        explicit Runge-Kutta ones, or an implicit one for stiff points (large
+        ``alpha = N / (2 xi0)``), which may read the analytic Jacobian of eq. 18 (the
+        table's properties: the Conventions page of the docs, or
+        ``zener._solvers.binding.STEPPERS``).  ``"auto"`` chooses per point (:func:`auto_method`;
         ``SweepResult.method`` says which): recommended for parameter studies and grids.
     rtol, atol : float, optional
         Step-control tolerances; ``atol`` is in units of X0.

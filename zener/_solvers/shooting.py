@@ -90,9 +90,10 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     y0 : array_like, optional
         Start instead of the HBM guess: ``(z, z', z'')`` at ``tau = 0`` in
         length units, one for all frequencies or shape ``(n, 3)``.
-    method : {"rkf45", "rkck", "rk8pd", "rk4", "rk2"}, optional
-        GSL stepper for eq. 18 and its variational equations (explicit Runge-Kutta:
-        the variational equations have no Jacobian).
+    method : str, optional
+        Stepper for eq. 18 and its variational equations: an explicit Runge-Kutta row of
+        the C core's stepper table (``zener._solvers.binding.EXPLICIT_METHODS``; the
+        variational equations have no Jacobian).
     rtol, atol : float, optional
         Step control over state and monodromy; ``atol`` is in units of X0
         times the size ``s_i`` of each component.
