@@ -1,5 +1,7 @@
 """The paper's figures: each renders headless with its series; Fig. 18's analysis
 (zener.compare) holds the physics."""
+import inspect
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -9,7 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import zener._studies.compare  # noqa: E402
-from zener import Params, cli, compare, figures  # noqa: E402
+from zener import Params, cli, compare, figures, hbm  # noqa: E402
 
 FIG18_QUICK = np.geomspace(0.1, 100, 24)
 
@@ -92,6 +94,69 @@ def test_fig18_rel_diff_is_against_the_nearest_stable_branch():
 
 def test_figures_are_listed_by_number():
     assert figures.FIGURES == {n: getattr(figures, f"fig{n}") for n in range(2, 19)}
+
+
+#: The module constant each figure's ``p`` defaults to.
+DEFAULT_PARAMS = {**{n: f"FIG{n}_PARAMS" for n in range(2, 18)}, 18: "FIG18A_PARAMS",
+                  "hb": "FIGHB_PARAMS", "design": "FIGDESIGN_PARAMS"}
+
+
+@pytest.mark.parametrize("key", [*figures.FIGURES, *figures.EXTRA_FIGURES])
+def test_every_figure_takes_frequencies_then_p(key):
+    """The package's one convention: ``Omega`` or ``Omega_range`` first (where the figure
+    has a frequency argument), then ``p`` defaulting to the figure's constant; no
+    parameter of the isolator as a float argument of its own."""
+    fn = {**figures.FIGURES, **figures.EXTRA_FIGURES}[key]
+    names = list(inspect.signature(fn).parameters)
+    k = names.index("p")
+    assert names[:k] in ([], ["Omega"], ["Omega_range"]), names
+    default = inspect.signature(fn).parameters["p"].default
+    assert isinstance(default, Params) and default is getattr(figures, DEFAULT_PARAMS[key])
+    assert not {"N", "gammas", "xi0s", "X0s"} & set(names), names
+
+
+def _hbm_points(ax):
+    """Every (Omega, y) point drawn on ``ax``, duplicates (segment joins) removed."""
+    lines = [line.get_xydata() for line in ax.get_lines() if len(line.get_xdata())]
+    return np.unique(np.vstack(lines), axis=0)
+
+
+def _curve_points(p, y):
+    curves = hbm.response_curves(p)
+    return np.unique(np.vstack([np.column_stack([r.Omega, y(r)]) for r in curves]), axis=0)
+
+
+def test_fig6_draws_the_hbm_curve_of_the_p_it_is_given():
+    """A hardening p (gamma = 0.02, not the caption's -0.1): panel (a) is its curve,
+    point for point, and the title says so; ``figure(6, ...)`` forwards ``p``."""
+    p = figures.FIG6_PARAMS.replace(gamma=0.02)
+    fig = figures.figure(6, p=p)
+    try:
+        ax = fig.axes[0]  # (a) X/X0
+        expected = _curve_points(p, lambda r: r.X_over_X0)
+        default = _curve_points(figures.FIG6_PARAMS, lambda r: r.X_over_X0)
+        assert expected.shape != default.shape or not np.array_equal(expected, default)
+        np.testing.assert_array_equal(_hbm_points(ax), expected)
+        assert ax.get_title().startswith("(a) γ = 0.02, $\\xi_0$ = 0.1, N = 3")
+    finally:
+        plt.close(fig)
+
+
+def test_a_scan_keyword_takes_one_value_applied_to_p():
+    """fig12 with ``X0=0.5`` and another xi0 in ``p``: one HBM family, that of
+    ``p.replace(X0=0.5)``, beside the linear curve (legend: linear, X0 = 0.5, key)."""
+    p = figures.FIG12_PARAMS.replace(xi0=0.2)
+    fig = figures.fig12(p=p, X0=0.5)
+    try:
+        ax = fig.axes[0]
+        assert [t.get_text() for t in ax.get_legend().get_texts()][1] == "$X_0$ = 0.5"
+        linear, *hbm_lines, key = ax.get_lines()
+        assert not len(key.get_xdata())
+        drawn = np.unique(np.vstack([line.get_xydata() for line in hbm_lines]), axis=0)
+        np.testing.assert_array_equal(drawn, _curve_points(p.replace(X0=0.5),
+                                                           lambda r: r.X_over_X0))
+    finally:
+        plt.close(fig)
 
 
 def test_fig18_counts_what_it_cannot_plot():
