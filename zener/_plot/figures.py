@@ -733,17 +733,17 @@ def _fig18_top(ax, data: Fig18Data):
             where = f"Ω {r.Omega[sel].min():.3g}–{r.Omega[sel].max():.3g}"
             ax.plot(r.Omega[sel], np.full(sel.sum(), 0.96), marker, color=color, ms=5,
                     ls="none", transform=strip, label=f"{status} ({sel.sum()}, {where})")
-    if data.exact is not None:
-        b = data.exact
+    b, up, down = data.exact, data.up, data.down
+    if b is not None and up is not None and down is not None:  # fig18_data(..., exact=True)
         _plot_stability(ax, b.Omega, b.X, b.stable, "tab:green", "exact periodic (shooting)",
                         lw_scale=0.9)
         folds = b.folds
         if len(folds.Omega):
             ax.plot(folds.Omega, folds.X, "D", color="tab:green", ms=5,
                     label="folds: Ω = " + ", ".join(f"{w:.4g}" for w in folds.Omega))
-        apart = np.isin(data.up.Omega, compare.hysteresis_range(data))
-        for sw, marker, color, name in ((data.up, "^", "tab:purple", "up"),
-                                        (data.down, "v", "tab:brown", "down")):
+        apart = np.isin(up.Omega, compare.hysteresis_range(data))
+        for sw, marker, color, name in ((up, "^", "tab:purple", "up"),
+                                        (down, "v", "tab:brown", "down")):
             sel = apart & sw.ok
             if sel.any():
                 ax.plot(sw.Omega[sel], sw.X[sel], marker, mfc="none", color=color, ms=6,
@@ -753,13 +753,15 @@ def _fig18_top(ax, data: Fig18Data):
 
 def _fig18_zoom(ax, data: Fig18Data):
     """Inset over the jump region (extended figure), when there is one."""
-    region = np.concatenate([compare.hysteresis_range(data), data.exact.folds.Omega])
+    b = data.exact
+    if b is None:
+        return
+    region = np.concatenate([compare.hysteresis_range(data), b.folds.Omega])
     if region.size == 0:
         return
     lo, hi = region.min() / ZOOM_MARGIN, region.max() * ZOOM_MARGIN
     ins = ax.inset_axes([0.56, 0.50, 0.42, 0.46])
     _fig18_top(ins, data)
-    b = data.exact
     near = (b.Omega >= lo) & (b.Omega <= hi)
     ys = b.X[near]
     ins.set_xscale("linear")
