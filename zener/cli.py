@@ -1,4 +1,5 @@
 """The ``zener`` command: frequency sweeps of the C engine from the shell."""
+
 from __future__ import annotations
 
 import argparse
@@ -11,15 +12,15 @@ import warnings
 
 import numpy as np
 
-from ._solvers import engine
 from ._base.params import Params
 from ._output import files
 from ._output.files import Terminated
+from ._solvers import engine
 
-EXIT_USAGE = 2          # bad arguments or an unusable output path: nothing was done
-EXIT_BUSY = 75          # EX_TEMPFAIL: the grid store is being written by another run
+EXIT_USAGE = 2  # bad arguments or an unusable output path: nothing was done
+EXIT_BUSY = 75  # EX_TEMPFAIL: the grid store is being written by another run
 EXIT_INTERRUPTED = 130  # the shell's code for a process ended by SIGINT (128 + 2)
-EXIT_TERMINATED = 143   # ... and by SIGTERM (128 + 15)
+EXIT_TERMINATED = 143  # ... and by SIGTERM (128 + 15)
 
 DESCRIPTION = """\
 zener: the nonlinear Zener vibration isolator (a mass on a main spring with
@@ -89,7 +90,8 @@ def parse_omega(text: str, log: bool, option: str = "--omega") -> np.ndarray:
         return np.array([float(v) for v in text.split(",")])
     except ValueError:
         raise ValueError(
-            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}") from None
+            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}"
+        ) from None
 
 
 def add_isolator_options(s) -> None:
@@ -97,62 +99,109 @@ def add_isolator_options(s) -> None:
     g = s.add_argument_group("isolator")
     g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
     g.add_argument("--xi0", type=float, required=True, help="damping ratio c/(2 m omega0) (> 0)")
-    g.add_argument("--gamma", type=float, default=0.0,
-                   help="cubic stiffness ratio k0/k; < 0 softening (default 0)")
+    g.add_argument(
+        "--gamma",
+        type=float,
+        default=0.0,
+        help="cubic stiffness ratio k0/k; < 0 softening (default 0)",
+    )
     g.add_argument("--X0", type=float, default=1.0, help="base amplitude (> 0, default 1)")
 
 
 def add_integration_options(s) -> argparse._ArgumentGroup:
-    """The integration settings shared by ``zener sweep`` and ``zener grid``; returns their group."""
+    """The integration settings shared by ``zener sweep`` and ``zener grid``; returns their
+    group."""
     g = s.add_argument_group("integration (defaults: the paper's setup)")
-    g.add_argument("--t-end", type=float, default=engine.T_END,
-                   help="nondimensional end time (default %(default)s)")
-    g.add_argument("--window", type=float, default=engine.WINDOW,
-                   help="fraction of t_end kept for the steady state (default %(default)s)")
-    g.add_argument("--method", choices=engine.METHODS, default="rkf45",
-                   help="GSL stepper (default %(default)s)")
-    g.add_argument("--rtol", type=float, default=engine.RTOL,
-                   help="relative tolerance (default %(default)s)")
-    g.add_argument("--atol", type=float, default=engine.ATOL,
-                   help="absolute tolerance, units of X0 (default %(default)s)")
-    g.add_argument("--max-steps", type=int, default=engine.MAX_STEPS,
-                   help="step budget per point (default %(default)s)")
-    g.add_argument("--coordinates", choices=tuple(engine.COORDINATES), default="absolute",
-                   help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') "
-                        "(default %(default)s)")
-    g.add_argument("--settle", type=float, default=None, metavar="TOL",
-                   help="stop each point once its estimated distance from the steady state "
-                        "is below TOL (default: the fixed window)")
+    g.add_argument(
+        "--t-end",
+        type=float,
+        default=engine.T_END,
+        help="nondimensional end time (default %(default)s)",
+    )
+    g.add_argument(
+        "--window",
+        type=float,
+        default=engine.WINDOW,
+        help="fraction of t_end kept for the steady state (default %(default)s)",
+    )
+    g.add_argument(
+        "--method",
+        choices=engine.METHODS,
+        default="rkf45",
+        help="GSL stepper (default %(default)s)",
+    )
+    g.add_argument(
+        "--rtol", type=float, default=engine.RTOL, help="relative tolerance (default %(default)s)"
+    )
+    g.add_argument(
+        "--atol",
+        type=float,
+        default=engine.ATOL,
+        help="absolute tolerance, units of X0 (default %(default)s)",
+    )
+    g.add_argument(
+        "--max-steps",
+        type=int,
+        default=engine.MAX_STEPS,
+        help="step budget per point (default %(default)s)",
+    )
+    g.add_argument(
+        "--coordinates",
+        choices=tuple(engine.COORDINATES),
+        default="absolute",
+        help="integrator state: (x,x',x'') or eq. 18's (z,z',z'') (default %(default)s)",
+    )
+    g.add_argument(
+        "--settle",
+        type=float,
+        default=None,
+        metavar="TOL",
+        help="stop each point once its estimated distance from the steady state "
+        "is below TOL (default: the fixed window)",
+    )
     return g
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="zener", description=DESCRIPTION,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="zener", description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     from . import __version__
+
     parser.add_argument("--version", action="version", version=f"zener {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="SUBCOMMAND")
     sub.required = True
 
-    s = sub.add_parser("sweep", help="integrate eq. 18 over a frequency grid, write a CSV",
-                       description="Integrate eq. 18 of the paper from rest with GSL at every "
-                                   "frequency of a grid, in parallel threads, and write the "
-                                   "steady-state response as CSV.",
-                       epilog=SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = sub.add_parser(
+        "sweep",
+        help="integrate eq. 18 over a frequency grid, write a CSV",
+        description="Integrate eq. 18 of the paper from rest with GSL at every "
+        "frequency of a grid, in parallel threads, and write the "
+        "steady-state response as CSV.",
+        epilog=SWEEP_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add_isolator_options(s)
     g = s.add_argument_group("grid and output")
-    g.add_argument("--omega", required=True,
-                   help="frequency ratios: START:STOP:NUM or a comma-separated list")
+    g.add_argument(
+        "--omega", required=True, help="frequency ratios: START:STOP:NUM or a comma-separated list"
+    )
     g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
-    g.add_argument("--out", required=True,
-                   help="CSV file to write; checked before the sweep, written only once "
-                        "complete (its directory must exist)")
+    g.add_argument(
+        "--out",
+        required=True,
+        help="CSV file to write; checked before the sweep, written only once "
+        "complete (its directory must exist)",
+    )
     g = add_integration_options(s)
-    g.add_argument("--direction", choices=("up", "down"), default=None,
-                   help="slow sweep: each frequency starts from the previous one's end state "
-                        "(shows hysteresis); default: every frequency from rest, in parallel")
-    g.add_argument("--threads", type=int, default=None,
-                   help="worker threads (default: all cores)")
+    g.add_argument(
+        "--direction",
+        choices=("up", "down"),
+        default=None,
+        help="slow sweep: each frequency starts from the previous one's end state "
+        "(shows hysteresis); default: every frequency from rest, in parallel",
+    )
+    g.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_sweep)
     add_figure_parsers(sub)
@@ -166,11 +215,21 @@ def run_sweep(args) -> int:
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
     Omega = parse_omega(args.omega, args.log)
     out = files.check_file("--out", args.out)
-    r = engine.sweep(Omega, p, t_end=args.t_end, window=args.window, method=args.method,
-                     rtol=args.rtol, atol=args.atol, max_steps=args.max_steps,
-                     coordinates=args.coordinates, direction=args.direction,
-                     settle=args.settle, threads=args.threads,
-                     progress=not args.no_progress)
+    r = engine.sweep(
+        Omega,
+        p,
+        t_end=args.t_end,
+        window=args.window,
+        method=args.method,
+        rtol=args.rtol,
+        atol=args.atol,
+        max_steps=args.max_steps,
+        coordinates=args.coordinates,
+        direction=args.direction,
+        settle=args.settle,
+        threads=args.threads,
+        progress=not args.no_progress,
+    )
     write_csv(args, r, out)
     print(r.summary())
     bad = ~r.ok
@@ -209,34 +268,56 @@ def parse_harmonics(text: str):
 
 def add_hb_parser(sub) -> None:
     from ._solvers import harmonic_balance
-    s = sub.add_parser("hb", help="trace the response curve by multi-harmonic balance, "
-                                  "write a CSV",
-                       description="Trace the periodic response curve of eq. 18 by "
-                                   "multi-harmonic balance (zener.hb.continuation) through "
-                                   "its folds, with the Floquet multipliers of every point, "
-                                   "and write it as CSV.",
-                       epilog=HB_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    s = sub.add_parser(
+        "hb",
+        help="trace the response curve by multi-harmonic balance, write a CSV",
+        description="Trace the periodic response curve of eq. 18 by "
+        "multi-harmonic balance (zener.hb.continuation) through "
+        "its folds, with the Floquet multipliers of every point, "
+        "and write it as CSV.",
+        epilog=HB_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     add_isolator_options(s)
     g = s.add_argument_group("curve and output")
-    g.add_argument("--omega", default="0.1:100", metavar="LOW:HIGH",
-                   help="frequency range to trace (default %(default)s)")
-    g.add_argument("--H", type=parse_harmonics, default=harmonic_balance.H,
-                   help="highest harmonic, or 'auto' (raise H until the curve stops "
-                        "changing; default %(default)s)")
-    g.add_argument("--full-basis", action="store_true",
-                   help="the constant and every harmonic (default: the odd ones)")
-    g.add_argument("--branch", choices=("lower", "middle", "upper"), default="lower",
-                   help="single-harmonic branch to start from at the low end "
-                        "(default %(default)s)")
-    g.add_argument("--out", required=True,
-                   help="CSV file to write; checked before the work, written only once "
-                        "complete (its directory must exist)")
+    g.add_argument(
+        "--omega",
+        default="0.1:100",
+        metavar="LOW:HIGH",
+        help="frequency range to trace (default %(default)s)",
+    )
+    g.add_argument(
+        "--H",
+        type=parse_harmonics,
+        default=harmonic_balance.H,
+        help="highest harmonic, or 'auto' (raise H until the curve stops "
+        "changing; default %(default)s)",
+    )
+    g.add_argument(
+        "--full-basis",
+        action="store_true",
+        help="the constant and every harmonic (default: the odd ones)",
+    )
+    g.add_argument(
+        "--branch",
+        choices=("lower", "middle", "upper"),
+        default="lower",
+        help="single-harmonic branch to start from at the low end (default %(default)s)",
+    )
+    g.add_argument(
+        "--out",
+        required=True,
+        help="CSV file to write; checked before the work, written only once "
+        "complete (its directory must exist)",
+    )
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_hb)
 
 
 def run_hb(args) -> int:
     from ._solvers import harmonic_balance
+
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
     parts = args.omega.split(":")
     try:
@@ -247,16 +328,20 @@ def run_hb(args) -> int:
         raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
     out = files.check_file("--out", args.out)
     start = time.perf_counter()
-    b = harmonic_balance.continuation(p, Omega_range, H=args.H, branch=args.branch,
-                        full_basis=args.full_basis, progress=not args.no_progress)
+    b = harmonic_balance.continuation(
+        p,
+        Omega_range,
+        H=args.H,
+        branch=args.branch,
+        full_basis=args.full_basis,
+        progress=not args.no_progress,
+    )
     wall = time.perf_counter() - start
     b.to_csv(out)
     wrote(args, out)
     auto = b.settings.get("auto")
-    chosen = (f" (auto: estimate {auto['estimate']:.2g}, tried {auto['H_tried']})"
-              if auto else "")
-    print(f"H = {b.settings['H']}{chosen}: {len(b.Omega)} points, status {b.status}, "
-          f"{wall:.3g} s")
+    chosen = f" (auto: estimate {auto['estimate']:.2g}, tried {auto['H_tried']})" if auto else ""
+    print(f"H = {b.settings['H']}{chosen}: {len(b.Omega)} points, status {b.status}, {wall:.3g} s")
     for w, x, mu in zip(b.folds.Omega, b.folds.X, b.folds.mu):
         print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}")
     if not len(b.folds.Omega):
@@ -289,39 +374,61 @@ Examples:
 
 def add_design_parser(sub) -> None:
     from ._solvers import harmonic_balance
-    s = sub.add_parser("design", help="design maps (jump-free band, optimum damping), exact "
-                                      "and single-harmonic, as CSV",
-                       description="Design maps of the isolator (zener.design.jump_map, "
-                                   "optimum_map): each quantity from the multi-harmonic "
-                                   "balance, which converges to the exact orbit, beside "
-                                   "single-harmonic balance, against X0 or gamma.",
-                       epilog=DESIGN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    s = sub.add_parser(
+        "design",
+        help="design maps (jump-free band, optimum damping), exact and single-harmonic, as CSV",
+        description="Design maps of the isolator (zener.design.jump_map, "
+        "optimum_map): each quantity from the multi-harmonic "
+        "balance, which converges to the exact orbit, beside "
+        "single-harmonic balance, against X0 or gamma.",
+        epilog=DESIGN_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     s.add_argument("map", choices=("jumps", "optimum"), help="which map")
     g = s.add_argument_group("isolator")
     g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
-    g.add_argument("--gamma", default="-0.1", metavar="VALUES",
-                   help="cubic stiffness ratio: one value, A,B,C or START:STOP:NUM "
-                        "(default %(default)s)")
-    g.add_argument("--X0", default="1", metavar="VALUES",
-                   help="base amplitude: one value, A,B,C or START:STOP:NUM (default 1)")
+    g.add_argument(
+        "--gamma",
+        default="-0.1",
+        metavar="VALUES",
+        help="cubic stiffness ratio: one value, A,B,C or START:STOP:NUM (default %(default)s)",
+    )
+    g.add_argument(
+        "--X0",
+        default="1",
+        metavar="VALUES",
+        help="base amplitude: one value, A,B,C or START:STOP:NUM (default 1)",
+    )
     g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
     g = s.add_argument_group("balance and output")
-    g.add_argument("--H", type=int, default=harmonic_balance.H,
-                   help="highest harmonic of the exact side (default %(default)s)")
-    g.add_argument("--out", required=True,
-                   help="CSV file to write; checked before the work, written only once "
-                        "complete (its directory must exist)")
+    g.add_argument(
+        "--H",
+        type=int,
+        default=harmonic_balance.H,
+        help="highest harmonic of the exact side (default %(default)s)",
+    )
+    g.add_argument(
+        "--out",
+        required=True,
+        help="CSV file to write; checked before the work, written only once "
+        "complete (its directory must exist)",
+    )
     s.set_defaults(run=run_design)
 
 
 def run_design(args) -> int:
     from ._studies import design
-    values = {name: parse_omega(getattr(args, name), args.log, f"--{name}")
-              for name in ("X0", "gamma")}
+
+    values = {
+        name: parse_omega(getattr(args, name), args.log, f"--{name}") for name in ("X0", "gamma")
+    }
     scanned = [name for name, v in values.items() if len(v) > 1]
     if len(scanned) != 1:
-        raise ValueError(f"exactly one of --X0 and --gamma must hold several values, got "
-                         f"--X0 {args.X0!r} --gamma {args.gamma!r}")
+        raise ValueError(
+            f"exactly one of --X0 and --gamma must hold several values, got "
+            f"--X0 {args.X0!r} --gamma {args.gamma!r}"
+        )
     over = scanned[0]
     fixed = {name: float(v[0]) for name, v in values.items() if name != over}
     p = Params(N=args.N, xi0=0.1, **fixed, **{over: float(values[over][0])})
@@ -352,39 +459,66 @@ def figure_name(text: str):
 def add_figure_parsers(sub) -> None:
     """The ``zener figure N`` and ``zener figures`` subcommands."""
     from ._plot.figures import EXTRA_FIGURES, FIGURES
+
     numbers = f"{min(FIGURES)}-{max(FIGURES)}"
     extras = ", ".join(EXTRA_FIGURES)
-    s = sub.add_parser("figure", help=f"draw figure N ({numbers}, {extras}) of the paper",
-                       description=f"Draw figure N ({numbers}) of the paper with the parameters "
-                                   "of its caption. Fig. 18 runs the C engine (two 200-point "
-                                   "sweeps, a few seconds) and prints how it agrees with HBM "
-                                   "by frequency band.  'hb': multi-harmonic balance "
-                                   "converging to the exact orbit in Fig. 18 (a)'s jump "
-                                   "region (zener.figures.fighb); 'design': the jump-free band "
-                                   "of damping and the optimum damping from the exact orbit "
-                                   "beside single-harmonic balance (zener.figures.figdesign, "
-                                   "about 5 s).")
-    s.add_argument("number", type=figure_name, choices=sorted(FIGURES) + list(EXTRA_FIGURES),
-                   metavar="N", help=f"figure number, {numbers}, or {extras}")
-    s.add_argument("--out", required=True, help="output file; format from the extension "
-                                                "(.png, .pdf, .svg); its directory must exist")
-    s.add_argument("--csv", metavar="PREFIX", default=None,
-                   help="Fig. 18 only: also write each panel's engine sweep to "
-                        "PREFIX_gammaG.csv, G each panel's gamma (the columns of "
-                        "'zener sweep'); the paths are checked before the work starts")
-    s.add_argument("--exact", action="store_true",
-                   help="Fig. 18 only: add the exact periodic solution (shooting and "
-                        "continuation, unstable part dashed, folds marked) and the up/down "
-                        "hysteresis sweeps, and print the fold frequencies by each method")
+    s = sub.add_parser(
+        "figure",
+        help=f"draw figure N ({numbers}, {extras}) of the paper",
+        description=f"Draw figure N ({numbers}) of the paper with the parameters "
+        "of its caption. Fig. 18 runs the C engine (two 200-point "
+        "sweeps, a few seconds) and prints how it agrees with HBM "
+        "by frequency band.  'hb': multi-harmonic balance "
+        "converging to the exact orbit in Fig. 18 (a)'s jump "
+        "region (zener.figures.fighb); 'design': the jump-free band "
+        "of damping and the optimum damping from the exact orbit "
+        "beside single-harmonic balance (zener.figures.figdesign, "
+        "about 5 s).",
+    )
+    s.add_argument(
+        "number",
+        type=figure_name,
+        choices=sorted(FIGURES) + list(EXTRA_FIGURES),
+        metavar="N",
+        help=f"figure number, {numbers}, or {extras}",
+    )
+    s.add_argument(
+        "--out",
+        required=True,
+        help="output file; format from the extension (.png, .pdf, .svg); its directory must exist",
+    )
+    s.add_argument(
+        "--csv",
+        metavar="PREFIX",
+        default=None,
+        help="Fig. 18 only: also write each panel's engine sweep to "
+        "PREFIX_gammaG.csv, G each panel's gamma (the columns of "
+        "'zener sweep'); the paths are checked before the work starts",
+    )
+    s.add_argument(
+        "--exact",
+        action="store_true",
+        help="Fig. 18 only: add the exact periodic solution (shooting and "
+        "continuation, unstable part dashed, folds marked) and the up/down "
+        "hysteresis sweeps, and print the fold frequencies by each method",
+    )
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_figure)
-    s = sub.add_parser("figures", help="draw all the figures into a directory",
-                       description=f"Draw figures {numbers} of the paper and {extras} into "
-                                   "DIR as figN.FORMAT, with the time each took.")
-    s.add_argument("--outdir", required=True,
-                   help="directory (created if missing; its parent must exist)")
-    s.add_argument("--format", choices=[f[1:] for f in FIGURE_FORMATS], default="png",
-                   help="file format (default %(default)s)")
+    s = sub.add_parser(
+        "figures",
+        help="draw all the figures into a directory",
+        description=f"Draw figures {numbers} of the paper and {extras} into "
+        "DIR as figN.FORMAT, with the time each took.",
+    )
+    s.add_argument(
+        "--outdir", required=True, help="directory (created if missing; its parent must exist)"
+    )
+    s.add_argument(
+        "--format",
+        choices=[f[1:] for f in FIGURE_FORMATS],
+        default="png",
+        help="file format (default %(default)s)",
+    )
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(run=run_figures)
 
@@ -403,20 +537,22 @@ def write_csv(args, result, path) -> None:
 def fig18_csv_paths(prefix: str) -> list:
     """The CSV files ``--csv PREFIX`` of Fig. 18 writes, one per panel, in panel order."""
     from ._studies.compare import FIG18_PARAMS
+
     return [f"{prefix}_gamma{p.gamma:g}.csv" for p in FIG18_PARAMS]
 
 
-def _draw(args, number: int | str, out: str, progress: bool, exact: bool = False,
-          csv_paths=None) -> None:
+def _draw(
+    args, number: int | str, out: str, progress: bool, exact: bool = False, csv_paths=None
+) -> None:
     """Draw one figure to ``out`` (written atomically); Fig. 18 reports agreement and,
     with ``csv_paths`` (checked ones, one per panel), writes its sweeps."""
     from ._plot import figures
-    from ._studies import compare
     from ._plot.backend import pyplot
+    from ._studies import compare
+
     plt = pyplot()
     if number == 18:
-        data = [compare.fig18_data(p, progress=progress, exact=exact)
-                for p in compare.FIG18_PARAMS]
+        data = [compare.fig18_data(p, progress=progress, exact=exact) for p in compare.FIG18_PARAMS]
         fig = figures.fig18(data=data)
         for i, d in enumerate(data):
             print(format_agreement(d))
@@ -438,13 +574,18 @@ def _draw(args, number: int | str, out: str, progress: bool, exact: bool = False
 def format_agreement(data) -> str:
     """Fig. 18 panel: engine against HBM by frequency band, as text."""
     from ._studies.compare import fig18_agreement
+
     r, p = data.sweep, data.params
-    lines = [f"Fig. 18, gamma = {p.gamma:g}: {r.summary()}",
-             "  |X_rkf45 / X_HBM - 1| where HBM is single-valued:"]
+    lines = [
+        f"Fig. 18, gamma = {p.gamma:g}: {r.summary()}",
+        "  |X_rkf45 / X_HBM - 1| where HBM is single-valued:",
+    ]
     for row in fig18_agreement(data):
         lo, hi = row["band"]
-        lines.append(f"    Omega {lo:g}-{hi:g}: n = {row['n']}, median {row['median']:.2e}, "
-                     f"worst {row['worst']:.2e} at Omega = {row['Omega_worst']:.4g}")
+        lines.append(
+            f"    Omega {lo:g}-{hi:g}: n = {row['n']}, median {row['median']:.2e}, "
+            f"worst {row['worst']:.2e} at Omega = {row['Omega_worst']:.4g}"
+        )
     return "\n".join(lines)
 
 
@@ -452,14 +593,26 @@ def format_folds(data) -> str:
     """Extended Fig. 18 panel: jump frequencies by shooting, HBM and the up/down sweeps."""
     from ._analytic import single_harmonic
     from ._studies.compare import hysteresis_range
+
     W = data.sweep.Omega
     exact = ", ".join(f"{w:.6g}" for w in data.exact.folds.Omega) or "none"
-    hb = ", ".join(f"{w:.6g}" for w in single_harmonic.folds(data.params, (W.min(), W.max()))[0]) or "none"
+    hb = (
+        ", ".join(f"{w:.6g}" for w in single_harmonic.folds(data.params, (W.min(), W.max()))[0])
+        or "none"
+    )
     apart = hysteresis_range(data)
-    sweeps = (f"up and down differ on Omega {apart.min():.4g}-{apart.max():.4g} "
-              f"({apart.size} grid points)") if apart.size else "up and down agree everywhere"
-    return (f"  folds: shooting {exact}; HBM {hb}; sweeps: {sweeps}; "
-            f"up: {data.up.summary()}; down: {data.down.summary()}")
+    sweeps = (
+        (
+            f"up and down differ on Omega {apart.min():.4g}-{apart.max():.4g} "
+            f"({apart.size} grid points)"
+        )
+        if apart.size
+        else "up and down agree everywhere"
+    )
+    return (
+        f"  folds: shooting {exact}; HBM {hb}; sweeps: {sweeps}; "
+        f"up: {data.up.summary()}; down: {data.down.summary()}"
+    )
 
 
 def run_figure(args) -> int:
@@ -472,18 +625,28 @@ def run_figure(args) -> int:
         csv_paths = fig18_csv_paths(args.csv)
         if out in [files.check_file("--csv", path) for path in csv_paths]:
             raise ValueError(f"--csv {args.csv!r} would overwrite the figure {args.out!r}")
-    _draw(args, args.number, args.out, progress=not args.no_progress, exact=args.exact,
-          csv_paths=csv_paths)
+    _draw(
+        args,
+        args.number,
+        args.out,
+        progress=not args.no_progress,
+        exact=args.exact,
+        csv_paths=csv_paths,
+    )
     print(f"wrote {args.out}")
     return 0
 
 
 def run_figures(args) -> int:
     import time
+
     from ._plot.figures import EXTRA_FIGURES, FIGURES
+
     outdir = files.check_directory("--outdir", args.outdir)
-    outs = {n: os.path.join(args.outdir, f"fig{n}.{args.format}")
-            for n in sorted(FIGURES) + list(EXTRA_FIGURES)}
+    outs = {
+        n: os.path.join(args.outdir, f"fig{n}.{args.format}")
+        for n in sorted(FIGURES) + list(EXTRA_FIGURES)
+    }
     for out in outs.values():
         if os.path.isdir(out):
             raise ValueError(f"--outdir: {out!r} is a directory, not a file")
@@ -499,8 +662,13 @@ def run_figures(args) -> int:
 
 # ---------------------------------------------------------------- zener grid
 
-GRID_RANGES = {"--omega": "omega", "--N": "N", "--xi0": "xi0", "--gamma": "gamma",
-               "--X0": "X0"}  # range options of `zener grid`, and their dests
+GRID_RANGES = {
+    "--omega": "omega",
+    "--N": "N",
+    "--xi0": "xi0",
+    "--gamma": "gamma",
+    "--X0": "X0",
+}  # range options of `zener grid`, and their dests
 
 GRID_EPILOG = """\
 Ranges: START:STOP:NUM (linear), or a comma-separated list, or one value.  A
@@ -573,43 +741,71 @@ def parse_range(option: str, text: str, log: bool) -> np.ndarray:
     try:
         return parse_omega(text, log)
     except ValueError:
-        raise ValueError(f"{option} must be START:STOP:NUM or a comma-separated list, "
-                         f"got {text!r}") from None
+        raise ValueError(
+            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}"
+        ) from None
 
 
 def add_grid_parser(sub) -> None:
     """The ``zener grid`` subcommand."""
     from ._studies.grid import BLOCK, RETRIES
-    s = sub.add_parser("grid", help="sweep frequencies x parameter ranges into a Zarr store",
-                       description="Integrate eq. 18 over the Cartesian product of "
-                                   "frequency and parameter ranges,\nin tasks of one parameter "
-                                   "set x a block of frequencies, here or on a\nDask cluster, "
-                                   "writing each finished task to a resumable Zarr store.",
-                       epilog=GRID_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    g = s.add_argument_group("ranges (START:STOP:NUM, A,B,C or one value; --log after one "
-                             "makes it geometric)")
+
+    s = sub.add_parser(
+        "grid",
+        help="sweep frequencies x parameter ranges into a Zarr store",
+        description="Integrate eq. 18 over the Cartesian product of "
+        "frequency and parameter ranges,\nin tasks of one parameter "
+        "set x a block of frequencies, here or on a\nDask cluster, "
+        "writing each finished task to a resumable Zarr store.",
+        epilog=GRID_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    g = s.add_argument_group(
+        "ranges (START:STOP:NUM, A,B,C or one value; --log after one makes it geometric)"
+    )
     g.add_argument("--omega", required=True, action=_RangeAction, help="frequency ratios")
-    g.add_argument("--N", required=True, action=_RangeAction,
-                   help="secondary spring ratios k2/k (> 0)")
-    g.add_argument("--xi0", required=True, action=_RangeAction,
-                   help="damping ratios c/(2 m omega0) (> 0)")
-    g.add_argument("--gamma", default="0", action=_RangeAction,
-                   help="cubic stiffness ratios k0/k (default 0)")
-    g.add_argument("--X0", default="1", action=_RangeAction,
-                   help="base amplitudes (> 0, default 1)")
-    g.add_argument("--log", dest="log_ranges", action=_LogAction,
-                   help="space the range option just before it geometrically")
+    g.add_argument(
+        "--N", required=True, action=_RangeAction, help="secondary spring ratios k2/k (> 0)"
+    )
+    g.add_argument(
+        "--xi0", required=True, action=_RangeAction, help="damping ratios c/(2 m omega0) (> 0)"
+    )
+    g.add_argument(
+        "--gamma", default="0", action=_RangeAction, help="cubic stiffness ratios k0/k (default 0)"
+    )
+    g.add_argument(
+        "--X0", default="1", action=_RangeAction, help="base amplitudes (> 0, default 1)"
+    )
+    g.add_argument(
+        "--log",
+        dest="log_ranges",
+        action=_LogAction,
+        help="space the range option just before it geometrically",
+    )
     g = s.add_argument_group("run and output")
-    g.add_argument("--out", required=True,
-                   help="Zarr store (directory) to write, or to resume if it exists")
-    g.add_argument("--scheduler", default=None,
-                   help="address of a Dask scheduler, e.g. tcp://host:8786 (default: run here)")
-    g.add_argument("--block", type=int, default=BLOCK,
-                   help="frequencies per task (default %(default)s)")
-    g.add_argument("--retries", type=int, default=RETRIES,
-                   help="extra attempts for a task that fails on a worker (default %(default)s)")
-    g.add_argument("--threads", type=int, default=None,
-                   help="C threads per task (default: all cores here, 1 on a cluster)")
+    g.add_argument(
+        "--out", required=True, help="Zarr store (directory) to write, or to resume if it exists"
+    )
+    g.add_argument(
+        "--scheduler",
+        default=None,
+        help="address of a Dask scheduler, e.g. tcp://host:8786 (default: run here)",
+    )
+    g.add_argument(
+        "--block", type=int, default=BLOCK, help="frequencies per task (default %(default)s)"
+    )
+    g.add_argument(
+        "--retries",
+        type=int,
+        default=RETRIES,
+        help="extra attempts for a task that fails on a worker (default %(default)s)",
+    )
+    g.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="C threads per task (default: all cores here, 1 on a cluster)",
+    )
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_integration_options(s)
     s.set_defaults(run=run_grid, last_range=None)
@@ -617,6 +813,7 @@ def add_grid_parser(sub) -> None:
 
 def _connect(address: str):
     from distributed import Client
+
     try:
         return Client(address)
     except (OSError, TimeoutError) as e:
@@ -626,6 +823,7 @@ def _connect(address: str):
 @contextlib.contextmanager
 def _warnings_to_stderr(command: str, category):
     """Show warnings of ``category`` as ``zener COMMAND: warning: ...`` lines, each one."""
+
     def show(message, cat, filename, lineno, file=None, line=None):
         print(f"zener {command}: warning: {message}", file=sys.stderr)
 
@@ -637,13 +835,30 @@ def _warnings_to_stderr(command: str, category):
 
 def run_grid(args) -> int:
     from ._studies.grid import STATUS_NAMES, StoreDamageWarning, check, grid
-    axes = {dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
-            for option, dest in GRID_RANGES.items()}
-    kwargs = dict(N=axes["N"], xi0=axes["xi0"], gamma=axes["gamma"], X0=axes["X0"],
-                  store=args.out, block=args.block, retries=args.retries,
-                  threads=args.threads, progress=not args.no_progress, t_end=args.t_end,
-                  window=args.window, method=args.method, rtol=args.rtol, atol=args.atol,
-                  max_steps=args.max_steps, coordinates=args.coordinates, settle=args.settle)
+
+    axes = {
+        dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
+        for option, dest in GRID_RANGES.items()
+    }
+    kwargs = dict(
+        N=axes["N"],
+        xi0=axes["xi0"],
+        gamma=axes["gamma"],
+        X0=axes["X0"],
+        store=args.out,
+        block=args.block,
+        retries=args.retries,
+        threads=args.threads,
+        progress=not args.no_progress,
+        t_end=args.t_end,
+        window=args.window,
+        method=args.method,
+        rtol=args.rtol,
+        atol=args.atol,
+        max_steps=args.max_steps,
+        coordinates=args.coordinates,
+        settle=args.settle,
+    )
     files.check_parent("--out", args.out)
     check(axes["omega"], **kwargs)  # everything, before connecting or creating anything
     client = None if args.scheduler is None else _connect(args.scheduler)
@@ -655,12 +870,16 @@ def run_grid(args) -> int:
         if client is not None:
             client.close()
     status, a = ds.status.values, ds.attrs
-    counts = ", ".join(f"{np.count_nonzero(status == s)} {s}" for s in STATUS_NAMES
-                       if np.any(status == s))
-    damaged = (f" ({a['tasks_damaged']} of them found damaged in the store)"
-               if a["tasks_damaged"] else "")
-    print(f"{a['tasks']} tasks: {a['tasks_run']} run{damaged}, {a['tasks_reused']} already "
-          f"stored; {status.size} points: {counts}; {a['wall_time']:.2f} s")
+    counts = ", ".join(
+        f"{np.count_nonzero(status == s)} {s}" for s in STATUS_NAMES if np.any(status == s)
+    )
+    damaged = (
+        f" ({a['tasks_damaged']} of them found damaged in the store)" if a["tasks_damaged"] else ""
+    )
+    print(
+        f"{a['tasks']} tasks: {a['tasks_run']} run{damaged}, {a['tasks_reused']} already "
+        f"stored; {status.size} points: {counts}; {a['wall_time']:.2f} s"
+    )
     for s in STATUS_NAMES:
         if s != "ok" and s in engine.STATUS_MESSAGES and np.any(status == s):
             print(f"  {s}: {engine.STATUS_MESSAGES[s]}")
@@ -672,11 +891,10 @@ def _after_interrupt(args) -> str:
     """What an interrupted command leaves behind, for its last message."""
     store = getattr(args, "grid_store", None)
     if store is not None and os.path.isdir(store):
-        return (f"the finished tasks are in {store}: rerun the same command to compute "
-                f"only the rest")
+        return f"the finished tasks are in {store}: rerun the same command to compute only the rest"
     if not args.written:
         return "nothing written"
-    return (f"wrote only {', '.join(args.written)} (complete); no partial file left")
+    return f"wrote only {', '.join(args.written)} (complete); no partial file left"
 
 
 def _raise_terminated(signum, frame):
@@ -690,8 +908,11 @@ def _sigterm_as_exception():
     """SIGTERM raises :class:`zener._output.files.Terminated` (a KeyboardInterrupt) while inside,
     unless SIGTERM is ignored, or this is not the main thread (where handlers live)."""
     import threading
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGTERM) == signal.SIG_IGN):
+
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGTERM) == signal.SIG_IGN
+    ):
         yield
         return
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
@@ -706,6 +927,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(attach_dash_values(sys.argv[1:] if argv is None else argv))
     args.written = []  # output files completed so far
     from ._studies.grid import StoreLockedError
+
     try:
         with _sigterm_as_exception():
             return args.run(args)
@@ -715,8 +937,11 @@ def main(argv=None) -> int:
         parser.exit(EXIT_BUSY, f"zener {args.command}: error: {e}\n")
     except KeyboardInterrupt as e:
         terminated = isinstance(e, Terminated)
-        print(f"zener {args.command}: {'terminated (SIGTERM)' if terminated else 'interrupted'}"
-              f"; {_after_interrupt(args)}", file=sys.stderr)
+        print(
+            f"zener {args.command}: {'terminated (SIGTERM)' if terminated else 'interrupted'}"
+            f"; {_after_interrupt(args)}",
+            file=sys.stderr,
+        )
         return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
 
 

@@ -1,3 +1,7 @@
-# The public face of zener._analytic.stability (layers and the import rule: CONTRIBUTING.md).
+# The public face of zener._analytic.stability (the layers: CONTRIBUTING.md): its names, and
+# those that were importable from zener.stability before the layers moved into folders (0.1.0).
 from ._analytic.stability import *  # noqa: F403
-from ._analytic.stability import __all__, __doc__  # noqa: F401
+from ._analytic.stability import (  # noqa: F401
+    __all__,
+    __doc__,
+)

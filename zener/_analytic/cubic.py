@@ -9,15 +9,26 @@ References
 Eqs. 41-47 of the source paper; Zwillinger, CRC Standard Mathematical Tables
 and Formulae (2002) [18].
 """
+
 from __future__ import annotations
 
 import numpy as np
 
 from .._base import checks
 
-__all__ = ["NEWTON_STEPS", "DOUBLE_ROOT_TOL", "depressed", "scaled_discriminant",
-           "depressed_roots", "quadratic_roots", "closed_form", "horner", "newton",
-           "bracketed_newton", "cubic_roots"]
+__all__ = [
+    "NEWTON_STEPS",
+    "DOUBLE_ROOT_TOL",
+    "depressed",
+    "scaled_discriminant",
+    "depressed_roots",
+    "quadratic_roots",
+    "closed_form",
+    "horner",
+    "newton",
+    "bracketed_newton",
+    "cubic_roots",
+]
 
 #: Newton steps polishing the closed-form roots of eqs. 43-47.
 NEWTON_STEPS = 2
@@ -73,12 +84,17 @@ def depressed_roots(pp, qq, three=None):
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         # eq. 43
         pn, qn = pp[neg], qq[neg]
-        single[neg] = -2.0 * np.sign(qn) * np.sqrt(-pn / 3.0) * np.cosh(
-            np.arccosh(-1.5 * np.abs(qn) / pn * np.sqrt(-3.0 / pn)) / 3.0
+        single[neg] = (
+            -2.0
+            * np.sign(qn)
+            * np.sqrt(-pn / 3.0)
+            * np.cosh(np.arccosh(-1.5 * np.abs(qn) / pn * np.sqrt(-3.0 / pn)) / 3.0)
         )
         # eq. 44
         pq, qp = pp[pos], qq[pos]
-        single[pos] = -2.0 * np.sqrt(pq / 3.0) * np.sinh(np.arcsinh(1.5 * qp / pq * np.sqrt(3.0 / pq)) / 3.0)
+        single[pos] = (
+            -2.0 * np.sqrt(pq / 3.0) * np.sinh(np.arcsinh(1.5 * qp / pq * np.sqrt(3.0 / pq)) / 3.0)
+        )
         fix = ~three & ~np.isfinite(single)
         single[fix] = -np.cbrt(qq[fix])
         # eq. 46
@@ -181,8 +197,9 @@ def cubic_roots(a, b, c, d):
     Tables and Formulae (2002) [18].
     """
     # real coefficients only: a complex one would lose its imaginary part
-    a, b, c, d = np.broadcast_arrays(*(checks.real_array(name, v)
-                                       for name, v in zip("abcd", (a, b, c, d))))
+    a, b, c, d = np.broadcast_arrays(
+        *(checks.real_array(name, v) for name, v in zip("abcd", (a, b, c, d)))
+    )
     x = closed_form(a, b, c, d)
     x, _ = newton(x, lambda v: horner(v, a[..., None], b[..., None], c[..., None], d[..., None]))
     return np.sort(x, axis=-1)

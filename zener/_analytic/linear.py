@@ -22,6 +22,7 @@ Eqs. 5-10 and Section 6 (linear invariant point) of the source paper
 (``paper/zener-nonlinear-stiffness.md``); Brennan et al., J. Sound Vib. 309
 (2008) 823-837 [17].
 """
+
 from __future__ import annotations
 
 import numpy as np

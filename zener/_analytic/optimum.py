@@ -49,6 +49,7 @@ References
 ----------
 Eqs. 23, 39-40, 48 and Appendix B of the source paper.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -92,14 +93,17 @@ def _invariant(p):
     Zc = 2.0 * (N + 2.0) * X0 / (N + np.sqrt(disc))
     Wc = np.sqrt(N * Zc / (2.0 * X0))
     if not (np.isfinite(Wc) and Wc > 0.0 and np.isfinite(Zc) and Zc > 0.0):
-        raise ValueError(f"N={N!r}, gamma={gamma!r}, X0={X0!r} put the invariant point "
-                         f"(Omega_c = {float(Wc):.4g}, Z_c = {float(Zc):.4g}) outside the double "
-                         f"range")
+        raise ValueError(
+            f"N={N!r}, gamma={gamma!r}, X0={X0!r} put the invariant point "
+            f"(Omega_c = {float(Wc):.4g}, Z_c = {float(Zc):.4g}) outside the double "
+            f"range"
+        )
     return float(Wc), float(Zc)
 
 
 def _each_damping(p, xi0, fun):
-    """``fun(p.replace(xi0=x))`` for each ``x`` of ``xi0`` (``None``: ``p.xi0``), shaped like ``xi0``."""
+    """``fun(p.replace(xi0=x))`` for each ``x`` of ``xi0`` (``None``: ``p.xi0``), shaped like
+    ``xi0``."""
     xi = params.damping(p, xi0)
     if xi0 is None:
         return np.asarray(fun(p), dtype=float)
@@ -117,8 +121,10 @@ def _damping_grid(xi0):
 def _nonempty(name, arr):
     """``arr`` if it has an element, else ValueError naming ``name``."""
     if arr.size == 0:
-        raise ValueError(f"{name} must not be empty (a grid to search needs at least one "
-                         f"point), got an empty array")
+        raise ValueError(
+            f"{name} must not be empty (a grid to search needs at least one "
+            f"point), got an empty array"
+        )
     return arr
 
 
@@ -198,7 +204,9 @@ def optimal_damping(p):
     N, gamma, X0 = p.N, p.gamma, p.X0
     Wc, Zc = _invariant(p)
     if not 6.0 * gamma * X0 * X0 > -8.0:
-        raise ValueError(f"gamma * X0^2 must be > -4/3 for an optimum to exist, got {gamma * X0 * X0!r}")
+        raise ValueError(
+            f"gamma * X0^2 must be > -4/3 for an optimum to exist, got {gamma * X0 * X0!r}"
+        )
     # Z_c - X0 without the cancellation of the difference (Z_c -> X0 as N grows):
     # X0 (N + 2)(8 + 6 gamma X0^2) / ((N + 4 + sqrt(disc)) (N + sqrt(disc)))
     root = np.sqrt(N * N - 6.0 * gamma * X0 * X0 * (N + 2.0))
@@ -206,8 +214,10 @@ def optimal_damping(p):
     alpha = np.sqrt(Zc * (0.5 * N + Wc * Wc)) / np.sqrt(excess)
     xi0 = float(N / (2.0 * alpha))
     if not xi0 > 0.0 or not np.isfinite(alpha):
-        raise ValueError(f"N={N!r}: the optimum damping N / (2 alpha_opt) underflows "
-                         f"(alpha_opt = {float(alpha):.3g}); no Params can hold it")
+        raise ValueError(
+            f"N={N!r}: the optimum damping N / (2 alpha_opt) underflows "
+            f"(alpha_opt = {float(alpha):.3g}); no Params can hold it"
+        )
     # > 0, not >= 0: for |gamma| < ~1e-150 eq. 42 (~gamma^2) underflows to 0 on a one-root curve
     if gamma != 0.0 and single_harmonic.discriminant(Wc, p.replace(xi0=xi0)) > 0.0:
         raise ValueError(
@@ -250,7 +260,8 @@ def cost(p, xi0=None):
             raise ValueError(
                 f"N={q.N!r}, gamma={q.gamma!r}, X0={q.X0!r}, xi0={q.xi0!r} put the invariant "
                 f"point at Omega_c = {Wc:.4g}, Z_c = {Zc:.4g}, where eq. 24 has no root in "
-                f"double precision (its terms ~Omega_c^6, Z_c^2 over- or underflow)")
+                f"double precision (its terms ~Omega_c^6, Z_c^2 over- or underflow)"
+            )
         return single_harmonic.slope(Wc, q)[np.nanargmin(np.abs(Z - Zc))] ** 2
 
     return _each_damping(p, xi0, slope_squared)
@@ -375,9 +386,11 @@ def cusps(p, parameter: str = "xi0") -> Cusps:
             return Cusps(parameter, np.empty(0), np.empty(0), np.empty(0), np.empty(0, dtype=bool))
         W = np.logspace(-CUSP_DECADES, CUSP_DECADES, 2 * CUSP_DECADES * CUSP_GRID_PER_DECADE + 1)
         for k in range(2):
+
             def excess(w, k=k):
                 r = _cusp_ratio(w * w, N)[..., k]
                 return _cusp_g(w * w, r, N) - g
+
             f = excess(W)
             s = np.sign(f)
             i = np.flatnonzero(np.isfinite(f[:-1]) & np.isfinite(f[1:]) & (s[:-1] * s[1:] < 0.0))
@@ -390,32 +403,38 @@ def cusps(p, parameter: str = "xi0") -> Cusps:
                 r = _cusp_ratio(w * w, N)[k]
                 found.append((N / (2.0 * np.sqrt(r) * w), w, r))
     else:
-        a2 = p.alpha ** 2
+        a2 = p.alpha**2
         # B^2 = 3 A C with alpha^2 fixed: P^2 a2^2 + W2 (8PQ - 3P^2 - 3Q^2) a2 + W2^2 Q^2 = 0,
         # a quartic in W2 = Omega^2 (P = 1 - W2, Q = N + 1 - W2)
         P, Q = np.polynomial.Polynomial([1.0, -1.0]), np.polynomial.Polynomial([N + 1.0, -1.0])
         W2 = np.polynomial.Polynomial([0.0, 1.0])
-        quartic = a2 * a2 * P ** 2 + a2 * W2 * (8.0 * P * Q - 3.0 * P ** 2 - 3.0 * Q ** 2) + \
-            W2 ** 2 * Q ** 2
+        quartic = a2 * a2 * P**2 + a2 * W2 * (8.0 * P * Q - 3.0 * P**2 - 3.0 * Q**2) + W2**2 * Q**2
         for root in quartic.roots():
             if abs(root.imag) > 1e-12 * abs(root) or not root.real > 0.0:
                 continue
             w2 = root.real
             gc = _cusp_g(w2, a2 / w2, N)
-            value = gc / (p.X0 * p.X0) if parameter == "gamma" else np.sqrt(gc / p.gamma) \
-                if p.gamma != 0.0 and gc / p.gamma > 0.0 else np.nan
+            value = (
+                gc / (p.X0 * p.X0)
+                if parameter == "gamma"
+                else np.sqrt(gc / p.gamma)
+                if p.gamma != 0.0 and gc / p.gamma > 0.0
+                else np.nan
+            )
             if np.isfinite(value):
                 found.append((value, np.sqrt(w2), a2 / w2))
     found.sort()
     q = np.array([f[0] for f in found])
     W = np.array([f[1] for f in found])
     r = np.array([f[2] for f in found])
-    Z = np.array([_cusp_Z(w * w, ri, N, g if parameter == "xi0" else _cusp_g(w * w, ri, N))
-                  for w, ri in zip(W, r)])
+    Z = np.array(
+        [
+            _cusp_Z(w * w, ri, N, g if parameter == "xi0" else _cusp_g(w * w, ri, N))
+            for w, ri in zip(W, r)
+        ]
+    )
     beyond = np.array([_jumps_beyond(p, parameter, qi, wi) for qi, wi in zip(q, W)], dtype=bool)
     return Cusps(parameter, q, W, Z, beyond)
-
-
 
 
 def jump_free_range(p):

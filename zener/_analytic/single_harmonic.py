@@ -19,6 +19,7 @@ References
 ----------
 Eqs. 18-29, 41-47 and Appendix A of the source paper.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -26,8 +27,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._base import checks, params
-from .cubic import (DOUBLE_ROOT_TOL, NEWTON_STEPS, bracketed_newton, closed_form, cubic_roots,
-                     depressed, depressed_roots, newton, scaled_discriminant)
+from .cubic import (
+    DOUBLE_ROOT_TOL,
+    NEWTON_STEPS,
+    bracketed_newton,
+    closed_form,
+    cubic_roots,
+    depressed,
+    depressed_roots,
+    newton,
+    scaled_discriminant,
+)
 from .stability import determinant
 
 __all__ = [
@@ -85,7 +95,8 @@ def _omega(Omega, p):
 
 
 def _curve_amplitude(Z):
-    """Amplitudes on a curve: a float ndarray, each element > 0 or NaN, or ValueError naming ``Z``."""
+    """Amplitudes on a curve: a float ndarray, each element > 0 or NaN, or ValueError naming
+    ``Z``."""
     Z = checks.real_array("Z", Z)
     bad = np.isinf(Z) | (Z <= 0.0)
     if np.any(bad):
@@ -295,7 +306,7 @@ def _w_roots(W, p):
     bracketed Newton on ``G`` keeps each root between its critical points.
     """
     A, B, C, D, R, G0 = _w_cubic(W, p)
-    G = _w_cubic(W[..., None], p)[-1]   # broadcasts over a trailing axis of roots
+    G = _w_cubic(W[..., None], p)[-1]  # broadcasts over a trailing axis of roots
     inf = np.inf
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         disc = B * B - 3.0 * A * C
@@ -330,9 +341,11 @@ def _w_roots(W, p):
             d2 = np.sqrt(np.abs(2.0 * G2.ravel()[t] / (6.0 * At * v2 + 2.0 * Bt)))
             lo = np.stack([np.full(t.size, -inf), v1, v2], axis=-1)
             hi = np.stack([v1, v2, np.full(t.size, inf)], axis=-1)
-            for alt in (np.stack([v1 - d1, v1 + d1, v2 + d2], axis=-1),
-                        np.stack([v1 - d1, v2 - d2, v2 + d2], axis=-1),
-                        np.repeat(wl.ravel()[t, None], 3, axis=-1)):
+            for alt in (
+                np.stack([v1 - d1, v1 + d1, v2 + d2], axis=-1),
+                np.stack([v1 - d1, v2 - d2, v2 + d2], axis=-1),
+                np.repeat(wl.ravel()[t, None], 3, axis=-1),
+            ):
                 inside = (alt > lo) & (alt < hi) & np.isfinite(alt)
                 cur_in = (wt > lo) & (wt < hi) & np.isfinite(wt)
                 take = inside & (~cur_in | (np.abs(Gt(alt)[0]) < np.abs(Gt(wt)[0])))
@@ -453,8 +466,12 @@ class Response:
     stable: np.ndarray
     X0: float
 
-    Z_over_X0 = _over_X0("Z", "Relative transmissibility ``Z / X0`` (the ``r.Z`` of :func:`zener.sweep`).")
-    X_over_X0 = _over_X0("X", "Absolute transmissibility ``X / X0`` (the ``r.X`` of :func:`zener.sweep`).")
+    Z_over_X0 = _over_X0(
+        "Z", "Relative transmissibility ``Z / X0`` (the ``r.Z`` of :func:`zener.sweep`)."
+    )
+    X_over_X0 = _over_X0(
+        "X", "Absolute transmissibility ``X / X0`` (the ``r.X`` of :func:`zener.sweep`)."
+    )
     X1_over_X0 = _over_X0("X1", "``X1 / X0`` (Fig. 7a).")
     Z1_over_X0 = _over_X0("Z1", "``Z1 / X0`` (Fig. 7b).")
 
@@ -597,7 +614,7 @@ def discriminant(Omega, p):
     with np.errstate(divide="ignore", invalid="ignore"):
         size = np.fmax(np.sqrt(np.abs(pp)), np.cbrt(np.abs(qq)))
     _, e = np.frexp(np.where(np.isfinite(size) & (size > 0.0), size, 1.0))
-    t1, t2 = scaled_discriminant(pp, qq)   # the same scaling 2^e
+    t1, t2 = scaled_discriminant(pp, qq)  # the same scaling 2^e
     fg, eg = np.frexp(HARMONIC_CUBIC * p.gamma)
     fA, eA = np.frexp(A)
     with np.errstate(over="ignore", under="ignore"):
@@ -774,8 +791,7 @@ def _step(W, Z, t, h, p):
     return None
 
 
-def trace(p, Omega_range=(1e-2, 10.0), Z_max=None, ds=1e-2, max_points=200_000,
-          direction="up"):
+def trace(p, Omega_range=(1e-2, 10.0), Z_max=None, ds=1e-2, max_points=200_000, direction="up"):
     """Trace the response curve through its folds as one ordered polyline.
 
     Natural-parameter continuation with parameter switching: from the

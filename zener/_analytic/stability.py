@@ -28,6 +28,7 @@ References
 ----------
 Eqs. 30-38 and Figs. 8-11 of the source paper.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -168,7 +169,9 @@ def boundary(Omega, p):
     hi = np.fmax(r1, r2)
     ok = (disc >= 0.0) & (lo > 0.0)
     # qc > 0, so both U^2 roots have the sign of qb: both positive or both negative.
-    return np.where(ok, np.sqrt(np.where(ok, lo, 1.0)), nan), np.where(ok, np.sqrt(np.where(ok, hi, 1.0)), nan)
+    return np.where(ok, np.sqrt(np.where(ok, lo, 1.0)), nan), np.where(
+        ok, np.sqrt(np.where(ok, hi, 1.0)), nan
+    )
 
 
 def limit_boundaries(Omega, p, damping):

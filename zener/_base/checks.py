@@ -12,25 +12,44 @@ not the frequency 1), complex values (their imaginary part would be dropped),
 strings and bytes (``"2"`` is text, not a number), None, dates.  An integer
 too large for a float (``10**400``) is a number, but not a finite one.
 """
+
 from __future__ import annotations
 
 import math
 
 import numpy as np
 
-__all__ = ["real", "positive", "real_array", "positive_array", "frequencies", "integer",
-           "choice", "threads", "frequency_range", "event", "pair", "show"]
+__all__ = [
+    "real",
+    "positive",
+    "real_array",
+    "positive_array",
+    "frequencies",
+    "integer",
+    "choice",
+    "threads",
+    "frequency_range",
+    "event",
+    "pair",
+    "show",
+]
 
 #: Longest rendering of a bad value inside a message.
 SHOW_CHARS = 80
 #: NumPy dtype kinds that hold real numbers (float, signed and unsigned int).
 _REAL_KINDS = "fiu"
 #: What each rejected dtype kind is called in a message.
-_KIND_NAMES = {"b": "a bool", "c": "a complex number", "U": "a string", "S": "bytes",
-               "M": "a date", "m": "a time interval", "V": "a structured value"}
+_KIND_NAMES = {
+    "b": "a bool",
+    "c": "a complex number",
+    "U": "a string",
+    "S": "bytes",
+    "M": "a date",
+    "m": "a time interval",
+    "V": "a structured value",
+}
 #: Scalar types that are never real numbers here (np.bool_ is not a subclass of bool).
-_NOT_REAL = (bool, np.bool_, complex, np.complexfloating, str, bytes, np.datetime64,
-             np.timedelta64)
+_NOT_REAL = (bool, np.bool_, complex, np.complexfloating, str, bytes, np.datetime64, np.timedelta64)
 
 
 def show(value) -> str:
@@ -39,7 +58,7 @@ def show(value) -> str:
         text = repr(value)
     except Exception:  # e.g. int too large for str() (sys.set_int_max_str_digits)
         text = f"<{type(value).__name__}>"
-    return text if len(text) <= SHOW_CHARS else text[:SHOW_CHARS - 3] + "..."
+    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
 
 
 def _what(value) -> str:
@@ -98,8 +117,9 @@ def real_array(name: str, value, shape_hint: str = "real numbers") -> np.ndarray
     if kind in _REAL_KINDS:
         bad = _nested_non_real(value) if isinstance(value, (list, tuple)) else None
         if bad is not None:
-            raise ValueError(f"{name} must be {shape_hint}, got {_what(bad)} among them: "
-                             f"{show(bad)}")
+            raise ValueError(
+                f"{name} must be {shape_hint}, got {_what(bad)} among them: {show(bad)}"
+            )
         return arr.astype(np.float64, copy=False)
     if kind == "O":
         out = np.empty(arr.shape, dtype=np.float64)
@@ -107,19 +127,23 @@ def real_array(name: str, value, shape_hint: str = "real numbers") -> np.ndarray
             try:
                 out[i] = _element_float(x)
             except (TypeError, ValueError):
-                raise ValueError(f"{name} must be {shape_hint}, got {_what(x)} among them: "
-                                 f"{show(x)}") from None
+                raise ValueError(
+                    f"{name} must be {shape_hint}, got {_what(x)} among them: {show(x)}"
+                ) from None
         return out
     first = arr.flat[0] if arr.size else arr
     raise ValueError(f"{name} must be {shape_hint}, got {_what(arr)}: {show(first)}")
 
 
 def real(name: str, value) -> float:
-    """``value`` as a finite float: one real number (a 0-d array is one, a 1-element list is not)."""
+    """``value`` as a finite float: one real number (a 0-d array is one, a 1-element list is
+    not)."""
     arr = real_array(name, value, "a real number")
     if arr.ndim != 0:
-        raise ValueError(f"{name} must be a real number (a scalar), got an array of shape "
-                         f"{arr.shape}: {show(value)}")
+        raise ValueError(
+            f"{name} must be a real number (a scalar), got an array of shape "
+            f"{arr.shape}: {show(value)}"
+        )
     v = float(arr)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {show(value)}")
@@ -146,8 +170,9 @@ def positive_array(name: str, value) -> np.ndarray:
 
 def frequencies(value, name: str = "Omega") -> np.ndarray:
     """A scalar or 1-D array of frequencies as a contiguous, non-empty 1-D float array > 0."""
-    W = np.array(real_array(name, value, "a scalar or 1-D array of real numbers"),
-                 dtype=np.float64, ndmin=1)
+    W = np.array(
+        real_array(name, value, "a scalar or 1-D array of real numbers"), dtype=np.float64, ndmin=1
+    )
     if W.ndim != 1:
         raise ValueError(f"{name} must be a scalar or 1-D array, got shape {W.shape}")
     if W.size == 0:
@@ -177,8 +202,9 @@ def integer(name: str, value, minimum: int, maximum: int | None = None) -> int:
 def choice(name: str, value, options):
     """The option ``value`` equals (a string, or None where None is an option)."""
     for o in options:
-        if (o is None and value is None) or \
-                (isinstance(o, str) and isinstance(value, str) and value == o):
+        if (o is None and value is None) or (
+            isinstance(o, str) and isinstance(value, str) and value == o
+        ):
             return o
     listed = ", ".join(repr(o) if o is None else str(o) for o in options)
     raise ValueError(f"{name} must be one of {listed}; got {show(value)}")
@@ -188,8 +214,12 @@ def threads(value, maximum: int | None = None) -> int:
     """Worker threads: an int in ``[1, maximum]``, or None for every online core (0 for C)."""
     if value is None:
         return 0
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
-            or value < 1 or (maximum is not None and value > maximum):
+    if (
+        isinstance(value, (bool, np.bool_))
+        or not isinstance(value, (int, np.integer))
+        or value < 1
+        or (maximum is not None and value > maximum)
+    ):
         top = "" if maximum is None else f" <= {maximum}"
         raise ValueError(f"threads must be a positive integer{top} or None, got {show(value)}")
     return int(value)
@@ -198,8 +228,9 @@ def threads(value, maximum: int | None = None) -> int:
 def event(name: str, value):
     """``value`` if it is None or has ``is_set()`` (a ``threading.Event``)."""
     if value is not None and not callable(getattr(value, "is_set", None)):
-        raise ValueError(f"{name} must be a threading.Event (or None), got "
-                         f"{type(value).__name__}: {show(value)}")
+        raise ValueError(
+            f"{name} must be a threading.Event (or None), got {type(value).__name__}: {show(value)}"
+        )
     return value
 
 
@@ -215,13 +246,13 @@ def pair(name: str, value) -> tuple:
 def frequency_range(value, name: str = "Omega_range") -> tuple[float, float]:
     """Two increasing frequencies ``(Omega_min, Omega_max)``, both > 0."""
     if isinstance(value, (str, bytes)):
-        raise ValueError(f"{name} must be two numbers (Omega_min, Omega_max), got "
-                         f"{show(value)}")
+        raise ValueError(f"{name} must be two numbers (Omega_min, Omega_max), got {show(value)}")
     try:
         lo, hi = value
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be two numbers (Omega_min, Omega_max), "
-                         f"got {show(value)}") from None
+        raise ValueError(
+            f"{name} must be two numbers (Omega_min, Omega_max), got {show(value)}"
+        ) from None
     lo = positive(f"{name}[0]", lo)
     hi = positive(f"{name}[1]", hi)
     if hi <= lo:

@@ -6,6 +6,7 @@ motion ``x0 = X0 cos(Omega tau)``.  All quantities are nondimensional as in
 Section 3.1 of the paper: frequency ratio ``Omega = omega / omega0``, time
 ``tau = omega0 t``.
 """
+
 from __future__ import annotations
 
 import math
@@ -76,21 +77,24 @@ class Params:
         for name in ("N", "gamma", "X0"):
             value = getattr(self, name)
             if abs(value) > SQUARE_MAX:
-                raise ValueError(f"|{name}| must be <= {SQUARE_MAX:.4g} (its square enters the "
-                                 f"model equations and must be finite), got {value!r}")
+                raise ValueError(
+                    f"|{name}| must be <= {SQUARE_MAX:.4g} (its square enters the "
+                    f"model equations and must be finite), got {value!r}"
+                )
         alpha = self.N / (2.0 * self.xi0)
         if not 0.0 < alpha <= SQUARE_MAX:
             raise ValueError(
                 f"xi0 must keep alpha = N / (2 xi0) in (0, {SQUARE_MAX:.4g}] (alpha^2 enters "
                 f"eqs. 5, 18, 24 and 38 and must be finite and nonzero), got xi0={self.xi0!r} "
-                f"with N={self.N!r}: alpha = {alpha!r}")
+                f"with N={self.N!r}: alpha = {alpha!r}"
+            )
 
     @property
     def alpha(self) -> float:
         """``alpha = N / (2 xi0)`` (eq. 5)."""
         return self.N / (2.0 * self.xi0)
 
-    def replace(self, **changes) -> "Params":
+    def replace(self, **changes) -> Params:
         """A copy with some fields changed (validated again)."""
         fields = {"N": self.N, "xi0": self.xi0, "gamma": self.gamma, "X0": self.X0}
         unknown = set(changes) - set(fields)
@@ -98,7 +102,6 @@ class Params:
             raise TypeError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
         fields.update(changes)
         return Params(**fields)
-
 
 
 def check(p) -> Params:

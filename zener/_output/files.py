@@ -13,6 +13,7 @@ The checks (:func:`check_file`, :func:`check_directory`, :func:`check_parent`)
 let a caller refuse an unusable path before it starts the work, with a
 ValueError that names the option.  Nothing here knows any physics.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -20,10 +21,17 @@ import os
 import secrets
 import stat
 
-__all__ = ["Terminated", "check_file", "check_directory", "check_parent", "atomic_file",
-           "atomic_path", "write_table"]
+__all__ = [
+    "Terminated",
+    "check_file",
+    "check_directory",
+    "check_parent",
+    "atomic_file",
+    "atomic_path",
+    "write_table",
+]
 
-TEMP_PREFIX = ".zener-"   # temporary files: hidden, and named for whoever finds one
+TEMP_PREFIX = ".zener-"  # temporary files: hidden, and named for whoever finds one
 PROBE_PREFIX = ".zener-probe-"
 
 
@@ -72,8 +80,9 @@ def _probe(directory: str, option: str) -> None:
     try:
         os.unlink(_new_empty_file(directory, PROBE_PREFIX))
     except OSError as e:
-        raise ValueError(f"{option}: cannot write in directory {directory!r}: "
-                         f"{e.strerror or e}") from None
+        raise ValueError(
+            f"{option}: cannot write in directory {directory!r}: {e.strerror or e}"
+        ) from None
 
 
 def check_parent(option: str, path) -> str:
@@ -89,8 +98,9 @@ def check_parent(option: str, path) -> str:
     full = os.path.abspath(text)
     parent = os.path.dirname(full)
     if not os.path.exists(parent):
-        raise ValueError(f"{option}: directory {parent!r} does not exist (create it first), "
-                         f"got {text!r}")
+        raise ValueError(
+            f"{option}: directory {parent!r} does not exist (create it first), got {text!r}"
+        )
     if not os.path.isdir(parent):
         raise ValueError(f"{option}: {parent!r} is not a directory, got {text!r}")
     _probe(parent, option)
@@ -166,8 +176,9 @@ def atomic_path(path, option: str = "path", suffixes=None):
 
 
 @contextlib.contextmanager
-def atomic_file(path, mode: str = "w", encoding: str | None = "utf-8", option: str = "path",
-                suffixes=None):
+def atomic_file(
+    path, mode: str = "w", encoding: str | None = "utf-8", option: str = "path", suffixes=None
+):
     """Context manager yielding an open file whose content replaces ``path`` once complete.
 
     As :func:`atomic_path`, with the file opened in ``mode`` ("w" or "wb"),
@@ -197,5 +208,7 @@ def write_table(path, comments, columns: dict) -> None:
     with atomic_file(path, option="path") as f:
         f.write("".join(f"# {c}\n" for c in comments) + ",".join(names) + "\n")
         for row in rows:
-            f.write(",".join(f"{x:.17g}" if is_float else str(x)
-                             for x, is_float in zip(row, floats)) + "\n")
+            f.write(
+                ",".join(f"{x:.17g}" if is_float else str(x) for x, is_float in zip(row, floats))
+                + "\n"
+            )

@@ -8,6 +8,7 @@ columns, and the per-point arrays with a second dimension (harmonics, multiplier
 ...).  The parameters, the settings, the wall time (and a branch's status) become
 attributes, so the table records how it was computed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -34,8 +35,13 @@ def attributes(result) -> dict:
     """The parameters, settings and wall time as attributes a netCDF file can hold
     (numbers and strings; anything else as its repr)."""
     p = result.params
-    out = {"N": p.N, "xi0": p.xi0, "gamma": p.gamma, "X0": p.X0,
-           "wall_time": float(result.wall_time)}
+    out = {
+        "N": p.N,
+        "xi0": p.xi0,
+        "gamma": p.gamma,
+        "X0": p.X0,
+        "wall_time": float(result.wall_time),
+    }
     for key, value in result.settings.items():
         ok = isinstance(value, (bool, int, float, str)) and not isinstance(value, np.generic)
         out[f"setting_{key}"] = value if ok else repr(value)
@@ -75,8 +81,10 @@ class Tables:
         for name, a in arrays.items():
             second, values, _ = SECOND_DIMS[name]
             if np.iscomplexobj(a):
-                variables["mu_re"], variables["mu_im"] = ((dim, second), a.real), \
-                    ((dim, second), a.imag)
+                variables["mu_re"], variables["mu_im"] = (
+                    ((dim, second), a.real),
+                    ((dim, second), a.imag),
+                )
             else:
                 variables[name] = ((dim, second), a)
             if values is not None:

@@ -18,6 +18,7 @@ References
 ----------
 Figs. 2-18 of the source paper.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,13 +27,15 @@ from .._analytic import linear, optimum, single_harmonic, stability
 from .._base import checks
 from .._base.params import Params, check
 from .._studies import compare, design
-from .._studies.compare import FIG18_GAMMAS, FIG18_XI0, Fig18Data
+from .._studies.compare import FIG18_GAMMAS, Fig18Data
 from .backend import pyplot
 
-__all__ = (["FIGURES", "EXTRA_FIGURES", "figure", "fighb", "figdesign"]
-           + [f"fig{n}" for n in range(2, 19)]
-           + [f"FIG{n}_PARAMS" for n in range(2, 18)]
-           + ["FIG18A_PARAMS", "FIGHB_PARAMS", "FIGDESIGN_PARAMS"])
+__all__ = (
+    ["FIGURES", "EXTRA_FIGURES", "figure", "fighb", "figdesign"]
+    + [f"fig{n}" for n in range(2, 19)]
+    + [f"FIG{n}_PARAMS" for n in range(2, 18)]
+    + ["FIG18A_PARAMS", "FIGHB_PARAMS", "FIGDESIGN_PARAMS"]
+)
 
 LINEAR_STYLE = dict(color="0.35", lw=0.9, label="linear Zener (eq. 6)")
 STABLE_STYLE = dict(lw=1.6, ls="-")
@@ -155,8 +158,16 @@ def fig3(Omega=None, p: Params = FIG3_PARAMS, xi0=None):
     T = linear.magnitude(WW, p, xi0=XX)
     fig = plt.figure(figsize=(7.5, 5.5))
     ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(np.log10(WW), np.log10(XX), np.log10(T), cmap="viridis",
-                    rstride=2, cstride=2, linewidth=0, antialiased=True)
+    ax.plot_surface(
+        np.log10(WW),
+        np.log10(XX),
+        np.log10(T),
+        cmap="viridis",
+        rstride=2,
+        cstride=2,
+        linewidth=0,
+        antialiased=True,
+    )
     ax.set_xlabel(r"$\log_{10}\Omega$")
     ax.set_ylabel(r"$\log_{10}\xi_0$")
     ax.set_zlabel(r"$\log_{10}|T|$")
@@ -167,6 +178,7 @@ def fig3(Omega=None, p: Params = FIG3_PARAMS, xi0=None):
 
 # ---------------------------------------------------------------- helpers
 
+
 def _plot_stability(ax, x, y, stable, color, label=None, lw_scale=1.0, legend=True):
     """A curve drawn solid where stable and dashed where not (one legend entry)."""
     stable = np.asarray(stable, bool)
@@ -175,8 +187,14 @@ def _plot_stability(ax, x, y, stable, color, label=None, lw_scale=1.0, legend=Tr
     for stop in list(edges) + [len(x)]:
         seg = slice(start, min(stop + 1, len(x)))  # overlap one point: no gaps at the switch
         style = STABLE_STYLE if stable[start] else UNSTABLE_STYLE
-        ax.plot(x[seg], y[seg], color=color, ls=style["ls"], lw=style["lw"] * lw_scale,
-                label=label if (legend and start == 0) else None)
+        ax.plot(
+            x[seg],
+            y[seg],
+            color=color,
+            ls=style["ls"],
+            lw=style["lw"] * lw_scale,
+            label=label if (legend and start == 0) else None,
+        )
         start = stop
 
 
@@ -188,8 +206,16 @@ def _unstable_key(ax):
 def _plot_hbm(ax, curves, y, color, label=None, lw_scale=1.0, x=None):
     """Draw ``y(r)`` against ``x(r)`` (default Omega) for each traced curve, one legend entry."""
     for i, r in enumerate(curves):
-        _plot_stability(ax, r.Omega if x is None else x(r), y(r), r.stable, color, label,
-                        lw_scale, legend=(i == 0))
+        _plot_stability(
+            ax,
+            r.Omega if x is None else x(r),
+            y(r),
+            r.stable,
+            color,
+            label,
+            lw_scale,
+            legend=(i == 0),
+        )
 
 
 def _mark_invariant(ax, Omega_c, Y_c, text):
@@ -207,6 +233,7 @@ def _hbm_axes(ax, ylabel, title, ylim=None, fontsize=8, **legend):
 
 
 # ---------------------------------------------------------------- backbones, responses
+
 
 def fig4(p: Params = FIG4_PARAMS, gamma=(-0.1, 0.02), Z_max: float = 8.0):
     """Fig. 4: backbone curves (eqs. 21-22 with A = 0), N = 3, for two gamma.
@@ -232,9 +259,12 @@ def fig4(p: Params = FIG4_PARAMS, gamma=(-0.1, 0.02), Z_max: float = 8.0):
     fig, axes = plt.subplots(1, len(gamma), figsize=(5.2 * len(gamma), 4.2), squeeze=False)
     for ax, g, tag in zip(axes[0], gamma, "abcd"):
         W1, W2 = single_harmonic.backbone(Z, p.replace(gamma=g))
-        ax.plot(W1, Z, color="tab:blue", lw=2.6, label=r"1st: $\Omega^2 = 1 + \frac{3}{4}\gamma Z^2$")
-        ax.plot(W2, Z, color="tab:red", lw=1.0,
-                label=r"2nd: $\Omega^2 = N+1+\frac{3}{4}\gamma Z^2$")
+        ax.plot(
+            W1, Z, color="tab:blue", lw=2.6, label=r"1st: $\Omega^2 = 1 + \frac{3}{4}\gamma Z^2$"
+        )
+        ax.plot(
+            W2, Z, color="tab:red", lw=1.0, label=r"2nd: $\Omega^2 = N+1+\frac{3}{4}\gamma Z^2$"
+        )
         ax.set_xlabel(r"$\Omega$")
         ax.set_ylabel(r"amplitude $Z$ (units of $X_0$)")
         ax.set_title(f"({tag}) $\\gamma$ = {g:g}, N = {p.N:g}")
@@ -245,8 +275,7 @@ def fig4(p: Params = FIG4_PARAMS, gamma=(-0.1, 0.02), Z_max: float = 8.0):
     return fig
 
 
-def fig5(Omega_range=(0.1, 10.0), p: Params = FIG5_PARAMS, xi0=(0.1, 10.0),
-         gamma=(-0.1, 0.02)):
+def fig5(Omega_range=(0.1, 10.0), p: Params = FIG5_PARAMS, xi0=(0.1, 10.0), gamma=(-0.1, 0.02)):
     """Fig. 5: relative transmissibility Z/X0 by harmonic balance (eqs. 23-24), N = 3,
     (a) xi0 = 0.1, (b) xi0 = 10, softening gamma = -0.1 (blue, bends left) and hardening
     0.02 (red, bends right), against the linear model (thin black, eq. 5 minus 1).
@@ -271,8 +300,13 @@ def fig5(Omega_range=(0.1, 10.0), p: Params = FIG5_PARAMS, xi0=(0.1, 10.0),
     fig, axes = plt.subplots(1, len(xi0), figsize=(5.4 * len(xi0), 4.4), squeeze=False)
     W_lin = np.geomspace(lo, hi, 1500)
     for ax, xi, tag in zip(axes[0], xi0, "abcd"):
-        ax.plot(W_lin, np.abs(linear.relative_transmissibility(W_lin, p.replace(xi0=xi))),
-                color="k", lw=0.7, label="linear (γ = 0)")
+        ax.plot(
+            W_lin,
+            np.abs(linear.relative_transmissibility(W_lin, p.replace(xi0=xi))),
+            color="k",
+            lw=0.7,
+            label="linear (γ = 0)",
+        )
         for g, color in zip(gamma, ("tab:blue", "tab:red")):
             curves = single_harmonic.response_curves(p.replace(xi0=xi, gamma=g), (lo, hi))
             _plot_hbm(ax, curves, lambda r: r.Z_over_X0, color, f"γ = {g:g}")
@@ -298,13 +332,18 @@ def fig6(Omega_range=(0.1, 10.0), p: Params = FIG6_PARAMS):
     p = check(p)
     curves = single_harmonic.response_curves(p, Omega_range)
     fig, axes = plt.subplots(2, 2, figsize=(10.5, 7.0), sharex=True)
-    for col, (amp, ph, name, phname) in enumerate((
+    for col, (amp, ph, name, phname) in enumerate(
+        (
             (lambda r: r.X_over_X0, lambda r: np.unwrap(r.beta), r"$X/X_0$", r"$\beta$ (rad)"),
-            (lambda r: r.Z_over_X0, lambda r: np.unwrap(r.theta), r"$Z/X_0$",
-             r"$\theta$ (rad)"))):
+            (lambda r: r.Z_over_X0, lambda r: np.unwrap(r.theta), r"$Z/X_0$", r"$\theta$ (rad)"),
+        )
+    ):
         _plot_hbm(axes[0, col], curves, amp, "tab:blue", "HBM")
-        _hbm_axes(axes[0, col], name, f"({'ab'[col]}) γ = {p.gamma:g}, $\\xi_0$ = {p.xi0:g}, "
-                                      f"N = {p.N:g}, $X_0$ = {p.X0:g}")
+        _hbm_axes(
+            axes[0, col],
+            name,
+            f"({'ab'[col]}) γ = {p.gamma:g}, $\\xi_0$ = {p.xi0:g}, N = {p.N:g}, $X_0$ = {p.X0:g}",
+        )
         _plot_hbm(axes[1, col], curves, ph, "tab:blue")
         axes[1, col].set_xscale("log")
         axes[1, col].set_xlabel(r"$\Omega$")
@@ -330,18 +369,25 @@ def fig7(Omega_range=(0.1, 10.0), p: Params = FIG7_PARAMS):
     p = check(p)
     curves = single_harmonic.response_curves(p, Omega_range)
     fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.2))
-    for ax, (thin, thick, a, b), tag in zip(axes, (
+    for ax, (thin, thick, a, b), tag in zip(
+        axes,
+        (
             (lambda r: r.X_over_X0, lambda r: r.X1_over_X0, r"$X/X_0$", r"$X_1/X_0$"),
-            (lambda r: r.Z_over_X0, lambda r: r.Z1_over_X0, r"$Z/X_0$", r"$Z_1/X_0$")), "ab"):
+            (lambda r: r.Z_over_X0, lambda r: r.Z1_over_X0, r"$Z/X_0$", r"$Z_1/X_0$"),
+        ),
+        "ab",
+    ):
         _plot_hbm(ax, curves, thin, "tab:blue", a, lw_scale=0.6)
         _plot_hbm(ax, curves, thick, "tab:orange", b, lw_scale=1.8)
-        _hbm_axes(ax, "transmissibility",
-                  f"({tag}) γ = {p.gamma:g}, $\\xi_0$ = {p.xi0:g}, N = {p.N:g}")
+        _hbm_axes(
+            ax, "transmissibility", f"({tag}) γ = {p.gamma:g}, $\\xi_0$ = {p.xi0:g}, N = {p.N:g}"
+        )
     fig.tight_layout()
     return fig
 
 
 # ---------------------------------------------------------------- stability (Section 5)
+
 
 def _instability_map(ax, p, W, U, color="red", alpha=0.35, label="unstable (eq. 38 < 0)"):
     mask = stability.unstable(W[None, :], U[:, None], p)
@@ -377,8 +423,13 @@ def fig8(Omega=None, p: Params = FIG8_PARAMS, gamma=(-0.1, 0.02)):
     for ax, g, tag in zip(axes[0], gamma, "ab"):
         pg = p.replace(gamma=g)
         _instability_map(ax, pg, W, U)
-        _plot_hbm(ax, single_harmonic.response_curves(pg, (W[0], W[-1])), lambda r: r.Z,
-                  "tab:blue", "response Z (HBM)")
+        _plot_hbm(
+            ax,
+            single_harmonic.response_curves(pg, (W[0], W[-1])),
+            lambda r: r.Z,
+            "tab:blue",
+            "response Z (HBM)",
+        )
         ax.set_xlim(W[0], W[-1])
         ax.set_ylim(0, U[-1])
         ax.set_xlabel(r"$\Omega$")
@@ -407,12 +458,19 @@ def fig9(Omega=None, p: Params = FIG9_PARAMS):
     p = check(p)
     W = np.linspace(0.01, 2.5, 800) if Omega is None else checks.positive_array("Omega", Omega)
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    for damping, color, name in (("low", "tab:blue", r"$\xi_0 \to 0$: $1-\Omega^2$"),
-                                 ("high", "tab:red", r"$\xi_0 \to \infty$: $N+1-\Omega^2$")):
+    for damping, color, name in (
+        ("low", "tab:blue", r"$\xi_0 \to 0$: $1-\Omega^2$"),
+        ("high", "tab:red", r"$\xi_0 \to \infty$: $N+1-\Omega^2$"),
+    ):
         back, inner = stability.limit_boundaries(W, p, damping)
-        ax.fill_between(W, np.nan_to_num(inner, nan=0.0), np.where(np.isnan(back), np.nan, back),
-                        color=color, alpha=0.35, label=f"{name} $+\\frac{{9}}{{4}}\\gamma U^2$ … "
-                                                       f"$+\\frac{{3}}{{4}}\\gamma U^2$")
+        ax.fill_between(
+            W,
+            np.nan_to_num(inner, nan=0.0),
+            np.where(np.isnan(back), np.nan, back),
+            color=color,
+            alpha=0.35,
+            label=f"{name} $+\\frac{{9}}{{4}}\\gamma U^2$ … $+\\frac{{3}}{{4}}\\gamma U^2$",
+        )
         ax.plot(W, back, color=color, lw=1.2)
         ax.plot(W, inner, color=color, lw=0.8, ls=":")
     ax.set_xlabel(r"$\Omega$")
@@ -432,8 +490,9 @@ def _instability_family(W, p, xi0s, title, cmap, U_max):
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     colors = plt.get_cmap(cmap)(np.linspace(0.35, 0.95, len(xi0s)))
     for xi, color in zip(xi0s, colors):
-        _instability_map(ax, p.replace(xi0=xi), W, U, color=color, alpha=0.3,
-                         label=f"$\\xi_0$ = {xi:g}")
+        _instability_map(
+            ax, p.replace(xi0=xi), W, U, color=color, alpha=0.3, label=f"$\\xi_0$ = {xi:g}"
+        )
     ax.set_xlabel(r"$\Omega$")
     ax.set_ylabel(r"$U$ (units of $X_0$)")
     ax.set_title(title)
@@ -459,8 +518,9 @@ def fig10(Omega=None, p: Params = FIG10_PARAMS, xi0=(0.02, 0.05, 0.1, 0.15)):
     """
     W = np.linspace(0.01, 1.2, 500) if Omega is None else checks.positive_array("Omega", Omega)
     p = check(p)
-    return _instability_family(W, p, xi0, f"Low damping, γ = {p.gamma:g}, N = {p.N:g}",
-                               "Blues", U_max=4.5)
+    return _instability_family(
+        W, p, xi0, f"Low damping, γ = {p.gamma:g}, N = {p.N:g}", "Blues", U_max=4.5
+    )
 
 
 def fig11(Omega=None, p: Params = FIG11_PARAMS, xi0=(4.0, 6.0, 10.0, 20.0)):
@@ -479,11 +539,13 @@ def fig11(Omega=None, p: Params = FIG11_PARAMS, xi0=(4.0, 6.0, 10.0, 20.0)):
     """
     W = np.linspace(0.01, 2.2, 500) if Omega is None else checks.positive_array("Omega", Omega)
     p = check(p)
-    return _instability_family(W, p, xi0, f"High damping, γ = {p.gamma:g}, N = {p.N:g}",
-                               "Reds", U_max=8.0)
+    return _instability_family(
+        W, p, xi0, f"High damping, γ = {p.gamma:g}, N = {p.N:g}", "Reds", U_max=8.0
+    )
 
 
 # ---------------------------------------------------------------- base amplitude (Figs. 12-13)
+
 
 def _x0_family(Omega_range, p, X0s, tag):
     plt = pyplot()
@@ -495,8 +557,13 @@ def _x0_family(Omega_range, p, X0s, tag):
     ax.plot(W_lin, linear.magnitude(W_lin, p), **LINEAR_STYLE)
     colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.85, len(X0s)))
     for X0, color in zip(X0s, colors):
-        _plot_hbm(ax, single_harmonic.response_curves(p.replace(X0=X0), (lo, hi)),
-                  lambda r: r.X_over_X0, color, f"$X_0$ = {X0:g}")
+        _plot_hbm(
+            ax,
+            single_harmonic.response_curves(p.replace(X0=X0), (lo, hi)),
+            lambda r: r.X_over_X0,
+            color,
+            f"$X_0$ = {X0:g}",
+        )
     _hbm_axes(ax, r"$X/X_0$", f"{tag} $\\xi_0$ = {p.xi0:g}, γ = {p.gamma:g}, N = {p.N:g}")
     fig.tight_layout()
     return fig
@@ -537,7 +604,8 @@ def fig13(Omega_range=(0.1, 10.0), p: Params = FIG13_PARAMS, X0=(1.0, 2.0, 3.0, 
     return _x0_family(Omega_range, p, X0, "Base amplitude,")
 
 
-# ---------------------------------------------------------------- invariant point, optimum (Section 6)
+# ------------------------------------------------------- invariant point, optimum (Section 6)
+
 
 def fig14(Omega=None, p: Params = FIG14_PARAMS, xi0=(0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 5.0)):
     """Fig. 14: linear ``|T|`` (eq. 6) for several damping ratios, N = 3; every curve passes
@@ -563,8 +631,13 @@ def fig14(Omega=None, p: Params = FIG14_PARAMS, xi0=(0.05, 0.1, 0.2, 0.4, 0.8, 1
         ax.plot(W, linear.magnitude(W, p, xi0=xi), color=color, lw=1.2, label=f"$\\xi_0$ = {xi:g}")
     Wc, Tc = linear.invariant_point(p)
     _mark_invariant(ax, float(Wc), float(Tc), f"invariant point ({float(Wc):.3f}, {float(Tc):.3f})")
-    ax.annotate("increasing $\\xi_0$", xy=(1.0, 2.0), xytext=(0.25, 8.0),
-                arrowprops=dict(arrowstyle="->"), fontsize=9)
+    ax.annotate(
+        "increasing $\\xi_0$",
+        xy=(1.0, 2.0),
+        xytext=(0.25, 8.0),
+        arrowprops=dict(arrowstyle="->"),
+        fontsize=9,
+    )
     _loglog_labels(ax, ylabel=r"$|T| = X/X_0$")
     ax.set_title(f"Linear Zener, N = {p.N:g}")
     ax.legend(fontsize=8)
@@ -594,18 +667,31 @@ def fig15(Omega_range=(0.1, 10.0), p: Params = FIG15_PARAMS, xi0=None):
     fig, ax = plt.subplots(figsize=(6.8, 5.0))
     colors = plt.get_cmap("plasma")(np.linspace(0.0, 0.85, len(xi0)))
     for xi, color in zip(xi0, colors):
-        _plot_hbm(ax, single_harmonic.response_curves(p.replace(xi0=xi), Omega_range),
-                  lambda r: r.Z_over_X0, color, f"$\\xi_0$ = {xi:.3g}", lw_scale=0.8)
+        _plot_hbm(
+            ax,
+            single_harmonic.response_curves(p.replace(xi0=xi), Omega_range),
+            lambda r: r.Z_over_X0,
+            color,
+            f"$\\xi_0$ = {xi:.3g}",
+            lw_scale=0.8,
+        )
     Wc, Zc = optimum.invariant_point(p)
     _mark_invariant(ax, Wc, Zc / p.X0, f"invariant point ({Wc:.3f}, {Zc / p.X0:.3f})")
-    _hbm_axes(ax, r"$Z/X_0$", f"γ = {p.gamma:g}, N = {p.N:g}, $X_0$ = {p.X0:g}",
-              ylim=(1e-2, 1e2), fontsize=7, ncol=2)
+    _hbm_axes(
+        ax,
+        r"$Z/X_0$",
+        f"γ = {p.gamma:g}, N = {p.N:g}, $X_0$ = {p.X0:g}",
+        ylim=(1e-2, 1e2),
+        fontsize=7,
+        ncol=2,
+    )
     fig.tight_layout()
     return fig
 
 
-def fig16(Omega_range=(0.1, 10.0), p: Params = FIG16_PARAMS,
-          xi0=(0.02, 0.05, 0.1, 0.3, 1.0, 3.0, 10.0)):
+def fig16(
+    Omega_range=(0.1, 10.0), p: Params = FIG16_PARAMS, xi0=(0.02, 0.05, 0.1, 0.3, 1.0, 3.0, 10.0)
+):
     """Fig. 16: (a) relative transmissibility (eqs. 23-24) for several xi0 with red bars
     under the frequency ranges where the discriminant (eq. 42) is positive (three roots,
     jumps); (b) the sign of the discriminant of eq. 24 over (Omega, xi0), with the
@@ -631,14 +717,26 @@ def fig16(Omega_range=(0.1, 10.0), p: Params = FIG16_PARAMS,
     colors = plt.get_cmap("viridis")(np.linspace(0.0, 0.85, len(xi0)))
     for k, (xi, color) in enumerate(zip(xi0, colors)):
         pk = p.replace(xi0=xi)
-        _plot_hbm(ax, single_harmonic.response_curves(pk, (W_lo, W_hi)), lambda r: r.Z_over_X0,
-                  color, f"$\\xi_0$ = {xi:g}", lw_scale=0.8)
+        _plot_hbm(
+            ax,
+            single_harmonic.response_curves(pk, (W_lo, W_hi)),
+            lambda r: r.Z_over_X0,
+            color,
+            f"$\\xi_0$ = {xi:g}",
+            lw_scale=0.8,
+        )
         three = single_harmonic.discriminant(W, pk) > 0
         y = 1.3e-2 * 1.25**k
         ax.plot(np.where(three, W, np.nan), np.full_like(W, y), color="red", lw=3)
     ax.plot([], [], color="red", lw=3, label=r"$\Delta > 0$ (eq. 42)")
-    _hbm_axes(ax, r"$Z/X_0$", f"(a) γ = {p.gamma:g}, N = {p.N:g}, $X_0$ = {p.X0:g}",
-              ylim=(1e-2, 1e2), fontsize=7, ncol=2)
+    _hbm_axes(
+        ax,
+        r"$Z/X_0$",
+        f"(a) γ = {p.gamma:g}, N = {p.N:g}, $X_0$ = {p.X0:g}",
+        ylim=(1e-2, 1e2),
+        fontsize=7,
+        ncol=2,
+    )
 
     xi_grid = np.geomspace(1e-2, 1e2, 240)
     W_grid = np.geomspace(W_lo, W_hi, 300)
@@ -681,14 +779,29 @@ def fig17(Omega_range=(0.2, 4.0), p: Params = FIG17_PARAMS):
     plt = pyplot()
     base = check(p)  # xi0 is what eq. 48 chooses
     xi_opt = optimum.optimal_damping(base)
-    cases = [(0.5 * xi_opt, "tab:blue", 1.0), (xi_opt, "k", 2.2), (PAPER_XI0_OPT, "tab:orange", 1.0),
-             (2.0 * xi_opt, "tab:green", 1.0)]
+    cases = [
+        (0.5 * xi_opt, "tab:blue", 1.0),
+        (xi_opt, "k", 2.2),
+        (PAPER_XI0_OPT, "tab:orange", 1.0),
+        (2.0 * xi_opt, "tab:green", 1.0),
+    ]
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     for xi, color, lw in cases:
-        label = f"$\\xi_0$ = {xi:.3f}" + (" (optimum, eq. 48)" if xi == xi_opt else
-                                           " (paper's optimum)" if xi == PAPER_XI0_OPT else "")
-        _plot_hbm(ax, single_harmonic.response_curves(base.replace(xi0=xi), Omega_range),
-                  lambda r: r.Z_over_X0, color, label, lw_scale=lw / 1.6)
+        label = f"$\\xi_0$ = {xi:.3f}" + (
+            " (optimum, eq. 48)"
+            if xi == xi_opt
+            else " (paper's optimum)"
+            if xi == PAPER_XI0_OPT
+            else ""
+        )
+        _plot_hbm(
+            ax,
+            single_harmonic.response_curves(base.replace(xi0=xi), Omega_range),
+            lambda r: r.Z_over_X0,
+            color,
+            label,
+            lw_scale=lw / 1.6,
+        )
     Wc, Zc = optimum.invariant_point(base)
     _mark_invariant(ax, Wc, Zc / base.X0, f"invariant point ({Wc:.3f}, {Zc / base.X0:.3f})")
     ax.set_xlabel(r"$\Omega$")
@@ -704,9 +817,14 @@ def fig17(Omega_range=(0.2, 4.0), p: Params = FIG17_PARAMS):
 # ---------------------------------------------------------------- Fig. 18: engine against HBM
 
 #: Markers of engine points that have no amplitude, by status.
-_FAILED_MARKERS = {"escaped": ("v", "red"), "max_steps": ("s", "purple"),
-                   "failed": ("X", "black"), "bad_input": ("D", "gray"),
-                   "cancelled": ("P", "gray"), "no_memory": ("*", "gray")}
+_FAILED_MARKERS = {
+    "escaped": ("v", "red"),
+    "max_steps": ("s", "purple"),
+    "failed": ("X", "black"),
+    "bad_input": ("D", "gray"),
+    "cancelled": ("P", "gray"),
+    "no_memory": ("*", "gray"),
+}
 
 
 #: Inset of the extended Fig. 18: this far around the hysteresis region, in Omega.
@@ -721,33 +839,71 @@ def _fig18_top(ax, data: Fig18Data):
     _plot_hbm(ax, data.curves, lambda c: c.X_over_X0, "tab:blue", "HBM (eq. 27)", lw_scale=1.3)
     ok_settled = data.settled
     ok_unsettled = r.ok & ~data.settled
-    ax.plot(r.Omega[ok_settled], r.X[ok_settled], "o", ms=2.6, color="k", alpha=0.8,
-            label=f"rkf45, settled ({ok_settled.sum()})")
+    ax.plot(
+        r.Omega[ok_settled],
+        r.X[ok_settled],
+        "o",
+        ms=2.6,
+        color="k",
+        alpha=0.8,
+        label=f"rkf45, settled ({ok_settled.sum()})",
+    )
     if ok_unsettled.any():
-        ax.plot(r.Omega[ok_unsettled], r.X[ok_unsettled], "o", ms=4.5, mfc="none", color="tab:orange",
-                label=f"rkf45, not settled ({ok_unsettled.sum()})")
+        ax.plot(
+            r.Omega[ok_unsettled],
+            r.X[ok_unsettled],
+            "o",
+            ms=4.5,
+            mfc="none",
+            color="tab:orange",
+            label=f"rkf45, not settled ({ok_unsettled.sum()})",
+        )
     strip = ax.get_xaxis_transform()  # x in data, y in axes fraction
     for status, (marker, color) in _FAILED_MARKERS.items():
         sel = r.status == status
         if sel.any():
             where = f"Ω {r.Omega[sel].min():.3g}–{r.Omega[sel].max():.3g}"
-            ax.plot(r.Omega[sel], np.full(sel.sum(), 0.96), marker, color=color, ms=5,
-                    ls="none", transform=strip, label=f"{status} ({sel.sum()}, {where})")
+            ax.plot(
+                r.Omega[sel],
+                np.full(sel.sum(), 0.96),
+                marker,
+                color=color,
+                ms=5,
+                ls="none",
+                transform=strip,
+                label=f"{status} ({sel.sum()}, {where})",
+            )
     b, up, down = data.exact, data.up, data.down
     if b is not None and up is not None and down is not None:  # fig18_data(..., exact=True)
-        _plot_stability(ax, b.Omega, b.X, b.stable, "tab:green", "exact periodic (shooting)",
-                        lw_scale=0.9)
+        _plot_stability(
+            ax, b.Omega, b.X, b.stable, "tab:green", "exact periodic (shooting)", lw_scale=0.9
+        )
         folds = b.folds
         if len(folds.Omega):
-            ax.plot(folds.Omega, folds.X, "D", color="tab:green", ms=5,
-                    label="folds: Ω = " + ", ".join(f"{w:.4g}" for w in folds.Omega))
+            ax.plot(
+                folds.Omega,
+                folds.X,
+                "D",
+                color="tab:green",
+                ms=5,
+                label="folds: Ω = " + ", ".join(f"{w:.4g}" for w in folds.Omega),
+            )
         apart = np.isin(up.Omega, compare.hysteresis_range(data))
-        for sw, marker, color, name in ((up, "^", "tab:purple", "up"),
-                                        (down, "v", "tab:brown", "down")):
+        for sw, marker, color, name in (
+            (up, "^", "tab:purple", "up"),
+            (down, "v", "tab:brown", "down"),
+        ):
             sel = apart & sw.ok
             if sel.any():
-                ax.plot(sw.Omega[sel], sw.X[sel], marker, mfc="none", color=color, ms=6,
-                        label=f"sweep {name}, where up ≠ down ({sel.sum()})")
+                ax.plot(
+                    sw.Omega[sel],
+                    sw.X[sel],
+                    marker,
+                    mfc="none",
+                    color=color,
+                    ms=6,
+                    label=f"sweep {name}, where up ≠ down ({sel.sum()})",
+                )
     _loglog_labels(ax, ylabel=r"$X/X_0$")
 
 
@@ -786,23 +942,48 @@ def _fig18_panel(ax, dx, data: Fig18Data, tag: str):
     d = np.abs(data.rel_diff)
     one = data.single & np.isfinite(d)
     many = ~data.single & np.isfinite(d)
-    dx.plot(r.Omega[one], np.maximum(d[one], 1e-16), "o", ms=3, color="k",
-            label="|rkf45 / HBM − 1|, HBM single-valued")
+    dx.plot(
+        r.Omega[one],
+        np.maximum(d[one], 1e-16),
+        "o",
+        ms=3,
+        color="k",
+        label="|rkf45 / HBM − 1|, HBM single-valued",
+    )
     if many.any():
-        dx.plot(r.Omega[many], np.maximum(d[many], 1e-16), "o", ms=4, mfc="none", color="tab:red",
-                label="|rkf45 / HBM − 1|, HBM multi-valued (nearest stable branch)")
+        dx.plot(
+            r.Omega[many],
+            np.maximum(d[many], 1e-16),
+            "o",
+            ms=4,
+            mfc="none",
+            color="tab:red",
+            label="|rkf45 / HBM − 1|, HBM multi-valued (nearest stable branch)",
+        )
     if data.exact is not None:
         gap = compare.exact_hbm_gap(data)
-        dx.plot(data.exact.Omega, np.maximum(gap, 1e-16), color="tab:green", lw=1.0,
-                label="|HBM / exact − 1| (nearest branch)")
+        dx.plot(
+            data.exact.Omega,
+            np.maximum(gap, 1e-16),
+            color="tab:green",
+            lw=1.0,
+            label="|HBM / exact − 1| (nearest branch)",
+        )
     dx.axhline(0.02, color="0.5", ls=":", lw=1, label="2 %")
     dx.axvline(compare.FIG18_AGREEMENT_OMEGA, color="0.7", lw=0.8)
     _loglog_labels(dx, ylabel="relative difference")
     dx.legend(fontsize=7, loc="upper right")
 
 
-def fig18(Omega=None, p: Params = FIG18A_PARAMS, gamma=FIG18_GAMMAS, progress: bool = False,
-          data=None, exact: bool = False, **sweep_options):
+def fig18(
+    Omega=None,
+    p: Params = FIG18A_PARAMS,
+    gamma=FIG18_GAMMAS,
+    progress: bool = False,
+    data=None,
+    exact: bool = False,
+    **sweep_options,
+):
     """Fig. 18: absolute transmissibility by numerical integration (dots, eq. 18) and HBM
     (lines, eq. 27).
 
@@ -838,10 +1019,20 @@ def fig18(Omega=None, p: Params = FIG18A_PARAMS, gamma=FIG18_GAMMAS, progress: b
     plt = pyplot()
     if data is None:
         p = check(p)
-        data = [compare.fig18_data(p.replace(gamma=g), Omega=Omega, progress=progress,
-                                   exact=exact, **sweep_options) for g in _scan(gamma)]
-    fig, axes = plt.subplots(2, len(data), figsize=(6.2 * len(data), 8.0), squeeze=False,
-                             gridspec_kw=dict(height_ratios=(2.2, 1.0)), sharex="col")
+        data = [
+            compare.fig18_data(
+                p.replace(gamma=g), Omega=Omega, progress=progress, exact=exact, **sweep_options
+            )
+            for g in _scan(gamma)
+        ]
+    fig, axes = plt.subplots(
+        2,
+        len(data),
+        figsize=(6.2 * len(data), 8.0),
+        squeeze=False,
+        gridspec_kw=dict(height_ratios=(2.2, 1.0)),
+        sharex="col",
+    )
     for k, d in enumerate(data):
         _fig18_panel(axes[0, k], axes[1, k], d, "abcd"[k])
     axes[1, 0].set_xlabel(r"$\Omega$")
@@ -849,8 +1040,9 @@ def fig18(Omega=None, p: Params = FIG18A_PARAMS, gamma=FIG18_GAMMAS, progress: b
     return fig
 
 
-def fighb(Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_shown=(1, 3, 5),
-          conv=None):
+def fighb(
+    Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_shown=(1, 3, 5), conv=None
+):
     """Multi-harmonic balance converging to the exact orbit in the jump region of Fig. 18 (a).
 
     Left: X/X0 over the jump region by harmonic balance with ``H_shown`` harmonics
@@ -887,19 +1079,39 @@ def fighb(Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_
         for k, h in enumerate(H_shown):
             color = colors[k % len(colors)]
             if h == 1:  # the paper's curve and its own stability verdict, eq. 38
-                _plot_hbm(axis, closed_form, lambda r: r.X_over_X0, color,
-                          "H = 1: eqs. 19-29, stability eq. 38" if axis is ax else None)
+                _plot_hbm(
+                    axis,
+                    closed_form,
+                    lambda r: r.X_over_X0,
+                    color,
+                    "H = 1: eqs. 19-29, stability eq. 38" if axis is ax else None,
+                )
             else:
                 b = c.curves[list(c.H).index(h)]
-                _plot_stability(axis, b.Omega, b.X, b.stable, color,
-                                f"H = {h}" if axis is ax else None)
+                _plot_stability(
+                    axis, b.Omega, b.X, b.stable, color, f"H = {h}" if axis is ax else None
+                )
             folds = c.curves[list(c.H).index(h)].folds
             axis.plot(folds.Omega, folds.X, "o", ms=4, color=color)
-        _plot_stability(axis, e.Omega, e.X, e.stable, "k",
-                        "exact (shooting)" if axis is ax else None, lw_scale=0.8)
-        axis.plot(e.folds.Omega, e.folds.X, "D", color="k", ms=5,
-                  label=("exact folds: Ω = " + ", ".join(f"{w:.5f}" for w in e.folds.Omega))
-                  if axis is ax else None)
+        _plot_stability(
+            axis,
+            e.Omega,
+            e.X,
+            e.stable,
+            "k",
+            "exact (shooting)" if axis is ax else None,
+            lw_scale=0.8,
+        )
+        axis.plot(
+            e.folds.Omega,
+            e.folds.X,
+            "D",
+            color="k",
+            ms=5,
+            label=("exact folds: Ω = " + ", ".join(f"{w:.5f}" for w in e.folds.Omega))
+            if axis is ax
+            else None,
+        )
     W_fold, X_fold = e.folds.Omega[1], e.folds.X[1]
     zoom.set_xlim(W_fold - 0.004, W_fold + 0.008)
     zoom.set_ylim(X_fold - 0.12, X_fold + 0.08)
@@ -911,8 +1123,10 @@ def fighb(Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_
     ax.set_xlim(0.55, 0.8)
     ax.set_xlabel(r"$\Omega$")
     ax.set_ylabel(r"$X/X_0$")
-    ax.set_title(f"(a) jump region, N = {c.params.N:g}, ξ0 = {c.params.xi0:g}, "
-                 f"γ = {c.params.gamma:g}", fontsize=10)
+    ax.set_title(
+        f"(a) jump region, N = {c.params.N:g}, ξ0 = {c.params.xi0:g}, γ = {c.params.gamma:g}",
+        fontsize=10,
+    )
     ax.grid(True, alpha=0.25)
     ax.legend(fontsize=8, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     tiny = np.finfo(float).eps
@@ -920,12 +1134,19 @@ def fighb(Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_
     def worst(a, ref):
         return np.nanmax(np.abs(a / ref - 1.0).reshape(len(c.H), -1), axis=1)
 
-    series = [(np.abs(c.folds[:, k] / c.folds_exact[k] - 1), style,
-               f"fold Ω = {c.folds_exact[k]:.4f} (end of the {side} branch)")
-              for k, style, side in ((0, "s-", "lower"), (1, "v-", "upper"))]
-    series += [(worst(c.X, c.X_exact), "o-", "peak X, worst of 3 branches × 3 Ω"),
-               (worst(c.Z, c.Z_exact), "^-", "peak Z, likewise"),
-               (worst(c.mu, c.mu_exact), "x-", "largest |μ|, likewise")]
+    series = [
+        (
+            np.abs(c.folds[:, k] / c.folds_exact[k] - 1),
+            style,
+            f"fold Ω = {c.folds_exact[k]:.4f} (end of the {side} branch)",
+        )
+        for k, style, side in ((0, "s-", "lower"), (1, "v-", "upper"))
+    ]
+    series += [
+        (worst(c.X, c.X_exact), "o-", "peak X, worst of 3 branches × 3 Ω"),
+        (worst(c.Z, c.Z_exact), "^-", "peak Z, likewise"),
+        (worst(c.mu, c.mu_exact), "x-", "largest |μ|, likewise"),
+    ]
     for y, style, label in series:
         ex.semilogy(c.H, np.maximum(y, tiny), style, label=label)
     ex.axhline(tiny, color="0.6", lw=0.8, ls=":")
@@ -939,8 +1160,14 @@ def fighb(Omega_range=compare.HB_CONVERGENCE_RANGE, p: Params = FIGHB_PARAMS, H_
     return fig
 
 
-def figdesign(p: Params = FIGDESIGN_PARAMS, gamma=(-0.05, -0.1, -0.2), X0=None,
-              optimum_gamma=None, H: int = 9, maps=None):
+def figdesign(
+    p: Params = FIGDESIGN_PARAMS,
+    gamma=(-0.05, -0.1, -0.2),
+    X0=None,
+    optimum_gamma=None,
+    H: int = 9,
+    maps=None,
+):
     """Design maps from the converged orbit beside single-harmonic balance.
 
     (a) The jump-free band of damping against the base amplitude X0 for each gamma:
@@ -977,8 +1204,10 @@ def figdesign(p: Params = FIGDESIGN_PARAMS, gamma=(-0.05, -0.1, -0.2), X0=None,
         X0 = np.geomspace(0.2, 3.0, 15) if X0 is None else np.asarray(X0)
         if optimum_gamma is None:
             optimum_gamma = np.linspace(-0.3, 0.2, 21)
-        maps = ([design.jump_map(p.replace(gamma=g), "X0", X0, H) for g in _scan(gamma)],
-                design.optimum_map(p, "gamma", np.asarray(optimum_gamma), H))
+        maps = (
+            [design.jump_map(p.replace(gamma=g), "X0", X0, H) for g in _scan(gamma)],
+            design.optimum_map(p, "gamma", np.asarray(optimum_gamma), H),
+        )
     jumps, best = maps
     q = best.params  # the isolator the maps are of
     fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(16.0, 5.0))
@@ -986,13 +1215,30 @@ def figdesign(p: Params = FIGDESIGN_PARAMS, gamma=(-0.05, -0.1, -0.2), X0=None,
     for m, color in zip(jumps, colors):
         g = m.params.gamma
         for end in ("low", "high"):
-            ax.loglog(m.values, m.columns[f"xi0_{end}_exact"], "-", color=color,
-                      label=f"γ = {g:g}, exact (H = {m.H})" if end == "low" else None)
-            ax.loglog(m.values, m.columns[f"xi0_{end}_single"], "--", color=color, lw=1.0,
-                      label=f"γ = {g:g}, single-harmonic" if end == "low" else None)
+            ax.loglog(
+                m.values,
+                m.columns[f"xi0_{end}_exact"],
+                "-",
+                color=color,
+                label=f"γ = {g:g}, exact (H = {m.H})" if end == "low" else None,
+            )
+            ax.loglog(
+                m.values,
+                m.columns[f"xi0_{end}_single"],
+                "--",
+                color=color,
+                lw=1.0,
+                label=f"γ = {g:g}, single-harmonic" if end == "low" else None,
+            )
             shift = 100.0 * (m.columns[f"xi0_{end}_exact"] / m.columns[f"xi0_{end}_single"] - 1)
-            bx.semilogx(m.values, shift, "o-" if end == "low" else "s--", color=color, ms=3,
-                        label=f"γ = {g:g}, {'lower' if end == 'low' else 'upper'} end")
+            bx.semilogx(
+                m.values,
+                shift,
+                "o-" if end == "low" else "s--",
+                color=color,
+                ms=3,
+                label=f"γ = {g:g}, {'lower' if end == 'low' else 'upper'} end",
+            )
     for axis in (ax, bx):
         axis.xaxis.set_major_formatter(plt.matplotlib.ticker.FormatStrFormatter("%g"))
         axis.xaxis.set_minor_formatter(plt.matplotlib.ticker.NullFormatter())
@@ -1011,10 +1257,21 @@ def figdesign(p: Params = FIGDESIGN_PARAMS, gamma=(-0.05, -0.1, -0.2), X0=None,
     bx.grid(True, which="both", alpha=0.25)
     bx.legend(fontsize=7)
     for obj, color in zip(("Z", "X"), colors[3:]):
-        cx.plot(best.values, best.columns[f"xi0_{obj}_exact"], "-", color=color,
-                label=f"min peak {obj}: exact (H = {best.H})")
-        cx.plot(best.values, best.columns[f"xi0_{obj}_single"], "--", color=color, lw=1.0,
-                label=f"min peak {obj}: single-harmonic")
+        cx.plot(
+            best.values,
+            best.columns[f"xi0_{obj}_exact"],
+            "-",
+            color=color,
+            label=f"min peak {obj}: exact (H = {best.H})",
+        )
+        cx.plot(
+            best.values,
+            best.columns[f"xi0_{obj}_single"],
+            "--",
+            color=color,
+            lw=1.0,
+            label=f"min peak {obj}: single-harmonic",
+        )
     cx.plot(best.values, best.columns["xi0_Z_paper"], "k.", ms=5, label="eq. 48 (the paper, Z)")
     cx.set_xlabel(f"$\\gamma$ ($X_0$ = {q.X0:g})")
     cx.set_ylabel(r"optimum $\xi_0$")
@@ -1026,9 +1283,25 @@ def figdesign(p: Params = FIGDESIGN_PARAMS, gamma=(-0.05, -0.1, -0.2), X0=None,
 
 
 #: Every figure of the paper by number.
-FIGURES = {2: fig2, 3: fig3, 4: fig4, 5: fig5, 6: fig6, 7: fig7, 8: fig8, 9: fig9, 10: fig10,
-           11: fig11, 12: fig12, 13: fig13, 14: fig14, 15: fig15, 16: fig16, 17: fig17,
-           18: fig18}
+FIGURES = {
+    2: fig2,
+    3: fig3,
+    4: fig4,
+    5: fig5,
+    6: fig6,
+    7: fig7,
+    8: fig8,
+    9: fig9,
+    10: fig10,
+    11: fig11,
+    12: fig12,
+    13: fig13,
+    14: fig14,
+    15: fig15,
+    16: fig16,
+    17: fig17,
+    18: fig18,
+}
 #: Figures beyond the paper's, by name.
 EXTRA_FIGURES = {"hb": fighb, "design": figdesign}
 
@@ -1053,6 +1326,8 @@ def figure(n, **kwargs):
     if n in EXTRA_FIGURES:
         return EXTRA_FIGURES[n](**kwargs)
     if n not in FIGURES:
-        raise ValueError(f"figure must be one of {min(FIGURES)}-{max(FIGURES)} or "
-                         f"{', '.join(EXTRA_FIGURES)}, got {n!r}")
+        raise ValueError(
+            f"figure must be one of {min(FIGURES)}-{max(FIGURES)} or "
+            f"{', '.join(EXTRA_FIGURES)}, got {n!r}"
+        )
     return FIGURES[n](**kwargs)

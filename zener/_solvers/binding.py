@@ -7,6 +7,7 @@ leading underscore.  Everything the C core defines (defaults, method, status
 and coordinate names, struct layouts) is read from ``zener._core`` rather than
 written again here; arguments are checked with :mod:`zener._base.checks`.
 """
+
 from __future__ import annotations
 
 import threading
@@ -18,17 +19,50 @@ import numpy as np
 from .._base import checks
 from .._core import ffi, lib
 
-__all__ = ["ffi", "lib", "names", "METHODS", "STEPPERS", "EXPLICIT_METHODS", "COORDINATES", "STATUSES",
-           "SPECIAL_KINDS", "DIRECTIONS", "NO_BRANCH", "STATUS_MESSAGES",
-           "SWEEP_DEFAULTS", "PERIODIC_DEFAULTS", "CONTINUATION_DEFAULTS", "POINT", "ORBIT",
-           "BRANCH_POINT", "SPECIAL_POINT", "OMEGA_MAX", "C_INT_MAX", "C_LONG_MAX", "C_SIZE_MAX",
-           "dtype", "records", "status_names", "StatusMask", "c_params", "c_int", "c_long",
-           "frequencies", "frequency", "initial_state", "sweep_settings", "periodic_settings",
-           "continuation_settings", "new_branch", "run"]
+__all__ = [
+    "ffi",
+    "lib",
+    "names",
+    "METHODS",
+    "STEPPERS",
+    "EXPLICIT_METHODS",
+    "COORDINATES",
+    "STATUSES",
+    "SPECIAL_KINDS",
+    "DIRECTIONS",
+    "NO_BRANCH",
+    "STATUS_MESSAGES",
+    "SWEEP_DEFAULTS",
+    "PERIODIC_DEFAULTS",
+    "CONTINUATION_DEFAULTS",
+    "POINT",
+    "ORBIT",
+    "BRANCH_POINT",
+    "SPECIAL_POINT",
+    "OMEGA_MAX",
+    "C_INT_MAX",
+    "C_LONG_MAX",
+    "C_SIZE_MAX",
+    "dtype",
+    "records",
+    "status_names",
+    "StatusMask",
+    "c_params",
+    "c_int",
+    "c_long",
+    "frequencies",
+    "frequency",
+    "initial_state",
+    "sweep_settings",
+    "periodic_settings",
+    "continuation_settings",
+    "new_branch",
+    "run",
+]
 
-PROGRESS_POLL_S = 0.1   # how often the waiting thread looks at the C counter
-JOIN_POLL_S = 0.05      # how often a thread waiting for the cancelled worker looks again
-DIRECTIONS = ("up", "down")   # continuation and sequential sweeps: ascending, descending Omega
+PROGRESS_POLL_S = 0.1  # how often the waiting thread looks at the C counter
+JOIN_POLL_S = 0.05  # how often a thread waiting for the cancelled worker looks again
+DIRECTIONS = ("up", "down")  # continuation and sequential sweeps: ascending, descending Omega
 
 
 def names(name_of) -> tuple:
@@ -45,10 +79,15 @@ def names(name_of) -> tuple:
 METHODS = names(lib.zener_method_name)
 #: The C core's stepper table (model.c), a row per stepper ("auto" is none): whether it is an
 #: explicit Runge-Kutta method, whether it reads eq. 18's Jacobian, and its order.
-STEPPERS = {m: {"explicit": bool(lib.zener_method_explicit(i)),
-                "jacobian": bool(lib.zener_method_needs_jacobian(i)),
-                "order": int(lib.zener_method_order(i))}
-            for i, m in enumerate(METHODS) if m != "auto"}
+STEPPERS = {
+    m: {
+        "explicit": bool(lib.zener_method_explicit(i)),
+        "jacobian": bool(lib.zener_method_needs_jacobian(i)),
+        "order": int(lib.zener_method_order(i)),
+    }
+    for i, m in enumerate(METHODS)
+    if m != "auto"
+}
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
 EXPLICIT_METHODS = tuple(m for m, row in STEPPERS.items() if row["explicit"])
 #: method="auto" is stiff where alpha / max(Omega, 1) exceeds this (zener_method_for).
@@ -59,6 +98,8 @@ def methods_used(c_params, c_settings, Omega) -> np.ndarray:
     """The stepper of each frequency (zener_method_for), as names."""
     codes = [lib.zener_method_for(c_params, c_settings, float(w)) for w in Omega]
     return np.array([METHODS[c] for c in codes])
+
+
 #: State the integrator carries (enum zener_coordinates, in order).
 COORDINATES = names(lib.zener_coordinates_name)
 #: Status of every result and return code of every C function (enum zener_status, in order).
@@ -68,9 +109,11 @@ STATUSES = names(lib.zener_status_name)
 NO_BRANCH = "no_branch"
 #: What each status means and what to try: the C core's sentences (zener_status_message) and
 #: the one for NO_BRANCH; summary(), the command line and the docs show them.
-STATUS_MESSAGES = {**dict(zip(STATUSES, names(lib.zener_status_message), strict=True)),
-                   NO_BRANCH: "the single-harmonic balance has no such branch at this frequency: "
-                              "ask for another branch, or give y0 (a state on the orbit)"}
+STATUS_MESSAGES = {
+    **dict(zip(STATUSES, names(lib.zener_status_message), strict=True)),
+    NO_BRANCH: "the single-harmonic balance has no such branch at this frequency: "
+    "ask for another branch, or give y0 (a state on the orbit)",
+}
 #: Special points of a continued branch (enum zener_special_kind, in order).
 SPECIAL_KINDS = names(lib.zener_special_name)
 
@@ -125,12 +168,15 @@ def _omega_bound(W: np.ndarray, name: str) -> None:
     if np.any(high):
         i = int(np.flatnonzero(high)[0])
         where = name if W.ndim == 0 else f"{name}[{i}]"
-        raise ValueError(f"{name} must be <= {OMEGA_MAX:g} (the C core's bound, "
-                         f"zener_omega_max()), got {where} = {float(W.flat[i])!r}")
+        raise ValueError(
+            f"{name} must be <= {OMEGA_MAX:g} (the C core's bound, "
+            f"zener_omega_max()), got {where} = {float(W.flat[i])!r}"
+        )
 
 
 def frequencies(value, name: str = "Omega") -> np.ndarray:
-    """Frequencies handed to C: as :func:`zener._base.checks.frequencies`, each <= :data:`OMEGA_MAX`."""
+    """Frequencies handed to C: as :func:`zener._base.checks.frequencies`, each <=
+    :data:`OMEGA_MAX`."""
     W = checks.frequencies(value, name)
     _omega_bound(W, name)
     return W
@@ -143,8 +189,11 @@ def frequency(name: str, value) -> float:
     return W
 
 
-_SCALARS = {"double": np.dtype(np.float64), "int": np.dtype(np.intc),
-            "long": np.dtype(f"i{ffi.sizeof('long')}")}
+_SCALARS = {
+    "double": np.dtype(np.float64),
+    "int": np.dtype(np.intc),
+    "long": np.dtype(f"i{ffi.sizeof('long')}"),
+}
 
 
 def dtype(ctype: str) -> np.dtype:
@@ -158,8 +207,9 @@ def dtype(ctype: str) -> np.dtype:
         names.append(name)
         formats.append((fmt, shape) if shape else fmt)
         offsets.append(f.offset)
-    return np.dtype({"names": names, "formats": formats, "offsets": offsets,
-                     "itemsize": ffi.sizeof(ctype)})
+    return np.dtype(
+        {"names": names, "formats": formats, "offsets": offsets, "itemsize": ffi.sizeof(ctype)}
+    )
 
 
 POINT = dtype("zener_point")
@@ -196,8 +246,11 @@ class StatusMask:
 
     def counts(self) -> dict:
         """Number of points per status present, in the order of :data:`STATUS_MESSAGES`."""
-        return {s: int(np.count_nonzero(self.status == s)) for s in STATUS_MESSAGES
-                if np.any(self.status == s)}
+        return {
+            s: int(np.count_nonzero(self.status == s))
+            for s in STATUS_MESSAGES
+            if np.any(self.status == s)
+        }
 
     def advice(self) -> list:
         """One line per status other than ``"ok"`` present: what it means, what to try."""
@@ -219,11 +272,13 @@ def initial_state(y0):
     """
     if y0 is None:
         return ffi.NULL, None
-    v = np.array(checks.real_array("y0", y0, "three real numbers (z, z', z'')"),
-                 dtype=np.float64).ravel()
+    v = np.array(
+        checks.real_array("y0", y0, "three real numbers (z, z', z'')"), dtype=np.float64
+    ).ravel()
     if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"y0 must be three finite numbers (z, z', z'') at tau = 0, got "
-                         f"{checks.show(y0)}")
+        raise ValueError(
+            f"y0 must be three finite numbers (z, z', z'') at tau = 0, got {checks.show(y0)}"
+        )
     return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
 
 
@@ -236,11 +291,16 @@ def _integration(method, rtol, atol, escape_factor, coordinates, methods=METHODS
     for name, value in (("rtol", rtol), ("atol", atol)):
         tolerances[name] = checks.positive(name, value)
         if tolerances[name] > TOLERANCE_MAX:
-            raise ValueError(f"{name} must be <= {TOLERANCE_MAX!r} (looser tolerances give "
-                             f"results that mean nothing), got {value!r}")
-    return dict(method=checks.choice("method", method, methods), **tolerances,
-                escape_factor=escape_factor,
-                coordinates=checks.choice("coordinates", coordinates, COORDINATES))
+            raise ValueError(
+                f"{name} must be <= {TOLERANCE_MAX!r} (looser tolerances give "
+                f"results that mean nothing), got {value!r}"
+            )
+    return dict(
+        method=checks.choice("method", method, methods),
+        **tolerances,
+        escape_factor=escape_factor,
+        coordinates=checks.choice("coordinates", coordinates, COORDINATES),
+    )
 
 
 def _fill(c, settings: dict, fields) -> None:
@@ -251,8 +311,9 @@ def _fill(c, settings: dict, fields) -> None:
         setattr(c, name, codes[name].index(value) if name in codes else value)
 
 
-def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates,
-                   settle=None):
+def sweep_settings(
+    t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates, settle=None
+):
     """Checked sweep settings as (dict for the result, filled zener_settings).
 
     The arguments are those of :func:`zener.sweep`; ``h0`` and ``settle`` None
@@ -263,15 +324,24 @@ def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_fact
     if not 0.0 < window <= 1.0:
         raise ValueError(f"window must be in (0, 1], got {window!r}")
     if not lib.zener_window_check(t_end, window):
-        raise ValueError(f"window must be long enough to resolve in floating point at "
-                         f"t_end = {t_end!r} (window * t_end at least 1024 units in the last "
-                         f"place of t_end), got {window!r}")
+        raise ValueError(
+            f"window must be long enough to resolve in floating point at "
+            f"t_end = {t_end!r} (window * t_end at least 1024 units in the last "
+            f"place of t_end), got {window!r}"
+        )
     shared = _integration(method, rtol, atol, escape_factor, coordinates)
-    settings = dict(t_end=t_end, window=window, method=shared["method"], rtol=shared["rtol"],
-                    atol=shared["atol"], h0=None if h0 is None else checks.positive("h0", h0),
-                    max_steps=c_long("max_steps", max_steps, 1),
-                    escape_factor=shared["escape_factor"], coordinates=shared["coordinates"],
-                    settle=None if settle is None else checks.positive("settle", settle))
+    settings = dict(
+        t_end=t_end,
+        window=window,
+        method=shared["method"],
+        rtol=shared["rtol"],
+        atol=shared["atol"],
+        h0=None if h0 is None else checks.positive("h0", h0),
+        max_steps=c_long("max_steps", max_steps, 1),
+        escape_factor=shared["escape_factor"],
+        coordinates=shared["coordinates"],
+        settle=None if settle is None else checks.positive("settle", settle),
+    )
     c = _sweep_default()
     _fill(c, settings, ("t_end", "window", "max_steps") + tuple(shared))
     c.h0 = 0.0 if h0 is None else settings["h0"]
@@ -279,19 +349,25 @@ def sweep_settings(t_end, window, method, rtol, atol, h0, max_steps, escape_fact
     return settings, c
 
 
-def periodic_settings(method, rtol, atol, tol, max_iter, steps_per_period, escape_factor,
-                      coordinates):
+def periodic_settings(
+    method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
+):
     """Checked shooting settings as (dict for the result, filled zener_periodic_settings).
 
     The arguments are those of :func:`zener.periodic.solve`; the method must be
     explicit (the variational equations have no Jacobian).
     """
     shared = _integration(method, rtol, atol, escape_factor, coordinates, EXPLICIT_METHODS)
-    settings = dict(method=shared["method"], rtol=shared["rtol"], atol=shared["atol"],
-                    tol=checks.positive("tol", tol),
-                    max_iter=c_int("max_iter", max_iter, 1),
-                    steps_per_period=c_int("steps_per_period", steps_per_period, 8),
-                    escape_factor=shared["escape_factor"], coordinates=shared["coordinates"])
+    settings = dict(
+        method=shared["method"],
+        rtol=shared["rtol"],
+        atol=shared["atol"],
+        tol=checks.positive("tol", tol),
+        max_iter=c_int("max_iter", max_iter, 1),
+        steps_per_period=c_int("steps_per_period", steps_per_period, 8),
+        escape_factor=shared["escape_factor"],
+        coordinates=shared["coordinates"],
+    )
     c = _periodic_default()
     _fill(c, settings, settings)
     return settings, c
@@ -313,17 +389,23 @@ def hb_settings(H, full_basis, samples, tol, max_iter):
     H = c_int("H", H, 1)
     if not isinstance(full_basis, (bool, np.bool_)):
         raise ValueError(f"full_basis must be True or False, got {checks.show(full_basis)}")
-    settings = dict(H=H, full_basis=bool(full_basis),
-                    samples=0 if samples is None else c_int("samples", samples, 4 * H + 1),
-                    tol=checks.positive("tol", tol), max_iter=c_int("max_iter", max_iter, 1))
+    settings = dict(
+        H=H,
+        full_basis=bool(full_basis),
+        samples=0 if samples is None else c_int("samples", samples, 4 * H + 1),
+        tol=checks.positive("tol", tol),
+        max_iter=c_int("max_iter", max_iter, 1),
+    )
     c = _hb_default()
     c.H, c.full_basis, c.samples = H, int(settings["full_basis"]), settings["samples"]
     c.tol, c.max_iter = settings["tol"], settings["max_iter"]
     dim = int(lib.zener_hb_dim(c))
     if dim == 0:
-        raise ValueError(f"H = {H} with full_basis = {full_basis} and samples = {samples!r} "
-                         f"are not valid settings (at most 64 unknowns, 4 H + 1 <= samples "
-                         f"<= 4096)")
+        raise ValueError(
+            f"H = {H} with full_basis = {full_basis} and samples = {samples!r} "
+            f"are not valid settings (at most 64 unknowns, 4 H + 1 <= samples "
+            f"<= 4096)"
+        )
     settings["samples"] = settings["samples"] or 4 * H + 1
     return settings, c, dim
 
@@ -342,8 +424,14 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     ds_max = checks.positive("ds_max", ds_max)
     if not ds_min <= ds <= ds_max:
         raise ValueError(f"need ds_min <= ds <= ds_max, got {ds_min!r}, {ds!r}, {ds_max!r}")
-    settings = dict(Omega_range=(lo, hi), direction=direction, ds=ds, ds_min=ds_min,
-                    ds_max=ds_max, max_turn=checks.positive("max_turn", max_turn))
+    settings = dict(
+        Omega_range=(lo, hi),
+        direction=direction,
+        ds=ds,
+        ds_min=ds_min,
+        ds_max=ds_max,
+        max_turn=checks.positive("max_turn", max_turn),
+    )
     c = _continuation_default()
     c.Omega_min, c.Omega_max = lo, hi
     c.direction = 1 if direction == "up" else -1
@@ -362,8 +450,12 @@ def new_branch(max_points: int, max_special: int, unknowns=None, special_unknown
     """
     points = ffi.new("zener_branch_point[]", max_points)
     special = ffi.new("zener_special_point[]", max(max_special, 1))
-    fields = {"max_points": max_points, "points": points, "max_special": max_special,
-              "special": special}
+    fields = {
+        "max_points": max_points,
+        "points": points,
+        "max_special": max_special,
+        "special": special,
+    }
     if unknowns is not None:
         fields["unknowns"] = ffi.from_buffer("double[]", unknowns)
     if special_unknowns is not None:
@@ -393,7 +485,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     cancel = checks.event("cancel", cancel)
     ctl = ffi.new("zener_progress *")
     state: dict[str, Any] = {"finished": False}
-    done = threading.Lock()   # held while the worker runs; released by it at the very end
+    done = threading.Lock()  # held while the worker runs; released by it at the very end
     done.acquire()
 
     def work():
@@ -410,6 +502,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     try:
         if progress:
             from tqdm.auto import tqdm
+
             bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
         worker.start()
         while not state["finished"]:

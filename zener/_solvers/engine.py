@@ -4,6 +4,7 @@ The physics lives in the C core (``csrc/``) and its Python side in
 :mod:`zener._solvers.binding`; this module checks the arguments, runs the sweep with
 progress and Ctrl-C, and wraps the results.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,21 +20,39 @@ from .._output.tables import Tables
 from . import binding
 from .binding import COORDINATES, METHODS, STATUS_MESSAGES, STATUSES, ffi, lib
 
-__all__ = ["sweep", "simulate", "auto_method", "SweepResult", "TimeSeries", "METHODS",
-           "AUTO_STIFFNESS", "COORDINATES", "STATUSES", "DIRECTIONS", "MAX_SAMPLES", "OMEGA_MAX",
-           "T_END", "WINDOW", "RTOL", "ATOL", "MAX_STEPS", "ESCAPE_FACTOR", "SAMPLES_PER_PERIOD",
-           "STATUS_MESSAGES"]
+__all__ = [
+    "sweep",
+    "simulate",
+    "auto_method",
+    "SweepResult",
+    "TimeSeries",
+    "METHODS",
+    "AUTO_STIFFNESS",
+    "COORDINATES",
+    "STATUSES",
+    "DIRECTIONS",
+    "MAX_SAMPLES",
+    "OMEGA_MAX",
+    "T_END",
+    "WINDOW",
+    "RTOL",
+    "ATOL",
+    "MAX_STEPS",
+    "ESCAPE_FACTOR",
+    "SAMPLES_PER_PERIOD",
+    "STATUS_MESSAGES",
+]
 
-T_END = binding.SWEEP_DEFAULTS.t_end            # paper: 600 units of nondimensional time
-WINDOW = binding.SWEEP_DEFAULTS.window          # paper: the last 10 %
+T_END = binding.SWEEP_DEFAULTS.t_end  # paper: 600 units of nondimensional time
+WINDOW = binding.SWEEP_DEFAULTS.window  # paper: the last 10 %
 RTOL = binding.SWEEP_DEFAULTS.rtol
-ATOL = binding.SWEEP_DEFAULTS.atol              # in units of X0
+ATOL = binding.SWEEP_DEFAULTS.atol  # in units of X0
 MAX_STEPS = binding.SWEEP_DEFAULTS.max_steps
 ESCAPE_FACTOR = binding.SWEEP_DEFAULTS.escape_factor
-OMEGA_MAX = binding.OMEGA_MAX                   # the C core's largest frequency ratio
+OMEGA_MAX = binding.OMEGA_MAX  # the C core's largest frequency ratio
 #: method="auto" takes bsimp where alpha / max(Omega, 1) exceeds this, else rk8pd.
 AUTO_STIFFNESS = binding.AUTO_STIFFNESS
-SAMPLES_PER_PERIOD = 64              # simulate(): default sampling of the time series
+SAMPLES_PER_PERIOD = 64  # simulate(): default sampling of the time series
 #: simulate(): most samples of one time series (each of t, x, z, x1, x0 is an array this long:
 #: 80 MB each at the limit; the default sampling reaches it at Omega ~ 1600 with t_end = 600,
 #: and at Omega = 1e5 would ask for 6.1e8).
@@ -42,7 +61,9 @@ MAX_SAMPLES = 10_000_000
 #: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
 DIRECTIONS = (None,) + binding.DIRECTIONS
 
-_POINT_FIELDS: tuple[str, ...] = binding.POINT.names or ()   # per-point results, in the C struct's (and the CSV's) order
+_POINT_FIELDS: tuple[str, ...] = (
+    binding.POINT.names or ()
+)  # per-point results, in the C struct's (and the CSV's) order
 
 
 @dataclass(frozen=True)
@@ -106,13 +127,14 @@ class SweepResult(binding.StatusMask, Tables):
         """Points per status, total steps, wall time; then, for each status other than
         ``"ok"`` present, a line saying what it means and what to try."""
         parts = ", ".join(f"{n} {s}" for s, n in self.counts().items())
-        head = (f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
-                f"{self.wall_time:.2f} s")
+        head = (
+            f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
+            f"{self.wall_time:.2f} s"
+        )
         return "\n".join([head] + ["  " + line for line in self.advice()])
 
     def _frame(self):
-        columns = {name: np.asarray(getattr(self, name))
-                   for name in _POINT_FIELDS + ("method",)}
+        columns = {name: np.asarray(getattr(self, name)) for name in _POINT_FIELDS + ("method",)}
         return "Omega", self.Omega, columns, {}, {}
 
     def to_csv(self, path) -> None:
@@ -125,12 +147,19 @@ class SweepResult(binding.StatusMask, Tables):
         directory, or its directory does not exist or cannot be written.
         """
         p = self.params
-        comments = [f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
-                    " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
-                    "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic "
-                    "of x"]
-        write_table(path, comments, {name: np.asarray(getattr(self, name))
-                                     for name in ("Omega",) + _POINT_FIELDS + ("method",)})
+        comments = [
+            f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
+            " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+            "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic of x",
+        ]
+        write_table(
+            path,
+            comments,
+            {
+                name: np.asarray(getattr(self, name))
+                for name in ("Omega",) + _POINT_FIELDS + ("method",)
+            },
+        )
 
 
 @dataclass(frozen=True)
@@ -163,11 +192,25 @@ class TimeSeries:
     steps: int
 
 
-def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
-          method: str = "rkf45", rtol: float = RTOL, atol: float = ATOL, h0=None,
-          max_steps: int = MAX_STEPS, y0=None, coordinates: str = "absolute",
-          escape_factor: float = ESCAPE_FACTOR, direction=None, settle=None, threads=None,
-          progress: bool = False, cancel=None) -> SweepResult:
+def sweep(
+    Omega,
+    p: Params,
+    t_end: float = T_END,
+    window: float = WINDOW,
+    method: str = "rkf45",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    h0=None,
+    max_steps: int = MAX_STEPS,
+    y0=None,
+    coordinates: str = "absolute",
+    escape_factor: float = ESCAPE_FACTOR,
+    direction=None,
+    settle=None,
+    threads=None,
+    progress: bool = False,
+    cancel=None,
+) -> SweepResult:
     """Integrate eq. 18 from rest at every frequency and read off the steady state.
 
     Parameters
@@ -248,8 +291,9 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
     """
     W = binding.frequencies(Omega)
     p = params.check(p)
-    settings, c_settings = binding.sweep_settings(t_end, window, method, rtol, atol, h0,
-                                                   max_steps, escape_factor, coordinates, settle)
+    settings, c_settings = binding.sweep_settings(
+        t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates, settle
+    )
     c_y0, y0_used = binding.initial_state(y0)
     n_threads = checks.threads(threads, binding.C_INT_MAX)
     direction = checks.choice("direction", direction, DIRECTIONS)
@@ -261,25 +305,38 @@ def sweep(Omega, p: Params, t_end: float = T_END, window: float = WINDOW,
         order = order[::-1]
     c_W = ffi.from_buffer("double[]", np.ascontiguousarray(W[order]))
     if direction is None:
+
         def call(ctl):
             return lib.zener_sweep(c_params, c_settings, len(W), c_W, c_y0, n_threads, points, ctl)
     else:
+
         def call(ctl):
             return lib.zener_sweep_sequential(c_params, c_settings, len(W), c_W, c_y0, points, ctl)
 
     start = time.perf_counter()
-    binding.run(call, len(W), progress, cancel,
-                 "sweep" if direction is None else f"sweep {direction}")
+    binding.run(
+        call, len(W), progress, cancel, "sweep" if direction is None else f"sweep {direction}"
+    )
     wall = time.perf_counter() - start
 
     rec = np.empty(len(W), dtype=binding.POINT)
     rec[order] = binding.records(points, binding.POINT)
-    return SweepResult(Omega=W, X=rec["X"], Z=rec["Z"], X_h1=rec["X_h1"],
-                       beta_h1=rec["beta_h1"], periods=rec["periods"],
-                       settling=rec["settling"], t_settled=rec["t_settled"],
-                       steps=rec["steps"].astype(np.int64),
-                       status=binding.status_names(rec["status"]), params=p, settings=settings,
-                       wall_time=wall, method=binding.methods_used(c_params, c_settings, W))
+    return SweepResult(
+        Omega=W,
+        X=rec["X"],
+        Z=rec["Z"],
+        X_h1=rec["X_h1"],
+        beta_h1=rec["beta_h1"],
+        periods=rec["periods"],
+        settling=rec["settling"],
+        t_settled=rec["t_settled"],
+        steps=rec["steps"].astype(np.int64),
+        status=binding.status_names(rec["status"]),
+        params=p,
+        settings=settings,
+        wall_time=wall,
+        method=binding.methods_used(c_params, c_settings, W),
+    )
 
 
 def auto_method(Omega, p: Params) -> np.ndarray:
@@ -292,16 +349,28 @@ def auto_method(Omega, p: Params) -> np.ndarray:
     not depend on the tolerances over the 1e-6 to 1e-10 measured.
     """
     W = binding.frequencies(Omega)
-    settings, c_settings = binding.sweep_settings(T_END, WINDOW, "auto", RTOL, ATOL, None,
-                                                   MAX_STEPS, ESCAPE_FACTOR, "absolute")
+    settings, c_settings = binding.sweep_settings(
+        T_END, WINDOW, "auto", RTOL, ATOL, None, MAX_STEPS, ESCAPE_FACTOR, "absolute"
+    )
     return binding.methods_used(binding.c_params(params.check(p)), c_settings, W)
 
 
-def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
-             samples_per_period: int = SAMPLES_PER_PERIOD, window: float = WINDOW,
-             method: str = "rkf45", rtol: float = RTOL, atol: float = ATOL, h0=None,
-             max_steps: int = MAX_STEPS, y0=None, coordinates: str = "absolute",
-             escape_factor: float = ESCAPE_FACTOR) -> TimeSeries:
+def simulate(
+    Omega: float,
+    p: Params,
+    t_end: float = T_END,
+    t=None,
+    samples_per_period: int = SAMPLES_PER_PERIOD,
+    window: float = WINDOW,
+    method: str = "rkf45",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    h0=None,
+    max_steps: int = MAX_STEPS,
+    y0=None,
+    coordinates: str = "absolute",
+    escape_factor: float = ESCAPE_FACTOR,
+) -> TimeSeries:
     """Integrate eq. 18 at one frequency and return the sampled time series.
 
     Parameters
@@ -335,40 +404,63 @@ def simulate(Omega: float, p: Params, t_end: float = T_END, t=None,
     """
     W = binding.frequency("Omega", Omega)
     p = params.check(p)
-    settings, c_settings = binding.sweep_settings(t_end, window, method, rtol, atol, h0,
-                                                   max_steps, escape_factor, coordinates)
+    settings, c_settings = binding.sweep_settings(
+        t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates
+    )
     t_end = settings["t_end"]
     c_y0, _ = binding.initial_state(y0)
     if t is None:
-        samples_per_period = checks.integer("samples_per_period", samples_per_period, 2,
-                                             MAX_SAMPLES)
-        periods = t_end * W / (2 * math.pi)   # a float: may be inf, or far beyond any int
+        samples_per_period = checks.integer(
+            "samples_per_period", samples_per_period, 2, MAX_SAMPLES
+        )
+        periods = t_end * W / (2 * math.pi)  # a float: may be inf, or far beyond any int
         wanted = periods * samples_per_period + 2.0
         if not wanted <= MAX_SAMPLES:
             raise ValueError(
                 f"simulate: {periods:.4g} forcing periods (Omega={W!r}, t_end={t_end!r}) at "
                 f"samples_per_period={samples_per_period} would be {wanted:.4g} samples, more "
                 f"than MAX_SAMPLES = {MAX_SAMPLES}; ask for fewer: sample times t=..., a "
-                f"smaller samples_per_period or a shorter t_end")
+                f"smaller samples_per_period or a shorter t_end"
+            )
         n = max(2, int(math.ceil(periods * samples_per_period)) + 1)
         ts = np.linspace(0.0, t_end, n)
     else:
         ts = np.array(checks.real_array("t", t), dtype=np.float64, ndmin=1)
-        if ts.ndim != 1 or ts.size == 0 or not np.all(np.isfinite(ts)) \
-                or ts[0] < 0 or ts[-1] > t_end or np.any(np.diff(ts) < 0):
+        if (
+            ts.ndim != 1
+            or ts.size == 0
+            or not np.all(np.isfinite(ts))
+            or ts[0] < 0
+            or ts[-1] > t_end
+            or np.any(np.diff(ts) < 0)
+        ):
             raise ValueError(f"t must be a non-empty ascending array in [0, t_end={t_end!r}]")
         if ts.size > MAX_SAMPLES:
-            raise ValueError(f"t must hold at most MAX_SAMPLES = {MAX_SAMPLES} samples, got "
-                             f"{ts.size}")
+            raise ValueError(
+                f"t must hold at most MAX_SAMPLES = {MAX_SAMPLES} samples, got {ts.size}"
+            )
         ts = np.ascontiguousarray(ts)
     x, z, x1 = (np.empty_like(ts) for _ in range(3))
     out = ffi.new("zener_point *")
     c_params = binding.c_params(p)
     buf = [ffi.from_buffer("double[]", a) for a in (ts, x, z, x1)]
-    binding.run(lambda ctl: lib.zener_simulate(c_params, c_settings, W, c_y0, len(ts), *buf,
-                                                out, ctl),
-                 1, False, None, "simulate")
+    binding.run(
+        lambda ctl: lib.zener_simulate(c_params, c_settings, W, c_y0, len(ts), *buf, out, ctl),
+        1,
+        False,
+        None,
+        "simulate",
+    )
     X0 = p.X0
-    return TimeSeries(Omega=W, t=ts, x=X0 * x, z=X0 * z, x1=X0 * x1,
-                      x0=X0 * np.cos(W * ts), X=out.X, Z=out.Z,
-                      status=str(binding.status_names(out.status)), steps=int(out.steps))
+    return TimeSeries(
+        Omega=W,
+        t=ts,
+        x=X0 * x,
+        z=X0 * z,
+        x1=X0 * x1,
+        x0=X0 * np.cos(W * ts),
+        X=out.X,
+        Z=out.Z,
+        status=str(binding.status_names(out.status)),
+        steps=int(out.steps),
+    )

@@ -33,6 +33,7 @@ References
 Eqs. 18 (the ODE) and 19-29 (the single-harmonic balance, here the start and the
 ``H = 1`` case) of the source paper.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -45,8 +46,20 @@ from .._base import checks, params
 from .._base.params import Params
 from . import binding, orbits
 from .binding import ffi, lib
-from .results import (BRANCHES, DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_POINTS, MAX_SPECIAL,
-                      MAX_TURN, STATUSES, Branch, PeriodicResult, SpecialPoints)
+from .results import (
+    BRANCHES,
+    DS,
+    DS_MAX,
+    DS_MIN,
+    MAX_CAPACITY,
+    MAX_POINTS,
+    MAX_SPECIAL,
+    MAX_TURN,
+    STATUSES,
+    Branch,
+    PeriodicResult,
+    SpecialPoints,
+)
 
 __all__ = ["solve", "continuation", "HBResult", "H", "H_AUTO", "AUTO_TOL", "TOL", "MAX_ITER"]
 
@@ -58,7 +71,7 @@ H_AUTO = (1, 3, 5, 7, 9, 11, 13, 15, 19, 23, 27, 31, 39, 47, 55, 63)
 #: ``H="auto"`` stops once the highest harmonic's amplitude relative to the peak of
 #: ``z`` and the relative change of the result are below this.
 AUTO_TOL = 1e-8
-TOL = binding.HB_DEFAULTS.tol   # Newton, on the largest scaled balance residual
+TOL = binding.HB_DEFAULTS.tol  # Newton, on the largest scaled balance residual
 MAX_ITER = binding.HB_DEFAULTS.max_iter
 
 
@@ -96,9 +109,11 @@ def _guesses(W, p, branch, guess, dim, full_basis):
         g = np.broadcast_to(g, (len(W), dim))
     rows_ok = g.ndim == 2 and np.all(np.isfinite(g) | np.isnan(g).all(axis=-1, keepdims=True))
     if g.shape != (len(W), dim) or not rows_ok:
-        raise ValueError(f"guess must be {dim} finite coefficients or an array of shape "
-                         f"({len(W)}, {dim}) of finite rows (or rows of NaN: no start), "
-                         f"got shape {g.shape}")
+        raise ValueError(
+            f"guess must be {dim} finite coefficients or an array of shape "
+            f"({len(W)}, {dim}) of finite rows (or rows of NaN: no start), "
+            f"got shape {g.shape}"
+        )
     return np.ascontiguousarray(g, dtype=float), None
 
 
@@ -107,12 +122,15 @@ def _auto_check(H_arg, guess, samples, tol, auto_tol):
     if not (isinstance(H_arg, str) and H_arg == "auto"):
         return None
     if guess is not None or samples is not None:
-        raise ValueError('H="auto" chooses the start and the samples itself: give no guess '
-                         'and no samples')
+        raise ValueError(
+            'H="auto" chooses the start and the samples itself: give no guess and no samples'
+        )
     auto_tol = checks.positive("auto_tol", auto_tol)
     if auto_tol < checks.positive("tol", tol):
-        raise ValueError(f"auto_tol = {auto_tol!r} is below Newton's tol = {tol!r}, which "
-                         f"bounds what the change of a harmonic can show")
+        raise ValueError(
+            f"auto_tol = {auto_tol!r} is below Newton's tol = {tol!r}, which "
+            f"bounds what the change of a harmonic can show"
+        )
     return auto_tol
 
 
@@ -131,10 +149,15 @@ def _auto(run, estimate, full_basis, auto_tol):
         previous = result
     converged = bool(est <= auto_tol)
     if not converged:
-        warnings.warn(f'H="auto" stopped at H = {tried[-1]} with the estimate {est:.3g} above '
-                      f'auto_tol = {auto_tol:g}', RuntimeWarning, stacklevel=3)
-    result.settings["auto"] = dict(tol=auto_tol, estimate=float(est), H_tried=tried,
-                                   converged=converged)
+        warnings.warn(
+            f'H="auto" stopped at H = {tried[-1]} with the estimate {est:.3g} above '
+            f"auto_tol = {auto_tol:g}",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    result.settings["auto"] = dict(
+        tol=auto_tol, estimate=float(est), H_tried=tried, converged=converged
+    )
     return result
 
 
@@ -155,10 +178,14 @@ def _solve_estimate(previous, result):
     if not was.any() or not np.all(result.ok[was]):
         return np.inf
     mu_p, mu = previous.multipliers[was, 0], result.multipliers[was, 0]
-    return float(max(np.max(_highest_harmonic(result.coefficients[was], result.Z[was])),
-                     np.max(_relative_change(previous.X[was], result.X[was])),
-                     np.max(_relative_change(previous.Z[was], result.Z[was])),
-                     np.max(np.abs(mu - mu_p) / np.maximum(1.0, np.abs(mu_p)))))
+    return float(
+        max(
+            np.max(_highest_harmonic(result.coefficients[was], result.Z[was])),
+            np.max(_relative_change(previous.X[was], result.X[was])),
+            np.max(_relative_change(previous.Z[was], result.Z[was])),
+            np.max(np.abs(mu - mu_p) / np.maximum(1.0, np.abs(mu_p))),
+        )
+    )
 
 
 def _branch_estimate(previous, result):
@@ -166,16 +193,27 @@ def _branch_estimate(previous, result):
     (Omega and X) and of its peak X (inf if a fold appears or vanishes)."""
     if result.status != "ok" or len(result.folds.Omega) != len(previous.folds.Omega):
         return np.inf
-    changes = [_relative_change(previous.folds.Omega, result.folds.Omega),
-               _relative_change(previous.folds.X, result.folds.X),
-               _relative_change(np.max(previous.X), np.max(result.X))]
+    changes = [
+        _relative_change(previous.folds.Omega, result.folds.Omega),
+        _relative_change(previous.folds.X, result.folds.X),
+        _relative_change(np.max(previous.X), np.max(result.X)),
+    ]
     tail = _highest_harmonic(result.coefficients, result.Z)
     return float(max(np.max(tail), *(np.max(c, initial=0.0) for c in changes)))
 
 
-def solve(Omega, p: Params, H: int = H, branch: str = "lower", guess=None,
-          full_basis: bool = False, samples=None, tol: float = TOL,
-          max_iter: int = MAX_ITER, auto_tol: float = AUTO_TOL) -> HBResult:
+def solve(
+    Omega,
+    p: Params,
+    H: int = H,
+    branch: str = "lower",
+    guess=None,
+    full_basis: bool = False,
+    samples=None,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    auto_tol: float = AUTO_TOL,
+) -> HBResult:
     """The periodic orbit of eq. 18 at each frequency by multi-harmonic balance.
 
     Parameters
@@ -228,14 +266,17 @@ def solve(Omega, p: Params, H: int = H, branch: str = "lower", guess=None,
         def run(H_try):
             start = None
             if last[0] is not None:  # the previous solution, the new harmonics zero
-                start = np.zeros((len(W), binding.hb_settings(H_try, full_basis, None, tol,
-                                                               max_iter)[2]))
-                start[:, :last[0].coefficients.shape[1]] = last[0].coefficients
+                start = np.zeros(
+                    (len(W), binding.hb_settings(H_try, full_basis, None, tol, max_iter)[2])
+                )
+                start[:, : last[0].coefficients.shape[1]] = last[0].coefficients
                 start[~last[0].ok] = np.nan
             r = solve(W, p, H_try, branch, start, full_basis, None, tol, max_iter)
-            last[0] = dataclasses.replace(r, branch=branch, settings={**r.settings,
-                                                                       "branch": branch})
+            last[0] = dataclasses.replace(
+                r, branch=branch, settings={**r.settings, "branch": branch}
+            )
             return last[0]
+
         return _auto(run, _solve_estimate, full_basis, auto_tol)
     W = binding.frequencies(Omega)
     p = params.check(p)
@@ -255,27 +296,53 @@ def solve(Omega, p: Params, H: int = H, branch: str = "lower", guess=None,
             rec["Omega"][i] = W[i]
             rec["status"][i] = STATUSES.index(binding.NO_BRANCH)
             continue
-        lib.zener_hb_solve(c_params, c_settings, float(W[i]),
-                           ffi.from_buffer("double[]", np.ascontiguousarray(g[i])), v_out, orbit)
+        lib.zener_hb_solve(
+            c_params,
+            c_settings,
+            float(W[i]),
+            ffi.from_buffer("double[]", np.ascontiguousarray(g[i])),
+            v_out,
+            orbit,
+        )
         rec[i] = binding.records(orbit, binding.ORBIT, 1)[0]
         coefficients[i] = np.frombuffer(ffi.buffer(v_out), dtype=float, count=dim)
     wall = time.perf_counter() - start
     arrays = orbits.orbit_arrays(rec)
     arrays["Omega"] = W
-    return HBResult(**arrays, steps=rec["steps"].astype(np.int64),
-                    status=binding.status_names(rec["status"], STATUSES[-1:]),
-                    branch=branch_used, params=p, settings=settings, wall_time=wall,
-                    coefficients=coefficients)
+    return HBResult(
+        **arrays,
+        steps=rec["steps"].astype(np.int64),
+        status=binding.status_names(rec["status"], STATUSES[-1:]),
+        branch=branch_used,
+        params=p,
+        settings=settings,
+        wall_time=wall,
+        coefficients=coefficients,
+    )
 
 
-def continuation(p: Params, Omega_range=(0.1, 100.0), H: int = H, Omega_start=None,
-                 branch: str = "lower", guess=None, direction: str = "up",
-                 ds: float = DS, ds_min: float = DS_MIN, ds_max: float = DS_MAX,
-                 max_turn: float = MAX_TURN, max_points: int = MAX_POINTS,
-                 max_special: int = MAX_SPECIAL,
-                 full_basis: bool = False, samples=None, tol: float = TOL,
-                 max_iter: int = MAX_ITER, progress: bool = False, cancel=None,
-                 auto_tol: float = AUTO_TOL) -> Branch:
+def continuation(
+    p: Params,
+    Omega_range=(0.1, 100.0),
+    H: int = H,
+    Omega_start=None,
+    branch: str = "lower",
+    guess=None,
+    direction: str = "up",
+    ds: float = DS,
+    ds_min: float = DS_MIN,
+    ds_max: float = DS_MAX,
+    max_turn: float = MAX_TURN,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    full_basis: bool = False,
+    samples=None,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    progress: bool = False,
+    cancel=None,
+    auto_tol: float = AUTO_TOL,
+) -> Branch:
     """Trace the harmonic-balance response curve of eq. 18 through its folds.
 
     The pseudo-arclength driver of :func:`zener.periodic.continuation` on the
@@ -297,13 +364,36 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), H: int = H, Omega_start=No
     """
     auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
     if auto_tol is not None:
-        return _auto(lambda H_try: continuation(
-            p, Omega_range, H_try, Omega_start, branch, None, direction, ds, ds_min, ds_max,
-            max_turn, max_points, max_special, full_basis, None, tol, max_iter, progress,
-            cancel), _branch_estimate, full_basis, auto_tol)
+        return _auto(
+            lambda H_try: continuation(
+                p,
+                Omega_range,
+                H_try,
+                Omega_start,
+                branch,
+                None,
+                direction,
+                ds,
+                ds_min,
+                ds_max,
+                max_turn,
+                max_points,
+                max_special,
+                full_basis,
+                None,
+                tol,
+                max_iter,
+                progress,
+                cancel,
+            ),
+            _branch_estimate,
+            full_basis,
+            auto_tol,
+        )
     p = params.check(p)
-    cont, c_cont = binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
-                                                  max_turn)
+    cont, c_cont = binding.continuation_settings(
+        Omega_range, direction, ds, ds_min, ds_max, max_turn
+    )
     W0 = orbits.start_frequency(cont, Omega_start, direction)
     max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
@@ -317,10 +407,20 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), H: int = H, Omega_start=No
     c_params = binding.c_params(p)
     c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(g[0]))
     start = time.perf_counter()
-    rc = binding.run(lambda ctl: lib.zener_hb_continue(c_params, c_settings, c_cont, W0,
-                                                        c_guess, c_branch, ctl),
-                      max_points, progress, cancel, "hb continuation")
+    rc = binding.run(
+        lambda ctl: lib.zener_hb_continue(c_params, c_settings, c_cont, W0, c_guess, c_branch, ctl),
+        max_points,
+        progress,
+        cancel,
+        "hb continuation",
+    )
     wall = time.perf_counter() - start
     fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
-    return Branch(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
-                  wall_time=wall, coefficients=coefficients[:len(fields["Omega"])].copy())
+    return Branch(
+        **fields,
+        special=SpecialPoints(**specials),
+        params=p,
+        settings=settings,
+        wall_time=wall,
+        coefficients=coefficients[: len(fields["Omega"])].copy(),
+    )

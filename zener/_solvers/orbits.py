@@ -3,6 +3,7 @@
 The single-harmonic start of a branch and the conversion of the C core's orbit
 and branch records into NumPy arrays.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +23,11 @@ def harmonic_start(W, p, branch):
     """
     r = single_harmonic.response(W, p)
     n_roots = r.n_roots
-    column = {"lower": np.zeros_like(n_roots), "middle": np.ones_like(n_roots),
-              "upper": np.maximum(n_roots - 1, 0)}[branch]
+    column = {
+        "lower": np.zeros_like(n_roots),
+        "middle": np.ones_like(n_roots),
+        "upper": np.maximum(n_roots - 1, 0),
+    }[branch]
     rows = np.arange(len(W))
     Z, theta = r.Z[rows, column], r.theta[rows, column]
     if branch == "middle":
@@ -33,19 +37,32 @@ def harmonic_start(W, p, branch):
 
 def orbit_arrays(rec):
     """Per-orbit arrays from a structured array of zener_orbit."""
-    return dict(Omega=rec["Omega"].copy(), X=rec["X"].copy(), Z=rec["Z"].copy(),
-                X_h=rec["X_h"].copy(), Z_h=rec["Z_h"].copy(),
-                multipliers=rec["mu_re"] + 1j * rec["mu_im"], stable=rec["stable"] != 0,
-                y0=rec["y0"].copy(), iterations=rec["iterations"].astype(np.int64),
-                residual=rec["residual"].copy())
+    return dict(
+        Omega=rec["Omega"].copy(),
+        X=rec["X"].copy(),
+        Z=rec["Z"].copy(),
+        X_h=rec["X_h"].copy(),
+        Z_h=rec["Z_h"].copy(),
+        multipliers=rec["mu_re"] + 1j * rec["mu_im"],
+        stable=rec["stable"] != 0,
+        y0=rec["y0"].copy(),
+        iterations=rec["iterations"].astype(np.int64),
+        residual=rec["residual"].copy(),
+    )
 
 
 def special_arrays(sp):
     """The fields of :class:`zener.periodic.SpecialPoints` from zener_special_point records."""
-    return dict(kind=np.array(binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
-                index=sp["index"].astype(np.int64), located=sp["located"] != 0,
-                s=sp["s"].copy(), Omega=sp["Omega"].copy(), X=sp["X"].copy(),
-                Z=sp["Z"].copy(), mu=sp["mu_re"] + 1j * sp["mu_im"])
+    return dict(
+        kind=np.array(binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
+        index=sp["index"].astype(np.int64),
+        located=sp["located"] != 0,
+        s=sp["s"].copy(),
+        Omega=sp["Omega"].copy(),
+        X=sp["X"].copy(),
+        Z=sp["Z"].copy(),
+        mu=sp["mu_re"] + 1j * sp["mu_im"],
+    )
 
 
 def start_frequency(cont: dict, Omega_start, direction: str) -> float:
@@ -56,8 +73,7 @@ def start_frequency(cont: dict, Omega_start, direction: str) -> float:
         return lo if direction == "up" else hi
     W0 = binding.frequency("Omega_start", Omega_start)
     if not lo <= W0 <= hi:
-        raise ValueError(f"Omega_start must lie in Omega_range {cont['Omega_range']!r}, "
-                         f"got {W0!r}")
+        raise ValueError(f"Omega_start must lie in Omega_range {cont['Omega_range']!r}, got {W0!r}")
     return W0
 
 
@@ -66,6 +82,10 @@ def branch_arrays(c_branch, points, special, rc) -> tuple[dict, dict]:
     ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``."""
     pts = binding.records(points, binding.BRANCH_POINT, c_branch.n_points)
     sp = binding.records(special, binding.SPECIAL_POINT, c_branch.n_special)
-    fields = dict(orbit_arrays(pts["orbit"]), s=pts["s"].copy(),
-                  dOmega_ds=pts["dOmega_ds"].copy(), status=str(binding.status_names(rc)))
+    fields = dict(
+        orbit_arrays(pts["orbit"]),
+        s=pts["s"].copy(),
+        dOmega_ds=pts["dOmega_ds"].copy(),
+        status=str(binding.status_names(rc)),
+    )
     return fields, special_arrays(sp)

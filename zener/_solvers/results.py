@@ -9,6 +9,7 @@ References
 ----------
 Eqs. 18 and 30-38 of the source paper (the orbits and their stability).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -20,9 +21,22 @@ from .._output.files import write_table
 from .._output.tables import Tables
 from . import binding
 
-__all__ = ["PeriodicResult", "Branch", "SpecialPoints", "BRANCHES", "STATUSES", "SPECIAL_KINDS",
-           "N_HARMONICS", "DS", "DS_MIN", "DS_MAX", "MAX_TURN", "MAX_POINTS", "MAX_SPECIAL",
-           "MAX_CAPACITY"]
+__all__ = [
+    "PeriodicResult",
+    "Branch",
+    "SpecialPoints",
+    "BRANCHES",
+    "STATUSES",
+    "SPECIAL_KINDS",
+    "N_HARMONICS",
+    "DS",
+    "DS_MIN",
+    "DS_MAX",
+    "MAX_TURN",
+    "MAX_POINTS",
+    "MAX_SPECIAL",
+    "MAX_CAPACITY",
+]
 
 #: Branches of the harmonic-balance solution a guess can be taken from (``Z`` ascending).
 BRANCHES = ("lower", "middle", "upper")
@@ -112,8 +126,10 @@ class PeriodicResult(_Orbits, binding.StatusMask):
     wall_time: float = 0.0
 
     def _frame(self):
-        columns = {name: getattr(self, name)
-                   for name in ("X", "Z", "stable", "iterations", "residual", "steps", "status")}
+        columns = {
+            name: getattr(self, name)
+            for name in ("X", "Z", "stable", "iterations", "residual", "steps", "status")
+        }
         return "Omega", self.Omega, columns, self._arrays(), {"branch": str(self.branch)}
 
 
@@ -150,7 +166,7 @@ class SpecialPoints:
     Z: np.ndarray
     mu: np.ndarray
 
-    def select(self, kind: str) -> "SpecialPoints":
+    def select(self, kind: str) -> SpecialPoints:
         """The points of one kind."""
         m = self.kind == kind
         return SpecialPoints(*(getattr(self, f)[m] for f in self.__dataclass_fields__))
@@ -205,16 +221,27 @@ class Branch(_Orbits):
         """The CSV's comment lines and columns."""
         p = self.params
         mu = self.multipliers[:, 0]
-        comments = [f"zener {self._kind}: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
-                    f"status={self.status}",
-                    " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
-                    "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet "
-                    "multiplier"]
+        comments = [
+            f"zener {self._kind}: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r} "
+            f"status={self.status}",
+            " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
+            "X, Z: peak |x|/X0, |z|/X0 over a period; mu: the largest Floquet multiplier",
+        ]
         comments += self._special_lines()
-        columns = {"Omega": self.Omega, "X": self.X, "Z": self.Z, "X_h1": self.X_h[:, 0],
-                   "stable": self.stable.astype(int), "mu_abs": np.abs(mu), "mu_re": mu.real,
-                   "mu_im": mu.imag, "s": self.s, "dOmega_ds": self.dOmega_ds,
-                   "iterations": self.iterations, "residual": self.residual}
+        columns = {
+            "Omega": self.Omega,
+            "X": self.X,
+            "Z": self.Z,
+            "X_h1": self.X_h[:, 0],
+            "stable": self.stable.astype(int),
+            "mu_abs": np.abs(mu),
+            "mu_re": mu.real,
+            "mu_im": mu.imag,
+            "s": self.s,
+            "dOmega_ds": self.dOmega_ds,
+            "iterations": self.iterations,
+            "residual": self.residual,
+        }
         return comments, columns
 
     _kind = "branch"  # the CSV's first word after "zener"
@@ -222,14 +249,23 @@ class Branch(_Orbits):
     def _special_lines(self) -> list:
         """One line per special point, as the CSV's comments and the tables' attribute."""
         sp = self.special
-        return [f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} mu={complex(m)!r}"
-                for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z, sp.mu)]
+        return [
+            f"{k} at Omega={float(w)!r} X={float(x)!r} Z={float(z)!r} mu={complex(m)!r}"
+            for k, w, x, z, m in zip(sp.kind, sp.Omega, sp.X, sp.Z, sp.mu)
+        ]
 
     def _frame(self):
-        columns = {name: getattr(self, name) for name in ("Omega", "X", "Z", "stable", "s",
-                                                          "dOmega_ds", "iterations", "residual")}
-        return ("point", np.arange(len(self.Omega)), columns, self._arrays(),
-                {"status": self.status, "special": "\n".join(self._special_lines())})
+        columns = {
+            name: getattr(self, name)
+            for name in ("Omega", "X", "Z", "stable", "s", "dOmega_ds", "iterations", "residual")
+        }
+        return (
+            "point",
+            np.arange(len(self.Omega)),
+            columns,
+            self._arrays(),
+            {"status": self.status, "special": "\n".join(self._special_lines())},
+        )
 
     @property
     def folds(self) -> SpecialPoints:

@@ -21,6 +21,7 @@ References
 Eqs. 18, 21-23 and 30-38 (stability, here exact rather than single-harmonic)
 of the source paper.
 """
+
 from __future__ import annotations
 
 import time
@@ -31,18 +32,51 @@ from .._base import checks, params
 from .._base.params import Params
 from . import binding, orbits
 from .binding import ffi, lib
-from .results import (BRANCHES, DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_POINTS, MAX_SPECIAL,
-                      MAX_TURN, N_HARMONICS, SPECIAL_KINDS, STATUSES, Branch, PeriodicResult,
-                      SpecialPoints)
+from .results import (
+    BRANCHES,
+    DS,
+    DS_MAX,
+    DS_MIN,
+    MAX_CAPACITY,
+    MAX_POINTS,
+    MAX_SPECIAL,
+    MAX_TURN,
+    N_HARMONICS,
+    SPECIAL_KINDS,
+    STATUSES,
+    Branch,
+    PeriodicResult,
+    SpecialPoints,
+)
 
-__all__ = ["solve", "continuation", "PeriodicResult", "Branch", "SpecialPoints", "BRANCHES",
-           "STATUSES", "SPECIAL_KINDS", "N_HARMONICS", "RTOL", "ATOL", "TOL", "MAX_ITER",
-           "STEPS_PER_PERIOD", "ESCAPE_FACTOR", "DS", "DS_MIN", "DS_MAX", "MAX_TURN",
-           "MAX_POINTS", "MAX_SPECIAL", "MAX_CAPACITY"]
+__all__ = [
+    "solve",
+    "continuation",
+    "PeriodicResult",
+    "Branch",
+    "SpecialPoints",
+    "BRANCHES",
+    "STATUSES",
+    "SPECIAL_KINDS",
+    "N_HARMONICS",
+    "RTOL",
+    "ATOL",
+    "TOL",
+    "MAX_ITER",
+    "STEPS_PER_PERIOD",
+    "ESCAPE_FACTOR",
+    "DS",
+    "DS_MIN",
+    "DS_MAX",
+    "MAX_TURN",
+    "MAX_POINTS",
+    "MAX_SPECIAL",
+    "MAX_CAPACITY",
+]
 
 RTOL = binding.PERIODIC_DEFAULTS.rtol
-ATOL = binding.PERIODIC_DEFAULTS.atol   # in units of X0
-TOL = binding.PERIODIC_DEFAULTS.tol   # Newton, on max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|)
+ATOL = binding.PERIODIC_DEFAULTS.atol  # in units of X0
+TOL = binding.PERIODIC_DEFAULTS.tol  # Newton, on max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|)
 MAX_ITER = binding.PERIODIC_DEFAULTS.max_iter
 STEPS_PER_PERIOD = binding.PERIODIC_DEFAULTS.steps_per_period
 ESCAPE_FACTOR = binding.PERIODIC_DEFAULTS.escape_factor
@@ -61,15 +95,29 @@ def _guesses(W, p, branch, y0):
     if g.shape == (3,):
         g = np.broadcast_to(g, (len(W), 3))
     if g.shape != (len(W), 3) or not np.all(np.isfinite(g)):
-        raise ValueError(f"y0 must be three finite numbers (z, z', z'') or an array of shape "
-                         f"({len(W)}, 3), got shape {g.shape}")
+        raise ValueError(
+            f"y0 must be three finite numbers (z, z', z'') or an array of shape "
+            f"({len(W)}, 3), got shape {g.shape}"
+        )
     return g, None
 
 
-def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd",
-          rtol: float = RTOL, atol: float = ATOL, tol: float = TOL, max_iter: int = MAX_ITER,
-          steps_per_period: int = STEPS_PER_PERIOD, escape_factor: float = ESCAPE_FACTOR,
-          coordinates: str = "absolute", progress: bool = False, cancel=None) -> PeriodicResult:
+def solve(
+    Omega,
+    p: Params,
+    branch: str = "lower",
+    y0=None,
+    method: str = "rk8pd",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    steps_per_period: int = STEPS_PER_PERIOD,
+    escape_factor: float = ESCAPE_FACTOR,
+    coordinates: str = "absolute",
+    progress: bool = False,
+    cancel=None,
+) -> PeriodicResult:
     """The T-periodic orbit of eq. 18 at each frequency, by shooting.
 
     Parameters
@@ -134,8 +182,9 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     """
     W = binding.frequencies(Omega)
     p = params.check(p)
-    settings, c_settings = binding.periodic_settings(method, rtol, atol, tol, max_iter,
-                                                      steps_per_period, escape_factor, coordinates)
+    settings, c_settings = binding.periodic_settings(
+        method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
+    )
     guess, branch_used = _guesses(W, p, branch, y0)
     settings.update(branch=branch_used, y0_given=y0 is not None)
     run = np.all(np.isfinite(guess), axis=1)
@@ -146,11 +195,21 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     c_params = binding.c_params(p)
     start = time.perf_counter()
     if len(idx):
-        binding.run(lambda ctl: lib.zener_shoot_many(c_params, c_settings, len(idx),
-                                                      ffi.from_buffer("double[]", c_W),
-                                                      ffi.from_buffer("double[]", c_y0), c_orbits,
-                                                      ctl),
-                     len(idx), progress, cancel, "shoot")
+        binding.run(
+            lambda ctl: lib.zener_shoot_many(
+                c_params,
+                c_settings,
+                len(idx),
+                ffi.from_buffer("double[]", c_W),
+                ffi.from_buffer("double[]", c_y0),
+                c_orbits,
+                ctl,
+            ),
+            len(idx),
+            progress,
+            cancel,
+            "shoot",
+        )
     wall = time.perf_counter() - start
 
     rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a guess: "no_branch", NaN
@@ -160,19 +219,41 @@ def solve(Omega, p: Params, branch: str = "lower", y0=None, method: str = "rk8pd
     rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
     arrays = orbits.orbit_arrays(rec)
     arrays["Omega"] = W
-    return PeriodicResult(**arrays, steps=rec["steps"].astype(np.int64),
-                          status=binding.status_names(rec["status"], STATUSES[-1:]),
-                          branch=branch_used, params=p, settings=settings, wall_time=wall)
+    return PeriodicResult(
+        **arrays,
+        steps=rec["steps"].astype(np.int64),
+        status=binding.status_names(rec["status"], STATUSES[-1:]),
+        branch=branch_used,
+        params=p,
+        settings=settings,
+        wall_time=wall,
+    )
 
 
-def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: str = "lower",
-                 y0=None, direction: str = "up", ds: float = DS, ds_min: float = DS_MIN,
-                 ds_max: float = DS_MAX, max_turn: float = MAX_TURN,
-                 max_points: int = MAX_POINTS, max_special: int = MAX_SPECIAL,
-                 method: str = "rk8pd", rtol: float = RTOL, atol: float = ATOL,
-                 tol: float = TOL, max_iter: int = MAX_ITER,
-                 steps_per_period: int = STEPS_PER_PERIOD, escape_factor: float = ESCAPE_FACTOR,
-                 coordinates: str = "absolute", progress: bool = False, cancel=None) -> Branch:
+def continuation(
+    p: Params,
+    Omega_range=(0.1, 100.0),
+    Omega_start=None,
+    branch: str = "lower",
+    y0=None,
+    direction: str = "up",
+    ds: float = DS,
+    ds_min: float = DS_MIN,
+    ds_max: float = DS_MAX,
+    max_turn: float = MAX_TURN,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    method: str = "rk8pd",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    steps_per_period: int = STEPS_PER_PERIOD,
+    escape_factor: float = ESCAPE_FACTOR,
+    coordinates: str = "absolute",
+    progress: bool = False,
+    cancel=None,
+) -> Branch:
     """Trace the periodic response curve of eq. 18 through its folds.
 
     Pseudo-arclength continuation in ``(y0, ln Omega)``, ``y0 = (x, x', x'')``
@@ -224,13 +305,15 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
     eq. 38 predicts the jumps.
     """
     p = params.check(p)
-    cont, c_cont = binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
-                                                  max_turn)
+    cont, c_cont = binding.continuation_settings(
+        Omega_range, direction, ds, ds_min, ds_max, max_turn
+    )
     W0 = orbits.start_frequency(cont, Omega_start, direction)
     max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
-    settings, c_settings = binding.periodic_settings(method, rtol, atol, tol, max_iter,
-                                                      steps_per_period, escape_factor, coordinates)
+    settings, c_settings = binding.periodic_settings(
+        method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
+    )
     guess, branch_used = _guesses(np.array([W0]), p, branch, y0)
     if not np.all(np.isfinite(guess)):
         raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
@@ -240,11 +323,16 @@ def continuation(p: Params, Omega_range=(0.1, 100.0), Omega_start=None, branch: 
     c_params = binding.c_params(p)
     c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(guess[0]))
     start_time = time.perf_counter()
-    rc = binding.run(lambda ctl: lib.zener_continue(c_params, c_settings, c_cont, W0, c_y0,
-                                                     c_branch, ctl),
-                      max_points, progress, cancel, "continuation")
+    rc = binding.run(
+        lambda ctl: lib.zener_continue(c_params, c_settings, c_cont, W0, c_y0, c_branch, ctl),
+        max_points,
+        progress,
+        cancel,
+        "continuation",
+    )
     wall = time.perf_counter() - start_time
 
     fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
-    return Branch(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
-                  wall_time=wall)
+    return Branch(
+        **fields, special=SpecialPoints(**specials), params=p, settings=settings, wall_time=wall
+    )

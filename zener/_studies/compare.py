@@ -20,6 +20,7 @@ References
 ----------
 Section 7 and Fig. 18 of the source paper.
 """
+
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
@@ -32,11 +33,27 @@ from .._base import checks, params
 from .._base.params import Params
 from .._solvers import engine, harmonic_balance, shooting
 
-__all__ = ["FIG18_OMEGA", "FIG18_XI0", "FIG18_GAMMAS", "FIG18_PARAMS", "SETTLED",
-           "FIG18_AGREEMENT_OMEGA", "FIG18_BANDS", "HYSTERESIS", "Fig18Data", "fig18_data",
-           "nearest_branch", "exact_hbm_gap", "hysteresis_range", "fig18_agreement",
-           "HB_CONVERGENCE_H", "HB_CONVERGENCE_OMEGA", "HB_CONVERGENCE_RANGE", "HBConvergence",
-           "hb_convergence"]
+__all__ = [
+    "FIG18_OMEGA",
+    "FIG18_XI0",
+    "FIG18_GAMMAS",
+    "FIG18_PARAMS",
+    "SETTLED",
+    "FIG18_AGREEMENT_OMEGA",
+    "FIG18_BANDS",
+    "HYSTERESIS",
+    "Fig18Data",
+    "fig18_data",
+    "nearest_branch",
+    "exact_hbm_gap",
+    "hysteresis_range",
+    "fig18_agreement",
+    "HB_CONVERGENCE_H",
+    "HB_CONVERGENCE_OMEGA",
+    "HB_CONVERGENCE_RANGE",
+    "HBConvergence",
+    "hb_convergence",
+]
 
 #: Frequency grid of Fig. 18 (Section 7: 0.1 to 100).
 FIG18_OMEGA = np.geomspace(0.1, 100.0, 200)
@@ -120,8 +137,9 @@ def nearest_branch(branches, X):
     return np.where(np.isnan(X), np.nan, branches[np.arange(len(X)), k])
 
 
-def fig18_data(p: Params, Omega=None, progress: bool = False, exact: bool = False,
-               **sweep_options) -> Fig18Data:
+def fig18_data(
+    p: Params, Omega=None, progress: bool = False, exact: bool = False, **sweep_options
+) -> Fig18Data:
     """Run the engine sweep of one Fig. 18 panel and compare it with HBM.
 
     Parameters
@@ -157,12 +175,21 @@ def fig18_data(p: Params, Omega=None, progress: bool = False, exact: bool = Fals
     if exact:
         extra["exact"] = shooting.continuation(p, Omega_range)
         with ThreadPoolExecutor(max_workers=2) as pool:
-            up, down = (pool.submit(engine.sweep, W, p, direction=d, **sweep_options)
-                        for d in ("up", "down"))
+            up, down = (
+                pool.submit(engine.sweep, W, p, direction=d, **sweep_options)
+                for d in ("up", "down")
+            )
             extra["up"], extra["down"] = up.result(), down.result()
-    return Fig18Data(params=p, sweep=r, curves=single_harmonic.response_curves(p, Omega_range), at_sweep=at,
-                     rel_diff=r.X / chosen - 1.0, single=at.n_roots == 1,
-                     settled=r.ok & (r.settling < SETTLED), **extra)
+    return Fig18Data(
+        params=p,
+        sweep=r,
+        curves=single_harmonic.response_curves(p, Omega_range),
+        at_sweep=at,
+        rel_diff=r.X / chosen - 1.0,
+        single=at.n_roots == 1,
+        settled=r.ok & (r.settling < SETTLED),
+        **extra,
+    )
 
 
 def exact_hbm_gap(data: Fig18Data) -> np.ndarray:
@@ -215,10 +242,15 @@ def fig18_agreement(data: Fig18Data, bands=FIG18_BANDS) -> list:
     W = data.sweep.Omega
     for lo, hi in bands:
         sel = (W >= lo) & (W <= hi) & data.single & np.isfinite(d)
-        rows.append(dict(band=(lo, hi), n=int(sel.sum()),
-                         median=float(np.median(d[sel])) if sel.any() else np.nan,
-                         worst=float(d[sel].max()) if sel.any() else np.nan,
-                         Omega_worst=float(W[sel][np.argmax(d[sel])]) if sel.any() else np.nan))
+        rows.append(
+            dict(
+                band=(lo, hi),
+                n=int(sel.sum()),
+                median=float(np.median(d[sel])) if sel.any() else np.nan,
+                worst=float(d[sel].max()) if sel.any() else np.nan,
+                Omega_worst=float(W[sel][np.argmax(d[sel])]) if sel.any() else np.nan,
+            )
+        )
     return rows
 
 
@@ -279,9 +311,12 @@ def _two_folds(branch) -> np.ndarray:
     return f if len(f) == 2 else np.full(2, np.nan)
 
 
-def hb_convergence(p: Params = FIG18_PARAMS[0], H=HB_CONVERGENCE_H,
-                   Omega=HB_CONVERGENCE_OMEGA,
-                   Omega_range=HB_CONVERGENCE_RANGE) -> HBConvergence:
+def hb_convergence(
+    p: Params = FIG18_PARAMS[0],
+    H=HB_CONVERGENCE_H,
+    Omega=HB_CONVERGENCE_OMEGA,
+    Omega_range=HB_CONVERGENCE_RANGE,
+) -> HBConvergence:
     """Harmonic balance at each ``H`` against shooting: folds, peaks, multipliers.
 
     Parameters
@@ -314,7 +349,19 @@ def hb_convergence(p: Params = FIG18_PARAMS[0], H=HB_CONVERGENCE_H,
             mu[i, j, r.ok] = np.abs(r.multipliers[r.ok, 0])
     curves = tuple(harmonic_balance.continuation(p, Omega_range, H=int(h)) for h in H)
     exact = shooting.continuation(p, Omega_range)
-    return HBConvergence(params=p, H=H, Omega=W, branches=branches, X=X, Z=Z, mu=mu,
-                         X_exact=X_exact, Z_exact=Z_exact, mu_exact=mu_exact,
-                         folds=np.array([_two_folds(c) for c in curves]),
-                         folds_exact=_two_folds(exact), curves=curves, exact=exact)
+    return HBConvergence(
+        params=p,
+        H=H,
+        Omega=W,
+        branches=branches,
+        X=X,
+        Z=Z,
+        mu=mu,
+        X_exact=X_exact,
+        Z_exact=Z_exact,
+        mu_exact=mu_exact,
+        folds=np.array([_two_folds(c) for c in curves]),
+        folds_exact=_two_folds(exact),
+        curves=curves,
+        exact=exact,
+    )

@@ -31,6 +31,7 @@ Eqs. 23-24, 42, 48 and Fig. 16 of the source paper; W. Govaerts, Numerical Metho
 for Bifurcations of Dynamical Equilibria, SIAM (2000), Section 3.4 (the bordered
 fold condition).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -45,12 +46,31 @@ from .._output.files import write_table
 from .._solvers import binding, harmonic_balance
 from .._solvers.binding import ffi, lib
 from .._solvers.orbits import branch_arrays
-from .._solvers.results import (DS, DS_MAX, DS_MIN, MAX_CAPACITY, MAX_SPECIAL, MAX_TURN, Branch,
-                                SpecialPoints)
+from .._solvers.results import (
+    DS,
+    DS_MAX,
+    DS_MIN,
+    MAX_CAPACITY,
+    MAX_SPECIAL,
+    MAX_TURN,
+    Branch,
+    SpecialPoints,
+)
 
-__all__ = ["PARAMETERS", "OBJECTIVES", "FoldCurve", "JumpFree", "Optimum", "DesignMap",
-           "fold_curve", "jump_free", "optimum_damping", "jump_map", "optimum_map",
-           "MAX_POINTS"]
+__all__ = [
+    "PARAMETERS",
+    "OBJECTIVES",
+    "FoldCurve",
+    "JumpFree",
+    "Optimum",
+    "DesignMap",
+    "fold_curve",
+    "jump_free",
+    "optimum_damping",
+    "jump_map",
+    "optimum_map",
+    "MAX_POINTS",
+]
 
 #: The parameters a fold curve can be continued in (enum zener_parameter's names).
 PARAMETERS = binding.names(lib.zener_parameter_name)
@@ -75,6 +95,7 @@ def _with(p: Params, parameter: str, value: float) -> Params:
 
 
 # ---------------------------------------------------------------- fold curves
+
 
 @dataclasses.dataclass(frozen=True)
 class FoldCurve(Branch):
@@ -105,8 +126,9 @@ class FoldCurve(Branch):
         """The turning points in ``q`` (kinds ``"turn"`` and ``"cusp"``) and ``q`` there:
         the critical values for jumps."""
         m = np.isin(self.special.kind, ("turn", "cusp"))
-        return SpecialPoints(*(getattr(self.special, f)[m]
-                               for f in self.special.__dataclass_fields__)), self.special_q[m]
+        return SpecialPoints(
+            *(getattr(self.special, f)[m] for f in self.special.__dataclass_fields__)
+        ), self.special_q[m]
 
     @property
     def cusps(self) -> np.ndarray:
@@ -121,8 +143,10 @@ class FoldCurve(Branch):
         return dim, index, columns, arrays, {**extra, "parameter": self.parameter}
 
     def _special_lines(self):
-        return [f"{line} {self.parameter}={float(q)!r}"
-                for line, q in zip(super()._special_lines(), self.special_q)]
+        return [
+            f"{line} {self.parameter}={float(q)!r}"
+            for line, q in zip(super()._special_lines(), self.special_q)
+        ]
 
     def _table(self):
         comments, columns = super()._table()
@@ -137,20 +161,37 @@ def _start_fold(p, Omega_range, H, fold):
     br = harmonic_balance.continuation(p, Omega_range, H=H)
     folds = br.folds
     if not 0 <= fold < len(folds.Omega):
-        raise ValueError(f"fold must be one of the {len(folds.Omega)} folds of the balance at "
-                         f"{p} in Omega_range {Omega_range!r} (0 ... {len(folds.Omega) - 1}), "
-                         f"got {fold!r}")
+        raise ValueError(
+            f"fold must be one of the {len(folds.Omega)} folds of the balance at "
+            f"{p} in Omega_range {Omega_range!r} (0 ... {len(folds.Omega) - 1}), "
+            f"got {fold!r}"
+        )
     near = np.argmin(np.abs(br.s - folds.s[fold]))
     return float(folds.Omega[fold]), br.coefficients[near]
 
 
-def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1, 100.0),
-               H: int = harmonic_balance.H, fold: int = 0, start=None, direction: str = "up",
-               ds: float = DS, ds_min: float = DS_MIN, ds_max: float = DS_MAX,
-               max_turn: float = MAX_TURN, max_points: int = MAX_POINTS,
-               max_special: int = MAX_SPECIAL, full_basis: bool = False, samples=None,
-               tol: float = harmonic_balance.TOL, max_iter: int = harmonic_balance.MAX_ITER, progress: bool = False,
-               cancel=None) -> FoldCurve:
+def fold_curve(
+    p: Params,
+    parameter: str = "xi0",
+    q_range=None,
+    Omega_range=(0.1, 100.0),
+    H: int = harmonic_balance.H,
+    fold: int = 0,
+    start=None,
+    direction: str = "up",
+    ds: float = DS,
+    ds_min: float = DS_MIN,
+    ds_max: float = DS_MAX,
+    max_turn: float = MAX_TURN,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    full_basis: bool = False,
+    samples=None,
+    tol: float = harmonic_balance.TOL,
+    max_iter: int = harmonic_balance.MAX_ITER,
+    progress: bool = False,
+    cancel=None,
+) -> FoldCurve:
     """Trace a fold (jump frequency) of the balance in two parameters, ``(Omega, q)``.
 
     Parameters
@@ -195,10 +236,14 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
     q0 = getattr(p, parameter)
     if q_range is None:
         q_range = tuple(sorted((q0 / 10.0, q0 * 10.0)))
-    lo, hi = (checks.real(f"q_range[{i}]", v) for i, v in enumerate(checks.pair("q_range", q_range)))
+    lo, hi = (
+        checks.real(f"q_range[{i}]", v) for i, v in enumerate(checks.pair("q_range", q_range))
+    )
     if not (lo < hi and lo * q0 > 0.0 and hi * q0 > 0.0 and lo <= q0 <= hi):
-        raise ValueError(f"q_range must be an increasing pair of {parameter}'s sign around "
-                         f"{parameter} = {q0!r}, got {q_range!r}")
+        raise ValueError(
+            f"q_range must be an increasing pair of {parameter}'s sign around "
+            f"{parameter} = {q0!r}, got {q_range!r}"
+        )
     H = checks.integer("H", H, 1)
     settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
     if start is None:
@@ -208,10 +253,10 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
         W0 = binding.frequency("start[0]", W0)
         guess = checks.real_array("start[1]", guess, "Fourier coefficients")
         if guess.shape != (dim,) or not np.all(np.isfinite(guess)):
-            raise ValueError(f"start[1] must be {dim} finite coefficients, got shape "
-                             f"{guess.shape}")
-    cont, c_cont = binding.continuation_settings(Omega_range, direction, ds, ds_min, ds_max,
-                                                  max_turn)
+            raise ValueError(f"start[1] must be {dim} finite coefficients, got shape {guess.shape}")
+    cont, c_cont = binding.continuation_settings(
+        Omega_range, direction, ds, ds_min, ds_max, max_turn
+    )
     if not cont["Omega_range"][0] <= W0 <= cont["Omega_range"][1]:
         raise ValueError(f"the start's Omega {W0!r} must lie in Omega_range {Omega_range!r}")
     max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
@@ -219,26 +264,41 @@ def fold_curve(p: Params, parameter: str = "xi0", q_range=None, Omega_range=(0.1
     settings.update(cont, parameter=parameter, q_range=(lo, hi), Omega_start=W0)
     unknowns = np.full((max_points, dim + 1), np.nan)
     special_unknowns = np.full((max(max_special, 1), dim + 1), np.nan)
-    c_branch, points, special = binding.new_branch(max_points, max_special, unknowns,
-                                                    special_unknowns)
+    c_branch, points, special = binding.new_branch(
+        max_points, max_special, unknowns, special_unknowns
+    )
     c_params = binding.c_params(p)
     c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(guess, dtype=float))
     index = PARAMETERS.index(parameter)
     begin = time.perf_counter()
-    rc = binding.run(lambda ctl: lib.zener_hb_fold_continue(
-        c_params, c_settings, c_cont, index, lo, hi, W0, c_guess, c_branch, ctl),
-        max_points, progress, cancel, "fold curve")
+    rc = binding.run(
+        lambda ctl: lib.zener_hb_fold_continue(
+            c_params, c_settings, c_cont, index, lo, hi, W0, c_guess, c_branch, ctl
+        ),
+        max_points,
+        progress,
+        cancel,
+        "fold curve",
+    )
     wall = time.perf_counter() - begin
     fields, specials = branch_arrays(c_branch, points, special, rc)
     n, m = len(fields["Omega"]), len(specials["kind"])
     sign = np.sign(q0)
-    return FoldCurve(**fields, special=SpecialPoints(**specials), params=p, settings=settings,
-                     wall_time=wall, coefficients=unknowns[:n, :dim].copy(),
-                     parameter=parameter, q=sign * np.exp(unknowns[:n, dim]),
-                     special_q=sign * np.exp(special_unknowns[:m, dim]))
+    return FoldCurve(
+        **fields,
+        special=SpecialPoints(**specials),
+        params=p,
+        settings=settings,
+        wall_time=wall,
+        coefficients=unknowns[:n, :dim].copy(),
+        parameter=parameter,
+        q=sign * np.exp(unknowns[:n, dim]),
+        special_q=sign * np.exp(special_unknowns[:m, dim]),
+    )
 
 
 # ---------------------------------------------------------------- jump-free region
+
 
 @dataclasses.dataclass(frozen=True)
 class JumpFree:
@@ -292,14 +352,19 @@ def _exact_cusp(p, parameter, qc, Wc, beyond, H):
         lo, hi = min(abs(qs), abs(far)) * (1.0 - 1e-9), max(abs(qs), abs(far)) * (1.0 + 1e-9)
         q_range = (lo, hi) if qc > 0 else (-hi, -lo)
         for direction in ("up", "down"):
-            fc = fold_curve(ps, parameter, q_range, Omega_range, H=H, start=start,
-                            direction=direction)
+            fc = fold_curve(
+                ps, parameter, q_range, Omega_range, H=H, start=start, direction=direction
+            )
             turns, qt = fc.turns
             cusp = fc.cusps
             if cusp.any():
                 j = int(np.argmin(np.abs(np.log(qt[cusp] / qc))))
-                return (float(qt[cusp][j]), float(turns.Omega[cusp][j]),
-                        float(turns.Z[cusp][j]), fc)
+                return (
+                    float(qt[cusp][j]),
+                    float(turns.Omega[cusp][j]),
+                    float(turns.Z[cusp][j]),
+                    fc,
+                )
     return np.nan, np.nan, np.nan, None
 
 
@@ -327,16 +392,22 @@ def jump_free(p: Params, parameter: str = "xi0", H: int = harmonic_balance.H) ->
     p = params.check(p)
     H = checks.integer("H", H, 1)
     sh = optimum.cusps(p, parameter)
-    found = [_exact_cusp(p, parameter, q, W, b, H)
-             for q, W, b in zip(sh.q, sh.Omega, sh.jumps_beyond)]
+    found = [
+        _exact_cusp(p, parameter, q, W, b, H) for q, W, b in zip(sh.q, sh.Omega, sh.jumps_beyond)
+    ]
     q = np.array([f[0] for f in found])
-    exact = optimum.Cusps(sh.parameter, q, np.array([f[1] for f in found]),
-                  np.array([f[2] for f in found]), sh.jumps_beyond.copy())
-    return JumpFree(sh.parameter, sh, exact, q / sh.q - 1.0, H,
-                    tuple(f[3] for f in found))
+    exact = optimum.Cusps(
+        sh.parameter,
+        q,
+        np.array([f[1] for f in found]),
+        np.array([f[2] for f in found]),
+        sh.jumps_beyond.copy(),
+    )
+    return JumpFree(sh.parameter, sh, exact, q / sh.q - 1.0, H, tuple(f[3] for f in found))
 
 
 # ---------------------------------------------------------------- optimum damping
+
 
 @dataclasses.dataclass(frozen=True)
 class Optimum:
@@ -381,11 +452,14 @@ class _PeakMap:
         self.p, self.objective, self.H, self.guess = p, objective, H, guess
 
     def __call__(self, x):
-        r = harmonic_balance.solve(np.exp(x[0]), self.p.replace(xi0=float(np.exp(x[1]))), H=self.H,
-                     guess=self.guess)
+        r = harmonic_balance.solve(
+            np.exp(x[0]), self.p.replace(xi0=float(np.exp(x[1]))), H=self.H, guess=self.guess
+        )
         if not r.ok[0]:
-            raise ValueError(f"the balance failed ({r.status[0]}) at Omega = {np.exp(x[0])!r}, "
-                             f"xi0 = {np.exp(x[1])!r} on the way to the optimum")
+            raise ValueError(
+                f"the balance failed ({r.status[0]}) at Omega = {np.exp(x[0])!r}, "
+                f"xi0 = {np.exp(x[1])!r} on the way to the optimum"
+            )
         self.guess, self.stable = r.coefficients[0], bool(r.stable[0])
         return float(getattr(r, self.objective)[0])
 
@@ -409,8 +483,12 @@ def _saddle(f, x):
         hess = np.empty((2, 2))
         for i in range(2):
             hess[i, i] = (f(x + k * e[i]) - 2.0 * f0 + f(x - k * e[i])) / (k * k)
-        hess[0, 1] = hess[1, 0] = (f(x + k * (e[0] + e[1])) - f(x + k * (e[0] - e[1])) -
-                                   f(x - k * (e[0] - e[1])) + f(x - k * (e[0] + e[1]))) / (4 * k * k)
+        hess[0, 1] = hess[1, 0] = (
+            f(x + k * (e[0] + e[1]))
+            - f(x + k * (e[0] - e[1]))
+            - f(x - k * (e[0] - e[1]))
+            + f(x - k * (e[0] + e[1]))
+        ) / (4 * k * k)
         step = -np.linalg.solve(hess, grad)
         big = np.max(np.abs(step))
         if big > 0.2:  # at most 20 % in Omega or xi0 at once
@@ -432,12 +510,18 @@ def _optimum(p, objective, H, xi0_start):
     peak = f(x)
     W, xi0 = (float(v) for v in np.exp(x))
     if not (f.stable and hess[0, 0] < 0.0 and np.linalg.det(hess) < 0.0):
-        raise ValueError(f"the stationary point of the peak map at Omega = {W!r}, xi0 = {xi0!r} "
-                         f"is not a stable peak minimised over xi0")
-    top, W_top, _ = _highest(harmonic_balance.continuation(p.replace(xi0=xi0), (0.1, 10.0), H=H), objective)
+        raise ValueError(
+            f"the stationary point of the peak map at Omega = {W!r}, xi0 = {xi0!r} "
+            f"is not a stable peak minimised over xi0"
+        )
+    top, W_top, _ = _highest(
+        harmonic_balance.continuation(p.replace(xi0=xi0), (0.1, 10.0), H=H), objective
+    )
     if top > peak * (1.0 + 1e-6):
-        raise ValueError(f"at the stationary xi0 = {xi0!r} the response peaks higher elsewhere "
-                         f"({top!r} at Omega = {W_top!r}, against {peak!r} at {W!r})")
+        raise ValueError(
+            f"at the stationary xi0 = {xi0!r} the response peaks higher elsewhere "
+            f"({top!r} at Omega = {W_top!r}, against {peak!r} at {W!r})"
+        )
     return xi0, peak, W
 
 
@@ -478,6 +562,7 @@ def optimum_damping(p: Params, objective: str = "Z", H: int = harmonic_balance.H
 
 # ---------------------------------------------------------------- design maps
 
+
 @dataclasses.dataclass(frozen=True)
 class DesignMap:
     """A design quantity as a function of one parameter, exact and single-harmonic.
@@ -508,11 +593,14 @@ class DesignMap:
 
     def to_csv(self, path) -> None:
         """Write one row per value, the parameters as ``#`` comments, atomically."""
-        fixed = " ".join(f"{k}={getattr(self.params, k)!r}" for k in ("N", "gamma", "X0")
-                         if k != self.over)
-        comments = [f"zener design {self.kind} over {self.over}: {fixed} H={self.H}",
-                    "exact: multi-harmonic balance with H harmonics; single: single-harmonic "
-                    "balance (closed form or H = 1); NaN: none"]
+        fixed = " ".join(
+            f"{k}={getattr(self.params, k)!r}" for k in ("N", "gamma", "X0") if k != self.over
+        )
+        comments = [
+            f"zener design {self.kind} over {self.over}: {fixed} H={self.H}",
+            "exact: multi-harmonic balance with H harmonics; single: single-harmonic "
+            "balance (closed form or H = 1); NaN: none",
+        ]
         write_table(path, comments, {self.over: self.values, **self.columns})
 
 
@@ -522,8 +610,9 @@ def _band_ends(j: JumpFree):
     for end in ("low", "high"):
         for name, c in (("exact", j.exact), ("single", j.single_harmonic)):
             q = c.q[c.jumps_beyond == (end == "high")]
-            out[f"xi0_{end}_{name}"] = (float(q.max() if end == "low" else q.min())
-                                        if q.size else np.nan)
+            out[f"xi0_{end}_{name}"] = (
+                float(q.max() if end == "low" else q.min()) if q.size else np.nan
+            )
     return out
 
 
@@ -548,11 +637,14 @@ def jump_map(p: Params, over: str = "X0", values=None, H: int = harmonic_balance
     begin = time.perf_counter()
     rows = [_band_ends(jump_free(_with(p, over, v), "xi0", H)) for v in values]
     columns = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    return DesignMap("jumps", over, values, columns, p, checks.integer("H", H, 1),
-                     time.perf_counter() - begin)
+    return DesignMap(
+        "jumps", over, values, columns, p, checks.integer("H", H, 1), time.perf_counter() - begin
+    )
 
 
-def optimum_map(p: Params, over: str = "gamma", values=None, H: int = harmonic_balance.H) -> DesignMap:
+def optimum_map(
+    p: Params, over: str = "gamma", values=None, H: int = harmonic_balance.H
+) -> DesignMap:
     """The optimum damping for ``Z`` and for ``X`` against ``gamma`` or ``X0``
     (:func:`optimum_damping` at each value): columns ``xi0_Z_exact``,
     ``xi0_Z_single``, ``xi0_Z_paper`` (eq. 48), ``peak_Z_exact``, ``peak_Z_single``,
@@ -573,9 +665,11 @@ def optimum_map(p: Params, over: str = "gamma", values=None, H: int = harmonic_b
             except ValueError:
                 found.append(None)
         for name, attr in (("exact", "xi0"), ("single", "single_harmonic"), ("paper", "paper")):
-            columns[f"xi0_{obj}_{name}"] = np.array([getattr(o, attr) if o else np.nan
-                                                      for o in found])
+            columns[f"xi0_{obj}_{name}"] = np.array(
+                [getattr(o, attr) if o else np.nan for o in found]
+            )
         for name, attr in (("exact", "peak"), ("single", "single_harmonic_peak")):
-            columns[f"peak_{obj}_{name}"] = np.array([getattr(o, attr) if o else np.nan
-                                                       for o in found])
+            columns[f"peak_{obj}_{name}"] = np.array(
+                [getattr(o, attr) if o else np.nan for o in found]
+            )
     return DesignMap("optimum", over, values, columns, p, H, time.perf_counter() - begin)

@@ -19,6 +19,7 @@ computes the rest, naming in a warning any stored task that failed.
 
 Dask, xarray and Zarr (the ``grid`` extra) are imported only when used.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -43,24 +44,33 @@ from .._base.params import Params
 from .._output import files
 from .._solvers import binding, engine
 
-__all__ = ["grid", "check", "AXES", "BLOCK", "RETRIES", "CLUSTER_THREADS", "STORE_FORMAT",
-           "StoreDamageWarning", "StoreLockedError"]
+__all__ = [
+    "grid",
+    "check",
+    "AXES",
+    "BLOCK",
+    "RETRIES",
+    "CLUSTER_THREADS",
+    "STORE_FORMAT",
+    "StoreDamageWarning",
+    "StoreLockedError",
+]
 
-AXES = ("Omega", "N", "xi0", "gamma", "X0")   # dimensions of the Dataset and the store
-BLOCK = 25               # frequencies per task: ~0.5 s of one core at the paper's t_end = 600
-RETRIES = 2              # extra attempts for a task that raised on a worker
-CLUSTER_THREADS = 1      # C threads per task on a cluster: one task per worker thread
-STORE_FORMAT = 2         # version of the store layout below (2: checksums, digests)
+AXES = ("Omega", "N", "xi0", "gamma", "X0")  # dimensions of the Dataset and the store
+BLOCK = 25  # frequencies per task: ~0.5 s of one core at the paper's t_end = 600
+RETRIES = 2  # extra attempts for a task that raised on a worker
+CLUSTER_THREADS = 1  # C threads per task on a cluster: one task per worker thread
+STORE_FORMAT = 2  # version of the store layout below (2: checksums, digests)
 STORE_ATTR = "zener_grid"  # group attribute with the fingerprint; written last at creation
 PENDING_ATTR = "zener_grid_creating"  # group attribute while the store is being created
-DIGEST = "digest"        # store-only variable: each task's digest, written after its values
-DIGEST_MISSING = 0       # digest fill value: no task stored in that chunk (never a digest)
-LOCK_SUFFIX = ".lock"    # the lock file is the store's path plus this, beside the store
-REPORT_TASKS = 10        # damaged tasks named one by one in a warning
+DIGEST = "digest"  # store-only variable: each task's digest, written after its values
+DIGEST_MISSING = 0  # digest fill value: no task stored in that chunk (never a digest)
+LOCK_SUFFIX = ".lock"  # the lock file is the store's path plus this, beside the store
+REPORT_TASKS = 10  # damaged tasks named one by one in a warning
 STATUS_NAMES = engine.STATUSES + ("unknown",)  # status codes in the store index this
-STATUS_MISSING = -1      # status fill value: the task of that chunk is not stored yet
-DEFAULT = "default"      # Dataset attribute value of a setting left at sweep's default
-COST_ALPHA = 0.2         # steps per unit time grow ~ Omega + COST_ALPHA * alpha (measured)
+STATUS_MISSING = -1  # status fill value: the task of that chunk is not stored yet
+DEFAULT = "default"  # Dataset attribute value of a setting left at sweep's default
+COST_ALPHA = 0.2  # steps per unit time grow ~ Omega + COST_ALPHA * alpha (measured)
 
 # Arguments of zener.sweep that are not settings of the grid: the grid supplies
 # them (Omega, p, threads), or they belong to one interactive call.
@@ -94,6 +104,7 @@ def _extra(name: str):
 
 # ---------------------------------------------------------------- validation
 
+
 def _check_axis(name: str, values, positive: bool) -> np.ndarray:
     """``values`` as a 1-D float array of distinct finite numbers (> 0 if ``positive``)."""
     a = checks.real_array(name, values, "a real number or a 1-D array of them")
@@ -108,8 +119,9 @@ def _check_axis(name: str, values, positive: bool) -> np.ndarray:
         rule = "finite and > 0" if positive else "finite"
         raise ValueError(f"{name} must be {rule}, got {name}[{i}] = {float(a[i])!r}")
     if np.unique(a).size != a.size:
-        raise ValueError(f"{name} must not repeat a value (it labels a grid axis), "
-                         f"got {a.tolist()!r}")
+        raise ValueError(
+            f"{name} must not repeat a value (it labels a grid axis), got {a.tolist()!r}"
+        )
     return np.ascontiguousarray(a)
 
 
@@ -128,8 +140,9 @@ def _sweep_defaults() -> dict:
     Read from sweep's signature, so every setting of the engine is a grid setting.
     """
     parameters = inspect.signature(engine.sweep).parameters
-    return {name: p.default for name, p in parameters.items()
-            if name not in _NOT_SETTINGS + _SEQUENTIAL}
+    return {
+        name: p.default for name, p in parameters.items() if name not in _NOT_SETTINGS + _SEQUENTIAL
+    }
 
 
 def _check_settings(given: dict) -> dict:
@@ -137,12 +150,16 @@ def _check_settings(given: dict) -> dict:
     defaults = _sweep_defaults()
     for name, value in given.items():
         if name in _SEQUENTIAL and value is not None:
-            raise ValueError(f"{name} is not supported by grid: a sequential sweep makes each "
-                             f"frequency depend on the previous one, so it cannot be split "
-                             f"into blocks; got {name}={value!r}")
+            raise ValueError(
+                f"{name} is not supported by grid: a sequential sweep makes each "
+                f"frequency depend on the previous one, so it cannot be split "
+                f"into blocks; got {name}={value!r}"
+            )
         if name not in defaults and name not in _SEQUENTIAL:
-            raise TypeError(f"grid() got an unexpected keyword argument {name!r}; "
-                            f"sweep settings are {', '.join(defaults)}")
+            raise TypeError(
+                f"grid() got an unexpected keyword argument {name!r}; "
+                f"sweep settings are {', '.join(defaults)}"
+            )
     settings = {**defaults, **{k: v for k, v in given.items() if k in defaults}}
     core = inspect.signature(binding.sweep_settings).parameters
     checked, _ = binding.sweep_settings(**{name: settings[name] for name in core})
@@ -153,8 +170,9 @@ def _check_settings(given: dict) -> dict:
 
 def _check_progress(progress):
     if not (isinstance(progress, bool) or callable(progress)):
-        raise ValueError(f"progress must be True, False or a callable(done, total), "
-                         f"got {progress!r}")
+        raise ValueError(
+            f"progress must be True, False or a callable(done, total), got {progress!r}"
+        )
     return progress
 
 
@@ -163,8 +181,9 @@ def _check_client(client):
         return None
     Client = _extra("distributed").Client
     if not isinstance(client, Client):
-        raise ValueError(f"client must be a dask.distributed.Client or None, "
-                         f"got {type(client).__name__}")
+        raise ValueError(
+            f"client must be a dask.distributed.Client or None, got {type(client).__name__}"
+        )
     return client
 
 
@@ -183,10 +202,12 @@ def _check_store(store):
 
 # ---------------------------------------------------------------- tasks
 
+
 def _point_fields() -> tuple:
     """Names of the per-point arrays of a SweepResult, in its order."""
-    return tuple(f.name for f in dataclasses.fields(engine.SweepResult)
-                 if f.name not in _NOT_POINT_FIELDS)
+    return tuple(
+        f.name for f in dataclasses.fields(engine.SweepResult) if f.name not in _NOT_POINT_FIELDS
+    )
 
 
 def _field_dtype(name: str):
@@ -203,8 +224,11 @@ def _field_dtype(name: str):
 def _tasks(shape: tuple, block: int) -> list:
     """Every task as (frequency slice, parameter index), parameter sets outermost."""
     n = shape[0]
-    return [(slice(start, min(start + block, n)), index)
-            for index in np.ndindex(*shape[1:]) for start in range(0, n, block)]
+    return [
+        (slice(start, min(start + block, n)), index)
+        for index in np.ndindex(*shape[1:])
+        for start in range(0, n, block)
+    ]
 
 
 def _cost(task, coords: dict) -> float:
@@ -231,8 +255,7 @@ def _run_task(Omega, N, xi0, gamma, X0, settings: dict, threads, fields: tuple) 
     Runs on a worker; returns the per-point arrays named in ``fields``, status
     as codes into ``STATUS_NAMES``.  An escaped point is a status, not an error.
     """
-    r = engine.sweep(Omega, Params(N=N, xi0=xi0, gamma=gamma, X0=X0), threads=threads,
-                     **settings)
+    r = engine.sweep(Omega, Params(N=N, xi0=xi0, gamma=gamma, X0=X0), threads=threads, **settings)
     codes = {name: i for i, name in enumerate(STATUS_NAMES)}
     out = {name: getattr(r, name) for name in fields if name != "status"}
     # tolist: Python strings, not numpy.str_ ones (see zener._output.files.write_table)
@@ -247,6 +270,7 @@ def _task_args(task, coords: dict, settings: dict, threads, fields: tuple) -> tu
 
 
 # ---------------------------------------------------------------- store: lock
+
 
 class StoreLockedError(RuntimeError):
     """The store is being written by another process (its lock is held)."""
@@ -294,7 +318,8 @@ def _store_lock(path: str):
             raise StoreLockedError(
                 f"store {path!r} is being written by another zener grid run ({holder}; "
                 f"lock file {lock!r}); one writer at a time: wait for it to finish (or stop "
-                f"it), then run this again to resume") from None
+                f"it), then run this again to resume"
+            ) from None
         except BaseException:
             os.close(fd)
             raise
@@ -318,6 +343,7 @@ def _store_lock(path: str):
 
 # ---------------------------------------------------------------- store: layout
 
+
 def _codecs() -> tuple:
     """Chunk codecs: zstd, then a CRC32C of the compressed bytes (checked on every read)."""
     codecs = _extra("zarr").codecs
@@ -326,8 +352,16 @@ def _codecs() -> tuple:
 
 def _fingerprint(settings: dict, block: int, fields: tuple) -> dict:
     """What must match for a store to be resumed (besides its coordinates), as JSON."""
-    return json.loads(json.dumps({"format": STORE_FORMAT, "settings": settings,
-                                  "block": block, "variables": list(fields)}))
+    return json.loads(
+        json.dumps(
+            {
+                "format": STORE_FORMAT,
+                "settings": settings,
+                "block": block,
+                "variables": list(fields),
+            }
+        )
+    )
 
 
 def _mismatches(found: dict, wanted: dict) -> list:
@@ -339,8 +373,9 @@ def _mismatches(found: dict, wanted: dict) -> list:
     have = found.get("settings", {})
     for key in sorted(set(have) | set(wanted["settings"])):
         if have.get(key) != wanted["settings"].get(key):
-            diffs.append(f"{key} {have.get(key)!r} in the store, "
-                         f"{wanted['settings'].get(key)!r} now")
+            diffs.append(
+                f"{key} {have.get(key)!r} in the store, {wanted['settings'].get(key)!r} now"
+            )
     return diffs
 
 
@@ -371,16 +406,18 @@ def _store_state(path: str) -> str:
         group = zarr.open_group(path, mode="r")
         attrs = group.attrs.asdict()
     except Exception as e:  # zarr raises several types for "not a group here"
-        raise ValueError(f"store {path!r} exists and is not a Zarr group ({_short(e)}); "
-                         f"refusing to touch it") from None
+        raise ValueError(
+            f"store {path!r} exists and is not a Zarr group ({_short(e)}); refusing to touch it"
+        ) from None
     if STORE_ATTR in attrs:
         return "complete"
     if PENDING_ATTR in attrs:
         return "pending"
-    raise ValueError(f"store {path!r} is not a zener grid store (no {STORE_ATTR!r} "
-                     f"attribute); refusing to touch it. If it is one whose creation was "
-                     f"interrupted (by a zener older than store format {STORE_FORMAT}), "
-                     + _delete_hint(path))
+    raise ValueError(
+        f"store {path!r} is not a zener grid store (no {STORE_ATTR!r} "
+        f"attribute); refusing to touch it. If it is one whose creation was "
+        f"interrupted (by a zener older than store format {STORE_FORMAT}), " + _delete_hint(path)
+    )
 
 
 _ZARR_TEMP = re.compile(r".*\.[0-9a-f]{32}\.partial$")  # zarr's own temporary files
@@ -396,14 +433,21 @@ def _repair_pending(path: str, fields: tuple) -> None:
     ours = {"zarr.json", *AXES, *fields, DIGEST}
     entries = os.listdir(path)
     foreign = [e for e in entries if e not in ours and not _ZARR_TEMP.match(e)]
-    chunks = [name for name in (*fields, DIGEST)
-              if any(files for _, _, files in os.walk(os.path.join(path, name, "c")))]
+    chunks = [
+        name
+        for name in (*fields, DIGEST)
+        if any(files for _, _, files in os.walk(os.path.join(path, name, "c")))
+    ]
     if foreign or chunks:
-        what = ", ".join([f"{e!r} (not a part of a grid store)" for e in foreign] +
-                         [f"chunks of {name}" for name in chunks])
-        raise ValueError(f"store {path!r}: its creation was interrupted ({STORE_ATTR!r} "
-                         f"attribute missing) but it holds {what}; not repairing it "
-                         f"automatically: " + _delete_hint(path))
+        what = ", ".join(
+            [f"{e!r} (not a part of a grid store)" for e in foreign]
+            + [f"chunks of {name}" for name in chunks]
+        )
+        raise ValueError(
+            f"store {path!r}: its creation was interrupted ({STORE_ATTR!r} "
+            f"attribute missing) but it holds {what}; not repairing it "
+            f"automatically: " + _delete_hint(path)
+        )
     for entry in entries:
         full = os.path.join(path, entry)
         if os.path.isdir(full) and not os.path.islink(full):
@@ -418,18 +462,30 @@ def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, blo
     zarr = _extra("zarr")
     group = zarr.create_group(path, zarr_format=3, attributes={PENDING_ATTR: fingerprint})
     for axis, values in coords.items():
-        group.create_array(axis, data=values, chunks=values.shape, dimension_names=(axis,),
-                           compressors=_codecs())
+        group.create_array(
+            axis, data=values, chunks=values.shape, dimension_names=(axis,), compressors=_codecs()
+        )
     shape = tuple(len(coords[axis]) for axis in AXES)
     chunks = (block,) + (1,) * (len(AXES) - 1)
     for name in fields + (DIGEST,):
         dtype, fill = _field_dtype(name)
         attrs: dict[str, object] = dict(_VAR_ATTRS.get(name, {}))
         if name == "status":
-            attrs.update(flag_values=list(range(len(STATUS_NAMES))),
-                         flag_meanings=" ".join(STATUS_NAMES), missing_value=STATUS_MISSING)
-        group.create_array(name, shape=shape, chunks=chunks, dtype=dtype, fill_value=fill,
-                           dimension_names=AXES, attributes=attrs, compressors=_codecs())
+            attrs.update(
+                flag_values=list(range(len(STATUS_NAMES))),
+                flag_meanings=" ".join(STATUS_NAMES),
+                missing_value=STATUS_MISSING,
+            )
+        group.create_array(
+            name,
+            shape=shape,
+            chunks=chunks,
+            dtype=dtype,
+            fill_value=fill,
+            dimension_names=AXES,
+            attributes=attrs,
+            compressors=_codecs(),
+        )
     _complete(group, fingerprint)
     return group
 
@@ -457,15 +513,19 @@ def _check_existing(path: str, coords: dict, fingerprint: dict, fields: tuple, b
             except KeyError:
                 stored = None
             except Exception as e:
-                raise ValueError(f"store {path!r}: coordinate {axis} is damaged ({_short(e)}); "
-                                 f"without it the stored tasks cannot be placed: "
-                                 + _delete_hint(path)) from None
+                raise ValueError(
+                    f"store {path!r}: coordinate {axis} is damaged ({_short(e)}); "
+                    f"without it the stored tasks cannot be placed: " + _delete_hint(path)
+                ) from None
             if stored is None or not np.array_equal(stored, values):
                 diffs.append(f"coordinate {axis} differs from the store's")
     if diffs:
-        raise ValueError(f"store {path!r} was made with different settings or coordinates: "
-                         + "; ".join(diffs) + ". Refusing to touch it: use another store "
-                         "or delete this one")
+        raise ValueError(
+            f"store {path!r} was made with different settings or coordinates: "
+            + "; ".join(diffs)
+            + ". Refusing to touch it: use another store "
+            "or delete this one"
+        )
     shape = tuple(len(coords[axis]) for axis in AXES)
     chunks = (block,) + (1,) * (len(AXES) - 1)
     group = zarr.open_group(path, mode="r+")
@@ -473,15 +533,16 @@ def _check_existing(path: str, coords: dict, fingerprint: dict, fields: tuple, b
     for name in fields + (DIGEST,):
         try:
             array = group[name]
-            ok = (array.shape, array.chunks, array.dtype) == (shape, chunks,
-                                                              _field_dtype(name)[0])
+            ok = (array.shape, array.chunks, array.dtype) == (shape, chunks, _field_dtype(name)[0])
         except Exception as e:
             ok, why = False, _short(e)
         else:
             why = f"shape {array.shape}, chunks {array.chunks}, dtype {array.dtype}"
         if not ok:
-            raise ValueError(f"store {path!r}: variable {name} is missing or damaged ({why}); "
-                             + _delete_hint(path))
+            raise ValueError(
+                f"store {path!r}: variable {name} is missing or damaged ({why}); "
+                + _delete_hint(path)
+            )
         arrays[name] = _writable(array)
     return arrays
 
@@ -492,8 +553,12 @@ def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block
     state = _store_state(path)
     if state == "pending":
         _repair_pending(path, fields)
-        warnings.warn(f"store {path!r}: its creation had been interrupted (no task was "
-                      f"stored); created it again", StoreDamageWarning, stacklevel=4)
+        warnings.warn(
+            f"store {path!r}: its creation had been interrupted (no task was "
+            f"stored); created it again",
+            StoreDamageWarning,
+            stacklevel=4,
+        )
         state = "empty"
     if state in ("absent", "empty"):
         group = _create_store(path, coords, fingerprint, fields, block)
@@ -502,6 +567,7 @@ def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block
 
 
 # ---------------------------------------------------------------- store: tasks
+
 
 def _digest_key(fingerprint: dict):
     """The hash state every task digest starts from: the grid's fingerprint."""
@@ -515,8 +581,7 @@ def _digest(key, task, coords: dict, values: dict, fields: tuple) -> int:
     h = key.copy()
     omega, index = task
     h.update(np.ascontiguousarray(coords["Omega"][omega], dtype="<f8").tobytes())
-    h.update(np.array([coords[axis][i] for axis, i in zip(AXES[1:], index)],
-                      dtype="<f8").tobytes())
+    h.update(np.array([coords[axis][i] for axis, i in zip(AXES[1:], index)], dtype="<f8").tobytes())
     for name in fields:
         v = np.ravel(values[name])
         if v.dtype.kind == "f":
@@ -553,8 +618,7 @@ def _read_store(arrays: dict, tasks: list, shape: tuple) -> tuple:
     return values, unreadable
 
 
-def _verify(values: dict, unreadable: dict, tasks: list, coords: dict, key,
-            fields: tuple) -> tuple:
+def _verify(values: dict, unreadable: dict, tasks: list, coords: dict, key, fields: tuple) -> tuple:
     """(stored, {damaged: reason}), tasks by index in ``tasks``: a task is stored when
     every chunk of it decodes and its digest is that of its coordinates and values."""
     stored, damaged = set(), {}
@@ -565,12 +629,17 @@ def _verify(values: dict, unreadable: dict, tasks: list, coords: dict, key,
             damaged[i] = "; ".join(unreadable[i])
         elif np.all(digest == DIGEST_MISSING):
             if np.any(values["status"][region] != STATUS_MISSING):
-                damaged[i] = ("incomplete: values but no digest (a run stopped between "
-                                 "two chunk writes, or the digest chunk was deleted)")
+                damaged[i] = (
+                    "incomplete: values but no digest (a run stopped between "
+                    "two chunk writes, or the digest chunk was deleted)"
+                )
         elif np.any(digest != digest[0]) or int(digest[0]) != _digest(
-                key, task, coords, {name: values[name][region] for name in fields}, fields):
-            damaged[i] = ("its chunks do not match its digest (a chunk altered, deleted, "
-                             "or copied from another task)")
+            key, task, coords, {name: values[name][region] for name in fields}, fields
+        ):
+            damaged[i] = (
+                "its chunks do not match its digest (a chunk altered, deleted, "
+                "or copied from another task)"
+            )
         else:
             stored.add(i)
     return stored, damaged
@@ -581,18 +650,20 @@ def _describe_task(task, coords: dict) -> str:
     omega, index = task
     W = coords["Omega"][omega]
     values = " ".join(f"{axis}={float(coords[axis][i])!r}" for axis, i in zip(AXES[1:], index))
-    return (f"{values} Omega[{omega.start}:{omega.stop}] "
-            f"({float(W[0])!r} to {float(W[-1])!r})")
+    return f"{values} Omega[{omega.start}:{omega.stop}] ({float(W[0])!r} to {float(W[-1])!r})"
 
 
 def _damage_report(path: str, tasks: list, damaged: dict, coords: dict) -> str:
     """The warning for damaged tasks (by index in ``tasks``): which, and why."""
-    listed = [f"{_describe_task(tasks[i], coords)}: {why}"
-              for i, why in sorted(damaged.items())[:REPORT_TASKS]]
-    more = (f"; and {len(damaged) - REPORT_TASKS} more" if len(damaged) > REPORT_TASKS
-            else "")
-    return (f"store {path!r}: {len(damaged)} stored task(s) failed verification and are "
-            f"computed again: " + "; ".join(listed) + more)
+    listed = [
+        f"{_describe_task(tasks[i], coords)}: {why}"
+        for i, why in sorted(damaged.items())[:REPORT_TASKS]
+    ]
+    more = f"; and {len(damaged) - REPORT_TASKS} more" if len(damaged) > REPORT_TASKS else ""
+    return (
+        f"store {path!r}: {len(damaged)} stored task(s) failed verification and are "
+        f"computed again: " + "; ".join(listed) + more
+    )
 
 
 def _write_task(arrays: dict, task, values: dict, digest: int) -> None:
@@ -607,6 +678,7 @@ def _write_task(arrays: dict, task, values: dict, digest: int) -> None:
 
 # ---------------------------------------------------------------- running
 
+
 def _run_local(todo: list, args, threads, on_result) -> None:
     """Tasks one after another in this process, each on ``threads`` C threads."""
     for task in todo:
@@ -616,8 +688,10 @@ def _run_local(todo: list, args, threads, on_result) -> None:
 def _run_cluster(client, todo: list, args, threads, retries: int, on_result) -> None:
     """Tasks as futures on the client's cluster, handled in the order they finish."""
     as_completed = _extra("distributed").as_completed
-    futures = {client.submit(_run_task, *args(task, threads), pure=False, retries=retries): task
-               for task in todo}
+    futures = {
+        client.submit(_run_task, *args(task, threads), pure=False, retries=retries): task
+        for task in todo
+    }
     try:
         for future in as_completed(futures):
             on_result(futures.pop(future), future.result())
@@ -630,6 +704,7 @@ def _progress_hook(progress, total: int, initial: int):
     """(update(done), close()) for a tqdm bar, a callable(done, total), or nothing."""
     if progress is True:
         from tqdm.auto import tqdm
+
         bar = tqdm(total=total, initial=initial, desc="grid", unit="task")
         return (lambda done: bar.update(done - bar.n)), bar.close
     if callable(progress):
@@ -639,8 +714,10 @@ def _progress_hook(progress, total: int, initial: int):
 
 def _attrs(settings: dict, block: int) -> dict:
     """Dataset attributes recording the settings (``DEFAULT`` for sweep's own defaults)."""
-    attrs = {name: DEFAULT if value is None else list(value) if isinstance(value, tuple)
-             else value for name, value in settings.items()}
+    attrs = {
+        name: DEFAULT if value is None else list(value) if isinstance(value, tuple) else value
+        for name, value in settings.items()
+    }
     attrs["block"] = block
     return attrs
 
@@ -655,8 +732,21 @@ def _dataset(coords: dict, buffers: dict, attrs: dict):
     return xr.Dataset(data, coords={axis: coords[axis] for axis in AXES}, attrs=attrs)
 
 
-def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: int = BLOCK,
-         progress=False, threads=None, retries: int = RETRIES, **settings):
+def grid(
+    Omega,
+    N,
+    xi0,
+    gamma=0.0,
+    X0=1.0,
+    *,
+    store=None,
+    client=None,
+    block: int = BLOCK,
+    progress=False,
+    threads=None,
+    retries: int = RETRIES,
+    **settings,
+):
     """Sweep eq. 18 over the Cartesian product of frequencies and isolator parameters.
 
     Parameters
@@ -742,54 +832,86 @@ def grid(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: in
     ----------
     Eq. 18 of the source paper, integrated by :func:`zener.sweep` (Section 7 setup).
     """
-    a = _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
-                   settings)
+    a = _arguments(
+        Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries, settings
+    )
     coords, block, path, settings = a["coords"], a["block"], a["path"], a["settings"]
     fields = _point_fields()
     shape = tuple(len(coords[axis]) for axis in AXES)
     tasks = _tasks(shape, block)
     with contextlib.nullcontext() if path is None else _store_lock(path):
-        return _compute(coords, tasks, shape, fields, block, path, settings, a["client"],
-                        a["progress"], threads, a["retries"])
+        return _compute(
+            coords,
+            tasks,
+            shape,
+            fields,
+            block,
+            path,
+            settings,
+            a["client"],
+            a["progress"],
+            threads,
+            a["retries"],
+        )
 
 
-def _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
-               settings: dict) -> dict:
+def _arguments(
+    Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries, settings: dict
+) -> dict:
     """Every argument of :func:`grid` checked, before anything runs or is written."""
-    coords = _check_coords({"Omega": _check_axis("Omega", Omega, positive=True),
-                            "N": _check_axis("N", N, positive=True),
-                            "xi0": _check_axis("xi0", xi0, positive=True),
-                            "gamma": _check_axis("gamma", gamma, positive=False),
-                            "X0": _check_axis("X0", X0, positive=True)})
+    coords = _check_coords(
+        {
+            "Omega": _check_axis("Omega", Omega, positive=True),
+            "N": _check_axis("N", N, positive=True),
+            "xi0": _check_axis("xi0", xi0, positive=True),
+            "gamma": _check_axis("gamma", gamma, positive=False),
+            "X0": _check_axis("X0", X0, positive=True),
+        }
+    )
     block = checks.integer("block", block, 1)
-    checked = dict(coords=coords,
-                   block=min(block, len(coords["Omega"])),  # one task per parameter set at most
-                   retries=checks.integer("retries", retries, 0),
-                   threads=checks.threads(threads, binding.C_INT_MAX),
-                   progress=_check_progress(progress),
-                   client=_check_client(client),
-                   path=_check_store(store),
-                   settings=_check_settings(settings))
+    checked = dict(
+        coords=coords,
+        block=min(block, len(coords["Omega"])),  # one task per parameter set at most
+        retries=checks.integer("retries", retries, 0),
+        threads=checks.threads(threads, binding.C_INT_MAX),
+        progress=_check_progress(progress),
+        client=_check_client(client),
+        path=_check_store(store),
+        settings=_check_settings(settings),
+    )
     _extra("xarray")  # the result needs it: fail now, not after the computation
     if checked["path"] is not None:
         _extra("zarr")
     return checked
 
 
-def check(Omega, N, xi0, gamma=0.0, X0=1.0, *, store=None, client=None, block: int = BLOCK,
-          progress=False, threads=None, retries: int = RETRIES, **settings) -> None:
+def check(
+    Omega,
+    N,
+    xi0,
+    gamma=0.0,
+    X0=1.0,
+    *,
+    store=None,
+    client=None,
+    block: int = BLOCK,
+    progress=False,
+    threads=None,
+    retries: int = RETRIES,
+    **settings,
+) -> None:
     """Raise what :func:`grid` would raise for these arguments, without running or writing.
 
     The checks :func:`grid` makes first (values, settings, the store's path);
     the store's contents and its lock are examined by :func:`grid` itself.
     The ``zener grid`` command calls this before it connects to a scheduler.
     """
-    _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries,
-               settings)
+    _arguments(Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries, settings)
 
 
-def _compute(coords, tasks, shape, fields, block, path, settings, client, progress, threads,
-             retries):
+def _compute(
+    coords, tasks, shape, fields, block, path, settings, client, progress, threads, retries
+):
     """The body of :func:`grid` once its arguments are checked (and the store locked)."""
     buffers = {}
     for name in fields:
@@ -808,10 +930,12 @@ def _compute(coords, tasks, shape, fields, block, path, settings, client, progre
                 for name in fields:
                     buffers[name][region] = values[name][region]
             if damaged:
-                warnings.warn(_damage_report(path, tasks, damaged, coords), StoreDamageWarning,
-                              stacklevel=3)
-    todo = sorted((t for i, t in enumerate(tasks) if i not in stored),
-                  key=lambda t: -_cost(t, coords))
+                warnings.warn(
+                    _damage_report(path, tasks, damaged, coords), StoreDamageWarning, stacklevel=3
+                )
+    todo = sorted(
+        (t for i, t in enumerate(tasks) if i not in stored), key=lambda t: -_cost(t, coords)
+    )
     n_reused = len(stored)
 
     update, close = _progress_hook(progress, len(tasks), n_reused)
@@ -819,8 +943,12 @@ def _compute(coords, tasks, shape, fields, block, path, settings, client, progre
 
     def on_result(task, result):
         region = _region(task)
-        values = {name: np.reshape(np.asarray(result[name], dtype=buffers[name].dtype),
-                                   buffers[name][region].shape) for name in fields}
+        values = {
+            name: np.reshape(
+                np.asarray(result[name], dtype=buffers[name].dtype), buffers[name][region].shape
+            )
+            for name in fields
+        }
         if arrays:
             _write_task(arrays, task, values, _digest(key, task, coords, values, fields))
         for name in fields:
@@ -836,11 +964,22 @@ def _compute(coords, tasks, shape, fields, block, path, settings, client, progre
         if client is None:
             _run_local(todo, args, threads, on_result)
         else:
-            _run_cluster(client, todo, args, CLUSTER_THREADS if threads is None else threads,
-                         retries, on_result)
+            _run_cluster(
+                client,
+                todo,
+                args,
+                CLUSTER_THREADS if threads is None else threads,
+                retries,
+                on_result,
+            )
     finally:
         close()
     attrs = _attrs(settings, block)
-    attrs.update(tasks=len(tasks), tasks_run=len(todo), tasks_reused=n_reused,
-                 tasks_damaged=len(damaged), wall_time=time.perf_counter() - start)
+    attrs.update(
+        tasks=len(tasks),
+        tasks_run=len(todo),
+        tasks_reused=n_reused,
+        tasks_damaged=len(damaged),
+        wall_time=time.perf_counter() - start,
+    )
     return _dataset(coords, buffers, attrs)
