@@ -293,8 +293,8 @@ def test_default_tolerances_keep_the_small_isolated_amplitude_accurate():
     np.testing.assert_allclose(r.X, ref.X, rtol=1e-6)
 
 
-# Fig. 18(a) grid, recorded with the code before the consolidation of issue 10
-# (/work/baseline/before.npz), which the consolidation kept bit for bit.
+# Fig. 18(a) grid: peaks recorded (as float.hex) with the code before the consolidation of
+# issue 10, on one machine; compared with a tolerance, never bitwise (another CPU's libm differs).
 FIG18_GRID = np.geomspace(0.1, 100.0, 200)
 SWEEP_X = {0: "0x1.0295a10784788p+0", 75: "0x1.96d63bbd1231cp-1", 90: "0x1.fcd39a196c707p-3",
            100: "0x1.091a53152858ep-3", 120: "0x1.68113c5bb4f34p-5"}
@@ -307,7 +307,6 @@ def test_sweep_matches_the_recorded_values_to_rounding():
     r = zener.sweep(FIG18_GRID[list(SWEEP_X)], PAPER_SOFT)
     recorded = np.array([float.fromhex(x) for x in SWEEP_X.values()])
     np.testing.assert_allclose(r.X, recorded, rtol=5e-11)
-    assert not np.array_equal(r.X, recorded)  # the test pins the old values, not the new
     assert zener.sweep(FIG18_GRID[[60]], PAPER_SOFT).status[0] == "escaped"
 
 

@@ -196,8 +196,11 @@ def test_params_must_be_params():
         periodic.solve(1.0, {"N": 3})
 
 
-# Fig. 18(a) grid, recorded with the code before the consolidation of issue 10
-# (/work/baseline/before.npz): shooting and continuation must give the same bits.
+# Fig. 18(a) grid: shooting's peaks and folds recorded (as float.hex) with the code before the
+# consolidation of issue 10, on one machine. Another CPU's libm takes other code paths (1.7e-14
+# relative seen on an AMD EPYC at index 90), so they are held to 1e-12: "nothing changed", far
+# below the Newton tolerance (1e-10) and far above rounding.
+RECORDED_RTOL = 1e-12
 FIG18_GRID = np.geomspace(0.1, 100.0, 200)
 SHOOT_LOWER_X = {0: "0x1.0295a107845a8p+0", 60: "0x1.07712d5bec809p+1",
                  75: "0x1.96d63bbd2e063p-1", 90: "0x1.fcd39a19d2ff1p-3",
@@ -206,14 +209,16 @@ FOLD_OMEGA = ("0x1.72a82d41b27b6p-1", "0x1.3911907a887e7p-1")
 FOLD_LAST_INDEX = 160   # the second fold lies between branch points 160 and 161
 
 
-def test_shooting_and_folds_are_bitwise_those_of_before_the_consolidation():
+def test_shooting_and_folds_are_those_of_before_the_consolidation():
     idx = list(SHOOT_LOWER_X)
     r = periodic.solve(FIG18_GRID[idx], PAPER)
-    assert [x.hex() for x in r.X] == list(SHOOT_LOWER_X.values())
+    recorded = [float.fromhex(x) for x in SHOOT_LOWER_X.values()]
+    np.testing.assert_allclose(r.X, recorded, rtol=RECORDED_RTOL, atol=0)
     # the branch up to just past its second fold is the start of the whole Fig. 18 trace
     b = periodic.continuation(PAPER, (0.1, 100.0), max_points=FOLD_LAST_INDEX + 2)
     assert b.status == "full"
-    assert tuple(x.hex() for x in b.folds.Omega) == FOLD_OMEGA
+    np.testing.assert_allclose(b.folds.Omega, [float.fromhex(x) for x in FOLD_OMEGA],
+                               rtol=RECORDED_RTOL, atol=0)
 
 
 # ---- issue 11 -------------------------------------------------------------------------------
