@@ -505,7 +505,10 @@ def test_omega_above_the_c_bound_is_refused_naming_it():
 # ---- issue 13: more GSL steppers, the analytic Jacobian ------------------------------
 
 IMPLICIT = tuple(m for m, row in binding.STEPPERS.items() if not row["explicit"])
-NEW_STEPPERS = IMPLICIT + ("dop853",)
+# every row of the stepper table that can reach rtol 1e-10 in reasonable work: the implicit
+# ones and the explicit ones of order 5 and more (rk2 and rk4 would need millions of steps)
+ACCURATE = tuple(m for m, row in binding.STEPPERS.items()
+                 if m != "rkf45" and (not row["explicit"] or row["order"] >= 5))
 STIFF = PAPER_SOFT.replace(xi0=0.001)   # alpha = N / (2 xi0) = 1500
 STEPPER_SETUP = dict(t_end=200.0, rtol=1e-10, atol=1e-13, threads=1)
 
@@ -518,8 +521,8 @@ def stepper_references():
             zener.sweep(W_stiff, STIFF, t_end=200.0, method="rk8pd", rtol=1e-12, atol=1e-14))
 
 
-@pytest.mark.parametrize("method", NEW_STEPPERS)
-def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepper_references):
+@pytest.mark.parametrize("method", ACCURATE)
+def test_each_accurate_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepper_references):
     W, rk, W_stiff, tight = stepper_references
     r = zener.sweep(W, PAPER_SOFT, method=method, **STEPPER_SETUP)
     assert np.all(r.ok) and r.settings["method"] == method
@@ -531,7 +534,8 @@ def test_each_new_stepper_reproduces_rkf45_and_the_stiff_reference(method, stepp
 
 def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones():
     # the paper's rkf45 first; the implicit ones are GSL's four
-    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + NEW_STEPPERS + ("auto",)
+    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT + ("dop853", "auto")
+    assert set(ACCURATE) == {"rkck", "rk8pd", "dop853"} | set(IMPLICIT)
     assert IMPLICIT == ("rk4imp", "bsimp", "msadams", "msbdf")
     with pytest.raises(ValueError,
                        match="method must be one of " + ", ".join(binding.EXPLICIT_METHODS) + ";"):
