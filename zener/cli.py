@@ -12,12 +12,15 @@ import warnings
 
 import numpy as np
 
+from ._base import checks
 from ._base.params import Params
 from ._output import files
 from ._output.files import Terminated
-from ._solvers import engine
+from ._solvers import binding, engine
 
 EXIT_USAGE = 2  # bad arguments or an unusable output path: nothing was done
+EXIT_NO_MEMORY = 71  # EX_OSERR: out of memory (a MemoryError) after the checks
+EXIT_IO = 74  # EX_IOERR: an output could not be written (disk full, I/O error)
 EXIT_BUSY = 75  # EX_TEMPFAIL: the grid store is being written by another run
 EXIT_INTERRUPTED = 130  # the shell's code for a process ended by SIGINT (128 + 2)
 EXIT_TERMINATED = 143  # ... and by SIGTERM (128 + 15)
@@ -44,7 +47,10 @@ Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
 
 Output: every path is checked before any work starts (its directory must
-exist and be writable; a file path must not be a directory).  Every file is
+exist and be writable; a file path must not be a directory; its name must fit
+the file system, PC_NAME_MAX, usually 255 bytes, and for a grid store with
+room for '.lock').  So is the memory a request needs (frequencies x
+parameter sets), against half the physical memory.  Every file is
 written to a temporary file beside it and renamed into place only once
 complete, so an output is either complete or untouched, never truncated.
 
@@ -54,6 +60,12 @@ Exit status:
        printed; the CSV holds what was traced)
     2  bad arguments, an unusable output path, or a grid store that is not this
        grid's (nothing was computed or written)
+   71  out of memory: the request fitted the memory bound checked before the
+       work (half the physical memory; see the options named) but the memory
+       ran out anyway
+   74  an output could not be written (disk full, I/O error: the path and the
+       reason are printed); the old file, if any, is kept and no partial file
+       is left; zener grid keeps every finished task for a rerun to resume
    75  zener grid: the store is being written by another run (its pid is named)
   130  interrupted by Ctrl-C (SIGINT)
   143  stopped by SIGTERM
@@ -78,20 +90,27 @@ Example (the paper's Fig. 18a grid):
 
 
 def parse_omega(text: str, log: bool, option: str = "--omega") -> np.ndarray:
-    """``START:STOP:NUM`` (linear, or geometric with ``log``), or ``A,B,C``, or one value."""
+    """``START:STOP:NUM`` (linear, or geometric with ``log``), or ``A,B,C``, or one value;
+    NUM within the memory bound at a sweep point's bytes each (checked before the array is
+    made: a range costs at least that much in every command)."""
+    bad = f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}"
+    if ":" not in text:
+        try:
+            return np.array([float(v) for v in text.split(",")])
+        except ValueError:
+            raise ValueError(bad) from None
     try:
-        if ":" in text:
-            start, stop, count = text.split(":")
-            num = int(count)
-            if num < 1:
-                raise ValueError
-            space = np.geomspace if log else np.linspace
-            return space(float(start), float(stop), num)
-        return np.array([float(v) for v in text.split(",")])
+        start, stop, count = text.split(":")
+        low, high, num = float(start), float(stop), int(count)
     except ValueError:
-        raise ValueError(
-            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}"
-        ) from None
+        raise ValueError(bad) from None
+    if num < 1:
+        raise ValueError(bad)
+    checks.memory(option, num, binding.SWEEP_POINT_BYTES, "values")
+    try:
+        return (np.geomspace if log else np.linspace)(low, high, num)
+    except ValueError:
+        raise ValueError(bad) from None
 
 
 def add_isolator_options(s) -> None:
@@ -738,12 +757,7 @@ class _LogAction(argparse.Action):
 
 def parse_range(option: str, text: str, log: bool) -> np.ndarray:
     """:func:`parse_omega` for any range option, naming ``option`` in the error."""
-    try:
-        return parse_omega(text, log)
-    except ValueError:
-        raise ValueError(
-            f"{option} must be START:STOP:NUM or a comma-separated list, got {text!r}"
-        ) from None
+    return parse_omega(text, log, option)
 
 
 def add_grid_parser(sub) -> None:
@@ -834,7 +848,7 @@ def _warnings_to_stderr(command: str, category):
 
 
 def run_grid(args) -> int:
-    from ._studies.grid import STATUS_NAMES, StoreDamageWarning, check, grid
+    from ._studies.grid import STATUS_NAMES, StoreDamageWarning, check, grid, store_path
 
     axes = {
         dest: parse_range(option, getattr(args, dest), dest in args.log_ranges)
@@ -859,7 +873,7 @@ def run_grid(args) -> int:
         coordinates=args.coordinates,
         settle=args.settle,
     )
-    files.check_parent("--out", args.out)
+    store_path(args.out, "--out")
     check(axes["omega"], **kwargs)  # everything, before connecting or creating anything
     client = None if args.scheduler is None else _connect(args.scheduler)
     args.grid_store = args.out
@@ -895,6 +909,23 @@ def _after_interrupt(args) -> str:
     if not args.written:
         return "nothing written"
     return f"wrote only {', '.join(args.written)} (complete); no partial file left"
+
+
+#: The options that set how much memory each command needs, for an out-of-memory message.
+SIZE_OPTIONS = {
+    "sweep": "--omega",
+    "grid": ", ".join(GRID_RANGES),
+    "hb": "--omega, --H",
+    "design": "--X0, --gamma, --H",
+}
+
+
+def _os_error(e: OSError) -> str:
+    """An OSError as one line: what could not be done to which path, and why."""
+    if isinstance(e, files.OutputError):
+        return f"error: {e}"
+    reason = e.strerror or str(e)
+    return f"error: {e.filename!r}: {reason}" if e.filename else f"error: {reason}"
 
 
 def _raise_terminated(signum, frame):
@@ -935,6 +966,15 @@ def main(argv=None) -> int:
         parser.exit(EXIT_USAGE, f"zener {args.command}: error: {e}\n")
     except StoreLockedError as e:
         parser.exit(EXIT_BUSY, f"zener {args.command}: error: {e}\n")
+    except OSError as e:
+        parser.exit(EXIT_IO, f"zener {args.command}: {_os_error(e)}; {_after_interrupt(args)}\n")
+    except MemoryError:
+        options = SIZE_OPTIONS.get(args.command)
+        fewer = f": ask for fewer points ({options})" if options else ""
+        parser.exit(
+            EXIT_NO_MEMORY,
+            f"zener {args.command}: error: out of memory{fewer}; {_after_interrupt(args)}\n",
+        )
     except KeyboardInterrupt as e:
         terminated = isinstance(e, Terminated)
         print(

@@ -16,6 +16,7 @@ too large for a float (``10**400``) is a number, but not a finite one.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -32,10 +33,18 @@ __all__ = [
     "event",
     "pair",
     "show",
+    "memory",
+    "memory_bound",
 ]
 
 #: Longest rendering of a bad value inside a message.
 SHOW_CHARS = 80
+#: Share of the physical memory the arrays of one call may take (:func:`memory`): a bigger
+#: request is refused before any work, not left to fail midway with a MemoryError (or to
+#: the kernel's out-of-memory killer, Linux overcommitting).
+MEMORY_SHARE = 0.5
+#: The bound where the physical memory is unknown (no ``os.sysconf``): 4 GiB.
+MEMORY_FALLBACK = 4 * 2**30
 #: NumPy dtype kinds that hold real numbers (float, signed and unsigned int).
 _REAL_KINDS = "fiu"
 #: What each rejected dtype kind is called in a message.
@@ -258,3 +267,27 @@ def frequency_range(value, name: str = "Omega_range") -> tuple[float, float]:
     if hi <= lo:
         raise ValueError(f"{name} must be increasing, got {show(value)}")
     return lo, hi
+
+
+def memory_bound() -> int:
+    """Bytes one call may ask for: :data:`MEMORY_SHARE` of the physical memory
+    (``os.sysconf``: ``SC_PHYS_PAGES`` x ``SC_PAGE_SIZE``), or :data:`MEMORY_FALLBACK`."""
+    try:
+        total = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return MEMORY_FALLBACK
+    return int(total * MEMORY_SHARE) if total > 0 else MEMORY_FALLBACK
+
+
+def memory(name: str, count, bytes_each: int, what: str = "points") -> int:
+    """``count`` as an int, if ``count`` items of ``bytes_each`` bytes fit :func:`memory_bound`;
+    else ValueError naming ``name``, the request and the bound (before anything is made)."""
+    count = int(count)
+    need, bound = count * bytes_each, memory_bound()
+    if need > bound:
+        raise ValueError(
+            f"{name}: {count} {what} would need about {need / 2**30:.3g} GiB "
+            f"({bytes_each} bytes each), more than the {bound / 2**30:.3g} GiB one call may "
+            f"take ({MEMORY_SHARE:g} of the physical memory); ask for fewer"
+        )
+    return count

@@ -48,6 +48,13 @@ def attributes(result) -> dict:
     return out
 
 
+def netcdf_attributes(attrs: dict) -> dict:
+    """``attrs`` with every bool as the string ``"True"`` or ``"False"``: netCDF has no bool
+    type (its engines store one as the int8 0 or 1), so as strings the Dataset and the file
+    read back agree -- the convention of None, already the string ``"None"``."""
+    return {k: str(bool(v)) if isinstance(v, (bool, np.bool_)) else v for k, v in attrs.items()}
+
+
 class Tables:
     """Mixin: ``to_pandas`` and ``to_xarray`` from the class's ``_frame()``."""
 
@@ -73,7 +80,8 @@ class Tables:
         """A Dataset over the dimension (``Omega`` or ``point``), the 2-D fields over a
         second one (``harmonic``, ``multiplier``, ``component``, ``coefficient``), attrs the
         parameters and settings: ready for ``to_netcdf`` (the complex multipliers as
-        ``mu_re`` and ``mu_im``).  Needs xarray."""
+        ``mu_re`` and ``mu_im``; bool and None settings as the strings ``"True"``,
+        ``"False"``, ``"None"``, which netCDF keeps).  Needs xarray."""
         xr = _require("xarray")
         dim, index, columns, arrays, extra = self._frame()
         variables = {name: (dim, np.asarray(v)) for name, v in columns.items()}
@@ -89,4 +97,5 @@ class Tables:
                 variables[name] = ((dim, second), a)
             if values is not None:
                 coords[second] = values
-        return xr.Dataset(variables, coords=coords, attrs={**attributes(self), **extra})
+        attrs = netcdf_attributes({**attributes(self), **extra})
+        return xr.Dataset(variables, coords=coords, attrs=attrs)

@@ -174,11 +174,14 @@ def _omega_bound(W: np.ndarray, name: str) -> None:
         )
 
 
-def frequencies(value, name: str = "Omega") -> np.ndarray:
+def frequencies(value, name: str = "Omega", point_bytes: int = 0) -> np.ndarray:
     """Frequencies handed to C: as :func:`zener._base.checks.frequencies`, each <=
-    :data:`OMEGA_MAX`."""
+    :data:`OMEGA_MAX`; with ``point_bytes``, as many as fit the memory bound at that many
+    bytes each (:func:`zener._base.checks.memory`)."""
     W = checks.frequencies(value, name)
     _omega_bound(W, name)
+    if point_bytes:
+        checks.memory(name, W.size, point_bytes, "frequencies")
     return W
 
 
@@ -216,6 +219,12 @@ POINT = dtype("zener_point")
 ORBIT = dtype("zener_orbit")
 BRANCH_POINT = dtype("zener_branch_point")
 SPECIAL_POINT = dtype("zener_special_point")
+#: Bytes a sweep takes per frequency (the C points, their records, the result's status and
+#: method strings and copies; measured: 270), for the memory check before any work.
+SWEEP_POINT_BYTES = 2 * POINT.itemsize + 128
+#: ... and an orbit solve (periodic.solve: the C orbits, the records, the start guesses, the
+#: result's arrays; measured: 764); hb.solve adds 16 bytes per unknown (guess, coefficients).
+ORBIT_POINT_BYTES = 4 * ORBIT.itemsize
 
 
 def records(array, dt: np.dtype, count: int = -1) -> np.ndarray:

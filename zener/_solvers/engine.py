@@ -57,6 +57,9 @@ SAMPLES_PER_PERIOD = 64  # simulate(): default sampling of the time series
 #: 80 MB each at the limit; the default sampling reaches it at Omega ~ 1600 with t_end = 600,
 #: and at Omega = 1e5 would ask for 6.1e8).
 MAX_SAMPLES = 10_000_000
+#: simulate(): bytes per sample (t, x, z, x1 and the scaled copies, x0: ten float64 at most
+#: alive at once), for the memory check (checks.memory) beside MAX_SAMPLES.
+SAMPLE_BYTES = 80
 
 #: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
 DIRECTIONS = (None,) + binding.DIRECTIONS
@@ -289,7 +292,7 @@ def sweep(
     Eqs. 11-12 (initial state) and 18 (the ODE) of the source paper; Section 7
     (600 time units, last 10 %, rkf45).
     """
-    W = binding.frequencies(Omega)
+    W = binding.frequencies(Omega, point_bytes=binding.SWEEP_POINT_BYTES)
     p = params.check(p)
     settings, c_settings = binding.sweep_settings(
         t_end, window, method, rtol, atol, h0, max_steps, escape_factor, coordinates, settle
@@ -423,6 +426,7 @@ def simulate(
                 f"smaller samples_per_period or a shorter t_end"
             )
         n = max(2, int(math.ceil(periods * samples_per_period)) + 1)
+        checks.memory("samples_per_period", n, SAMPLE_BYTES, "samples")
         ts = np.linspace(0.0, t_end, n)
     else:
         ts = np.array(checks.real_array("t", t), dtype=np.float64, ndmin=1)
@@ -439,6 +443,7 @@ def simulate(
             raise ValueError(
                 f"t must hold at most MAX_SAMPLES = {MAX_SAMPLES} samples, got {ts.size}"
             )
+        checks.memory("t", ts.size, SAMPLE_BYTES, "samples")
         ts = np.ascontiguousarray(ts)
     x, z, x1 = (np.empty_like(ts) for _ in range(3))
     out = ffi.new("zener_point *")

@@ -281,6 +281,7 @@ def solve(
     W = binding.frequencies(Omega)
     p = params.check(p)
     settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
+    checks.memory("Omega", len(W), binding.ORBIT_POINT_BYTES + 16 * dim, "frequencies")
     g, branch_used = _guesses(W, p, branch, guess, dim, settings["full_basis"])
     settings.update(branch=branch_used, guess_given=guess is not None)
     rec = np.zeros(len(W), dtype=binding.ORBIT)

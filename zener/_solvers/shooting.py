@@ -180,7 +180,7 @@ def solve(
     Eqs. 18 (the ODE), 21-24 (the HBM start) and 30-38 (stability, here from
     the exact monodromy) of the source paper.
     """
-    W = binding.frequencies(Omega)
+    W = binding.frequencies(Omega, point_bytes=binding.ORBIT_POINT_BYTES)
     p = params.check(p)
     settings, c_settings = binding.periodic_settings(
         method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates

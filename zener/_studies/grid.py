@@ -30,6 +30,7 @@ import importlib
 import inspect
 import itertools
 import json
+import math
 import os
 import re
 import shlex
@@ -71,6 +72,7 @@ STATUS_NAMES = engine.STATUSES + ("unknown",)  # status codes in the store index
 STATUS_MISSING = -1  # status fill value: the task of that chunk is not stored yet
 DEFAULT = "default"  # Dataset attribute value of a setting left at sweep's default
 COST_ALPHA = 0.2  # steps per unit time grow ~ Omega + COST_ALPHA * alpha (measured)
+TASK_BYTES = 256  # a task's entries in the task lists (tuples, slices, ints), for memory
 
 # Arguments of zener.sweep that are not settings of the grid: the grid supplies
 # them (Omega, p, threads), or they belong to one interactive call.
@@ -187,17 +189,34 @@ def _check_client(client):
     return client
 
 
-def _check_store(store):
+def store_path(store, option: str = "store"):
     """The store's absolute path (or None): its parent an existing writable directory (for
-    the store and its lock file), the path itself a directory or absent."""
+    the store and its lock file), the path itself a directory or absent, its name and its
+    lock file's name within the file system's limit; ValueError naming ``option``."""
     if store is None:
         return None
     if not isinstance(store, (str, os.PathLike)):
-        raise ValueError(f"store must be a path (str or os.PathLike) or None, got {store!r}")
-    path = files.check_parent("store", store)
+        raise ValueError(f"{option} must be a path (str or os.PathLike) or None, got {store!r}")
+    path = files.check_parent(option, store)
     if os.path.lexists(path) and not os.path.isdir(path):
-        raise ValueError(f"store {path!r} exists and is not a directory; refusing to touch it")
+        raise ValueError(f"{option} {path!r} exists and is not a directory; refusing to touch it")
+    lock = _lock_path(path)
+    files.check_name(option, os.path.dirname(lock), os.path.basename(lock), "lock file's name")
     return path
+
+
+def _check_size(axes: dict, block: int) -> None:
+    """ValueError unless the grid's arrays fit the memory bound (:func:`checks.memory`):
+    per point its values twice (the results, and what a resumed store holds), and its share
+    of a task's bookkeeping (:data:`TASK_BYTES`)."""
+    shape = [len(axes[axis]) for axis in AXES]
+    values = sum(_field_dtype(name)[0].itemsize for name in _point_fields())
+    checks.memory(
+        " x ".join(AXES),
+        math.prod(shape),
+        2 * values + -(-TASK_BYTES // block),
+        f"grid points ({' x '.join(map(str, shape))})",
+    )
 
 
 # ---------------------------------------------------------------- tasks
@@ -859,24 +878,24 @@ def _arguments(
     Omega, N, xi0, gamma, X0, store, client, block, progress, threads, retries, settings: dict
 ) -> dict:
     """Every argument of :func:`grid` checked, before anything runs or is written."""
-    coords = _check_coords(
-        {
-            "Omega": _check_axis("Omega", Omega, positive=True),
-            "N": _check_axis("N", N, positive=True),
-            "xi0": _check_axis("xi0", xi0, positive=True),
-            "gamma": _check_axis("gamma", gamma, positive=False),
-            "X0": _check_axis("X0", X0, positive=True),
-        }
-    )
-    block = checks.integer("block", block, 1)
+    axes = {
+        "Omega": _check_axis("Omega", Omega, positive=True),
+        "N": _check_axis("N", N, positive=True),
+        "xi0": _check_axis("xi0", xi0, positive=True),
+        "gamma": _check_axis("gamma", gamma, positive=False),
+        "X0": _check_axis("X0", X0, positive=True),
+    }
+    block = min(checks.integer("block", block, 1), len(axes["Omega"]))  # one task per set at most
+    _check_size(axes, block)  # before the parameter sets are checked one by one
+    coords = _check_coords(axes)
     checked = dict(
         coords=coords,
-        block=min(block, len(coords["Omega"])),  # one task per parameter set at most
+        block=block,
         retries=checks.integer("retries", retries, 0),
         threads=checks.threads(threads, binding.C_INT_MAX),
         progress=_check_progress(progress),
         client=_check_client(client),
-        path=_check_store(store),
+        path=store_path(store),
         settings=_check_settings(settings),
     )
     _extra("xarray")  # the result needs it: fail now, not after the computation
