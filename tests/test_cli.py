@@ -1,4 +1,6 @@
 """The zener command: CSV output, summary, errors, and Ctrl-C."""
+import errno
+import os
 import re
 import signal
 import subprocess
@@ -135,8 +137,8 @@ def test_help_documents_the_exit_codes_and_the_signals(capsys):
     with pytest.raises(SystemExit):
         cli.main(["--help"])
     text = capsys.readouterr().out
-    for code, meaning in ((2, "bad arguments"), (75, "another run"), (130, "SIGINT"),
-                          (143, "SIGTERM")):
+    for code, meaning in ((2, "bad arguments"), (71, "out of memory"), (74, "I/O error"),
+                          (75, "another run"), (130, "SIGINT"), (143, "SIGTERM")):
         assert re.search(rf"^\s+{code}\s+.*{meaning}", text, flags=re.M), code
 
 
@@ -344,3 +346,126 @@ def test_design_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message
     assert e.value.code == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
+
+
+# ---------------------------------------------------------------- names, full disks, sizes
+
+def _long(tmp_path, total: int, ext: str) -> str:
+    return str(tmp_path / ("a" * (total - len(ext)) + ext))
+
+
+@pytest.mark.parametrize("argv", [SWEEP, ["figure", "2"]])
+def test_an_output_name_near_the_file_system_limit_is_written(tmp_path, capsys, argv):
+    """On eb55359 names of 232-255 bytes passed the check, then the 24 bytes longer
+    temporary failed after all the work: an OSError traceback, exit 1."""
+    out = _long(tmp_path, 250, ".csv" if argv is SWEEP else ".png")
+    assert cli.main(argv + ["--out", out]) == 0
+    assert [str(p) for p in tmp_path.iterdir()] == [out]
+
+
+@pytest.mark.parametrize("argv, length, message", [
+    (SWEEP, 256, "--out: the file name 'aaaaaaaaaaaaaaaaaaaa...aaaaaaaaaaaaa.csv' is 256 bytes "
+                 "long, more than the 255 the file system of '{tmp}' takes (PC_NAME_MAX)"),
+    (["grid", "--omega", "1,2", "--N", "3", "--xi0", "0.1", "--no-progress"], 251,
+     "--out: the lock file's name 'aaaaaaaaaaaaaaaaaaaa...aaaaaaaaaaaa.lock' is 256 bytes long, "
+     "more than the 255"),
+])
+def test_an_output_name_beyond_the_file_system_limit_exits_2_before_any_work(
+        tmp_path, capsys, monkeypatch, argv, length, message):
+    """A grid store of 251 bytes fits, its lock file (+ '.lock') does not: on eb55359 the
+    grid failed on the lock with an OSError traceback."""
+    _no_work(monkeypatch)
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv + ["--out", _long(tmp_path, length, ".csv" if argv is SWEEP else "")])
+    assert e.value.code == cli.EXIT_USAGE
+    assert message.format(tmp=tmp_path) in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def _disk_full(monkeypatch):
+    """The CSV writers' files go to /dev/full: ENOSPC on write, as on a full disk."""
+    from zener._output import files
+    real = open
+
+    def open_full(path, mode="r", *args, **kwargs):
+        return real("/dev/full" if "w" in mode else path, mode, *args, **kwargs)
+    monkeypatch.setattr(files, "open", open_full, raising=False)
+
+
+def _full_savefig(self, fname, **kwargs):
+    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+
+@pytest.mark.parametrize("argv, name", [(SWEEP, "out.csv"), (["figure", "2"], "fig2.png"),
+                                        (HB + ["--omega", "0.5:0.6", "--H", "3"], "out.csv")])
+def test_a_full_disk_exits_74_with_one_line_naming_the_path_and_keeps_the_old_file(
+        tmp_path, capsys, monkeypatch, argv, name):
+    import matplotlib.figure
+    _disk_full(monkeypatch)
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", _full_savefig)
+    out = tmp_path / name
+    out.write_text("old\n")
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv + ["--out", str(out)])
+    assert e.value.code == cli.EXIT_IO == 74
+    err = capsys.readouterr().err
+    assert err == (f"zener {argv[0]}: error: cannot write {str(out)!r}: No space left on "
+                   f"device; nothing written\n")
+    assert out.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == [name]
+
+
+def test_a_full_disk_during_a_grid_exits_74_and_the_rerun_resumes(tmp_path, capsys,
+                                                                  monkeypatch):
+    pytest.importorskip("zarr")
+    from zener._studies import grid
+    real, calls = grid._write_task, []
+
+    def write_task(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(tmp_path / "g.zarr/X"))
+        real(*args)
+    monkeypatch.setattr(grid, "_write_task", write_task)
+    argv = ["grid", "--omega", "1:2:4", "--N", "3", "--xi0", "0.1,0.2,0.3", "--t-end", "20",
+            "--block", "2", "--no-progress", "--out", str(tmp_path / "g.zarr")]
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv)
+    assert e.value.code == cli.EXIT_IO
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "No space left on device" in err
+    assert f"the finished tasks are in {tmp_path / 'g.zarr'}: rerun the same command" in err
+    monkeypatch.setattr(grid, "_write_task", real)
+    assert cli.main(argv) == 0
+    assert "6 tasks: 4 run, 2 already stored" in capsys.readouterr().out
+
+
+def test_out_of_memory_exits_71_with_one_line_naming_the_size_option(tmp_path, capsys,
+                                                                     monkeypatch):
+    def sweep(*args, **kwargs):
+        raise MemoryError
+    monkeypatch.setattr(zener._solvers.engine, "sweep", sweep)
+    with pytest.raises(SystemExit) as e:
+        cli.main(SWEEP + ["--out", str(tmp_path / "a.csv")])
+    assert e.value.code == cli.EXIT_NO_MEMORY == 71
+    assert capsys.readouterr().err == ("zener sweep: error: out of memory: ask for fewer points "
+                                       "(--omega); nothing written\n")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["sweep", "--N", "3", "--xi0", "0.1", "--omega", "0.1:100:10000000000", "--log"],
+     "--omega: 10000000000 values would need about 2.53e+03 GiB (272 bytes each), more than"),
+    (["grid", "--N", "3", "--xi0", "0.1", "--omega", "0.1:100:10000000000"],
+     "--omega: 10000000000 values would need"),
+    (["grid", "--N", "1:3:3000", "--xi0", "0.1:1:3000", "--omega", "0.1:100:3000"],
+     "Omega x N x xi0 x gamma x X0: 27000000000 grid points (3000 x 3000 x 3000 x 1 x 1)"),
+])
+def test_a_request_beyond_the_memory_bound_exits_2_naming_the_option_before_any_work(
+        tmp_path, capsys, monkeypatch, argv, message):
+    """On eb55359 `zener sweep --omega 0.1:100:10000000000` ended in a MemoryError
+    traceback (numpy's geomspace of 80 GB)."""
+    _no_work(monkeypatch)
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv + ["--no-progress", "--out", str(tmp_path / "a")])
+    assert e.value.code == cli.EXIT_USAGE
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

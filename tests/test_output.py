@@ -1,5 +1,6 @@
 """zener._output.files: output paths checked before the work, every file written atomically."""
 import dataclasses
+import errno
 import os
 import stat
 import subprocess
@@ -157,4 +158,139 @@ def test_to_csv_refuses_an_unusable_path_with_a_valueerror_and_leaves_nothing(tm
                                                                               message):
     with pytest.raises(ValueError, match=message):
         _result(3).to_csv(path.format(tmp=tmp_path))
+    assert files(tmp_path) == []
+
+
+# ---------------------------------------------------------------- names and the file system
+
+def _name(total: int, ext: str = ".csv") -> str:
+    return "a" * (total - len(ext)) + ext
+
+
+@pytest.mark.parametrize("length", [232, 240, 255])
+def test_a_name_up_to_the_file_system_limit_is_written_through_a_temporary_that_fits(
+        tmp_path, length):
+    """The temporary's copy of the name is shortened: on eb55359 the temporary was 24
+    bytes longer than the target, so names of 232-255 bytes failed after the work."""
+    assert os.pathconf(tmp_path, "PC_NAME_MAX") == 255
+    target = tmp_path / _name(length)
+    target.write_text("old\n")
+    with atomic_file(target) as f:
+        f.write("new\n")
+        (tmp,) = [p for p in files(tmp_path) if p.startswith(".zener-")]
+        assert len(tmp) <= 255 and tmp.endswith(".csv")
+    assert target.read_text() == "new\n" and files(tmp_path) == [target.name]
+    _result(3).to_csv(target)  # SweepResult.to_csv, Branch.to_csv: the same writer
+    assert files(tmp_path) == [target.name]
+
+
+@pytest.mark.parametrize("name", [_name(256), "é" * 126 + ".csv"])  # 256, 256 bytes (UTF-8)
+def test_a_name_beyond_the_file_system_limit_is_a_valueerror_naming_the_option_and_limit(
+        tmp_path, name):
+    with pytest.raises(ValueError, match=r"--out: the file name .* is 256 bytes long, more than "
+                                         r"the 255 .*\(PC_NAME_MAX\)"):
+        check_file("--out", tmp_path / name)
+    with pytest.raises(ValueError, match="--outdir: the file name"):
+        check_directory("--outdir", tmp_path / name)
+    assert files(tmp_path) == []
+
+
+def test_an_extension_too_long_for_any_temporary_name_is_refused_before_the_work(tmp_path):
+    with pytest.raises(ValueError, match="--out: the extension .* leaves no room"):
+        check_file("--out", tmp_path / ("a." + "x" * 240))
+
+
+# ---------------------------------------------------------------- a full disk
+
+def _disk_full(monkeypatch):
+    """Send every file the writers open for writing to /dev/full: the kernel answers each
+    write with ENOSPC, as on a full file system (no root, no tiny mount needed)."""
+    from zener._output import files as module
+    real = open
+
+    def open_full(path, mode="r", *args, **kwargs):
+        return real("/dev/full" if "w" in mode else path, mode, *args, **kwargs)
+    monkeypatch.setattr(module, "open", open_full, raising=False)
+
+
+def test_a_full_disk_raises_an_outputerror_naming_the_target_and_keeps_the_old_file(
+        tmp_path, monkeypatch):
+    from zener._output import files as module
+    target = tmp_path / "sweep.csv"
+    target.write_text("old\n")
+    _disk_full(monkeypatch)
+    with pytest.raises(module.OutputError) as e:
+        _result(1000).to_csv(target)
+    assert isinstance(e.value, OSError) and e.value.errno == errno.ENOSPC
+    assert str(e.value) == f"cannot write {str(target)!r}: No space left on device"
+    assert target.read_text() == "old\n" and files(tmp_path) == ["sweep.csv"]
+
+
+def test_a_long_table_is_written_row_for_row_in_chunks(tmp_path, monkeypatch):
+    """write_table converts TABLE_ROWS rows to Python objects at a time (not the whole
+    table, several times its arrays' memory); the file is the same at any chunk size."""
+    from zener._output import files as module
+    columns = {"x": np.arange(10) / 3.0, "status": np.array(["ok", "escaped"] * 5)}
+    write_table(tmp_path / "one.csv", ["c"], columns)
+    monkeypatch.setattr(module, "TABLE_ROWS", 3)
+    write_table(tmp_path / "chunks.csv", ["c"], columns)
+    text = (tmp_path / "chunks.csv").read_text()
+    assert text == (tmp_path / "one.csv").read_text()
+    assert text.splitlines()[1:3] == ["x,status", "0,ok"] and len(text.splitlines()) == 12
+
+
+# ---------------------------------------------------------------- sizes checked before work
+
+def _bound(monkeypatch, bytes_):
+    from zener._base import checks
+    monkeypatch.setattr(checks, "memory_bound", lambda: bytes_)
+
+
+def test_the_memory_bound_is_half_the_physical_memory():
+    from zener._base import checks
+    physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    assert checks.memory_bound() == int(physical * checks.MEMORY_SHARE)
+    assert checks.MEMORY_SHARE == 0.5
+
+
+def test_a_sweep_beyond_the_memory_bound_is_a_valueerror_naming_omega_before_any_work(
+        monkeypatch):
+    from zener._solvers import binding
+    _bound(monkeypatch, 10 * binding.SWEEP_POINT_BYTES)
+    p = Params(3.0, 0.1)
+    assert engine.sweep(np.linspace(1, 2, 10), p, t_end=1.0).ok.all()  # at the bound: runs
+    with pytest.raises(ValueError, match=r"^Omega: 11 frequencies would need about .* GiB "
+                                         r"\(272 bytes each\), more than the .* GiB one call "
+                                         r"may take \(0.5 of the physical memory\)"):
+        engine.sweep(np.linspace(1, 2, 11), p, t_end=1.0)
+
+
+@pytest.mark.parametrize("solve", ["periodic", "hb"])
+def test_orbit_solves_beyond_the_memory_bound_are_a_valueerror_naming_omega(monkeypatch, solve):
+    from zener import hb, periodic
+    _bound(monkeypatch, 10_000)
+    run = periodic.solve if solve == "periodic" else hb.solve
+    with pytest.raises(ValueError, match="^Omega: 100 frequencies would need"):
+        run(np.linspace(1, 2, 100), Params(3.0, 0.1))
+
+
+def test_simulate_beyond_the_memory_bound_is_a_valueerror_naming_the_sampling(monkeypatch):
+    _bound(monkeypatch, 1000 * engine.SAMPLE_BYTES)
+    p = Params(3.0, 0.1)
+    with pytest.raises(ValueError, match="^samples_per_period: 1020 samples would need"):
+        engine.simulate(1.0, p, t_end=100.0, samples_per_period=64)  # 15.9 periods
+    with pytest.raises(ValueError, match="^t: 1001 samples would need"):
+        engine.simulate(1.0, p, t_end=30.0, t=np.linspace(0, 30, 1001))
+    assert engine.simulate(1.0, p, t_end=30.0, t=np.linspace(0, 30, 1000)).t.size == 1000
+
+
+def test_a_grid_beyond_the_memory_bound_is_a_valueerror_naming_its_axes_before_any_work(
+        monkeypatch, tmp_path):
+    pytest.importorskip("xarray")
+    from zener._studies import grid
+    _bound(monkeypatch, 10_000)
+    with pytest.raises(ValueError, match=r"^Omega x N x xi0 x gamma x X0: 1000 grid points "
+                                         r"\(10 x 10 x 10 x 1 x 1\) would need"):
+        grid.grid(np.linspace(1, 2, 10), np.linspace(1, 3, 10), np.linspace(0.1, 1, 10),
+                  store=tmp_path / "g.zarr")
     assert files(tmp_path) == []

@@ -53,6 +53,35 @@ def test_orbits_keep_harmonics_multipliers_and_start(results, tmp_path):
     ds.to_netcdf(tmp_path / "orbits.nc")  # complex split, so netCDF takes it
 
 
+def _netcdf_engine():
+    for module, engine in (("netCDF4", "netcdf4"), ("scipy", "scipy")):
+        try:
+            __import__(module)
+            return engine
+        except ImportError:
+            pass
+    pytest.skip("neither netCDF4 nor scipy is installed")
+
+
+def test_bool_settings_survive_the_netcdf_round_trip(results, tmp_path):
+    """netCDF has no bool: on eb55359 to_xarray's False (full_basis, y0_given) came back
+    from the file as the int8 0.  As the strings "True"/"False" (like None's "None") the
+    Dataset and the file agree, value and type."""
+    engine = _netcdf_engine()
+    for key in ("orbits", "branch"):
+        ds = results[key].to_xarray()
+        flags = {k: v for k, v in ds.attrs.items()
+                 if k in ("setting_full_basis", "setting_y0_given")}
+        assert flags and set(flags.values()) == {"False"}, ds.attrs
+        path = tmp_path / f"{key}.nc"
+        ds.to_netcdf(path, engine=engine)
+        with xr.open_dataset(path, engine=engine) as back:
+            for name, value in ds.attrs.items():
+                assert type(back.attrs[name]) is type(value) or not isinstance(value, str), name
+                assert back.attrs[name] == value, name
+    assert results["branch"].to_pandas().attrs["setting_full_basis"] is False  # unchanged
+
+
 def test_a_branch_is_over_its_points_with_status_specials_and_coefficients(results):
     for key in ("branch", "fold"):
         b = results[key]

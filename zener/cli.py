@@ -58,14 +58,16 @@ Exit status:
     0  done
     1  zener hb: the curve stopped before the end of the range (its status is
        printed; the CSV holds what was traced)
-    2  bad arguments, an unusable output path, or a grid store that is not this
-       grid's (nothing was computed or written)
+    2  bad arguments, an unusable output path (a name too long for its file
+       system included), a request beyond the memory bound, or a grid store
+       that is not this grid's (nothing was computed or written)
    71  out of memory: the request fitted the memory bound checked before the
        work (half the physical memory; see the options named) but the memory
        ran out anyway
-   74  an output could not be written (disk full, I/O error: the path and the
-       reason are printed); the old file, if any, is kept and no partial file
-       is left; zener grid keeps every finished task for a rerun to resume
+   74  an I/O error: an output could not be written (disk full, ...), or another
+       file operation failed; the path and the reason are printed, the old
+       file, if any, is kept and no partial file is left; zener grid keeps
+       every finished task for a rerun to resume
    75  zener grid: the store is being written by another run (its pid is named)
   130  interrupted by Ctrl-C (SIGINT)
   143  stopped by SIGTERM

@@ -32,6 +32,7 @@ __all__ = [
     "STATUSES",
     "DIRECTIONS",
     "MAX_SAMPLES",
+    "SAMPLE_BYTES",
     "OMEGA_MAX",
     "T_END",
     "WINDOW",
