@@ -221,7 +221,8 @@ def sweep(
     ----------
     Omega : array_like
         Frequency ratios (finite, > 0, at most ``zener_omega_max()`` = 1e8, the
-        C core's bound), scalar or 1-D.
+        C core's bound), scalar or 1-D; as many as fit the memory bound
+        (``binding.SWEEP_POINT_BYTES`` each, :func:`zener._base.checks.memory`).
     p : Params
         Isolator parameters.
     t_end : float, optional

@@ -124,7 +124,8 @@ def solve(
     ----------
     Omega : array_like
         Frequency ratios (finite, > 0, at most ``zener_omega_max()`` = 1e8, the
-        C core's bound), scalar or 1-D.
+        C core's bound), scalar or 1-D; as many as fit the memory bound
+        (``binding.ORBIT_POINT_BYTES`` each, :func:`zener._base.checks.memory`).
     p : Params
     branch : {"lower", "middle", "upper"}, optional
         Harmonic-balance branch (eqs. 21-24, ``Z`` ascending) whose solution is

@@ -771,7 +771,9 @@ def grid(
     Parameters
     ----------
     Omega : array_like
-        Frequency ratios (finite, > 0, distinct), scalar or 1-D.
+        Frequency ratios (finite, > 0, distinct), scalar or 1-D.  The grid's points
+        (the product of every axis's length) must fit the memory bound
+        (:func:`zener._base.checks.memory`) at about 140 bytes each.
     N, xi0 : float or array_like
         Stiffness ratio and damping ratio (finite, > 0, distinct), scalar or 1-D.
     gamma : float or array_like, optional
