@@ -16,9 +16,23 @@ find_package(Threads REQUIRED)
 # binding, the C tests, the fuzz harness and bench's C programs all link zener_core.
 set(ZENER_SOURCES csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
     csrc/hb.c csrc/fold.c csrc/continue.c csrc/dop853.c)
-add_library(zener_core STATIC ${ZENER_SOURCES})
+# The core's identity (zener_version): a hash of ZENER_SOURCES and every header of csrc/,
+# made again at build time whenever one of them changes (a grid store records it).
+file(GLOB ZENER_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS csrc/*.h)
+set(ZENER_HASHED ${ZENER_SOURCES} ${ZENER_HEADERS})
+string(REPLACE ";" "|" ZENER_HASHED_ARG "${ZENER_HASHED}")
+set(ZENER_VERSION_H ${CMAKE_CURRENT_BINARY_DIR}/generated/zener_core_hash.h)
+add_custom_command(
+  OUTPUT ${ZENER_VERSION_H}
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR} -DFILES=${ZENER_HASHED_ARG}
+          -DOUT=${ZENER_VERSION_H} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/core_hash.cmake
+  DEPENDS ${ZENER_HASHED} tools/core_hash.cmake
+  COMMENT "Hashing the C core's sources (zener_version)"
+  VERBATIM)
+add_library(zener_core STATIC ${ZENER_SOURCES} ${ZENER_VERSION_H})
 set_target_properties(zener_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(zener_core PUBLIC csrc)
+target_include_directories(zener_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(zener_core PRIVATE _GNU_SOURCE)  # M_PI from math.h
 target_compile_options(zener_core PRIVATE -Wall -Wextra)
 target_link_libraries(zener_core PUBLIC GSL::gsl Threads::Threads m)

@@ -168,6 +168,10 @@ const char *zener_status_message(int status);
  * there |x|/X0 ~ (N + 1) / Omega^2 is below the rounding of the base motion, and
  * Omega^3 in eq. 18 nears overflow long before Omega^2 does. */
 double zener_omega_max(void);
+/* The core's identity, "core <hash> gsl <version>": a hash of its sources and headers
+ * (made at build time) and the GSL it was compiled against.  Two builds that may compute
+ * different numbers report different strings; a grid store records it. */
+const char *zener_version(void);
 /* 1 if Omega is a frequency ratio the functions take: finite, > 0, <= zener_omega_max(). */
 int zener_omega_check(double Omega);
 /* The largest rtol and atol the settings take (1e-2): a controller allowed more

@@ -4,11 +4,14 @@ Short integrations (t_end of 30-200) keep this file fast; the physics is the
 same code path as the paper's 600 time units.
 """
 import importlib
+import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import textwrap
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -591,3 +594,238 @@ def test_cli_grid_reports_damaged_tasks_on_stderr(stored, capsys):
     assert "12 tasks: 1 run (1 of them found damaged in the store), 11 already stored" in out
     assert f"zener grid: warning: store {str(stored)!r}: 1 stored task(s) failed" in err
     assert TASK_A_NAME in err and "X chunk: checksum mismatch" in err
+
+
+# ---------------------------------------------------------------- store metadata, engine version
+
+def edit_metadata(store, name, change):
+    """Apply ``change`` to the parsed zarr.json of array ``name`` ("" for the group)."""
+    path = Path(store, name, "zarr.json")
+    metadata = json.loads(path.read_text())
+    change(metadata)
+    path.write_text(json.dumps(metadata, indent=2))
+
+
+def fingerprint_of(store):
+    return json.loads(Path(store, "zarr.json").read_text())["attributes"]["zener_grid"]
+
+
+def without_crc32c(metadata):
+    metadata["codecs"] = [c for c in metadata["codecs"] if c["name"] != "crc32c"]
+
+
+def without_zstd(metadata):
+    metadata["codecs"] = [c for c in metadata["codecs"] if c["name"] != "zstd"]
+
+
+def big_endian(metadata):
+    metadata["codecs"][0]["configuration"]["endian"] = "big"
+
+
+def test_clean_rerun_on_an_intact_store_reuses_every_task_and_writes_nothing(stored, local):
+    before = file_snapshot(stored)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ds = grid(**GRID, store=stored)
+    assert ds.attrs["tasks_run"] == 0 and ds.attrs["tasks_reused"] == N_TASKS
+    assert file_snapshot(stored) == before  # bytes and modification times
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+
+
+@pytest.mark.parametrize("name", ["X", "status", "digest", "Omega"])
+def test_array_without_its_checksum_codec_is_refused_untouched_with_the_command_to_fix_it(
+        stored, name):
+    edit_metadata(stored, name, without_crc32c)  # on eb55359 X: all recomputed, unchecksummed
+    before = file_snapshot(stored)
+    kind = "coordinate" if name == "Omega" else "variable"
+    with pytest.raises(ValueError, match=f"{kind} {name} is stored without its CRC32C "
+                                         f"checksum") as e:
+        grid(**GRID, store=stored)
+    assert "cannot be repaired in place" in str(e.value) and f"rm -r {stored}" in str(e.value)
+    assert file_snapshot(stored) == before
+
+
+@pytest.mark.parametrize("name, change, shown", [
+    ("X", without_zstd, "codecs"),
+    ("steps", big_endian, "codecs"),
+    ("X", lambda m: m.update(data_type="float32"), "data_type 'float32' in its zarr.json, "
+                                                    "'float64' expected"),
+    ("digest", lambda m: m["chunk_grid"]["configuration"].update(chunk_shape=[2, 1, 1, 1, 1]),
+     "chunk_grid"),
+    ("gamma", lambda m: m.update(data_type="float32"), "coordinate gamma"),
+], ids=["no zstd", "big-endian", "dtype", "chunks", "coordinate dtype"])
+def test_metadata_that_changes_how_chunks_are_read_is_refused_untouched(stored, name, change,
+                                                                       shown):
+    edit_metadata(stored, name, change)
+    before = file_snapshot(stored)
+    with pytest.raises(ValueError, match="is altered or damaged") as e:
+        grid(**GRID, store=stored)
+    assert shown in str(e.value) and f"rm -r {stored}" in str(e.value)
+    assert file_snapshot(stored) == before
+
+
+@pytest.mark.parametrize("name, change, shown", [
+    ("X", lambda m: m.update(fill_value=0.0), "X fill_value 0.0 in the store, 'NaN' expected"),
+    ("status", lambda m: m.update(fill_value=0), "status fill_value 0 in the store, -1 expected"),
+    ("digest", lambda m: m.update(fill_value=7), "digest fill_value 7 in the store, 0 expected"),
+    ("status", lambda m: m["attributes"].update(flag_meanings="escaped ok"),
+     "status attribute flag_meanings 'escaped ok' in the store, 'ok escaped max_steps"),
+    ("status", lambda m: m["attributes"].update(flag_values=[1, 0]),
+     "status attribute flag_values [1, 0] in the store, [0, 1, 2"),
+    ("status", lambda m: m["attributes"].pop("missing_value"),
+     "status attribute missing_value 'absent' in the store, -1 expected"),
+    ("X", lambda m: m.update(dimension_names=["xi0", "Omega", "N", "gamma", "X0"]),
+     "X dimension_names ['xi0', 'Omega'"),
+    ("Omega", lambda m: m.update(fill_value=1.0), "Omega fill_value 1.0 in the store, 0.0"),
+], ids=["X fill", "status fill", "digest fill", "flag_meanings", "flag_values",
+        "missing_value", "dimension_names", "coordinate fill"])
+def test_altered_metadata_that_changes_no_stored_value_is_restored_with_a_warning(
+        stored, reference_store, local, name, change, shown):
+    edit_metadata(stored, name, change)  # on eb55359: passed unnoticed, and stayed
+    with pytest.warns(grid_module.StoreDamageWarning) as caught:
+        ds = grid(**GRID, store=stored)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    assert f"the metadata of {name} had been altered and is restored" in message, message
+    assert shown in message, message
+    assert ds.attrs["tasks_run"] == 0 and ds.attrs["tasks_reused"] == N_TASKS
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)
+
+
+def test_altered_fill_value_is_restored_before_a_deleted_chunk_is_read(stored, reference_store,
+                                                                       local):
+    edit_metadata(stored, "X", lambda m: m.update(fill_value=1.0))
+    chunk_file(stored, "X", TASK_A).unlink()  # would read as X = 1.0, a plausible value
+    with pytest.warns(grid_module.StoreDamageWarning) as caught:
+        ds = grid(**GRID, store=stored)
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 2 and "X fill_value 1.0 in the store" in messages[0]
+    assert TASK_A_NAME in messages[1] and "do not match its digest" in messages[1]
+    assert ds.attrs["tasks_run"] == ds.attrs["tasks_damaged"] == 1
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)
+
+
+def test_store_records_the_engine_version_of_zener_and_of_its_c_core(reference_store):
+    from zener._core import ffi, lib
+    core = ffi.string(lib.zener_version()).decode()
+    assert fingerprint_of(reference_store)["engine"] == {"zener": zener.__version__,
+                                                         "core": core}
+    assert core.startswith("core ") and " gsl " in core
+
+
+def fake_engine(key):
+    def change(metadata):
+        metadata["attributes"]["zener_grid"].setdefault("engine", {})[key] = "0.0.1-other"
+    return change
+
+
+@pytest.mark.parametrize("key", ["zener", "core"])
+def test_store_made_by_another_engine_version_is_computed_again_with_a_warning(
+        stored, reference_store, local, key):
+    edit_metadata(stored, "", fake_engine(key))  # on eb55359: all 12 tasks reused
+    with pytest.warns(grid_module.StoreVersionWarning) as caught:
+        ds = grid(**GRID, store=stored)
+    assert len(caught) == 1
+    message = str(caught[0].message)
+    assert "was made by another version of the engine" in message and "0.0.1-other" in message
+    assert "every task is computed again" in message
+    assert ds.attrs["tasks_run"] == N_TASKS and ds.attrs["tasks_reused"] == 0
+    xr.testing.assert_identical(data_only(ds), data_only(local))
+    assert_same_store(stored, reference_store)  # the fingerprint now this engine's
+
+
+def test_recomputing_a_store_of_another_engine_interrupted_resumes_without_its_old_tasks(
+        stored, reference_store):
+    edit_metadata(stored, "", fake_engine("core"))
+
+    def interrupt_after_3(done, total):
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.warns(grid_module.StoreVersionWarning), pytest.raises(KeyboardInterrupt):
+        grid(**GRID, store=stored, progress=interrupt_after_3)
+    assert stored_tasks(stored, GRID["block"]) == 3  # the old ones are gone
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ds = grid(**GRID, store=stored)
+    assert ds.attrs["tasks_reused"] == 3 and ds.attrs["tasks_run"] == N_TASKS - 3
+    assert_same_store(stored, reference_store)
+
+
+def test_store_of_another_engine_stopped_before_its_new_fingerprint_is_cleared_again(
+        stored, reference_store, monkeypatch):
+    edit_metadata(stored, "", fake_engine("core"))
+
+    def stop(group, fingerprint):
+        raise KeyboardInterrupt  # as a kill after the old tasks were deleted
+
+    with monkeypatch.context() as m:
+        m.setattr(grid_module, "_complete", stop)
+        with pytest.warns(grid_module.StoreVersionWarning), pytest.raises(KeyboardInterrupt):
+            grid(**GRID, store=stored)
+    assert stored_tasks(stored, GRID["block"]) == 0
+    with pytest.warns(grid_module.StoreVersionWarning):
+        ds = grid(**GRID, store=stored)  # still the old fingerprint: the same warning
+    assert ds.attrs["tasks_run"] == N_TASKS
+    assert_same_store(stored, reference_store)
+
+
+@pytest.mark.parametrize("offset, by", [(-1, "an older"), (1, "a newer")])
+def test_store_of_another_format_is_refused_untouched_with_the_command_to_fix_it(stored, offset,
+                                                                                 by):
+    fmt = grid_module.STORE_FORMAT + offset
+
+    def change(metadata):
+        metadata["attributes"]["zener_grid"]["format"] = fmt
+        if offset < 0:
+            del metadata["attributes"]["zener_grid"]["engine"]  # as format 2 had none
+
+    edit_metadata(stored, "", change)
+    before = file_snapshot(stored)
+    with pytest.raises(ValueError, match=f"has store format {fmt}, made by {by} zener; this "
+                                         f"one reads and writes format "
+                                         f"{grid_module.STORE_FORMAT} only") as e:
+        grid(**GRID, store=stored)
+    assert f"rm -r {stored}" in str(e.value)
+    assert file_snapshot(stored) == before
+
+
+def test_core_version_hash_changes_with_the_content_of_any_c_file(tmp_path):
+    cmake = shutil.which("cmake", path=str(Path(sys.executable).parent)) or shutil.which("cmake")
+    if cmake is None:
+        pytest.skip("cmake not found")
+    root = Path(__file__).resolve().parents[1]
+    names = ["csrc/model.c", "csrc/zener.h"]
+    for name in names:
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        shutil.copy(root / name, tmp_path / name)
+    out = tmp_path / "hash.h"
+
+    def core_hash():
+        subprocess.run([cmake, f"-DROOT={tmp_path}", f"-DFILES={'|'.join(names)}",
+                        f"-DOUT={out}", "-P", str(root / "tools" / "core_hash.cmake")],
+                       check=True)
+        return out.read_text()
+
+    original = core_hash()
+    assert core_hash() == original and "#define ZENER_CORE_HASH" in original
+    for name in names:
+        text = (tmp_path / name).read_text()
+        (tmp_path / name).write_text(text + "\n")  # one byte more
+        assert core_hash() != original, name
+        (tmp_path / name).write_text(text)
+        assert core_hash() == original
+
+
+def test_cli_grid_reports_a_store_of_another_engine_on_stderr(stored, capsys):
+    edit_metadata(stored, "", fake_engine("zener"))
+    argv = ["grid", "--omega", "0.5:5:12", "--log", "--N", "3", "--xi0", "0.1,0.5",
+            "--gamma", "-0.1,0.05", "--t-end", "30", "--block", "4", "--no-progress",
+            "--out", str(stored)]
+    assert cli.main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "12 tasks: 12 run, 0 already stored" in out
+    assert f"zener grid: warning: store {str(stored)!r} was made by another version of the " \
+           f"engine (zener 0.0.1-other" in err

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_version.h>
 
 #include "harness.h"
 #include "model.h"  /* zener_forcing and the system of eq. 18 (internal) */
@@ -186,6 +187,14 @@ static void test_every_status_has_a_message(void)
     CHECK(strstr(zener_status_message(ZENER_UNRESOLVED), "atol") != NULL);
 }
 
+static void test_version_names_the_core_hash_and_gsl(void)
+{
+    const char *v = zener_version();
+    CHECK(strncmp(v, "core ", 5) == 0 && strlen(v) > 5 + 16);
+    CHECK(strspn(v + 5, "0123456789abcdef") == 16 && strncmp(v + 21, " gsl ", 5) == 0);
+    CHECK(strcmp(v + 26, GSL_VERSION) == 0);
+}
+
 int main(void)
 {
     test_forcing_matches_cos_and_sin();
@@ -196,5 +205,6 @@ int main(void)
     test_tolerances_are_bounded();
     test_names();
     test_every_status_has_a_message();
+    test_version_names_the_core_hash_and_gsl();
     return harness_report("model");
 }

@@ -40,6 +40,7 @@ __all__ = [
     "BRANCH_POINT",
     "SPECIAL_POINT",
     "OMEGA_MAX",
+    "CORE_VERSION",
     "C_INT_MAX",
     "C_LONG_MAX",
     "C_SIZE_MAX",
@@ -144,6 +145,8 @@ CONTINUATION_DEFAULTS = _continuation_default()
 
 #: The largest frequency ratio the C core takes (``zener_omega_max()``; bad_input above it).
 OMEGA_MAX = float(lib.zener_omega_max())
+#: The C core's identity: a hash of its sources and headers, and GSL's version (zener.h).
+CORE_VERSION = ffi.string(lib.zener_version()).decode()
 #: Loosest rtol and atol the core takes (ZENER_BAD_INPUT above).
 TOLERANCE_MAX = float(lib.zener_tolerance_max())
 #: Ranges of the C integer types the settings are passed in.

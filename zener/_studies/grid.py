@@ -13,9 +13,11 @@ variable.  Workers need no access to the store, and a worker that dies loses
 only the task it was running.  One process writes a store at a time: a lock
 file beside it, held with ``flock`` (the kernel drops it when its holder dies).
 Every chunk carries a CRC32C checksum, and every task a digest of its
-coordinates, the grid's settings and its values, written last: a rerun with
-the same arguments reads what is there, keeps the tasks that verify, and
-computes the rest, naming in a warning any stored task that failed.
+coordinates, the grid's settings, the engine's version and its values, written
+last: a rerun with the same arguments checks every array's metadata against
+what it would create, reads what is there, keeps the tasks that verify, and
+computes the rest, naming in a warning any stored task that failed.  A store
+made by another engine version is computed again in full.
 
 Dask, xarray and Zarr (the ``grid`` extra) are imported only when used.
 """
@@ -27,6 +29,7 @@ import dataclasses
 import fcntl
 import hashlib
 import importlib
+import importlib.metadata
 import inspect
 import itertools
 import json
@@ -53,6 +56,7 @@ __all__ = [
     "CLUSTER_THREADS",
     "STORE_FORMAT",
     "StoreDamageWarning",
+    "StoreVersionWarning",
     "StoreLockedError",
 ]
 
@@ -60,7 +64,7 @@ AXES = ("Omega", "N", "xi0", "gamma", "X0")  # dimensions of the Dataset and the
 BLOCK = 25  # frequencies per task: ~0.5 s of one core at the paper's t_end = 600
 RETRIES = 2  # extra attempts for a task that raised on a worker
 CLUSTER_THREADS = 1  # C threads per task on a cluster: one task per worker thread
-STORE_FORMAT = 2  # version of the store layout below (2: checksums, digests)
+STORE_FORMAT = 3  # version of the store layout (2: checksums, digests; 3: engine version)
 STORE_ATTR = "zener_grid"  # group attribute with the fingerprint; written last at creation
 PENDING_ATTR = "zener_grid_creating"  # group attribute while the store is being created
 DIGEST = "digest"  # store-only variable: each task's digest, written after its values
@@ -277,7 +281,12 @@ class StoreLockedError(RuntimeError):
 
 
 class StoreDamageWarning(UserWarning):
-    """Stored tasks that failed verification; they are computed again."""
+    """Stored tasks or metadata that failed verification; the tasks are computed again, the
+    metadata restored."""
+
+
+class StoreVersionWarning(StoreDamageWarning):
+    """The store was made by another version of the engine; all its tasks are computed again."""
 
 
 def _lock_path(path: str) -> str:
@@ -350,12 +359,24 @@ def _codecs() -> tuple:
     return codecs.ZstdCodec(), codecs.Crc32cCodec()
 
 
+def _engine() -> dict:
+    """The engine's identity: the package's version, and the C core's (a hash of its sources
+    and headers, compiled in), which changes with the core even where the version does not."""
+    try:
+        version = importlib.metadata.version("zener")
+    except importlib.metadata.PackageNotFoundError:  # a bare source tree on sys.path
+        version = "unknown"
+    return {"zener": version, "core": binding.CORE_VERSION}
+
+
 def _fingerprint(settings: dict, block: int, fields: tuple) -> dict:
-    """What must match for a store to be resumed (besides its coordinates), as JSON."""
+    """What must match for a store's tasks to be reused (besides its coordinates), as JSON.
+    Every task's digest starts from it, so a task is tied to the engine that computed it."""
     return json.loads(
         json.dumps(
             {
                 "format": STORE_FORMAT,
+                "engine": _engine(),
                 "settings": settings,
                 "block": block,
                 "variables": list(fields),
@@ -365,9 +386,10 @@ def _fingerprint(settings: dict, block: int, fields: tuple) -> dict:
 
 
 def _mismatches(found: dict, wanted: dict) -> list:
-    """Human-readable differences between a store's fingerprint and this run's."""
+    """Human-readable differences between a store's fingerprint and this run's (the format
+    and the engine are examined apart)."""
     diffs = []
-    for key in ("format", "block", "variables"):
+    for key in ("block", "variables"):
         if found.get(key) != wanted[key]:
             diffs.append(f"{key} {found.get(key)!r} in the store, {wanted[key]!r} now")
     have = found.get("settings", {})
@@ -456,11 +478,11 @@ def _repair_pending(path: str, fields: tuple) -> None:
             os.unlink(full)
 
 
-def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
-    """A new store: coordinates, empty variables chunked one task per chunk, then the
-    fingerprint, which replaces the "being created" mark in one write."""
+def _build(where, coords: dict, fields: tuple, block: int, attributes: dict):
+    """A group at ``where`` (a path or a zarr store) with this grid's arrays: the
+    coordinates, and the variables empty, chunked one task per chunk."""
     zarr = _extra("zarr")
-    group = zarr.create_group(path, zarr_format=3, attributes={PENDING_ATTR: fingerprint})
+    group = zarr.create_group(where, zarr_format=3, attributes=attributes)
     for axis, values in coords.items():
         group.create_array(
             axis, data=values, chunks=values.shape, dimension_names=(axis,), compressors=_codecs()
@@ -486,6 +508,13 @@ def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, blo
             attributes=attrs,
             compressors=_codecs(),
         )
+    return group
+
+
+def _create_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
+    """A new store: its arrays, then the fingerprint, which replaces the "being created"
+    mark in one write."""
+    group = _build(path, coords, fields, block, {PENDING_ATTR: fingerprint})
     _complete(group, fingerprint)
     return group
 
@@ -501,23 +530,120 @@ def _complete(group, fingerprint: dict) -> None:
     group.attrs.put({STORE_ATTR: fingerprint})
 
 
+# Array metadata that changes no stored byte (fill_value only fills chunks never written,
+# and every stored task has all of its chunks): restored in place when altered.  Any
+# other difference (data type, shape, chunks, codecs) changes how the chunks were written.
+_RESTORABLE = ("fill_value", "attributes", "dimension_names")
+# A coordinate's shape (and so its one chunk) is compared through its values.
+_COORDINATE_SHAPE = ("shape", "chunk_grid")
+
+
+def _metadata(array) -> dict:
+    """An array's metadata as the JSON of its ``zarr.json``, as this zarr reads it."""
+    return json.loads(json.dumps(array.metadata.to_dict()))
+
+
+def _layout(coords: dict, fields: tuple, block: int) -> dict:
+    """Every array's metadata as :func:`_create_store` makes it, by name."""
+    group = _build(_extra("zarr").storage.MemoryStore(), coords, fields, block, {})
+    return {name: _metadata(array) for name, array in group.arrays()}
+
+
+def _codec_names(metadata: dict) -> list:
+    return [c.get("name") if isinstance(c, dict) else c for c in metadata.get("codecs", [])]
+
+
+def _layout_diffs(path: str, name: str, found: dict, wanted: dict, skip=()) -> list:
+    """How an array's metadata differs from this grid's, as restorable differences (text);
+    ValueError for a difference in how its chunks are stored."""
+    what = f"coordinate {name}" if name in AXES else f"variable {name}"
+    diffs = []
+    for key in sorted(set(found) | set(wanted)):
+        if key in skip or found.get(key) == wanted.get(key):
+            continue
+        if key == "attributes" and isinstance(found.get(key), dict):
+            have, want = found[key], wanted[key]
+            diffs += [
+                f"{name} attribute {k} {have.get(k, 'absent')!r} in the store, "
+                f"{want.get(k, 'absent')!r} expected"
+                for k in sorted(set(have) | set(want))
+                if have.get(k) != want.get(k)
+            ]
+        elif key in _RESTORABLE:
+            diffs.append(f"{name} {key} {found.get(key)!r} in the store, {wanted[key]!r} expected")
+        elif key == "codecs" and "crc32c" not in _codec_names(found):
+            raise ValueError(
+                f"store {path!r}: {what} is stored without its CRC32C checksum (codecs "
+                f"{', '.join(map(str, _codec_names(found)))}; this zener writes "
+                f"{', '.join(_codec_names(wanted))}), so its chunks cannot be verified; "
+                f"it cannot be repaired in place: " + _delete_hint(path)
+            )
+        else:
+            raise ValueError(
+                f"store {path!r}: the metadata of {what} is altered or damaged: {key} "
+                f"{found.get(key, 'absent')!r} in its zarr.json, {wanted.get(key)!r} "
+                f"expected, so its chunks cannot be read as written: " + _delete_hint(path)
+            )
+    return diffs
+
+
+def _check_format(path: str, found) -> None:
+    """ValueError unless the store's fingerprint is of this zener's store format."""
+    fmt = found.get("format") if isinstance(found, dict) else None
+    if fmt != STORE_FORMAT:
+        by = "another"
+        if isinstance(fmt, int):
+            by = "an older" if fmt < STORE_FORMAT else "a newer"
+        raise ValueError(
+            f"store {path!r} has store format {fmt!r}, made by {by} zener; this one reads "
+            f"and writes format {STORE_FORMAT} only, so it cannot resume it (not touched): "
+            + _delete_hint(path)
+        )
+
+
+def _clear_tasks(path: str, fields: tuple) -> None:
+    """Delete every stored task's chunks, the digests first; the arrays stay."""
+    for name in (DIGEST, *fields):
+        with contextlib.suppress(FileNotFoundError):
+            shutil.rmtree(os.path.join(path, name, "c"))
+
+
 def _check_existing(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
-    """This grid's arrays in the complete store at ``path``, or ValueError; only reads."""
+    """(arrays, new) of this grid in the complete store at ``path``, or ValueError.
+
+    Only reads until every check that refuses a store has passed; then restores
+    altered metadata that changes no stored byte (fill values, attributes,
+    dimension names), and empties a store made by another engine version (then
+    ``new``), each with a warning.
+    """
     zarr = _extra("zarr")
     group = zarr.open_group(path, mode="r")
-    diffs = _mismatches(group.attrs[STORE_ATTR], fingerprint)
+    found = group.attrs[STORE_ATTR]
+    _check_format(path, found)
+    layout = _layout(coords, fields, block)
+    diffs = _mismatches(found, fingerprint)
     if not diffs:
         for axis, values in coords.items():
             try:
-                stored = group[axis][...]
+                array = group[axis]
+                metadata = _metadata(array)
             except KeyError:
-                stored = None
+                diffs.append(f"coordinate {axis} differs from the store's")
+                continue
             except Exception as e:
                 raise ValueError(
                     f"store {path!r}: coordinate {axis} is damaged ({_short(e)}); "
                     f"without it the stored tasks cannot be placed: " + _delete_hint(path)
                 ) from None
-            if stored is None or not np.array_equal(stored, values):
+            _layout_diffs(path, axis, metadata, layout[axis], skip=_COORDINATE_SHAPE)
+            try:
+                stored = array[...]
+            except Exception as e:
+                raise ValueError(
+                    f"store {path!r}: coordinate {axis} is damaged ({_short(e)}); "
+                    f"without it the stored tasks cannot be placed: " + _delete_hint(path)
+                ) from None
+            if not np.array_equal(stored, values):
                 diffs.append(f"coordinate {axis} differs from the store's")
     if diffs:
         raise ValueError(
@@ -526,25 +652,49 @@ def _check_existing(path: str, coords: dict, fingerprint: dict, fields: tuple, b
             + ". Refusing to touch it: use another store "
             "or delete this one"
         )
-    shape = tuple(len(coords[axis]) for axis in AXES)
-    chunks = (block,) + (1,) * (len(AXES) - 1)
-    group = zarr.open_group(path, mode="r+")
-    arrays = {}
-    for name in fields + (DIGEST,):
+    restore = {}
+    for name in (*AXES, *fields, DIGEST):
         try:
-            array = group[name]
-            ok = (array.shape, array.chunks, array.dtype) == (shape, chunks, _field_dtype(name)[0])
+            metadata = _metadata(group[name])
         except Exception as e:
-            ok, why = False, _short(e)
-        else:
-            why = f"shape {array.shape}, chunks {array.chunks}, dtype {array.dtype}"
-        if not ok:
             raise ValueError(
-                f"store {path!r}: variable {name} is missing or damaged ({why}); "
+                f"store {path!r}: variable {name} is missing or damaged ({_short(e)}); "
                 + _delete_hint(path)
-            )
-        arrays[name] = _writable(array)
-    return arrays
+            ) from None
+        diffs = _layout_diffs(path, name, metadata, layout[name])
+        if diffs:
+            restore[name] = diffs
+    for name in restore:
+        with files.atomic_file(os.path.join(path, name, "zarr.json")) as f:
+            json.dump(layout[name], f, indent=2)
+    if restore:
+        warnings.warn(
+            f"store {path!r}: the metadata of {', '.join(restore)} had been altered and is "
+            f"restored (it changes no stored value; the tasks are verified as always): "
+            + "; ".join(d for diffs in restore.values() for d in diffs),
+            StoreDamageWarning,
+            stacklevel=5,
+        )
+    group = zarr.open_group(path, mode="r+")
+    new = found.get("engine") != fingerprint["engine"]
+    if new:
+        warnings.warn(
+            f"store {path!r} was made by another version of the engine "
+            f"({_describe_engine(found.get('engine'))}; this is "
+            f"{_describe_engine(fingerprint['engine'])}): none of its tasks is reused, "
+            f"every task is computed again",
+            StoreVersionWarning,
+            stacklevel=5,
+        )
+        _clear_tasks(path, fields)
+        _complete(group, fingerprint)  # after the tasks are gone: a kill before clears again
+    return {name: _writable(group[name]) for name in fields + (DIGEST,)}, new
+
+
+def _describe_engine(engine) -> str:
+    if isinstance(engine, dict):
+        return f"zener {engine.get('zener')}, C {engine.get('core')}"
+    return f"engine {engine!r}"
 
 
 def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block: int):
@@ -563,7 +713,7 @@ def _open_store(path: str, coords: dict, fingerprint: dict, fields: tuple, block
     if state in ("absent", "empty"):
         group = _create_store(path, coords, fingerprint, fields, block)
         return {name: _writable(group[name]) for name in fields + (DIGEST,)}, True
-    return _check_existing(path, coords, fingerprint, fields, block), False
+    return _check_existing(path, coords, fingerprint, fields, block)
 
 
 # ---------------------------------------------------------------- store: tasks
@@ -764,10 +914,15 @@ def grid(
         completes; its parent directory must exist.  If it exists it must come
         from a grid with the same coordinates, settings and ``block``; the
         tasks stored in it that verify (every chunk's CRC32C checksum, and the
-        task's digest of its coordinates, settings and values) are reused, the
-        others computed, with a :class:`StoreDamageWarning` naming any stored
-        task that failed.  A store from different arguments raises ValueError
-        and is not modified.  One process writes a store at a time: the run
+        task's digest of its coordinates, settings, engine version and values)
+        are reused, the others computed, with a :class:`StoreDamageWarning`
+        naming any stored task that failed.  Each array's metadata must be what
+        this function creates: altered fill values and attributes are restored
+        (with a warning), other differences refused.  A store made by another
+        engine version (``zener.__version__`` or the C core's
+        ``zener_version()``) is computed again in full, with a
+        :class:`StoreVersionWarning`.  A store from different arguments, or of
+        another store format, raises ValueError and is not modified.  One process writes a store at a time: the run
         holds ``flock`` on ``STORE.lock`` beside it.
     client : dask.distributed.Client, optional
         Run the tasks on this cluster.  Default: in this process, one task
@@ -814,8 +969,9 @@ def grid(
     ------
     ValueError
         For a bad argument, naming it and its value, or a store that belongs to
-        another grid, or is damaged beyond its tasks (coordinates, metadata);
-        before anything runs or is written.
+        another grid or store format, or is damaged beyond its tasks
+        (coordinates, or metadata that changes how chunks are read, such as a
+        missing checksum codec); before anything runs or is written.
     StoreLockedError
         If another process is writing the store (its pid in the message).
     KeyboardInterrupt
@@ -825,8 +981,11 @@ def grid(
     -----
     StoreDamageWarning
         For stored tasks that failed verification (each named by its parameter
-        values and frequency block, with the reason), and for a store whose
-        creation had been interrupted, which is created again.
+        values and frequency block, with the reason), for altered metadata that
+        is restored, and for a store whose creation had been interrupted, which
+        is created again.
+    StoreVersionWarning
+        For a store made by another engine version: every task is computed again.
 
     References
     ----------
