@@ -275,6 +275,13 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
     if (zener_multipliers(f->eigen, pm->M, out->mu_re, out->mu_im) != ZENER_OK)
         return ZENER_GSL_FAILED;  /* the amplitudes stay NaN */
     const zener_orbit_stats *st = &pm->stats;
+    if (!(isfinite(out->mu_re[0]) && isfinite(out->mu_im[0]) && isfinite(out->mu_re[1]) &&
+          isfinite(out->mu_im[1]) && isfinite(out->mu_re[2]) && isfinite(out->mu_im[2]) &&
+          isfinite(st->X) && isfinite(st->Z))) {
+        for (int i = 0; i < 3; i++)
+            out->mu_re[i] = out->mu_im[i] = NAN;
+        return ZENER_GSL_FAILED;  /* never an orbit with a non-finite multiplier or peak */
+    }
     out->X = st->X;
     out->Z = st->Z;
     for (int k = 0; k < ZENER_N_HARMONICS; k++) {

@@ -53,7 +53,7 @@ int zener_hb_settings_check(const zener_hb_settings *s)
         (s->full_basis != 0 && s->full_basis != 1) ||
         dim_of(s->H, s->full_basis) > ZENER_CONTINUE_MAX_DIM ||
         !(s->samples == 0 || (s->samples >= 4 * s->H + 1 && s->samples <= ZENER_HB_MAX_SAMPLES)) ||
-        !(s->tol > 0.0 && isfinite(s->tol)) || s->max_iter < 1 || s->max_steps < 1)
+        !zener_newton_budget_check(s->tol, s->max_iter) || s->max_steps < 1)
         return ZENER_BAD_INPUT;
     return ZENER_OK;
 }
@@ -372,6 +372,8 @@ static int hb_multipliers(zener_hb *h, zener_orbit *out)
     for (int i = 0; i < 3; i++) {  /* mu = nu^2 over half a period; the order is kept */
         out->mu_re[i] = h->full_basis ? re[i] : re[i] * re[i] - im[i] * im[i];
         out->mu_im[i] = h->full_basis ? im[i] : 2.0 * re[i] * im[i];
+        if (!(isfinite(out->mu_re[i]) && isfinite(out->mu_im[i])))
+            return ZENER_GSL_FAILED;  /* beyond double (nu^2 can overflow): no stability */
     }
     out->stable = (hypot(out->mu_re[0], out->mu_im[0]) < 1.0);
     return ZENER_OK;
@@ -412,6 +414,8 @@ int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
     }
     out->Z = series_peak(h, h->zc, h->zs, h->z_grid);
     out->X = series_peak(h, xc, xs, h->x_grid);
+    if (!(isfinite(out->X) && isfinite(out->Z)))
+        return ZENER_GSL_FAILED;
     for (int k = 1; k <= ZENER_N_HARMONICS; k++) {
         out->Z_h[k - 1] = (k <= h->H) ? hypot(h->zc[k], h->zs[k]) : 0.0;
         out->X_h[k - 1] = (k <= h->H) ? hypot(xc[k], xs[k]) : (k == 1 ? 1.0 : 0.0);
@@ -427,9 +431,13 @@ static int hb_newton(zener_hb *h, const zener_hb_settings *s, double W, double *
     const size_t dim = h->dim, cols = dim + 1;
     double F[ZENER_CONTINUE_MAX_DIM], J[ZENER_CONTINUE_MAX_DIM * (ZENER_CONTINUE_MAX_DIM + 1)];
     double A[ZENER_CONTINUE_MAX_DIM * ZENER_CONTINUE_MAX_DIM];
-    int status = ZENER_NOT_CONVERGED, iterations = 0;
-    double norm = INFINITY;
+    int status = ZENER_NOT_CONVERGED, iterations = 0, stalled = 0;
+    double norm = INFINITY, lowest = INFINITY;
     while (iterations < s->max_iter) {
+        if (zener_cancelled(h->progress)) {
+            status = ZENER_CANCELLED;
+            break;
+        }
         iterations++;
         norm = zener_hb_evaluate(h, W, v, F, J);
         if (!isfinite(norm)) {
@@ -440,7 +448,9 @@ static int hb_newton(zener_hb *h, const zener_hb_settings *s, double W, double *
             status = ZENER_OK;
             break;
         }
-        if (iterations == s->max_iter)
+        stalled = (norm < lowest) ? 0 : stalled + 1;
+        lowest = fmin(lowest, norm);
+        if (iterations == s->max_iter || stalled >= ZENER_NEWTON_STALL)
             break;
         for (size_t i = 0; i < dim; i++) {
             for (size_t l = 0; l < dim; l++)
@@ -518,6 +528,47 @@ int zener_hb_solve(const zener_params *p, const zener_hb_settings *s, double W,
     return status;
 }
 
+int zener_hb_solve_many(const zener_params *p, const zener_hb_settings *s, size_t n,
+                        const double *Omega, const double *guesses, double *coefficients_out,
+                        zener_orbit *out, zener_progress *progress)
+{
+    if (out == NULL)
+        return ZENER_BAD_INPUT;
+    int status = ZENER_OK;
+    if (zener_params_check(p) != ZENER_OK || zener_hb_settings_check(s) != ZENER_OK ||
+        (n > 0 && (Omega == NULL || guesses == NULL)))
+        status = ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    zener_hb *h = (status == ZENER_OK)
+                      ? zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps)
+                      : NULL;
+    if (status == ZENER_OK && h == NULL)
+        status = ZENER_NO_MEMORY;
+    if (h != NULL)
+        h->progress = progress;
+    const size_t dim = (h != NULL) ? h->dim : 0;
+    for (size_t i = 0; i < n; i++) {
+        const double W = (Omega != NULL) ? Omega[i] : NAN;
+        if (status == ZENER_OK && zener_cancelled(progress))
+            status = ZENER_CANCELLED;
+        if (status != ZENER_OK) {
+            zener_orbit_clear(&out[i], W, status);
+        } else if (inputs_check(p, s, W, &guesses[i * dim]) != ZENER_OK) {
+            zener_orbit_clear(&out[i], W, ZENER_BAD_INPUT);
+        } else {
+            double v[ZENER_CONTINUE_MAX_DIM];
+            memcpy(v, &guesses[i * dim], dim * sizeof *v);
+            if (hb_newton(h, s, W, v, &out[i]) == ZENER_CANCELLED)
+                status = ZENER_CANCELLED;
+            if (coefficients_out != NULL)
+                memcpy(&coefficients_out[i * dim], v, dim * sizeof *v);
+        }
+        zener_progress_advance(progress);
+    }
+    zener_hb_free(h);
+    return status;
+}
+
 /* ---- harmonic balance as a residual of the continuation driver: u = (v, ln Omega) ---- */
 static int hb_residual_evaluate(void *state, const double *u, double *F, double *J,
                                 double *norm, long *steps)
@@ -527,6 +578,8 @@ static int hb_residual_evaluate(void *state, const double *u, double *F, double 
     const double W = exp(u[h->dim]);
     if (!zener_omega_check(W))
         return ZENER_BAD_INPUT;
+    if (zener_cancelled(h->progress))  /* the corrector's iterations: no steps to check at */
+        return ZENER_CANCELLED;
     *norm = zener_hb_evaluate(h, W, u, F, J);
     return isfinite(*norm) ? ZENER_OK : ZENER_GSL_FAILED;
 }

@@ -68,8 +68,10 @@ static const char *const STATUS_MESSAGES[] = {
     "the step budget ran out before t_end (shooting: within one period): raise max_steps, or "
     "use method=\"auto\" (an implicit stepper where the damper is stiff)",
     /* failed */
-    "a GSL stepper, controller or eigensolver returned an error, or a Newton or tangent matrix "
-    "was singular: try another method or a tighter rtol and atol; for an orbit, another guess",
+    "a GSL stepper, controller or eigensolver returned an error, a Newton or tangent matrix "
+    "was singular, or an orbit's Floquet multiplier or peak is beyond double range (an orbit "
+    "so unstable that its stability cannot be given): try another method or a tighter rtol "
+    "and atol; for an orbit, another guess",
     /* bad_input */
     "a parameter, setting or argument is out of range (in a sequential sweep also a window too "
     "short to measure at the continued start time): check the values against their bounds",
@@ -78,8 +80,9 @@ static const char *const STATUS_MESSAGES[] = {
     /* no_memory */
     "a GSL workspace could not be allocated: free memory, or use fewer threads or a smaller H",
     /* not_converged */
-    "Newton did not converge in max_iter iterations (continuation: the step fell below ds_min, "
-    "or the start lies outside the range): raise max_iter, loosen tol, or start nearer",
+    "Newton did not converge in max_iter iterations, or stalled (its residual stopped "
+    "decreasing: tol below what the problem can reach) (continuation: the step fell below "
+    "ds_min, or the start lies outside the range): raise max_iter, loosen tol, or start nearer",
     /* full */
     "the branch filled its max_points before leaving the range: raise max_points, or narrow "
     "the range",
@@ -92,6 +95,9 @@ _Static_assert(sizeof STATUS_MESSAGES / sizeof STATUS_MESSAGES[0] == N_STATUSES,
 
 /* See zener_tolerance_max in zener.h. */
 #define TOLERANCE_MAX 1e-2
+/* See zener_newton_tol_min and zener_newton_max_iter in zener.h. */
+#define NEWTON_TOL_MIN 1e-15
+#define NEWTON_MAX_ITER 1000
 /* See zener_window_check in zener.h: the window spans at least this many units
  * in the last place of its end time, so that each of its halves holds hundreds
  * of representable times (a step needs one). */
@@ -124,6 +130,22 @@ int zener_params_check(const zener_params *p)
 double zener_tolerance_max(void)
 {
     return TOLERANCE_MAX;
+}
+
+double zener_newton_tol_min(void)
+{
+    return NEWTON_TOL_MIN;
+}
+
+int zener_newton_max_iter(void)
+{
+    return NEWTON_MAX_ITER;
+}
+
+int zener_newton_budget_check(double tol, int max_iter)
+{
+    return isfinite(tol) && tol >= NEWTON_TOL_MIN && max_iter >= 1 &&
+           max_iter <= NEWTON_MAX_ITER;
 }
 
 /* The checks zener_settings and zener_periodic_settings share: 1 if all hold. */
@@ -181,7 +203,7 @@ int zener_periodic_settings_check(const zener_periodic_settings *s)
         return ZENER_BAD_INPUT;
     if (!integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !zener_method_explicit(s->method) ||  /* the variational flow has no Jacobian */
-        !(isfinite(s->tol) && s->tol > 0.0) || s->max_iter <= 0 || s->max_halvings < 0 ||
+        !zener_newton_budget_check(s->tol, s->max_iter) || s->max_halvings < 0 ||
         s->steps_per_period < 8 || s->max_steps <= 0)
         return ZENER_BAD_INPUT;
     return ZENER_OK;

@@ -22,8 +22,9 @@ static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_sett
     /* Newton with backtracking: a step whose trial orbit escapes, fails or
      * raises the residual is halved (up to max_halvings times running) */
     zener_period_map pm;
-    int status = ZENER_NOT_CONVERGED, mapped = 0, halvings = 0;
+    int status = ZENER_NOT_CONVERGED, mapped = 0, halvings = 0, stalled = 0;
     double base_residual = INFINITY;  /* at y_base, the last accepted iterate */
+    double lowest = INFINITY;         /* the lowest accepted residual */
     while (out->iterations < s->max_iter) {
         out->iterations++;
         const int rc = zener_flow_period(f, &fm, s, y, &pm);
@@ -61,7 +62,9 @@ static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_sett
         }
         halvings = 0;
         base_residual = residual;
-        if (out->iterations == s->max_iter)
+        stalled = (residual < lowest) ? 0 : stalled + 1;  /* accepted steps, halvings apart */
+        lowest = fmin(lowest, residual);
+        if (out->iterations == s->max_iter || stalled >= ZENER_NEWTON_STALL)
             break;
         /* Newton: (M - I) dy = -r */
         for (int i = 0; i < 9; i++)

@@ -42,11 +42,12 @@ enum zener_status {
     ZENER_MAX_STEPS = 2,      /* a step budget ran out (zener_settings.max_steps per point,
                                  zener_periodic_settings.max_steps per period) */
     ZENER_GSL_FAILED = 3,     /* "failed": a GSL stepper, controller or eigensolver returned an
-                                 error, or a Newton or tangent matrix was singular */
+                                 error, a Newton or tangent matrix was singular, or an orbit's
+                                 Floquet multiplier or peak is beyond double range */
     ZENER_BAD_INPUT = 4,      /* a parameter, setting or argument out of range */
     ZENER_CANCELLED = 5,      /* the cancel flag was raised before the work finished */
     ZENER_NO_MEMORY = 6,      /* a GSL workspace could not be allocated */
-    ZENER_NOT_CONVERGED = 7,  /* Newton: no convergence in max_iter;
+    ZENER_NOT_CONVERGED = 7,  /* Newton: no convergence in max_iter, or stalled;
                                  continuation: the step fell below ds_min */
     ZENER_FULL = 8,           /* continuation: the branch's output buffer is full */
     ZENER_UNRESOLVED = 9      /* integrated to t_end, but the peak X is below 100 atol: the
@@ -174,6 +175,20 @@ int zener_omega_check(double Omega);
  * error per step than a percent of the state, or of X0, controls nothing the
  * window could measure. */
 double zener_tolerance_max(void);
+/* The smallest Newton tol the periodic solvers take (1e-15, about 4.5 units in the
+ * last place of 1): their residuals are relative (shooting) or of the size of the
+ * coefficients (harmonic balance), and rounding alone keeps them near 1e-16, so a
+ * smaller tol could only be met by chance. */
+double zener_newton_tol_min(void);
+/* The largest Newton max_iter they take (1000): a converging Newton needs tens of
+ * iterations (the defaults are 20 and 30), more only prolong a wander; it bounds a
+ * solve's work to 1000 evaluations (in shooting, a period map each).  A Newton whose
+ * lowest residual has not decreased over ZENER_NEWTON_STALL iterations stops early,
+ * NOT_CONVERGED. */
+int zener_newton_max_iter(void);
+/* 1 if tol (>= zener_newton_tol_min()) and max_iter (1 .. zener_newton_max_iter()) are
+ * a Newton budget the periodic solvers take. */
+int zener_newton_budget_check(double tol, int max_iter);
 /* 1 if t_end (finite, > 0) and window (in (0, 1]) leave a window that can be
  * measured: it spans at least 1024 units in the last place of t_end, so that
  * each half holds steps.  A shorter one is refused (ZENER_BAD_INPUT), as is,
@@ -250,9 +265,10 @@ typedef struct {
                               (0 < rtol <= zener_tolerance_max()) */
     double atol;           /* likewise, in units of X0, for component i times its size s_i
                               (0 < atol <= zener_tolerance_max()) */
-    double tol;            /* Newton converged once max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) <= tol (> 0);
+    double tol;            /* Newton converged once max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|) <= tol
+                              (>= zener_newton_tol_min());
                               sizes s_i = max(1, Omega)^(i - 2) for (x, x', x''), max(1, Omega)^i for (z, z', z'') */
-    int max_iter;          /* Newton iterations (> 0) */
+    int max_iter;          /* Newton iterations (1 .. zener_newton_max_iter()) */
     int max_halvings;      /* Newton step halvings when a trial orbit escapes or fails (>= 0) */
     int steps_per_period;  /* the step is at most T / steps_per_period, for the dense output (>= 8) */
     long max_steps;        /* step budget per period (> 0); exhausting it is ZENER_MAX_STEPS */
@@ -381,8 +397,8 @@ typedef struct {
     int H;             /* highest harmonic (>= 1; the unknowns at most 64) */
     int full_basis;    /* 0: odd harmonics 1, 3, ... <= H; 1: constant and 1 .. H */
     int samples;       /* AFT samples per period: 0 chooses 4 H + 1; else 4 H + 1 .. 4096 */
-    double tol;        /* Newton converged once max_i |F_i| <= tol (> 0) */
-    int max_iter;      /* Newton iterations (> 0) */
+    double tol;        /* Newton converged once max_i |F_i| <= tol (>= zener_newton_tol_min()) */
+    int max_iter;      /* Newton iterations (1 .. zener_newton_max_iter()) */
     long max_steps;    /* step budget of the variational equations per orbit (> 0) */
 } zener_hb_settings;
 
@@ -406,10 +422,24 @@ int zener_hb_residual(const zener_params *params, const zener_hb_settings *setti
  * orbits have z(tau + T/2) = -z(tau); out->steps counts those steps).
  * out->residual is max |F_i|.  Returns the orbit's status: ZENER_OK, NOT_CONVERGED,
  * GSL_FAILED (a singular Jacobian, a residual not finite, the variational equations
- * or the eigensolver), MAX_STEPS (the variational equations: the amplitudes are then
- * NaN too), CANCELLED (zener_hb_continue only), BAD_INPUT or NO_MEMORY. */
+ * or the eigensolver, a multiplier or peak beyond double range: never OK with one
+ * not finite), MAX_STEPS (the variational equations: the amplitudes are then NaN too),
+ * BAD_INPUT or NO_MEMORY.  NOT_CONVERGED also when the residual stalls (see
+ * zener_newton_max_iter).  Without a cancel flag it runs to its end: its work is bounded
+ * by max_iter evaluations and max_steps steps. */
 int zener_hb_solve(const zener_params *params, const zener_hb_settings *settings, double Omega,
                    const double *coefficients_guess, double *coefficients_out, zener_orbit *out);
+
+/* n frequencies one after another, as zener_hb_solve: guess i at coefficients_guess[dim i ..]
+ * and its solution to coefficients_out[dim i ..] (may be NULL), dim = zener_hb_dim.
+ * progress may be NULL; its done counts finished points; a cancel stops within a Newton
+ * iteration or a step of the variational equations (unfinished points CANCELLED).
+ * Returns ZENER_OK when every point ran (each has its own status; a bad Omega or guess
+ * is that point's BAD_INPUT), CANCELLED, NO_MEMORY or BAD_INPUT (then every point has
+ * that status). */
+int zener_hb_solve_many(const zener_params *params, const zener_hb_settings *settings, size_t n,
+                        const double *Omega, const double *coefficients_guess,
+                        double *coefficients_out, zener_orbit *out, zener_progress *progress);
 
 /* Trace the branch through the orbit found from (Omega, coefficients_guess) as
  * zener_continue does, in (coefficients, ln Omega): the same statuses and output. */

@@ -30,6 +30,7 @@ __all__ = [
     "threads",
     "frequency_range",
     "event",
+    "progress",
     "pair",
     "show",
 ]
@@ -232,6 +233,18 @@ def event(name: str, value):
             f"{name} must be a threading.Event (or None), got {type(value).__name__}: {show(value)}"
         )
     return value
+
+
+def progress(value, callback: bool = False):
+    """``value`` as a bool (True, False or their NumPy forms: a bar or none), or, where
+    ``callback``, also a callable(done, total) returned as is; ValueError otherwise
+    ("no" is a truthy string, not a choice)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if callback and callable(value):
+        return value
+    wanted = "True, False or a callable(done, total)" if callback else "True or False"
+    raise ValueError(f"progress must be {wanted}, got {_what(value)}: {show(value)}")
 
 
 def pair(name: str, value) -> tuple:

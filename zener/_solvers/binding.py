@@ -43,6 +43,9 @@ __all__ = [
     "C_INT_MAX",
     "C_LONG_MAX",
     "C_SIZE_MAX",
+    "NEWTON_TOL_MIN",
+    "NEWTON_MAX_ITER",
+    "STEPS_PER_PERIOD_MAX",
     "dtype",
     "records",
     "status_names",
@@ -56,6 +59,7 @@ __all__ = [
     "sweep_settings",
     "periodic_settings",
     "continuation_settings",
+    "newton_budget",
     "new_branch",
     "run",
 ]
@@ -146,6 +150,15 @@ CONTINUATION_DEFAULTS = _continuation_default()
 OMEGA_MAX = float(lib.zener_omega_max())
 #: Loosest rtol and atol the core takes (ZENER_BAD_INPUT above).
 TOLERANCE_MAX = float(lib.zener_tolerance_max())
+#: Smallest Newton tol of the periodic solvers (zener_newton_tol_min(): about 4.5 units in
+#: the last place of 1, below which rounding alone keeps the residual).
+NEWTON_TOL_MIN = float(lib.zener_newton_tol_min())
+#: Largest Newton max_iter (zener_newton_max_iter(): a converging Newton needs tens; a
+#: Newton whose residual stops decreasing stops early anyway, "not_converged").
+NEWTON_MAX_ITER = int(lib.zener_newton_max_iter())
+#: Largest steps_per_period of shooting: its per-period step budget (more steps than
+#: that cannot fit in a period).
+STEPS_PER_PERIOD_MAX = int(PERIODIC_DEFAULTS.max_steps)
 #: Ranges of the C integer types the settings are passed in.
 C_INT_MAX = 2 ** (8 * ffi.sizeof("int") - 1) - 1
 C_LONG_MAX = 2 ** (8 * ffi.sizeof("long") - 1) - 1
@@ -282,6 +295,18 @@ def initial_state(y0):
     return ffi.from_buffer("double[]", v), tuple(float(a) for a in v)
 
 
+def newton_budget(tol, max_iter) -> dict:
+    """Checked Newton ``tol`` (>= :data:`NEWTON_TOL_MIN`) and ``max_iter`` (1 ..
+    :data:`NEWTON_MAX_ITER`) of the periodic solvers."""
+    tol = checks.positive("tol", tol)
+    if tol < NEWTON_TOL_MIN:
+        raise ValueError(
+            f"tol must be >= {NEWTON_TOL_MIN!r} (double precision: rounding alone keeps "
+            f"the residual near 1e-16), got {tol!r}"
+        )
+    return dict(tol=tol, max_iter=checks.integer("max_iter", max_iter, 1, NEWTON_MAX_ITER))
+
+
 def _integration(method, rtol, atol, escape_factor, coordinates, methods=METHODS) -> dict:
     """The settings every integration has, checked (zener_settings and zener_periodic_settings)."""
     escape_factor = checks.real("escape_factor", escape_factor)
@@ -362,9 +387,10 @@ def periodic_settings(
         method=shared["method"],
         rtol=shared["rtol"],
         atol=shared["atol"],
-        tol=checks.positive("tol", tol),
-        max_iter=c_int("max_iter", max_iter, 1),
-        steps_per_period=c_int("steps_per_period", steps_per_period, 8),
+        **newton_budget(tol, max_iter),
+        steps_per_period=checks.integer(
+            "steps_per_period", steps_per_period, 8, STEPS_PER_PERIOD_MAX
+        ),
         escape_factor=shared["escape_factor"],
         coordinates=shared["coordinates"],
     )
@@ -393,8 +419,7 @@ def hb_settings(H, full_basis, samples, tol, max_iter):
         H=H,
         full_basis=bool(full_basis),
         samples=0 if samples is None else c_int("samples", samples, 4 * H + 1),
-        tol=checks.positive("tol", tol),
-        max_iter=c_int("max_iter", max_iter, 1),
+        **newton_budget(tol, max_iter),
     )
     c = _hb_default()
     c.H, c.full_basis, c.samples = H, int(settings["full_basis"]), settings["samples"]
@@ -483,6 +508,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     The worker reports its end through a flag and a lock of its own.
     """
     cancel = checks.event("cancel", cancel)
+    progress = checks.progress(progress)
     ctl = ffi.new("zener_progress *")
     state: dict[str, Any] = {"finished": False}
     done = threading.Lock()  # held while the worker runs; released by it at the very end

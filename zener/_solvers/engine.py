@@ -297,6 +297,7 @@ def sweep(
     c_y0, y0_used = binding.initial_state(y0)
     n_threads = checks.threads(threads, binding.C_INT_MAX)
     direction = checks.choice("direction", direction, DIRECTIONS)
+    progress = checks.progress(progress)
     settings.update(y0=y0_used, direction=direction, threads=threads)
     c_params = binding.c_params(p)
     points = ffi.new("zener_point[]", len(W))

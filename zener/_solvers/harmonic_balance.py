@@ -61,7 +61,18 @@ from .results import (
     SpecialPoints,
 )
 
-__all__ = ["solve", "continuation", "HBResult", "H", "H_AUTO", "AUTO_TOL", "TOL", "MAX_ITER"]
+__all__ = [
+    "solve",
+    "continuation",
+    "HBResult",
+    "H",
+    "H_AUTO",
+    "AUTO_TOL",
+    "TOL",
+    "MAX_ITER",
+    "TOL_MIN",
+    "MAX_ITER_MAX",
+]
 
 #: Default highest harmonic.
 H = 9
@@ -73,6 +84,10 @@ H_AUTO = (1, 3, 5, 7, 9, 11, 13, 15, 19, 23, 27, 31, 39, 47, 55, 63)
 AUTO_TOL = 1e-8
 TOL = binding.HB_DEFAULTS.tol  # Newton, on the largest scaled balance residual
 MAX_ITER = binding.HB_DEFAULTS.max_iter
+#: Smallest ``tol`` (double precision: rounding alone keeps the residual near 1e-16).
+TOL_MIN = binding.NEWTON_TOL_MIN
+#: Largest ``max_iter`` (a converging Newton needs tens of iterations).
+MAX_ITER_MAX = binding.NEWTON_MAX_ITER
 
 
 @dataclasses.dataclass(frozen=True)
@@ -213,6 +228,8 @@ def solve(
     tol: float = TOL,
     max_iter: int = MAX_ITER,
     auto_tol: float = AUTO_TOL,
+    progress: bool = False,
+    cancel=None,
 ) -> HBResult:
     """The periodic orbit of eq. 18 at each frequency by multi-harmonic balance.
 
@@ -241,9 +258,17 @@ def solve(
     samples : int, optional
         AFT samples per period, at least ``4 H + 1`` (the default).
     tol, max_iter : optional
-        Newton stops once the largest scaled residual is ``<= tol``.
+        Newton stops once the largest scaled residual is ``<= tol``
+        (``tol >= TOL_MIN`` = 1e-15, the double precision floor), after
+        ``max_iter`` iterations (at most :data:`MAX_ITER_MAX` = 1000), or once the
+        residual has not decreased over 8 iterations in a row (``"not_converged"``).
     auto_tol : float, optional
         The tolerance of ``H="auto"``.
+    progress : bool, optional
+        Show a tqdm progress bar.
+    cancel : threading.Event, optional
+        Setting it stops; unfinished points get status ``"cancelled"``.  Ctrl-C
+        stops too (KeyboardInterrupt), within a fraction of a second.
 
     Returns
     -------
@@ -258,6 +283,8 @@ def solve(
     ----------
     Eqs. 18 and 19-29 of the source paper.
     """
+    progress = checks.progress(progress)
+    cancel = checks.event("cancel", cancel)
     auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
     if auto_tol is not None:
         W = binding.frequencies(Omega)
@@ -271,7 +298,10 @@ def solve(
                 )
                 start[:, : last[0].coefficients.shape[1]] = last[0].coefficients
                 start[~last[0].ok] = np.nan
-            r = solve(W, p, H_try, branch, start, full_basis, None, tol, max_iter)
+            r = solve(
+                W, p, H_try, branch, start, full_basis, None, tol, max_iter,
+                progress=progress, cancel=cancel,
+            )
             last[0] = dataclasses.replace(
                 r, branch=branch, settings={**r.settings, "branch": branch}
             )
@@ -283,30 +313,39 @@ def solve(
     settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
     g, branch_used = _guesses(W, p, branch, guess, dim, settings["full_basis"])
     settings.update(branch=branch_used, guess_given=guess is not None)
-    rec = np.zeros(len(W), dtype=binding.ORBIT)
-    coefficients = np.full((len(W), dim), np.nan)
+    idx = np.flatnonzero(np.all(np.isfinite(g), axis=1))  # rows of NaN: no start
+    c_W = np.ascontiguousarray(W[idx])
+    c_guess = np.ascontiguousarray(g[idx], dtype=float)
+    c_coefficients = np.full((max(len(idx), 1), dim), np.nan)
+    c_orbits = ffi.new("zener_orbit[]", max(len(idx), 1))
     c_params = binding.c_params(p)
-    orbit = ffi.new("zener_orbit *")
-    v_out = ffi.new("double[]", dim)
     start = time.perf_counter()
-    for i in range(len(W)):
-        if not np.all(np.isfinite(g[i])):
-            for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
-                rec[name][i] = np.nan
-            rec["Omega"][i] = W[i]
-            rec["status"][i] = STATUSES.index(binding.NO_BRANCH)
-            continue
-        lib.zener_hb_solve(
-            c_params,
-            c_settings,
-            float(W[i]),
-            ffi.from_buffer("double[]", np.ascontiguousarray(g[i])),
-            v_out,
-            orbit,
+    if len(idx):
+        binding.run(
+            lambda ctl: lib.zener_hb_solve_many(
+                c_params,
+                c_settings,
+                len(idx),
+                ffi.from_buffer("double[]", c_W),
+                ffi.from_buffer("double[]", c_guess),
+                ffi.from_buffer("double[]", c_coefficients),
+                c_orbits,
+                ctl,
+            ),
+            len(idx),
+            progress,
+            cancel,
+            "hb",
         )
-        rec[i] = binding.records(orbit, binding.ORBIT, 1)[0]
-        coefficients[i] = np.frombuffer(ffi.buffer(v_out), dtype=float, count=dim)
     wall = time.perf_counter() - start
+    rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a start: "no_branch", NaN
+    for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
+        rec[name] = np.nan
+    rec["Omega"] = W
+    rec["status"] = STATUSES.index(binding.NO_BRANCH)
+    rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
+    coefficients = np.full((len(W), dim), np.nan)
+    coefficients[idx] = c_coefficients[: len(idx)]
     arrays = orbits.orbit_arrays(rec)
     arrays["Omega"] = W
     return HBResult(
@@ -362,6 +401,8 @@ def continuation(
     ----------
     Eqs. 18 and 19-29 of the source paper.
     """
+    progress = checks.progress(progress)
+    cancel = checks.event("cancel", cancel)
     auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
     if auto_tol is not None:
         return _auto(

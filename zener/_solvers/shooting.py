@@ -63,7 +63,10 @@ __all__ = [
     "ATOL",
     "TOL",
     "MAX_ITER",
+    "TOL_MIN",
+    "MAX_ITER_MAX",
     "STEPS_PER_PERIOD",
+    "STEPS_PER_PERIOD_MAX",
     "ESCAPE_FACTOR",
     "DS",
     "DS_MIN",
@@ -79,6 +82,12 @@ ATOL = binding.PERIODIC_DEFAULTS.atol  # in units of X0
 TOL = binding.PERIODIC_DEFAULTS.tol  # Newton, on max_i |phi_T(y0)_i - y0_i| / (s_i + |y0_i|)
 MAX_ITER = binding.PERIODIC_DEFAULTS.max_iter
 STEPS_PER_PERIOD = binding.PERIODIC_DEFAULTS.steps_per_period
+#: Smallest ``tol`` (double precision: rounding alone keeps the residual near 1e-16).
+TOL_MIN = binding.NEWTON_TOL_MIN
+#: Largest ``max_iter`` (a converging Newton needs tens of iterations).
+MAX_ITER_MAX = binding.NEWTON_MAX_ITER
+#: Largest ``steps_per_period``: the step budget of one period (more cannot fit in it).
+STEPS_PER_PERIOD_MAX = binding.STEPS_PER_PERIOD_MAX
 ESCAPE_FACTOR = binding.PERIODIC_DEFAULTS.escape_factor
 
 
@@ -150,12 +159,16 @@ def solve(
         (absolute for small orbits, relative for large ones), with the
         component sizes ``s_i = max(1, Omega)^(i - 2)`` for the absolute state
         ``(x, x', x'')/X0`` (``max(1, Omega)^i`` for ``(z, z', z'')/X0``): all
-        O(1) below resonance, ``x ~ Omega^-2`` above it.
+        O(1) below resonance, ``x ~ Omega^-2`` above it.  At least
+        :data:`TOL_MIN` = 1e-15 (the double precision floor).
     max_iter : int, optional
-        Newton iterations (a C ``int``).
+        Newton iterations, at most :data:`MAX_ITER_MAX` = 1000; Newton also stops
+        (``"not_converged"``) once its lowest residual has not decreased over 8
+        accepted steps in a row.
     steps_per_period : int, optional
         The step is at most ``T / steps_per_period`` (dense-output accuracy of
-        the peaks and harmonics).
+        the peaks and harmonics); at most :data:`STEPS_PER_PERIOD_MAX`, the step
+        budget of one period.
     escape_factor : float, optional
         As in :func:`zener.sweep`: a trial orbit past the softening barrier is
         escaped (Newton then halves its step).
@@ -164,7 +177,8 @@ def solve(
     progress : bool, optional
         Show a tqdm progress bar.
     cancel : threading.Event, optional
-        Setting it stops; unfinished points get status ``"cancelled"``.
+        Setting it stops; unfinished points get status ``"cancelled"``.  Ctrl-C
+        stops too (KeyboardInterrupt), within a fraction of a second.
 
     Returns
     -------
@@ -182,6 +196,7 @@ def solve(
     """
     W = binding.frequencies(Omega)
     p = params.check(p)
+    progress = checks.progress(progress)
     settings, c_settings = binding.periodic_settings(
         method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
     )
@@ -305,6 +320,7 @@ def continuation(
     eq. 38 predicts the jumps.
     """
     p = params.check(p)
+    progress = checks.progress(progress)
     cont, c_cont = binding.continuation_settings(
         Omega_range, direction, ds, ds_min, ds_max, max_turn
     )

@@ -169,11 +169,7 @@ def _check_settings(given: dict) -> dict:
 
 
 def _check_progress(progress):
-    if not (isinstance(progress, bool) or callable(progress)):
-        raise ValueError(
-            f"progress must be True, False or a callable(done, total), got {progress!r}"
-        )
-    return progress
+    return checks.progress(progress, callback=True)
 
 
 def _check_client(client):
