@@ -260,3 +260,55 @@ def test_auto_warns_when_it_runs_out_of_harmonics():
 def test_auto_arguments_are_checked(kwargs, name):
     with pytest.raises(ValueError, match=name):
         hb.solve(1.0, PAPER, **kwargs)
+
+
+# ---- hardening: bounded work, honest statuses ---------------------------------------------
+
+STIFF = zener.Params(5600, 0.036, -0.02, 0.008)  # H = 63: the residual's floor is 1.4e-14
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(tol=1e-300), "tol"),
+    (dict(tol=hb.TOL_MIN / 2), "tol"),
+    (dict(max_iter=2**31 - 1), "max_iter"),
+    (dict(max_iter=hb.MAX_ITER_MAX + 1), "max_iter"),
+])
+@pytest.mark.parametrize("call", [
+    lambda kw: hb.solve(0.5, PAPER, **kw),
+    lambda kw: hb.continuation(PAPER, (0.5, 2.0), **kw),
+])
+def test_hb_newton_budgets_beyond_their_bounds_are_a_value_error(call, kwargs, name):
+    """A tol below double precision with an unbounded max_iter ran for an hour."""
+    with pytest.raises(ValueError, match=name):
+        call(kwargs)
+
+
+def test_a_balance_newton_stuck_at_rounding_stops_early_not_converged():
+    """tol = 1e-15 is below what H = 63 reaches here (1.4e-14): the residual stops
+    decreasing and Newton stops within a few iterations of that, not after max_iter."""
+    r = hb.solve(1.0, STIFF, H=63, tol=hb.TOL_MIN, max_iter=hb.MAX_ITER_MAX)
+    assert r.status[0] == "not_converged"
+    assert r.iterations[0] < 30 and r.residual[0] > hb.TOL_MIN
+    assert np.isfinite(r.X[0])  # the last iterate's orbit, as for max_iter
+
+
+def test_an_orbit_whose_multiplier_overflows_is_failed_never_ok():
+    """Upper branch beyond the barrier of a very soft spring: the half-period multiplier
+    exceeds 1e154 at Omega = 0.005, and its square (the multiplier) overflows."""
+    r = hb.solve([0.005, 0.01], zener.Params(0.04, 0.3, -1e6), H=1, branch="upper")
+    assert r.status[0] == "failed" and np.isnan(r.X[0]) and np.isnan(r.multipliers[0]).all()
+    assert np.all(np.isfinite(r.multipliers[r.ok])) and np.all(np.isfinite(r.X[r.ok]))
+
+
+@pytest.mark.parametrize("progress", ["no", 1, None, lambda done, total: None])
+@pytest.mark.parametrize("call", [
+    lambda pr: hb.solve(0.5, PAPER, progress=pr),
+    lambda pr: hb.continuation(PAPER, (0.5, 2.0), progress=pr),
+    lambda pr: periodic.solve(0.5, PAPER, progress=pr),
+    lambda pr: periodic.continuation(PAPER, (0.5, 2.0), progress=pr),
+    lambda pr: zener.sweep([0.5], PAPER, t_end=10.0, progress=pr),
+])
+def test_progress_must_be_a_bool_at_every_solver(call, progress):
+    """"no" showed a bar and a callable was never called."""
+    with pytest.raises(ValueError, match="progress must be True or False"):
+        call(progress)

@@ -275,3 +275,29 @@ def test_tiny_softening_shoots_the_linear_orbit_without_warnings():
         r = periodic.solve(W, p)
     assert r.ok.all()
     np.testing.assert_allclose(r.X, np.abs(linear.transmissibility(W, p)), rtol=1e-9)
+
+
+# ---- hardening: bounded work --------------------------------------------------------------
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(tol=1e-300), "tol"),
+    (dict(tol=periodic.TOL_MIN / 2), "tol"),
+    (dict(max_iter=periodic.MAX_ITER_MAX + 1), "max_iter"),
+    (dict(steps_per_period=periodic.STEPS_PER_PERIOD_MAX + 1), "steps_per_period"),
+])
+@pytest.mark.parametrize("call", [
+    lambda kw: periodic.solve(0.5, PAPER, **kw),
+    lambda kw: periodic.continuation(PAPER, (0.5, 2.0), **kw),
+])
+def test_shooting_budgets_beyond_their_bounds_are_a_value_error(call, kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        call(kwargs)
+
+
+def test_a_wandering_shooting_newton_stops_once_its_residual_stops_decreasing():
+    """From a start far from any orbit the residual stalls near 0.8: Newton gives up
+    after 8 accepted steps without a new lowest residual, not after max_iter."""
+    y0 = [-2.214746094330386, 0.39916906569416166, -0.9334992337596041]
+    r = periodic.solve(0.72, PAPER, y0=y0, max_iter=periodic.MAX_ITER_MAX)
+    assert r.status[0] == "not_converged" and r.residual[0] > 0.1
+    assert r.iterations[0] < 200  # 8 stalled steps, each with at most 10 halvings

@@ -234,8 +234,9 @@ def test_every_non_real_input_is_refused_naming_the_parameter(case, value):
 INTEGERS = [
     ("max_steps", lambda v: zener.sweep([1.0], P0, t_end=1.0, max_steps=v), 1, 2**63 - 1),
     ("threads", lambda v: zener.sweep([1.0], P0, t_end=1.0, threads=v), 1, 2**31 - 1),
-    ("max_iter", lambda v: periodic.solve([1.0], P0, max_iter=v), 1, 2**31 - 1),
-    ("steps_per_period", lambda v: periodic.solve([1.0], P0, steps_per_period=v), 8, 2**31 - 1),
+    ("max_iter", lambda v: periodic.solve([1.0], P0, max_iter=v), 1, periodic.MAX_ITER_MAX),
+    ("steps_per_period", lambda v: periodic.solve([1.0], P0, steps_per_period=v), 8,
+     periodic.STEPS_PER_PERIOD_MAX),
     ("samples_per_period", lambda v: zener.simulate(1.0, P0, samples_per_period=v), 2,
      zener.engine.MAX_SAMPLES),
     ("max_points", lambda v: periodic.continuation(P0, (0.5, 2.0), max_points=v), 2,
