@@ -174,8 +174,11 @@ zener_periodic_settings random_periodic(rng *r, long steps)
     s.coordinates = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.rtol = mostly(r, log_uniform(r, 1e-12, 0.02), 0.05);
     s.atol = mostly(r, log_uniform(r, 1e-13, 0.02), 0.05);
-    s.tol = mostly(r, log_uniform(r, 1e-12, 1e-2), 0.05);
-    s.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 5) : SPECIAL_INT[below(r, 3)];  /* 0, -1, 1 */
+    /* Newton budgets across their bounds (zener_newton_tol_min, zener_newton_max_iter) */
+    s.tol = mostly(r, log_uniform(r, chance(r, 0.2) ? 1e-17 : 1e-12, 1e-2), 0.05);
+    s.max_iter = valid_choice(r, 0.95)
+                     ? (chance(r, 0.95) ? 1 + below(r, 5) : 1 + below(r, zener_newton_max_iter()))
+                     : (chance(r, 0.5) ? SPECIAL_INT[below(r, 3)] : zener_newton_max_iter() + 1);
     s.max_halvings = valid_choice(r, 0.9) ? below(r, 5) : SPECIAL_INT[below(r, 5)];
     s.steps_per_period = valid_choice(r, 0.9) ? 8 + below(r, 120) : any_int(r);
     s.max_steps = valid_choice(r, 0.97) ? 1 + (long)log_uniform(r, 1.0, (double)steps)

@@ -42,6 +42,7 @@ static const struct {
     [F_SHOOT_MANY] = {"zener_shoot_many", fuzz_shoot_many},
     [F_CONTINUE] = {"zener_continue", fuzz_continue},
     [F_HB] = {"zener_hb_residual+solve", fuzz_hb},
+    [F_HB_MANY] = {"zener_hb_solve_many", fuzz_hb_many},
     [F_HB_CONTINUE] = {"zener_hb_continue", fuzz_hb_continue},
     [F_HB_FOLD] = {"zener_hb_fold_continue", fuzz_hb_fold},
 };

@@ -1,5 +1,7 @@
 /* fuzz_hb.c: the fuzz families of multi-harmonic balance: zener_hb_residual and
- * zener_hb_solve, zener_hb_continue, and the fold curves of zener_hb_fold_continue. */
+ * zener_hb_solve, zener_hb_solve_many (random Newton budgets and a cancel flag; point i
+ * the same as solved alone), zener_hb_continue, and the fold curves of
+ * zener_hb_fold_continue. */
 #include <math.h>
 
 #include "fuzz.h"
@@ -8,12 +10,16 @@ static zener_hb_settings random_hb(rng *r)
 {
     zener_hb_settings s;
     zener_hb_settings_default(&s);
-    s.H = valid_choice(r, 0.95) ? 1 + below(r, 40) : any_int(r);
+    s.H = valid_choice(r, 0.95) ? (chance(r, 0.1) ? 63 : 1 + below(r, 40)) : any_int(r);
     s.full_basis = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.samples = valid_choice(r, 0.9) ? (chance(r, 0.5) ? 0 : 4 * (s.H % 64) + 1 + below(r, 50))
                                       : any_int(r);
-    s.tol = mostly(r, log_uniform(r, 1e-13, 1e-3), 0.05);
-    s.max_iter = valid_choice(r, 0.95) ? 1 + below(r, 12) : SPECIAL_INT[below(r, 3)];
+    /* Newton budgets: tol across the floor zener_newton_tol_min (below it BAD_INPUT),
+     * max_iter sometimes up to zener_newton_max_iter (the stall test ends most early) */
+    s.tol = mostly(r, log_uniform(r, chance(r, 0.2) ? 1e-17 : 1e-13, 1e-3), 0.05);
+    s.max_iter = valid_choice(r, 0.95)
+                     ? (chance(r, 0.9) ? 1 + below(r, 12) : 1 + below(r, zener_newton_max_iter()))
+                     : (chance(r, 0.5) ? SPECIAL_INT[below(r, 3)] : zener_newton_max_iter() + 1);
     s.max_steps = valid_choice(r, 0.97) ? 1 + (long)log_uniform(r, 1.0, (double)PERIOD_STEPS)
                                         : SPECIAL_LONG[below(r, 5)];
     if (s.max_steps > PERIOD_STEPS)
@@ -34,6 +40,32 @@ static void describe_hb(const zener_params *p, const zener_hb_settings *s, doubl
              "params %a %a %a %a; hb H %d full %d samples %d tol %a iter %d steps %ld; W %a",
              p->N, p->xi0, p->gamma, p->X0, s->H, s->full_basis, s->samples, s->tol,
              s->max_iter, s->max_steps, W);
+}
+
+/* One orbit against its status: never ok with a non-finite amplitude or multiplier,
+ * the budgets kept (bounded work), amplitudes NaN unless ok or not_converged. */
+static void check_hb_orbit(int family, const zener_orbit *o, const zener_hb_settings *s)
+{
+    EXPECT(status_valid(o->status));
+    EXPECT(o->iterations >= 0 && o->steps >= 0);
+    if (o->status != ZENER_BAD_INPUT)
+        EXPECT(o->steps <= s->max_steps);
+    if (o->status == ZENER_OK || o->status == ZENER_NOT_CONVERGED)
+        EXPECT(o->iterations >= 1 && o->iterations <= s->max_iter);
+    if (o->status == ZENER_OK) {
+        EXPECT(isfinite(o->X) && isfinite(o->Z) && o->X >= 0.0 && o->Z >= 0.0);
+        EXPECT(o->residual <= s->tol);
+        EXPECT(o->stable == 0 || o->stable == 1);
+        for (int i = 0; i < 3; i++)
+            EXPECT(!isnan(o->y0[i]) && isfinite(o->mu_re[i]) && isfinite(o->mu_im[i]));
+        for (size_t k = 0; k < sizeof o->X_h / sizeof o->X_h[0]; k++)
+            EXPECT(isfinite(o->X_h[k]) && isfinite(o->Z_h[k]));
+    } else if (o->status == ZENER_NOT_CONVERGED) {
+        EXPECT(!(o->residual <= s->tol));
+    } else {
+        EXPECT(isnan(o->X) && isnan(o->Z) && isnan(o->X_h[0]) && isnan(o->mu_re[0]) &&
+               o->stable == 0);
+    }
 }
 
 void fuzz_hb(rng *r)
@@ -59,18 +91,62 @@ void fuzz_hb(rng *r)
     zener_orbit o;
     const int rc = zener_hb_solve(&p, &s, W, chance(r, 0.02) ? NULL : v, out_v, &o);
     H.rc = rc;
-    EXPECT(status_valid(rc) && rc == o.status);
-    EXPECT(o.iterations >= 0 && o.steps >= 0);
+    EXPECT(status_valid(rc) && rc == o.status && rc != ZENER_CANCELLED);
     if (!valid)
         EXPECT(rc == ZENER_BAD_INPUT);
-    if (rc == ZENER_OK) {
-        EXPECT(isfinite(o.X) && isfinite(o.Z) && o.X >= 0.0 && o.Z >= 0.0);
-        EXPECT(o.iterations >= 1 && o.iterations <= s.max_iter && o.residual <= s.tol);
-        EXPECT(o.stable == 0 || o.stable == 1);
-        for (int i = 0; i < 3; i++)
-            EXPECT(!isnan(o.y0[i]) && isfinite(o.mu_re[i]) && isfinite(o.mu_im[i]));
-    } else if (rc != ZENER_NOT_CONVERGED) {
-        EXPECT(isnan(o.X) && isnan(o.Z) && isnan(o.X_h[0]) && isnan(o.mu_re[0]) && o.stable == 0);
+    check_hb_orbit(family, &o, &s);
+}
+
+void fuzz_hb_many(rng *r)
+{
+    const int family = F_HB_MANY;
+    const zener_params p = random_params(r);
+    zener_hb_settings s = random_hb(r);
+    if (s.H > 15 && chance(r, 0.7))  /* a few points of H = 63 stay within CALL_LIMIT_S */
+        s.H = 1 + s.H % 15;
+    const size_t dim = zener_hb_dim(&s);
+    const int valid = zener_params_check(&p) == ZENER_OK && dim > 0;
+    enum { n_max = 4 };
+    const size_t n = (size_t)below(r, n_max + 1);
+    double W[n_max], v[64 * n_max], v_out[64 * n_max];
+    for (size_t i = 0; i < n; i++)
+        W[i] = chance(r, 0.8) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
+    random_coefficients(r, 64 * n_max, v);
+    zener_orbit out[n_max];
+    zener_progress pr;
+    zener_progress *progress = random_progress(r, &pr);
+    const double *Wp = (n > 0 && chance(r, 0.03)) ? NULL : W;
+    const double *vp = (n > 0 && chance(r, 0.03)) ? NULL : v;
+    describe_hb(&p, &s, n > 0 ? W[0] : NAN);
+    const int preset = (progress != NULL && progress->cancel);
+    canceller c;
+    canceller_start(r, &c, progress);
+    const int rc = zener_hb_solve_many(&p, &s, n, Wp, vp, chance(r, 0.2) ? NULL : v_out, out,
+                                       progress);
+    canceller_join(&c);
+    H.rc = rc;
+    EXPECT(rc == ZENER_OK || rc == ZENER_BAD_INPUT || rc == ZENER_CANCELLED ||
+           rc == ZENER_NO_MEMORY);
+    if (valid && Wp != NULL && vp != NULL)
+        EXPECT(rc != ZENER_BAD_INPUT);
+    for (size_t i = 0; i < n; i++) {
+        check_hb_orbit(family, &out[i], &s);
+        if (rc == ZENER_BAD_INPUT)
+            EXPECT(out[i].status == ZENER_BAD_INPUT);
+        if (preset && rc != ZENER_BAD_INPUT)
+            EXPECT(out[i].status == ZENER_CANCELLED);
+        if (out[i].status == ZENER_CANCELLED)
+            EXPECT(rc == ZENER_CANCELLED);
+    }
+    if (progress != NULL)
+        EXPECT(progress->done == (long)n);
+    if (rc == ZENER_OK && n > 0 && chance(r, 0.2)) {  /* the same as solved alone */
+        const size_t i = (size_t)below(r, (int)n);
+        zener_orbit alone;
+        zener_hb_solve(&p, &s, W[i], &v[i * dim], NULL, &alone);
+        EXPECT(alone.status == out[i].status && same_bits(alone.X, out[i].X) &&
+               same_bits(alone.mu_re[0], out[i].mu_re[0]) && alone.steps == out[i].steps &&
+               alone.iterations == out[i].iterations);
     }
 }
 

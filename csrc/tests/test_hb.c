@@ -121,11 +121,42 @@ static void test_hb_inputs_are_checked(void)
     CHECK(zener_hb_continue(&PAPER, &s, &cs, 1.0, v, NULL, NULL) == ZENER_BAD_INPUT);
 }
 
+static void test_hb_solve_many_is_each_point_solved_alone_and_cancels(void)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    const size_t dim = zener_hb_dim(&s);
+    double v[2 * ZENER_CONTINUE_MAX_DIM] = {0.0}, v_out[2 * ZENER_CONTINUE_MAX_DIM];
+    double alone_v[ZENER_CONTINUE_MAX_DIM];
+    v[0] = v[dim] = -0.4;  /* the first harmonic's cosine, both points */
+    const double W[2] = {0.5, 2.0};
+    zener_orbit out[2], alone;
+    zener_progress pr = {0, 0};
+    CHECK(zener_hb_solve_many(&PAPER, &s, 2, W, v, v_out, out, &pr) == ZENER_OK && pr.done == 2);
+    for (size_t i = 0; i < 2; i++) {
+        CHECK(zener_hb_solve(&PAPER, &s, W[i], &v[i * dim], alone_v, &alone) == ZENER_OK);
+        CHECK(out[i].status == ZENER_OK && memcmp(&alone.X, &out[i].X, sizeof alone.X) == 0 &&
+              memcmp(alone_v, &v_out[i * dim], dim * sizeof alone_v[0]) == 0);
+    }
+    pr.done = 0;
+    pr.cancel = 1;
+    CHECK(zener_hb_solve_many(&PAPER, &s, 2, W, v, NULL, out, &pr) == ZENER_CANCELLED);
+    CHECK(out[0].status == ZENER_CANCELLED && out[1].status == ZENER_CANCELLED &&
+          isnan(out[1].X) && pr.done == 2);
+    /* Newton budgets: below the double precision floor, beyond the iteration bound */
+    s.tol = zener_newton_tol_min() / 2.0;
+    CHECK(zener_hb_settings_check(&s) == ZENER_BAD_INPUT);
+    s.tol = zener_newton_tol_min();
+    s.max_iter = zener_newton_max_iter() + 1;
+    CHECK(zener_hb_settings_check(&s) == ZENER_BAD_INPUT);
+}
+
 int main(void)
 {
     test_hb_jacobian_is_the_derivative_of_the_residual(0);
     test_hb_jacobian_is_the_derivative_of_the_residual(1);
     test_hb_projection_is_exact_from_4H_plus_1_samples();
     test_hb_inputs_are_checked();
+    test_hb_solve_many_is_each_point_solved_alone_and_cancels();
     return harness_report("hb");
 }
