@@ -299,8 +299,17 @@ def solve(
                 start[:, : last[0].coefficients.shape[1]] = last[0].coefficients
                 start[~last[0].ok] = np.nan
             r = solve(
-                W, p, H_try, branch, start, full_basis, None, tol, max_iter,
-                progress=progress, cancel=cancel,
+                W,
+                p,
+                H_try,
+                branch,
+                start,
+                full_basis,
+                None,
+                tol,
+                max_iter,
+                progress=progress,
+                cancel=cancel,
             )
             last[0] = dataclasses.replace(
                 r, branch=branch, settings={**r.settings, "branch": branch}
