@@ -80,10 +80,11 @@ def test_sweep_cancel_is_honoured_within_half_a_second():
 
 
 def test_shooting_cancel_stops_inside_the_period_map():
-    """A period map of 2^30 steps (the budget, 1e6, ends it after seconds): f537282
-    looked at the flag only between points."""
+    """A period map of 1e6 steps (the most steps_per_period takes, the period's budget;
+    the first guess's map alone takes seconds): f537282 looked at the flag only between
+    points."""
     latency, o = _cancel_latency(lambda cancel: periodic.solve(
-        [2.0], PAPER, steps_per_period=2**30, cancel=cancel))
+        [2.0], PAPER, steps_per_period=periodic.STEPS_PER_PERIOD_MAX, cancel=cancel))
     assert o.status[0] == "cancelled"
     assert latency < CANCEL_LATENCY_S
 
