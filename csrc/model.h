@@ -121,10 +121,11 @@ int zener_window_resolvable(double t0, double t_end, double window);
 /* A Newton (shooting, harmonic balance) whose lowest residual has not decreased over
  * this many iterations in a row (shooting: accepted steps, halvings apart) has stalled
  * and stops, NOT_CONVERGED.  Near a root each iteration lowers the residual
- * (quadratically); over the converging solves of the tests and of the Fig. 18
+ * (quadratically): over the converging solves of the tests and of the Fig. 18
  * parameters (every branch, H 1 to 21) at most 3 iterations in a row did not (shooting:
- * none), so 8 leaves those untouched and ends one stuck at rounding within 8. */
-#define ZENER_NEWTON_STALL 8
+ * none); from 80 random far starts with max_iter = 1000, one shooting Newton wandered
+ * 8 to 11 steps before converging at iteration 129, and 16 cut none of them. */
+#define ZENER_NEWTON_STALL 16
 /* Whether the caller raised the cancel flag (progress may be NULL). */
 int zener_cancelled(const zener_progress *progress);
 /* One more point finished (progress may be NULL). */

@@ -183,8 +183,8 @@ double zener_newton_tol_min(void);
 /* The largest Newton max_iter they take (1000): a converging Newton needs tens of
  * iterations (the defaults are 20 and 30), more only prolong a wander; it bounds a
  * solve's work to 1000 evaluations (in shooting, a period map each).  A Newton whose
- * lowest residual has not decreased over ZENER_NEWTON_STALL iterations stops early,
- * NOT_CONVERGED. */
+ * lowest residual has not decreased over 16 iterations in a row (shooting: accepted
+ * steps) stops early, NOT_CONVERGED. */
 int zener_newton_max_iter(void);
 /* 1 if tol (>= zener_newton_tol_min()) and max_iter (1 .. zener_newton_max_iter()) are
  * a Newton budget the periodic solvers take. */

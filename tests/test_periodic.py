@@ -295,9 +295,9 @@ def test_shooting_budgets_beyond_their_bounds_are_a_value_error(call, kwargs, na
 
 
 def test_a_wandering_shooting_newton_stops_once_its_residual_stops_decreasing():
-    """From a start far from any orbit the residual stalls near 0.8: Newton gives up
-    after 8 accepted steps without a new lowest residual, not after max_iter."""
-    y0 = [-2.214746094330386, 0.39916906569416166, -0.9334992337596041]
+    """From a start far from any orbit the residual stalls near 0.4 (it ran all 1000
+    iterations): Newton gives up after 16 accepted steps without a new lowest residual."""
+    y0 = [-0.04828722601986447, 1.3367620465346877, -0.6797391034262988]
     r = periodic.solve(0.72, PAPER, y0=y0, max_iter=periodic.MAX_ITER_MAX)
     assert r.status[0] == "not_converged" and r.residual[0] > 0.1
-    assert r.iterations[0] < 200  # 8 stalled steps, each with at most 10 halvings
+    assert r.iterations[0] < 500  # 16 stalled steps, each with at most 10 halvings

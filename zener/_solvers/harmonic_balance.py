@@ -261,7 +261,7 @@ def solve(
         Newton stops once the largest scaled residual is ``<= tol``
         (``tol >= TOL_MIN`` = 1e-15, the double precision floor), after
         ``max_iter`` iterations (at most :data:`MAX_ITER_MAX` = 1000), or once the
-        residual has not decreased over 8 iterations in a row (``"not_converged"``).
+        residual has not decreased over 16 iterations in a row (``"not_converged"``).
     auto_tol : float, optional
         The tolerance of ``H="auto"``.
     progress : bool, optional

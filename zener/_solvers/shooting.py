@@ -163,7 +163,7 @@ def solve(
         :data:`TOL_MIN` = 1e-15 (the double precision floor).
     max_iter : int, optional
         Newton iterations, at most :data:`MAX_ITER_MAX` = 1000; Newton also stops
-        (``"not_converged"``) once its lowest residual has not decreased over 8
+        (``"not_converged"``) once its lowest residual has not decreased over 16
         accepted steps in a row.
     steps_per_period : int, optional
         The step is at most ``T / steps_per_period`` (dense-output accuracy of
