@@ -939,8 +939,8 @@ def grid(
         engine version (``zener.__version__`` or the C core's
         ``zener_version()``) is computed again in full, with a
         :class:`StoreVersionWarning`.  A store from different arguments, or of
-        another store format, raises ValueError and is not modified.  One process writes a store at a time: the run
-        holds ``flock`` on ``STORE.lock`` beside it.
+        another store format, raises ValueError and is not modified.  One process
+        writes a store at a time: the run holds ``flock`` on ``STORE.lock`` beside it.
     client : dask.distributed.Client, optional
         Run the tasks on this cluster.  Default: in this process, one task
         after another, each on all cores.
