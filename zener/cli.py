@@ -51,7 +51,8 @@ complete, so an output is either complete or untouched, never truncated.
 Exit status:
     0  done
     1  zener hb: the curve stopped before the end of the range (its status is
-       printed; the CSV holds what was traced)
+       printed; the CSV holds what was traced); zener design: some row failed
+       (each is printed with its status; the CSV holds every row, with it)
     2  bad arguments, an unusable output path, or a grid store that is not this
        grid's (nothing was computed or written)
    75  zener grid: the store is being written by another run (its pid is named)
@@ -363,8 +364,16 @@ Maps (one of --X0 and --gamma a list or START:STOP:NUM, the other one value):
            xi0_Z_exact, xi0_Z_single, xi0_Z_paper (eq. 48), peak_Z_exact,
            peak_Z_single, and the same for X (xi0_X_paper: eq. 8, linear)
 exact: the balance with --H harmonics (the cusps of its fold curves; the saddle
-of its peak map); single: single-harmonic balance (closed form; H = 1).  NaN:
-none (no cusp, or an optimum at a jump).
+of its peak map; --H at most 62 for jumps, 64 for optimum); single:
+single-harmonic balance (closed form; H = 1).  NaN: none (the single-harmonic
+side has none either), or the row failed.  status (the last column): ok, or
+what stopped the search at that value: no_cusp (the fold curves traced left
+their range without one), no_optimum (the optimum lies at a jump, which this
+does not handle), or the status of the solver that failed there; each failed
+row is printed with its status's sentence.
+
+Exit status: 0 every row ok; 1 some row failed (the CSV holds every row, with
+its status); 2 bad arguments or values (nothing was computed or written).
 
 Examples:
   zener design jumps --N 3 --gamma -0.1 --X0 0.2:3:15 --log --out jumps.csv
@@ -438,11 +447,20 @@ def run_design(args) -> int:
     m.to_csv(out)
     wrote(args, out)
     names = list(m.columns)
-    print(f"{over:>10} " + " ".join(f"{n:>16}" for n in names))
+    print(f"{over:>10} " + " ".join(f"{n:>16}" for n in names) + "  status")
     for i, v in enumerate(m.values):
-        print(f"{v:10.4g} " + " ".join(f"{m.columns[n][i]:16.6g}" for n in names))
-    print(f"{len(m.values)} values in {m.wall_time:.3g} s; wrote {args.out}")
-    return 0
+        print(
+            f"{v:10.4g} " + " ".join(f"{m.columns[n][i]:16.6g}" for n in names) + f"  {m.status[i]}"
+        )
+    for line in m.advice():
+        print(line)
+    failed = int(np.count_nonzero(~m.ok))
+    print(
+        f"{len(m.values)} values in {m.wall_time:.3g} s"
+        + (f", {failed} failed" if failed else "")
+        + f"; wrote {args.out}"
+    )
+    return 1 if failed else 0
 
 
 # ---------------------------------------------------------------- zener figure / figures

@@ -70,6 +70,10 @@ __all__ = [
     "jump_map",
     "optimum_map",
     "MAX_POINTS",
+    "MAX_UNKNOWNS",
+    "STATUS_MESSAGES",
+    "DesignError",
+    "max_harmonic",
 ]
 
 #: The parameters a fold curve can be continued in (enum zener_parameter's names).
@@ -88,6 +92,56 @@ OPTIMUM_TOL = 1e-11
 OPTIMUM_NOISE = 1e-8
 #: ... or after this many iterations.
 OPTIMUM_ITER = 40
+#: Where the optimum's peak is sought (the response curve) and Newton must stay, in Omega.
+OPTIMUM_OMEGA_RANGE = (0.1, 10.0)
+
+#: Unknowns the C core's balance takes (zener.h: at most 64, the continuation driver's
+#: ZENER_CONTINUE_MAX_DIM); a fold curve's coefficients one fewer: ln |q| is the last
+#: unknown besides ln Omega (csrc/fold.c's MAX_COEFFICIENTS).
+MAX_UNKNOWNS = 64
+#: Statuses a design quantity adds to those of :data:`zener.STATUS_MESSAGES`: where the
+#: search ended without an answer although no solver failed.
+NO_CUSP = "no_cusp"
+NO_OPTIMUM = "no_optimum"
+#: What each status of a design result means: zener.STATUS_MESSAGES and the two above.
+STATUS_MESSAGES = {
+    **binding.STATUS_MESSAGES,
+    NO_CUSP: "no fold curve traced from the folds near the single-harmonic cusp reached a "
+    "cusp within a factor 2 of it: try another H, or trace the curve with fold_curve",
+    NO_OPTIMUM: "the stationary point of the peak map is not the stable peak minimised over "
+    "xi0 (the optimum lies at a jump, which this does not handle)",
+}
+
+
+class DesignError(ValueError):
+    """A design quantity not found although the input is valid: ``status`` (a key of
+    :data:`STATUS_MESSAGES`) says what stopped it."""
+
+    def __init__(self, status: str, message: str):
+        super().__init__(f"{message} (status {status})")
+        self.status, self.detail = status, message
+
+
+def max_harmonic(fold: bool = True, full_basis: bool = False) -> int:
+    """The highest ``H`` the C core takes: for a fold curve (``fold``) or the balance alone,
+    in the odd or the full basis (``2 ((H + 1) // 2)`` or ``2 H + 1`` unknowns)."""
+    unknowns = MAX_UNKNOWNS - 1 if fold else MAX_UNKNOWNS
+    return (unknowns - 1) // 2 if full_basis else 2 * (unknowns // 2)
+
+
+def _harmonics(H, fold: bool = True, full_basis: bool = False) -> int:
+    """``H`` checked against :func:`max_harmonic`, before any work."""
+    H = checks.integer("H", H, 1)
+    top = max_harmonic(fold, full_basis)
+    if H > top:
+        what = "a fold curve" if fold else "the balance"
+        basis = "full" if full_basis else "odd"
+        unknowns = MAX_UNKNOWNS - 1 if fold else MAX_UNKNOWNS
+        raise ValueError(
+            f"H must be at most {top} for {what} in the {basis} basis (the C core takes "
+            f"at most {unknowns} unknowns there), got {H!r}"
+        )
+    return H
 
 
 def _with(p: Params, parameter: str, value: float) -> Params:
@@ -160,6 +214,12 @@ def _start_fold(p, Omega_range, H, fold):
     :func:`zener.hb.continuation`, the coefficients those of the nearest branch point."""
     br = harmonic_balance.continuation(p, Omega_range, H=H)
     folds = br.folds
+    if br.status != "ok" and not fold < len(folds.Omega):
+        raise DesignError(
+            br.status,
+            f"the response curve at {p} stopped after {len(br.Omega)} points and "
+            f"{len(folds.Omega)} folds, before fold {fold!r}",
+        )
     if not 0 <= fold < len(folds.Omega):
         raise ValueError(
             f"fold must be one of the {len(folds.Omega)} folds of the balance at "
@@ -207,7 +267,8 @@ def fold_curve(
         Where the start's folds are sought (by :func:`zener.hb.continuation`) and the
         curve traced.
     H : int, optional
-        Highest harmonic of the balance (``H = 1``: single-harmonic balance).
+        Highest harmonic of the balance (``H = 1``: single-harmonic balance), at most
+        :func:`max_harmonic`.
     fold : int, optional
         Which of those folds to start from, in order along the response curve.
     start : (float, array_like), optional
@@ -229,7 +290,12 @@ def fold_curve(
     Raises
     ------
     ValueError
-        For a bad argument, naming it, or if ``p`` has no such fold.
+        For a bad argument, naming it (``H`` above :func:`max_harmonic`: 62 in the odd
+        basis, 31 in the full one), before any work, or if ``p`` has no such fold.
+    DesignError
+        (a ValueError) If no fold was found to start from: the response curve stopped
+        before fold ``fold``, or ``start`` is not near a fold (Newton from it failed);
+        its ``status`` is the C core's.
     """
     p = params.check(p)
     parameter = checks.choice("parameter", parameter, PARAMETERS)
@@ -244,7 +310,8 @@ def fold_curve(
             f"q_range must be an increasing pair of {parameter}'s sign around "
             f"{parameter} = {q0!r}, got {q_range!r}"
         )
-    H = checks.integer("H", H, 1)
+    # the odd basis's bound where full_basis is not a bool: hb_settings then names it
+    H = _harmonics(H, True, full_basis is True or full_basis is np.True_)
     settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
     if start is None:
         W0, guess = _start_fold(p, Omega_range, H, checks.integer("fold", fold, 0))
@@ -283,6 +350,18 @@ def fold_curve(
     wall = time.perf_counter() - begin
     fields, specials = branch_arrays(c_branch, points, special, rc)
     n, m = len(fields["Omega"]), len(specials["kind"])
+    if n == 0 and fields["status"] != "cancelled":
+        # the inputs are checked: the corrector from the start found no fold
+        how = (
+            "wandered out of the parameters' range"
+            if fields["status"] == "bad_input"
+            else f"failed ({fields['status']})"
+        )
+        raise DesignError(
+            str(fields["status"]),
+            f"start is not near a fold of the balance: Newton on the balance with the fold "
+            f"condition from Omega = {W0!r}, {parameter} = {q0!r} {how}",
+        )
     sign = np.sign(q0)
     return FoldCurve(
         **fields,
@@ -315,8 +394,15 @@ class JumpFree:
     shift : ndarray
         ``exact.q / single_harmonic.q - 1``.
     H : int
+    status : ndarray of str
+        For each cusp, ``"ok"`` where the exact one was found, else what stopped the
+        search: the status of the last fold curve or response curve that failed, or
+        ``"no_cusp"`` (the curves traced left their range without one); see
+        :data:`STATUS_MESSAGES`.
+    details : tuple of str
+        For each cusp, where the search stopped (``""`` where ``"ok"``).
     curves : tuple of FoldCurve
-        The traced fold curves.
+        The traced fold curves (None where none reached the cusp).
     """
 
     parameter: str
@@ -324,7 +410,18 @@ class JumpFree:
     exact: optimum.Cusps
     shift: np.ndarray
     H: int
+    status: np.ndarray
+    details: tuple
     curves: tuple = dataclasses.field(repr=False, default=())
+
+    def advice(self) -> list:
+        """One line per cusp whose exact value was not found: what stopped it, what to try."""
+        return _advice(self.status, self.details)
+
+
+def _advice(status, details) -> list:
+    """One line per entry not ``"ok"``: its status, its sentence, where it stopped."""
+    return [f"{st}: {STATUS_MESSAGES[st]} ({d})" for st, d in zip(status, details) if st != "ok"]
 
 
 #: Factors on a single-harmonic cusp's ``q`` (towards its jump side) at which the exact
@@ -333,16 +430,28 @@ START_FACTORS = (1.3, 1.6, 2.5)
 
 
 def _exact_cusp(p, parameter, qc, Wc, beyond, H):
-    """The cusp of the balance's fold curve near the single-harmonic one ``(qc, Wc)``."""
+    """The cusp of the balance's fold curve near the single-harmonic one ``(qc, Wc)``:
+    (q, Omega, Z, curve, status, detail), NaN and what stopped the search where none."""
     Omega_range = (Wc / 3.0, min(Wc * 3.0, 1e3))
+    if not Omega_range[0] < Omega_range[1]:
+        return (np.nan,) * 3 + (None, "bad_input", f"the cusp's Omega = {Wc!r} is beyond 3e3")
+    status, detail = NO_CUSP, f"no cusp near {parameter} = {qc!r}"
     for factor in START_FACTORS:
         qs = qc * (factor if beyond else 1.0 / factor)
-        ps = _with(p, parameter, qs)
+        try:
+            ps = _with(p, parameter, qs)
+        except ValueError as e:
+            status, detail = "bad_input", f"the start {parameter} = {qs!r}: {e}"
+            continue
         try:
             br = harmonic_balance.continuation(ps, Omega_range, H=H)
-        except ValueError:
+        except ValueError as e:  # no such single-harmonic branch (inputs are checked)
+            status, detail = binding.NO_BRANCH, f"at {parameter} = {qs!r}: {e}"
             continue
         if len(br.folds.Omega) == 0:
+            if br.status != "ok":
+                status = br.status
+                detail = f"the response curve at {parameter} = {qs!r} stopped ({br.status})"
             continue
         k = int(np.argmin(np.abs(np.log(br.folds.Omega / Wc))))
         near = int(np.argmin(np.abs(br.s - br.folds.s[k])))
@@ -352,9 +461,13 @@ def _exact_cusp(p, parameter, qc, Wc, beyond, H):
         lo, hi = min(abs(qs), abs(far)) * (1.0 - 1e-9), max(abs(qs), abs(far)) * (1.0 + 1e-9)
         q_range = (lo, hi) if qc > 0 else (-hi, -lo)
         for direction in ("up", "down"):
-            fc = fold_curve(
-                ps, parameter, q_range, Omega_range, H=H, start=start, direction=direction
-            )
+            try:
+                fc = fold_curve(
+                    ps, parameter, q_range, Omega_range, H=H, start=start, direction=direction
+                )
+            except DesignError as e:
+                status, detail = e.status, e.detail
+                continue
             turns, qt = fc.turns
             cusp = fc.cusps
             if cusp.any():
@@ -364,8 +477,16 @@ def _exact_cusp(p, parameter, qc, Wc, beyond, H):
                     float(turns.Omega[cusp][j]),
                     float(turns.Z[cusp][j]),
                     fc,
+                    "ok",
+                    "",
                 )
-    return np.nan, np.nan, np.nan, None
+            if fc.status != "ok":  # else it left the range: no cusp on it
+                status = fc.status
+                detail = (
+                    f"the fold curve from {parameter} = {qs!r}, Omega = {start[0]!r} "
+                    f"({direction}) stopped after {len(fc.q)} points"
+                )
+    return np.nan, np.nan, np.nan, None, status, detail
 
 
 def jump_free(p: Params, parameter: str = "xi0", H: int = harmonic_balance.H) -> JumpFree:
@@ -383,14 +504,21 @@ def jump_free(p: Params, parameter: str = "xi0", H: int = harmonic_balance.H) ->
     p : Params
     parameter : {"xi0", "X0", "gamma"}, optional
     H : int, optional
-        Highest harmonic of the exact side (``H = 1`` reproduces the closed form).
+        Highest harmonic of the exact side (``H = 1`` reproduces the closed form; at
+        most :func:`max_harmonic`, 62).
 
     Returns
     -------
     JumpFree
+        Its ``status`` says, for each cusp, whether the exact one was found.
+
+    Raises
+    ------
+    ValueError
+        For a bad argument, naming it, before any work.
     """
     p = params.check(p)
-    H = checks.integer("H", H, 1)
+    H = _harmonics(H)
     sh = optimum.cusps(p, parameter)
     found = [
         _exact_cusp(p, parameter, q, W, b, H) for q, W, b in zip(sh.q, sh.Omega, sh.jumps_beyond)
@@ -403,7 +531,16 @@ def jump_free(p: Params, parameter: str = "xi0", H: int = harmonic_balance.H) ->
         np.array([f[2] for f in found]),
         sh.jumps_beyond.copy(),
     )
-    return JumpFree(sh.parameter, sh, exact, q / sh.q - 1.0, H, tuple(f[3] for f in found))
+    return JumpFree(
+        sh.parameter,
+        sh,
+        exact,
+        q / sh.q - 1.0,
+        H,
+        np.array([f[4] for f in found], dtype=object).astype(str),
+        tuple(f[5] for f in found),
+        tuple(f[3] for f in found),
+    )
 
 
 # ---------------------------------------------------------------- optimum damping
@@ -452,20 +589,31 @@ class _PeakMap:
         self.p, self.objective, self.H, self.guess = p, objective, H, guess
 
     def __call__(self, x):
-        r = harmonic_balance.solve(
-            np.exp(x[0]), self.p.replace(xi0=float(np.exp(x[1]))), H=self.H, guess=self.guess
-        )
+        try:
+            at = self.p.replace(xi0=float(np.exp(x[1])))
+        except ValueError:
+            raise DesignError(
+                "not_converged", f"Newton on the peak map left the valid xi0 ({np.exp(x[1])!r})"
+            ) from None
+        r = harmonic_balance.solve(np.exp(x[0]), at, H=self.H, guess=self.guess)
         if not r.ok[0]:
-            raise ValueError(
-                f"the balance failed ({r.status[0]}) at Omega = {np.exp(x[0])!r}, "
-                f"xi0 = {np.exp(x[1])!r} on the way to the optimum"
+            raise DesignError(
+                str(r.status[0]),
+                f"the balance failed at Omega = {float(np.exp(x[0]))!r}, "
+                f"xi0 = {float(np.exp(x[1]))!r} on the way to the optimum",
             )
         self.guess, self.stable = r.coefficients[0], bool(r.stable[0])
         return float(getattr(r, self.objective)[0])
 
 
-def _highest(br, objective):
-    """The highest stable point of a branch: (value, Omega, coefficients)."""
+def _highest(p, objective, H):
+    """The highest stable point of the response curve at ``p``: (value, Omega, coefficients)."""
+    br = harmonic_balance.continuation(p, OPTIMUM_OMEGA_RANGE, H=H)
+    where = f"the response curve at xi0 = {p.xi0!r} over Omega {OPTIMUM_OMEGA_RANGE}"
+    if br.status != "ok":
+        raise DesignError(br.status, f"{where} stopped after {len(br.Omega)} points")
+    if not br.stable.any():
+        raise DesignError(NO_OPTIMUM, f"{where} has no stable orbit")
     value = np.where(br.stable, getattr(br, objective), -np.inf)
     i = int(np.argmax(value))
     return value[i], br.Omega[i], br.coefficients[i]
@@ -489,38 +637,56 @@ def _saddle(f, x):
             - f(x - k * (e[0] - e[1]))
             + f(x - k * (e[0] + e[1]))
         ) / (4 * k * k)
-        step = -np.linalg.solve(hess, grad)
+        try:
+            step = -np.linalg.solve(hess, grad)
+        except np.linalg.LinAlgError:  # the peak does not depend on xi0 (or Omega) there
+            raise DesignError(
+                "failed",
+                f"the peak map's Hessian is singular at Omega = {float(np.exp(x[0]))!r}, "
+                f"xi0 = {float(np.exp(x[1]))!r}",
+            ) from None
+        if not np.all(np.isfinite(step)):
+            raise DesignError("failed", "the peak map's Newton step is not finite")
         big = np.max(np.abs(step))
         if big > 0.2:  # at most 20 % in Omega or xi0 at once
             step *= 0.2 / big
         x = x + step
+        if not np.log(OPTIMUM_OMEGA_RANGE[0]) <= x[0] <= np.log(OPTIMUM_OMEGA_RANGE[1]):
+            # the peak sought left the response curve's range (and a solve's cost grows
+            # as 1 / Omega)
+            raise DesignError(
+                "not_converged",
+                f"Newton on the peak map left Omega {OPTIMUM_OMEGA_RANGE} "
+                f"(at Omega = {float(np.exp(x[0]))!r}, xi0 = {float(np.exp(x[1]))!r})",
+            )
         if big < OPTIMUM_TOL or (big < OPTIMUM_NOISE and big >= last):
             break
         last = big
     else:
-        raise ValueError(f"Newton on the peak map did not converge in {OPTIMUM_ITER} steps")
+        raise DesignError(
+            "not_converged", f"Newton on the peak map did not converge in {OPTIMUM_ITER} steps"
+        )
     return x, hess
 
 
 def _optimum(p, objective, H, xi0_start):
-    br = harmonic_balance.continuation(p.replace(xi0=xi0_start), (0.1, 10.0), H=H)
-    _, W, guess = _highest(br, objective)
+    _, W, guess = _highest(p.replace(xi0=xi0_start), objective, H)
     f = _PeakMap(p, objective, H, guess)
     x, hess = _saddle(f, np.log([W, xi0_start]))
     peak = f(x)
     W, xi0 = (float(v) for v in np.exp(x))
     if not (f.stable and hess[0, 0] < 0.0 and np.linalg.det(hess) < 0.0):
-        raise ValueError(
+        raise DesignError(
+            NO_OPTIMUM,
             f"the stationary point of the peak map at Omega = {W!r}, xi0 = {xi0!r} "
-            f"is not a stable peak minimised over xi0"
+            f"is not a stable peak minimised over xi0",
         )
-    top, W_top, _ = _highest(
-        harmonic_balance.continuation(p.replace(xi0=xi0), (0.1, 10.0), H=H), objective
-    )
+    top, W_top, _ = _highest(p.replace(xi0=xi0), objective, H)
     if top > peak * (1.0 + 1e-6):
-        raise ValueError(
+        raise DesignError(
+            NO_OPTIMUM,
             f"at the stationary xi0 = {xi0!r} the response peaks higher elsewhere "
-            f"({top!r} at Omega = {W_top!r}, against {peak!r} at {W!r})"
+            f"({top!r} at Omega = {W_top!r}, against {peak!r} at {W!r})",
         )
     return xi0, peak, W
 
@@ -536,6 +702,7 @@ def optimum_damping(p: Params, objective: str = "Z", H: int = harmonic_balance.H
         ``N``, ``gamma`` and ``X0``; ``p.xi0`` is what this replaces.
     objective : {"Z", "X"}, optional
     H : int, optional
+        At most :func:`max_harmonic` ``(fold=False)``, 64.
 
     Returns
     -------
@@ -544,12 +711,19 @@ def optimum_damping(p: Params, objective: str = "Z", H: int = harmonic_balance.H
     Raises
     ------
     ValueError
-        If the stationary point found is not the stable peak of its curve (the
-        optimum then lies at a jump, which this does not handle).
+        For a bad argument, naming it, before any work.
+    DesignError
+        (a ValueError) If no optimum was found, its ``status`` saying why:
+        ``"no_optimum"`` where the stationary point found is not the stable peak of its
+        curve (the optimum then lies at a jump, which this does not handle), else the
+        status of the solve or continuation that failed on the way, or
+        ``"not_converged"`` (Newton on the peak map did not converge, or left Omega
+        0.1 ... 10), ``"failed"`` (its Hessian singular: the peak does not depend on
+        ``xi0``).
     """
     p = params.check(p)
     objective = checks.choice("objective", objective, OBJECTIVES)
-    H = checks.integer("H", H, 1)
+    H = _harmonics(H, fold=False)
     try:
         paper = optimum.optimal_damping(p) if objective == "Z" else linear.optimal_damping(p)
     except ValueError:
@@ -576,7 +750,14 @@ class DesignMap:
     values : ndarray
         Its values.
     columns : dict of str to ndarray
-        The quantities, one value per entry of ``values`` (NaN where there is none).
+        The quantities, one value per entry of ``values`` (NaN where there is none:
+        where the single-harmonic side has none either, or where ``status`` is not ok).
+    status : ndarray of str
+        What happened at each value: ``"ok"`` (every quantity found), else the status
+        of the first search that failed there (:attr:`JumpFree.status`,
+        :attr:`DesignError.status`; see :data:`STATUS_MESSAGES`).
+    details : tuple of str
+        Where each failed search stopped (``""`` where ``"ok"``).
     params : Params
         The other parameters.
     H : int
@@ -587,9 +768,25 @@ class DesignMap:
     over: str
     values: np.ndarray
     columns: dict
+    status: np.ndarray
+    details: tuple
     params: Params
     H: int
     wall_time: float = 0.0
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the values whose status is ``"ok"``."""
+        return self.status == "ok"
+
+    def advice(self) -> list:
+        """One line per value not ``"ok"``: its status, what it means, where it stopped."""
+        return [
+            f"{self.over} = {v!r}: {line}"
+            for v, st, d in zip(self.values.tolist(), self.status, self.details)
+            if st != "ok"
+            for line in _advice([st], [d])
+        ]
 
     def to_csv(self, path) -> None:
         """Write one row per value, the parameters as ``#`` comments, atomically."""
@@ -599,9 +796,9 @@ class DesignMap:
         comments = [
             f"zener design {self.kind} over {self.over}: {fixed} H={self.H}",
             "exact: multi-harmonic balance with H harmonics; single: single-harmonic "
-            "balance (closed form or H = 1); NaN: none",
+            "balance (closed form or H = 1); NaN: none; status: ok, or what failed there",
         ]
-        write_table(path, comments, {self.over: self.values, **self.columns})
+        write_table(path, comments, {self.over: self.values, **self.columns, "status": self.status})
 
 
 def _band_ends(j: JumpFree):
@@ -623,22 +820,54 @@ def _values(name, values):
     return v
 
 
+def _points(p, over, values):
+    """``p`` at each of ``values`` of ``over``, every one checked before any work."""
+    out = []
+    for i, v in enumerate(values.tolist()):
+        try:
+            out.append(_with(p, over, v))
+        except ValueError as e:
+            raise ValueError(f"values[{i}] = {v!r}: {e}") from None
+    return out
+
+
+def _first_failure(statuses, details):
+    """A row's status: ``"ok"``, or its first failure's; and where each failure stopped."""
+    bad = [(st, d) for st, d in zip(statuses, details) if st != "ok"]
+    return (bad[0][0] if bad else "ok"), "; ".join(d for _, d in bad)
+
+
 def jump_map(p: Params, over: str = "X0", values=None, H: int = harmonic_balance.H) -> DesignMap:
     """The ends of the jump-free band of ``xi0`` against ``X0`` or ``gamma``
     (:func:`jump_free` at each value), exact and single-harmonic.
 
     Columns ``xi0_low_exact``, ``xi0_low_single`` (jumps below: near the first
     resonance), ``xi0_high_exact``, ``xi0_high_single`` (jumps above: near
-    ``sqrt(N + 1)``).
+    ``sqrt(N + 1)``); each row's status ``"ok"`` where every exact cusp was found,
+    else the first :attr:`JumpFree.status` that is not.  Every value, ``H`` (at most
+    :func:`max_harmonic`, 62) and ``p`` are checked before any work: ValueError naming
+    the bad one.
     """
     p = params.check(p)
     over = checks.choice("over", over, ("X0", "gamma"))
     values = _values("values", np.geomspace(0.2, 2.0, 10) if values is None else values)
+    H = _harmonics(H)
+    points = _points(p, over, values)
     begin = time.perf_counter()
-    rows = [_band_ends(jump_free(_with(p, over, v), "xi0", H)) for v in values]
+    found = [jump_free(q, "xi0", H) for q in points]
+    rows = [_band_ends(j) for j in found]
     columns = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    status, details = zip(*(_first_failure(j.status, j.details) for j in found))
     return DesignMap(
-        "jumps", over, values, columns, p, checks.integer("H", H, 1), time.perf_counter() - begin
+        "jumps",
+        over,
+        values,
+        columns,
+        np.array(status, dtype=object).astype(str),
+        details,
+        p,
+        H,
+        time.perf_counter() - begin,
     )
 
 
@@ -648,22 +877,28 @@ def optimum_map(
     """The optimum damping for ``Z`` and for ``X`` against ``gamma`` or ``X0``
     (:func:`optimum_damping` at each value): columns ``xi0_Z_exact``,
     ``xi0_Z_single``, ``xi0_Z_paper`` (eq. 48), ``peak_Z_exact``, ``peak_Z_single``,
-    and the same for ``X`` (``xi0_X_paper`` is eq. 8, the linear rule).  NaN where the
-    optimum is not a smooth stable peak (see :func:`optimum_damping`).
+    and the same for ``X`` (``xi0_X_paper`` is eq. 8, the linear rule).  NaN where
+    no optimum was found (the row's status then says why: ``"no_optimum"`` where it is
+    not a smooth stable peak, see :func:`optimum_damping`).  Every value, ``H`` (at
+    most :func:`max_harmonic` ``(fold=False)``, 64) and ``p`` are checked before any
+    work: ValueError naming the bad one.
     """
     p = params.check(p)
     over = checks.choice("over", over, ("gamma", "X0"))
     values = _values("values", np.linspace(-0.3, 0.2, 11) if values is None else values)
-    H = checks.integer("H", H, 1)
+    H = _harmonics(H, fold=False)
+    points = _points(p, over, values)
     begin = time.perf_counter()
     columns = {}
+    failures: list[list[tuple[str, str]]] = [[] for _ in points]
     for obj in OBJECTIVES:
         found: list[Optimum | None] = []
-        for v in values:
+        for q, fail in zip(points, failures):
             try:
-                found.append(optimum_damping(_with(p, over, v), obj, H))
-            except ValueError:
+                found.append(optimum_damping(q, obj, H))
+            except DesignError as e:
                 found.append(None)
+                fail.append((e.status, f"{obj}: {e.detail}"))
         for name, attr in (("exact", "xi0"), ("single", "single_harmonic"), ("paper", "paper")):
             columns[f"xi0_{obj}_{name}"] = np.array(
                 [getattr(o, attr) if o else np.nan for o in found]
@@ -672,4 +907,15 @@ def optimum_map(
             columns[f"peak_{obj}_{name}"] = np.array(
                 [getattr(o, attr) if o else np.nan for o in found]
             )
-    return DesignMap("optimum", over, values, columns, p, H, time.perf_counter() - begin)
+    status, details = zip(*(_first_failure(*zip(*f)) if f else ("ok", "") for f in failures))
+    return DesignMap(
+        "optimum",
+        over,
+        values,
+        columns,
+        np.array(status, dtype=object).astype(str),
+        details,
+        p,
+        H,
+        time.perf_counter() - begin,
+    )
