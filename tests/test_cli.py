@@ -327,20 +327,41 @@ def test_design_writes_the_map_and_prints_it(tmp_path, capsys):
     text = out.read_text()
     assert text.startswith("# zener design jumps over X0: N=3.0 gamma=-0.1 H=9\n")
     rows = [line.split(",") for line in text.splitlines() if not line.startswith("#")]
-    assert rows[0] == ["X0", *m.columns]
+    assert rows[0] == ["X0", *m.columns, "status"]
     for k, name in enumerate(m.columns, start=1):
         np.testing.assert_array_equal([float(r[k]) for r in rows[1:]], m.columns[name])
+    assert [r[-1] for r in rows[1:]] == m.status.tolist() == ["ok", "ok"]
     assert "2 values in" in capsys.readouterr().out
+
+
+def test_design_exits_1_when_a_row_fails_and_the_csv_holds_every_row_with_its_status(
+        tmp_path, capsys):
+    # at gamma = -5 Newton on the peak map of Z leaves Omega 0.1 ... 10; at -0.1 all is found
+    out = tmp_path / "optimum.csv"
+    assert cli.main(["design", "optimum", "--N", "3", "--X0", "1", "--gamma", "-5,-0.1",
+                     "--H", "3", "--out", str(out)]) == 1
+    printed = capsys.readouterr().out
+    assert "gamma = -5.0: not_converged: " in printed and "1 failed" in printed
+    rows = [line.split(",") for line in out.read_text().splitlines()
+            if not line.startswith("#")]
+    assert [r[-1] for r in rows[1:]] == ["not_converged", "ok"]
+    assert rows[1][1] == "nan" and float(rows[2][1]) > 0  # xi0_Z_exact
 
 
 @pytest.mark.parametrize("args, message", [
     (["jumps", "--N", "3"], "exactly one of --X0 and --gamma"),
     (["optimum", "--N", "3", "--X0", "1,2", "--gamma", "0,0.1"], "exactly one of"),
     (["jumps", "--N", "3", "--X0", "1:x:3"], "--X0 must be START:STOP:NUM"),
-    (["jumps", "--N", "-3", "--X0", "1,2"], "N must be > 0")])
+    (["jumps", "--N", "-3", "--X0", "1,2"], "N must be > 0"),
+    # every scanned value and H checked before any work, in both maps
+    (["optimum", "--N", "3", "--X0", "1:0:3"], "values[2] = 0.0: X0 must be > 0"),
+    (["jumps", "--N", "3", "--X0", "1:0:3"], "values[2] = 0.0: X0 must be > 0"),
+    (["optimum", "--N", "3", "--X0", "1,2", "--H", "1000000"], "H must be at most 64"),
+    (["jumps", "--N", "3", "--X0", "1,2", "--H", "63"], "H must be at most 62")])
 def test_design_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as e:
         cli.main(["design"] + args + ["--out", str(tmp_path / "x.csv")])
     assert e.value.code == 2
-    assert message in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
     assert not (tmp_path / "x.csv").exists()
