@@ -357,10 +357,15 @@ def fold_curve(
             if fields["status"] == "bad_input"
             else f"failed ({fields['status']})"
         )
+        what = (
+            "start is not near a fold of the balance"
+            if start is not None
+            else f"fold {fold!r} of the response curve did not correct to a fold of the balance"
+        )
         raise DesignError(
             str(fields["status"]),
-            f"start is not near a fold of the balance: Newton on the balance with the fold "
-            f"condition from Omega = {W0!r}, {parameter} = {q0!r} {how}",
+            f"{what}: Newton on the balance with the fold condition from Omega = {W0!r}, "
+            f"{parameter} = {q0!r} {how}",
         )
     sign = np.sign(q0)
     return FoldCurve(
