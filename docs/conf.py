@@ -53,9 +53,11 @@ def _write_if_changed(path: Path, text: str) -> None:
 
 def _registry_tables() -> None:
     """The conventions page's tables, from the C core's status and stepper tables
-    (zener.STATUS_MESSAGES, zener._solvers.binding.STEPPERS): never typed twice."""
+    (zener.STATUS_MESSAGES with zener.design's two, zener._solvers.binding.STEPPERS): never
+    typed twice."""
     from zener._solvers.binding import STEPPERS
-    rows = [f"| `{s}` | {m} |" for s, m in zener.STATUS_MESSAGES.items()]
+    # the solvers' statuses, then those the design studies add (no_cusp, no_optimum)
+    rows = [f"| `{s}` | {m} |" for s, m in zener.design.STATUS_MESSAGES.items()]
     _write_if_changed(ROOT / "docs" / "_generated" / "statuses.md",
                       "| status | what it means, what to try |\n|---|---|\n" + "\n".join(rows) + "\n")
     rows = [f"| `{m}` | {'explicit' if r['explicit'] else 'implicit'} | "

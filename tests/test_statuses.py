@@ -62,8 +62,9 @@ def test_the_docs_tables_are_generated_from_the_c_tables(monkeypatch):
     monkeypatch.setattr(sys, "path", list(sys.path))
     runpy.run_path(str(DOCS / "conf.py"))
     statuses = (DOCS / "_generated" / "statuses.md").read_text()
-    for status, sentence in zener.STATUS_MESSAGES.items():
+    for status, sentence in zener.design.STATUS_MESSAGES.items():
         assert f"| `{status}` | {sentence} |" in statuses
+    assert set(zener.STATUS_MESSAGES) < set(zener.design.STATUS_MESSAGES)
     methods = (DOCS / "_generated" / "methods.md").read_text()
     assert [line.split("`")[1] for line in methods.splitlines()[2:]] == list(engine.METHODS[:-1])
     page = (DOCS / "conventions.md").read_text()
