@@ -10,6 +10,7 @@
  * doublings and Neimark-Sacker points are interpolated from the orbits'
  * Floquet multipliers. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -26,6 +27,14 @@
 /* A located turn is a cusp when the tangent's ln Omega component is below this too
  * (at a smooth turn it is of order one; at a cusp as small as the location's error). */
 #define CUSP_TANGENT_TOL 1e-6
+/* The largest step (zener_continuation_ds_limit): the arclength's units are the orbit's
+ * own size (X0) and ln Omega, and a step of a factor e in Omega still sees the
+ * resonance of eq. 18 coming (the tangent turns by more than max_turn); 2-3 times more
+ * stepped over it whole (Params(3, 0.1, -0.1) and 95 others, both directions). */
+#define DS_LIMIT 1.0
+/* An owned branch's first buffers (then doubled as needed). */
+#define FIRST_POINTS 256
+#define FIRST_SPECIAL 16
 
 #define MAX_UNKNOWNS (ZENER_CONTINUE_MAX_DIM + 1)
 #define N_MULTIPLIERS ((int)(sizeof(((zener_orbit *)0)->mu_re) / sizeof(double)))
@@ -53,10 +62,16 @@ int zener_continuation_settings_check(const zener_continuation_settings *c)
     if (!zener_omega_check(c->Omega_min) || !zener_omega_check(c->Omega_max) ||
         !(c->Omega_max > c->Omega_min) ||
         !(isfinite(c->ds_min) && c->ds_min > 0.0) ||
-        !(isfinite(c->ds) && c->ds >= c->ds_min) || !(isfinite(c->ds_max) && c->ds_max >= c->ds) ||
+        !(isfinite(c->ds) && c->ds >= c->ds_min) ||
+        !(isfinite(c->ds_max) && c->ds_max >= c->ds && c->ds_max <= DS_LIMIT) ||
         !(isfinite(c->max_turn) && c->max_turn > 0.0) || c->max_iter <= 0 || c->direction == 0)
         return ZENER_BAD_INPUT;
     return ZENER_OK;
+}
+
+double zener_continuation_ds_limit(void)
+{
+    return DS_LIMIT;
 }
 
 const char *zener_special_name(int kind)
@@ -64,15 +79,118 @@ const char *zener_special_name(int kind)
     return (kind >= 0 && kind < N_SPECIALS) ? SPECIAL_NAMES[kind] : "unknown";
 }
 
+zener_branch *zener_branch_alloc(size_t max_points, size_t max_special, int keep_unknowns)
+{
+    if (max_points < 1)
+        return NULL;
+    zener_branch *b = calloc(1, sizeof *b);
+    if (b == NULL)
+        return NULL;
+    b->owned = 1;
+    b->keep_unknowns = (keep_unknowns != 0);
+    b->max_points = max_points;
+    b->max_special = max_special;
+    b->capacity = (max_points < FIRST_POINTS) ? max_points : FIRST_POINTS;
+    b->special_capacity = (max_special < FIRST_SPECIAL) ? max_special : FIRST_SPECIAL;
+    b->points = malloc(b->capacity * sizeof b->points[0]);
+    if (b->special_capacity > 0)
+        b->special = malloc(b->special_capacity * sizeof b->special[0]);
+    if (b->points == NULL || (b->special_capacity > 0 && b->special == NULL)) {
+        zener_branch_free(b);
+        return NULL;
+    }
+    return b;
+}
+
+void zener_branch_free(zener_branch *b)
+{
+    if (b == NULL || !b->owned)
+        return;
+    free(b->points);
+    free(b->special);
+    free(b->unknowns);
+    free(b->special_unknowns);
+    free(b);
+}
+
 int zener_branch_open(const zener_continuation_settings *cs, zener_branch *b)
 {
     if (b == NULL)
         return ZENER_BAD_INPUT;
     b->n_points = b->n_special = 0;
+    if (!b->owned) {  /* the caller's buffers, their full size */
+        b->capacity = b->max_points;
+        b->special_capacity = b->max_special;
+    }
     if (zener_continuation_settings_check(cs) != ZENER_OK || b->max_points < 1 ||
-        b->points == NULL || (b->max_special > 0 && b->special == NULL))
+        b->points == NULL || b->capacity < 1 || b->capacity > b->max_points ||
+        b->special_capacity > b->max_special || (b->special_capacity > 0 && b->special == NULL))
         return ZENER_BAD_INPUT;
     return ZENER_OK;
+}
+
+/* p reallocated to n items of size bytes (n, size > 0); NULL if that failed (p is
+ * then as it was). */
+static void *resized(void *p, size_t n, size_t size)
+{
+    return (n > SIZE_MAX / size) ? NULL : realloc(p, n * size);
+}
+
+/* An owned branch's rows of unknowns (dim each) for its capacities. */
+static int unknowns_resize(zener_branch *b, size_t dim)
+{
+    if (!b->owned || !b->keep_unknowns)
+        return ZENER_OK;
+    double *u = resized(b->unknowns, b->capacity, dim * sizeof(double));
+    if (u == NULL)
+        return ZENER_NO_MEMORY;
+    b->unknowns = u;
+    if (b->special_capacity > 0) {
+        u = resized(b->special_unknowns, b->special_capacity, dim * sizeof(double));
+        if (u == NULL)
+            return ZENER_NO_MEMORY;
+        b->special_unknowns = u;
+    }
+    return ZENER_OK;
+}
+
+/* The next capacity of an owned buffer of `capacity` entries, at most `most`. */
+static size_t doubled(size_t capacity, size_t most)
+{
+    return (capacity > most / 2) ? most : 2 * capacity;
+}
+
+/* Room for one more point (ZENER_OK), growing an owned branch's buffers. */
+static int point_room(zener_branch *b, size_t dim)
+{
+    if (b->n_points < b->capacity)
+        return ZENER_OK;
+    if (!b->owned || b->capacity >= b->max_points)
+        return ZENER_FULL;
+    const size_t cap = doubled(b->capacity, b->max_points);
+    zener_branch_point *p = resized(b->points, cap, sizeof b->points[0]);
+    if (p == NULL)
+        return ZENER_NO_MEMORY;
+    b->points = p;
+    b->capacity = cap;
+    return unknowns_resize(b, dim);
+}
+
+/* Room for one more special point (ZENER_OK), growing an owned branch's buffers;
+ * ZENER_FULL at max_special. */
+static int special_room(zener_branch *b, size_t dim)
+{
+    if (b->n_special < b->special_capacity)
+        return ZENER_OK;
+    if (!b->owned || b->special_capacity >= b->max_special)
+        return ZENER_FULL;
+    const size_t cap = doubled(b->special_capacity, b->max_special);
+    zener_special_point *sp = resized(b->special, cap, sizeof b->special[0]);
+    if (sp == NULL)
+        return ZENER_NO_MEMORY;
+    b->special = sp;
+    b->special_capacity = cap;
+    return unknowns_resize(b, dim);
 }
 
 /* A continued point with what special-point detection needs of it. */
@@ -92,6 +210,7 @@ typedef struct {
     double J[ZENER_CONTINUE_MAX_DIM * MAX_UNKNOWNS];   /* dF/du, row-major, dim x n */
     double norm;                                       /* the residual's size of F(u) */
     double A[MAX_UNKNOWNS * MAX_UNKNOWNS];             /* the bordered matrix, n x n */
+    int no_memory;                                     /* a special point found no room */
 } tracer;
 
 /* A = (J; c), the Jacobian bordered by the row c. */
@@ -295,11 +414,21 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
     return ZENER_NOT_CONVERGED;
 }
 
+/* Whether br has room for one more special point (grown if the core owns it); an
+ * allocation that failed is noted in tr, the trace then ends with ZENER_NO_MEMORY. */
+static int has_room(tracer *tr, zener_branch *br)
+{
+    const int rc = special_room(br, tr->r->dim);
+    if (rc == ZENER_NO_MEMORY)
+        tr->no_memory = 1;
+    return rc == ZENER_OK;
+}
+
 /* A zero of tangent component c between nodes a and b: located, or interpolated. */
 static void turn_detect(tracer *tr, size_t c, int kind, const branch_node *a,
                         const branch_node *b, double ds, zener_branch *br, size_t k, long *steps)
 {
-    if (br->n_special >= br->max_special || (a->t[c] < 0.0) == (b->t[c] < 0.0))
+    if ((a->t[c] < 0.0) == (b->t[c] < 0.0) || !has_room(tr, br))
         return;
     if (turn_locate(tr, c, kind, a, b, ds, (long)k - 1, br, steps) != ZENER_OK)
         special_interpolated(tr, kind, (long)k - 1, a->t[c], b->t[c], a, b, &br->points[k - 1],
@@ -315,12 +444,11 @@ static void detect_special(tracer *tr, const branch_node *a, const branch_node *
     if (tr->r->has_parameter)
         turn_detect(tr, tr->r->parameter, ZENER_TURN, a, b, ds, br, k, steps);
     const double pd_a = period_doubling_test(&pa->orbit), pd_b = period_doubling_test(&pb->orbit);
-    if (br->n_special < br->max_special && (pd_a < 0.0) != (pd_b < 0.0))
+    if ((pd_a < 0.0) != (pd_b < 0.0) && has_room(tr, br))
         special_interpolated(tr, ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, a, b, pa, pb,
                              -1.0, br);
     const double ns_a = neimark_sacker_test(&pa->orbit), ns_b = neimark_sacker_test(&pb->orbit);
-    if (br->n_special < br->max_special && isfinite(ns_a) && isfinite(ns_b) &&
-        (ns_a < 0.0) != (ns_b < 0.0))
+    if (isfinite(ns_a) && isfinite(ns_b) && (ns_a < 0.0) != (ns_b < 0.0) && has_room(tr, br))
         special_interpolated(tr, ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, a, b, pa, pb,
                              0.0, br);
 }
@@ -467,8 +595,9 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
         progress_set(progress, br->n_points);
         if (zener_cancelled(progress))
             return ZENER_CANCELLED;
-        if (br->n_points >= br->max_points)
-            return ZENER_FULL;
+        rc = point_room(br, tr->r->dim);
+        if (rc != ZENER_OK)
+            return rc;
         if (ds < cs->ds_min)
             return ZENER_NOT_CONVERGED;
         int iterations, at_end;
@@ -481,6 +610,8 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
         }
         if (accept(tr, &node, &next, step, iterations, steps, br) != ZENER_OK)
             return ZENER_GSL_FAILED;
+        if (tr->no_memory)
+            return ZENER_NO_MEMORY;
         if (at_end) {
             progress_set(progress, br->n_points);
             return ZENER_OK;
@@ -506,12 +637,15 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
                               u0[r->parameter] >= r->lower && u0[r->parameter] <= r->upper))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
+    if (unknowns_resize(branch, r->dim) != ZENER_OK)
+        return ZENER_NO_MEMORY;
     tracer *tr = malloc(sizeof *tr);
     if (tr == NULL)
         return ZENER_NO_MEMORY;
     tr->r = r;
     tr->cs = cs;
     tr->n = r->dim + 1;
+    tr->no_memory = 0;
     const int status = trace(tr, u0, branch, progress);
     free(tr);
     return status;

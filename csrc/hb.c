@@ -181,6 +181,14 @@ static void project_cubic(zener_hb *h, const double *v, int want_dQ)
     }
 }
 
+/* max(norm, |f|), NaN once either is: fmax would drop a NaN component and call an
+ * overflowed balance converged. */
+static double worse(double norm, double f)
+{
+    f = fabs(f);
+    return (isnan(f) || f > norm) ? f : norm;
+}
+
 double zener_hb_evaluate(zener_hb *h, double W, const double *v, double *F, double *J)
 {
     const size_t dim = h->dim, cols = dim + 1;
@@ -213,7 +221,7 @@ double zener_hb_evaluate(zener_hb *h, double W, const double *v, double *F, doub
         const double S = 1.0 / (1.0 + kw3);
         F[jc] = S * Rc;
         F[js] = S * Rs;
-        norm = fmax(norm, fmax(fabs(F[jc]), fabs(F[js])));
+        norm = worse(worse(norm, F[jc]), F[js]);
         if (J == NULL)
             continue;
         for (size_t l = 0; l < dim; l++) {

@@ -285,7 +285,7 @@ typedef struct {
     double ds;            /* first step, arclength in ((x, x'/Omega, x''/Omega^2)/X0 at tau = 0,
                              ln Omega) (>= ds_min) */
     double ds_min;        /* smallest step before giving up (> 0) */
-    double ds_max;        /* largest step (>= ds) */
+    double ds_max;        /* largest step (>= ds, <= zener_continuation_ds_limit()) */
     double max_turn;      /* a step is retried shorter when the tangent turns by more (radians, > 0) */
     int max_iter;         /* corrector iterations per step (> 0) */
     int direction;        /* first step towards increasing Omega if > 0, decreasing if < 0
@@ -310,23 +310,42 @@ typedef struct {
     double mu_im;
 } zener_special_point;
 
-/* A traced branch: buffers the caller owns, and how much of them was filled. */
+/* A traced branch: its buffers, and how much of them was filled.  The buffers are
+ * the caller's (capacity and owned 0: max_points and max_special entries, kept as
+ * they are) or the core's own, from zener_branch_alloc: those start small and grow
+ * (doubling) as points are traced, up to max_points and max_special, so that the
+ * memory follows the points traced rather than the bound. */
 typedef struct {
-    size_t max_points;              /* capacity of points (>= 1) */
+    size_t max_points;              /* most points (>= 1) */
     zener_branch_point *points;     /* branch points in order along the branch */
     size_t n_points;                /* set: points filled */
-    size_t max_special;             /* capacity of special (>= 0) */
+    size_t max_special;             /* most special points (>= 0) */
     zener_special_point *special;   /* special points in order along the branch (NULL allowed
                                        when max_special is 0) */
     size_t n_special;               /* set: special points filled */
-    double *unknowns;               /* NULL, or max_points rows of each point's own unknowns
+    double *unknowns;               /* NULL, or a row per point of its own unknowns
                                        (row-major): zener_hb_continue's coefficients
                                        (zener_hb_dim per row), zener_continue's start in the
                                        integrator's coordinates, component i divided by
                                        Omega^i (3 per row) */
-    double *special_unknowns;       /* NULL, or max_special rows of each special point's
-                                       unknowns, as unknowns */
+    double *special_unknowns;       /* NULL, or a row per special point of its unknowns,
+                                       as unknowns */
+    int owned;                      /* 1: the buffers are the core's (zener_branch_alloc) */
+    int keep_unknowns;              /* owned only: 1 keeps unknowns and special_unknowns */
+    size_t capacity;                /* set: points (and unknowns rows) allocated */
+    size_t special_capacity;        /* set: special points (and special_unknowns rows) */
 } zener_branch;
+
+/* A branch owning growable buffers for up to max_points (>= 1) points and max_special
+ * special points, their unknowns kept if keep_unknowns; NULL when out of memory or
+ * max_points is 0.  Free it with zener_branch_free (NULL is allowed). */
+zener_branch *zener_branch_alloc(size_t max_points, size_t max_special, int keep_unknowns);
+void zener_branch_free(zener_branch *branch);
+
+/* The largest ds_max (hence ds) continuation takes, in arclength units: the orbit's own
+ * size (X0) and ln Omega.  A longer step can cross a whole resonance, its folds with it,
+ * and land on a point the tangent and multipliers cannot tell from one before it. */
+double zener_continuation_ds_limit(void);
 
 void zener_periodic_settings_default(zener_periodic_settings *settings);
 int zener_periodic_settings_check(const zener_periodic_settings *settings);
@@ -354,7 +373,8 @@ int zener_shoot_many(const zener_params *params, const zener_periodic_settings *
 /* Trace the branch through the orbit found from (Omega, y0), first in the
  * direction continuation->direction, until Omega leaves [Omega_min, Omega_max]
  * (the last point then lies on the bound).  Up to branch->max_points branch
- * points in order and branch->max_special special points go to its buffers,
+ * points in order and branch->max_special special points go to its buffers (grown
+ * as needed if the core owns them),
  * their counts to branch->n_points and n_special.  progress->done counts branch
  * points.  Returns the status of the trace: ZENER_OK (traced to the end of the
  * range), NOT_CONVERGED (step below ds_min), FULL, CANCELLED, BAD_INPUT,

@@ -249,7 +249,10 @@ a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when every Floquet
 multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest multiplier; s =
 arclength along the curve; dOmega_ds = its slope (changes sign at each fold);
 iterations, residual = the corrector's.  The folds (jump frequencies) are '#'
-comment lines before the header, and are printed.
+comment lines before the header, and are printed; a fold whose multiplier is
+far from +1 (more than 1e-3) is marked suspect: too few harmonics there, raise
+--H.  A curve that stopped before the end of the range prints its status and
+what it means, and the command exits 1.
 
 Example (the paper's Fig. 18a, both folds, nine harmonics):
   zener hb --N 3 --xi0 0.1 --gamma -0.1 --omega 0.1:100 --H 9 --out curve.csv
@@ -328,26 +331,30 @@ def run_hb(args) -> int:
         raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
     out = files.check_file("--out", args.out)
     start = time.perf_counter()
-    b = harmonic_balance.continuation(
-        p,
-        Omega_range,
-        H=args.H,
-        branch=args.branch,
-        full_basis=args.full_basis,
-        progress=not args.no_progress,
-    )
+    with warnings.catch_warnings():  # the suspect folds are marked below
+        warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
+        b = harmonic_balance.continuation(
+            p,
+            Omega_range,
+            H=args.H,
+            branch=args.branch,
+            full_basis=args.full_basis,
+            progress=not args.no_progress,
+        )
     wall = time.perf_counter() - start
     b.to_csv(out)
     wrote(args, out)
     auto = b.settings.get("auto")
     chosen = f" (auto: estimate {auto['estimate']:.2g}, tried {auto['H_tried']})" if auto else ""
     print(f"H = {b.settings['H']}{chosen}: {len(b.Omega)} points, status {b.status}, {wall:.3g} s")
-    for w, x, mu in zip(b.folds.Omega, b.folds.X, b.folds.mu):
-        print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}")
-    if not len(b.folds.Omega):
-        print("no folds: the response does not jump")
-    if b.status != "ok":
+    f = b.folds
+    for w, x, mu, bad in zip(f.Omega, f.X, f.mu, f.suspect):
+        note = "  (suspect: mu far from +1, raise --H)" if bad else ""
+        print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}{note}")
+    if b.status != "ok":  # a curve not traced to the end says nothing of the folds beyond
         print(f"{b.status}: {engine.STATUS_MESSAGES[b.status]}")
+    elif not len(f.Omega):
+        print("no folds: the response does not jump")
     print(f"wrote {args.out}")
     return 0 if b.status == "ok" else 1
 

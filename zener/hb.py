@@ -6,6 +6,7 @@ from ._solvers.harmonic_balance import (  # noqa: F401
     DS,
     DS_MAX,
     DS_MIN,
+    FOLD_MU_TOL,
     MAX_CAPACITY,
     MAX_POINTS,
     MAX_SPECIAL,
@@ -19,3 +20,4 @@ from ._solvers.harmonic_balance import (  # noqa: F401
     __doc__,
     ffi,
 )
+from ._solvers.results import DS_LIMIT  # noqa: F401

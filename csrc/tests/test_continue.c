@@ -61,11 +61,9 @@ static const zener_residual_type S_CURVE = {"s_curve", s_curve_evaluate, s_curve
 static zener_branch_point s_points[S_POINTS];
 
 /* Trace the S-curve with dim unknowns besides ln Omega over Omega in [e^-3, e^3],
- * from the end that direction starts at, into s_points and *b. */
-static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_branch *b,
-                         zener_progress *progress)
+ * from the end that direction starts at, into the branch b. */
+static int s_curve_run(size_t dim, int direction, zener_branch *b, zener_progress *progress)
 {
-    static zener_special_point special[8];
     static s_curve c;
     c.dim = dim;
     const zener_residual r = {&S_CURVE, &c, dim, 1e-13, 20, .has_parameter = 0};
@@ -78,9 +76,17 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
     for (size_t i = 0; i < dim; i++)
         u0[i] = (direction > 0) ? -2.0 : 2.0;  /* the roots are -+2.1038 */
     u0[dim] = (direction > 0) ? -3.0 : 3.0;
+    return zener_trace(&r, &cs, u0, b, progress);
+}
+
+/* s_curve_run into s_points and *b, buffers of the caller. */
+static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_branch *b,
+                         zener_progress *progress)
+{
+    static zener_special_point special[8];
     const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL, NULL};
     *b = out;
-    return zener_trace(&r, &cs, u0, b, progress);
+    return s_curve_run(dim, direction, b, progress);
 }
 
 static void test_driver_traces_a_closed_form_s_curve(size_t dim, int direction)
@@ -124,6 +130,57 @@ static void test_driver_stops_as_told(void)
     CHECK(s_curve_trace(0, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
     CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM + 1, 1, S_POINTS, &b, NULL) == ZENER_BAD_INPUT);
     CHECK(s_curve_trace(ZENER_CONTINUE_MAX_DIM, 1, S_POINTS, &b, NULL) == ZENER_OK);
+}
+
+/* A branch the core owns grows with the points traced, not with max_points, and holds
+ * bitwise what the caller's full-size buffers do. */
+static void test_owned_branch_memory_follows_the_points_traced(void)
+{
+    static double unknowns[S_POINTS * 2];
+    static zener_special_point special[8];
+    zener_branch ref = {S_POINTS, s_points, 0, 8, special, 0, unknowns, NULL};
+    CHECK(s_curve_run(2, 1, &ref, NULL) == ZENER_OK);
+    zener_branch *b = zener_branch_alloc(1000000, 1000000, 1);
+    CHECK(b != NULL);
+    if (b == NULL)
+        return;
+    CHECK(s_curve_run(2, 1, b, NULL) == ZENER_OK);
+    CHECK(b->n_points == ref.n_points && b->n_points > 256);  /* grown at least once */
+    CHECK(b->capacity >= b->n_points && b->capacity < 2 * b->n_points);
+    CHECK(b->special_capacity < 64 && b->n_special == ref.n_special);
+    int same = 1;  /* field by field: the structs' padding is not theirs to compare */
+    for (size_t k = 0; k < b->n_points; k++) {
+        const zener_branch_point *p = &b->points[k], *q = &s_points[k];
+        same &= p->s == q->s && p->dOmega_ds == q->dOmega_ds && p->orbit.Omega == q->orbit.Omega &&
+                p->orbit.y0[0] == q->orbit.y0[0] && p->orbit.mu_re[0] == q->orbit.mu_re[0] &&
+                p->orbit.iterations == q->orbit.iterations &&
+                p->orbit.residual == q->orbit.residual && p->orbit.status == q->orbit.status &&
+                b->unknowns[2 * k] == unknowns[2 * k] &&
+                b->unknowns[2 * k + 1] == unknowns[2 * k + 1];
+    }
+    for (size_t k = 0; k < b->n_special; k++)
+        same &= b->special[k].Omega == special[k].Omega && b->special[k].s == special[k].s &&
+                b->special[k].mu_re == special[k].mu_re && b->special[k].index == special[k].index;
+    CHECK(same);
+    zener_branch_free(b);
+    b = zener_branch_alloc(300, 1, 0);  /* full at max_points, past its first buffer */
+    CHECK(b != NULL && s_curve_run(1, 1, b, NULL) == ZENER_FULL && b->n_points == 300);
+    CHECK(b->n_special == 1 && b->unknowns == NULL);
+    zener_branch_free(b);
+    CHECK(zener_branch_alloc(0, 8, 0) == NULL);
+    zener_branch_free(NULL);
+}
+
+/* A step longer than the limit could cross a resonance whole: refused. */
+static void test_steps_beyond_the_limit_are_refused(void)
+{
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.ds = cs.ds_max = zener_continuation_ds_limit();
+    CHECK(zener_continuation_settings_check(&cs) == ZENER_OK);
+    cs.ds_max = 1.5 * zener_continuation_ds_limit();
+    CHECK(zener_continuation_settings_check(&cs) == ZENER_BAD_INPUT);
+    CHECK(cs.ds_max > 1.0);  /* the limit is of order one: the orbit's size, ln Omega */
 }
 
 /* The cusp's normal form as a fold curve with a parameter: u = (v, q, ln Omega),
@@ -204,6 +261,8 @@ int main(void)
     test_driver_traces_a_closed_form_s_curve(1, -1);
     test_driver_traces_a_closed_form_s_curve(4, 1);
     test_driver_stops_as_told();
+    test_owned_branch_memory_follows_the_points_traced();
+    test_steps_beyond_the_limit_are_refused();
     test_driver_finds_the_cusp_of_a_curve_in_two_parameters();
     return harness_report("continue");
 }

@@ -40,6 +40,7 @@ __all__ = [
     "BRANCH_POINT",
     "SPECIAL_POINT",
     "OMEGA_MAX",
+    "DS_LIMIT",
     "C_INT_MAX",
     "C_LONG_MAX",
     "C_SIZE_MAX",
@@ -57,6 +58,7 @@ __all__ = [
     "periodic_settings",
     "continuation_settings",
     "new_branch",
+    "branch_unknowns",
     "run",
 ]
 
@@ -144,6 +146,8 @@ CONTINUATION_DEFAULTS = _continuation_default()
 
 #: The largest frequency ratio the C core takes (``zener_omega_max()``; bad_input above it).
 OMEGA_MAX = float(lib.zener_omega_max())
+#: The largest continuation step ``ds_max`` the core takes (zener_continuation_ds_limit).
+DS_LIMIT = float(lib.zener_continuation_ds_limit())
 #: Loosest rtol and atol the core takes (ZENER_BAD_INPUT above).
 TOLERANCE_MAX = float(lib.zener_tolerance_max())
 #: Ranges of the C integer types the settings are passed in.
@@ -424,6 +428,12 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     ds_max = checks.positive("ds_max", ds_max)
     if not ds_min <= ds <= ds_max:
         raise ValueError(f"need ds_min <= ds <= ds_max, got {ds_min!r}, {ds!r}, {ds_max!r}")
+    if ds_max > DS_LIMIT:
+        raise ValueError(
+            f"ds_max must be <= {DS_LIMIT!r} (arclength in units of the orbit's size and "
+            f"ln Omega: a longer step can cross a whole resonance and its folds unseen), "
+            f"got {ds_max!r}"
+        )
     settings = dict(
         Omega_range=(lo, hi),
         direction=direction,
@@ -439,29 +449,29 @@ def continuation_settings(Omega_range, direction, ds, ds_min, ds_max, max_turn):
     return settings, c
 
 
-def new_branch(max_points: int, max_special: int, unknowns=None, special_unknowns=None):
-    """A zener_branch with room for ``max_points`` branch points and ``max_special`` special points.
+def new_branch(max_points: int, max_special: int, keep_unknowns: bool = False):
+    """A zener_branch for up to ``max_points`` branch points and ``max_special`` special
+    points, its buffers the C core's (zener_branch_alloc): they start small and grow as
+    the trace needs, so the memory follows the points traced, not ``max_points``.
 
-    ``unknowns``, if given, is a C-contiguous float array of ``max_points`` rows
-    that receives each point's unknowns, ``special_unknowns`` one of ``max_special``
-    rows for the special points'.  Returns (branch, points, special): the C struct
-    and its two buffers, which the caller keeps alive (with the unknowns' arrays)
-    as long as the struct is used.
+    ``keep_unknowns``: also keep each point's and special point's unknowns (read them
+    with :func:`branch_unknowns`).  The struct is freed when the returned object is
+    garbage collected.
     """
-    points = ffi.new("zener_branch_point[]", max_points)
-    special = ffi.new("zener_special_point[]", max(max_special, 1))
-    fields = {
-        "max_points": max_points,
-        "points": points,
-        "max_special": max_special,
-        "special": special,
-    }
-    if unknowns is not None:
-        fields["unknowns"] = ffi.from_buffer("double[]", unknowns)
-    if special_unknowns is not None:
-        fields["special_unknowns"] = ffi.from_buffer("double[]", special_unknowns)
-    branch = ffi.new("zener_branch *", fields)
-    return branch, points, special
+    branch = lib.zener_branch_alloc(max_points, max_special, int(keep_unknowns))
+    if branch == ffi.NULL:
+        raise MemoryError(f"no memory for a branch of max_points = {max_points}")
+    return ffi.gc(branch, lib.zener_branch_free)
+
+
+def branch_unknowns(branch, dim: int, special: bool = False) -> np.ndarray:
+    """A copy of a traced branch's unknowns, ``dim`` per row: a row per point (per
+    special point if ``special``), NaN rows if they were not kept."""
+    n = branch.n_special if special else branch.n_points
+    buffer = branch.special_unknowns if special else branch.unknowns
+    if buffer == ffi.NULL or n == 0:
+        return np.full((n, dim), np.nan)
+    return np.frombuffer(ffi.buffer(buffer, n * dim * 8), dtype=np.float64).reshape(n, dim).copy()
 
 
 def run(call, total: int, progress: bool, cancel, desc: str) -> int:

@@ -51,6 +51,7 @@ from .results import (
     DS,
     DS_MAX,
     DS_MIN,
+    FOLD_MU_TOL,
     MAX_CAPACITY,
     MAX_POINTS,
     MAX_SPECIAL,
@@ -134,14 +135,20 @@ def _auto_check(H_arg, guess, samples, tol, auto_tol):
     return auto_tol
 
 
-def _auto(run, estimate, full_basis, auto_tol):
+def _auto(run, estimate, full_basis, auto_tol, hopeless=None):
     """Results of run(H) for H in H_AUTO (within the basis) until estimate(previous,
-    result) <= auto_tol; the last one, with settings["auto"] saying how it stopped."""
+    result) <= auto_tol, or at once if hopeless(result) (no higher H can do better);
+    the last one, with settings["auto"] saying how it stopped."""
     H_max = 31 if full_basis else 63
     tried, previous, est = [], None, np.inf
     for H_try in [h for h in H_AUTO if h <= H_max]:
         result = run(H_try)
         tried.append(H_try)
+        if hopeless is not None and hopeless(result):
+            result.settings["auto"] = dict(
+                tol=auto_tol, estimate=float(est), H_tried=tried, converged=False
+            )
+            return result
         if previous is not None:
             est = estimate(previous, result)
             if est <= auto_tol:
@@ -228,7 +235,8 @@ def solve(
         of ``z``) and the change of X, Z and the largest multiplier at every point
         are at most ``auto_tol``; ``settings["H"]`` is the ``H`` it stopped at and
         ``settings["auto"]`` holds the estimate, the ``H`` tried and whether it
-        converged (a RuntimeWarning if not).
+        converged (a RuntimeWarning if not; none, and no higher ``H`` tried, when no
+        point is solved at all, e.g. every status ``"no_branch"``).
     branch : {"lower", "middle", "upper"}, optional
         Single-harmonic branch (eqs. 21-24, :func:`zener.hbm.response`) whose
         closed-form root is the Newton start; ``"middle"`` gives ``"no_branch"``
@@ -272,12 +280,13 @@ def solve(
                 start[:, : last[0].coefficients.shape[1]] = last[0].coefficients
                 start[~last[0].ok] = np.nan
             r = solve(W, p, H_try, branch, start, full_basis, None, tol, max_iter)
-            last[0] = dataclasses.replace(
-                r, branch=branch, settings={**r.settings, "branch": branch}
+            last[0] = dataclasses.replace(  # the start is auto's, not the caller's guess
+                r, branch=branch, settings={**r.settings, "branch": branch, "guess_given": False}
             )
             return last[0]
 
-        return _auto(run, _solve_estimate, full_basis, auto_tol)
+        # each H starts from the last one's solutions: once none is left, none comes back
+        return _auto(run, _solve_estimate, full_basis, auto_tol, lambda r: not r.ok.any())
     W = binding.frequencies(Omega)
     p = params.check(p)
     settings, c_settings, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
@@ -352,7 +361,10 @@ def continuation(
     ``Branch.coefficients`` holds each point's.  ``H="auto"`` traces the curve at
     each ``H`` of :data:`H_AUTO` until the highest harmonic along it and the change
     of its folds (Omega and X) and of its peak X are at most ``auto_tol``
-    (``settings["auto"]`` as in :func:`solve`).
+    (``settings["auto"]`` as in :func:`solve`).  A fold whose multiplier is further
+    than :data:`FOLD_MU_TOL` from +1 is ``suspect`` (``Branch.folds.suspect``): the
+    ``H`` harmonics do not resolve the orbit there, and a RuntimeWarning says to raise
+    ``H``.
 
     Returns
     -------
@@ -364,32 +376,35 @@ def continuation(
     """
     auto_tol = _auto_check(H, guess, samples, tol, auto_tol)
     if auto_tol is not None:
-        return _auto(
-            lambda H_try: continuation(
-                p,
-                Omega_range,
-                H_try,
-                Omega_start,
-                branch,
-                None,
-                direction,
-                ds,
-                ds_min,
-                ds_max,
-                max_turn,
-                max_points,
-                max_special,
-                full_basis,
-                None,
-                tol,
-                max_iter,
-                progress,
-                cancel,
-            ),
-            _branch_estimate,
-            full_basis,
-            auto_tol,
-        )
+
+        def run(H_try):
+            with warnings.catch_warnings():  # only the H it stops at is the result's
+                warnings.filterwarnings("ignore", message=SUSPECT_WARNING)
+                return continuation(
+                    p,
+                    Omega_range,
+                    H_try,
+                    Omega_start,
+                    branch,
+                    None,
+                    direction,
+                    ds,
+                    ds_min,
+                    ds_max,
+                    max_turn,
+                    max_points,
+                    max_special,
+                    full_basis,
+                    None,
+                    tol,
+                    max_iter,
+                    progress,
+                    cancel,
+                )
+
+        result = _auto(run, _branch_estimate, full_basis, auto_tol)
+        _warn_suspect(result)
+        return result
     p = params.check(p)
     cont, c_cont = binding.continuation_settings(
         Omega_range, direction, ds, ds_min, ds_max, max_turn
@@ -402,8 +417,7 @@ def continuation(
     if not np.all(np.isfinite(g)):
         raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
     settings.update(cont, Omega_start=W0, branch=branch_used)
-    coefficients = np.full((max_points, dim), np.nan)
-    c_branch, points, special = binding.new_branch(max_points, max_special, coefficients)
+    c_branch = binding.new_branch(max_points, max_special, keep_unknowns=True)
     c_params = binding.c_params(p)
     c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(g[0]))
     start = time.perf_counter()
@@ -415,12 +429,36 @@ def continuation(
         "hb continuation",
     )
     wall = time.perf_counter() - start
-    fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
-    return Branch(
+    fields, specials = orbits.branch_arrays(c_branch, rc)
+    result = Branch(
         **fields,
         special=SpecialPoints(**specials),
         params=p,
         settings=settings,
         wall_time=wall,
-        coefficients=coefficients[: len(fields["Omega"])].copy(),
+        coefficients=binding.branch_unknowns(c_branch, dim),
+    )
+    _warn_suspect(result)
+    return result
+
+
+#: The start of the warning of a curve with suspect folds (filtered inside H="auto").
+SUSPECT_WARNING = "hb.continuation: the multiplier of"
+
+
+def _warn_suspect(b: Branch) -> None:
+    """A RuntimeWarning if a fold of ``b`` is suspect (its multiplier far from +1)."""
+    sp = b.special
+    if not np.any(sp.suspect):
+        return
+    bad = sp.suspect
+    where = ", ".join(
+        f"Omega = {w:.6g} ({d:.2g})" for w, d in zip(sp.Omega[bad], sp.mu_distance[bad])
+    )
+    warnings.warn(
+        f"{SUSPECT_WARNING} {np.count_nonzero(bad)} fold(s) is far from +1 "
+        f"(more than FOLD_MU_TOL = {FOLD_MU_TOL:g}) at {where}: H = {b.settings['H']} "
+        f'harmonics do not resolve the orbit there; raise H (or H="auto")',
+        RuntimeWarning,
+        stacklevel=3,
     )

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._analytic import single_harmonic
 from . import binding
+from .results import FOLD_MU_TOL
 
 __all__ = ["harmonic_start", "orbit_arrays", "special_arrays", "start_frequency", "branch_arrays"]
 
@@ -51,17 +52,37 @@ def orbit_arrays(rec):
     )
 
 
+#: Special points whose critical multiplier is +1 (a fold of the branch).
+FOLD_KINDS = ("fold", "turn", "cusp")
+
+
+def mu_distance(kind, mu) -> np.ndarray:
+    """Distance of each critical multiplier from where its kind puts it (+1 for folds,
+    -1 for period doublings, the unit circle for Neimark-Sacker points)."""
+    kind, mu = np.asarray(kind), np.asarray(mu)
+    return np.where(
+        np.isin(kind, FOLD_KINDS),
+        np.abs(mu - 1.0),
+        np.where(kind == "period_doubling", np.abs(mu + 1.0), np.abs(np.abs(mu) - 1.0)),
+    )
+
+
 def special_arrays(sp):
     """The fields of :class:`zener.periodic.SpecialPoints` from zener_special_point records."""
+    kind = np.array(binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str)
+    mu = sp["mu_re"] + 1j * sp["mu_im"]
+    distance = mu_distance(kind, mu)
     return dict(
-        kind=np.array(binding.SPECIAL_KINDS, dtype=object)[sp["kind"]].astype(str),
+        kind=kind,
         index=sp["index"].astype(np.int64),
         located=sp["located"] != 0,
         s=sp["s"].copy(),
         Omega=sp["Omega"].copy(),
         X=sp["X"].copy(),
         Z=sp["Z"].copy(),
-        mu=sp["mu_re"] + 1j * sp["mu_im"],
+        mu=mu,
+        mu_distance=distance,
+        suspect=np.isin(kind, FOLD_KINDS) & ~(distance <= FOLD_MU_TOL),
     )
 
 
@@ -77,11 +98,18 @@ def start_frequency(cont: dict, Omega_start, direction: str) -> float:
     return W0
 
 
-def branch_arrays(c_branch, points, special, rc) -> tuple[dict, dict]:
+def _records(array, dt, count):
+    """``count`` structs of a C array as a structured array (a copy; empty if none)."""
+    if count == 0:
+        return np.zeros(0, dtype=dt)
+    return np.frombuffer(binding.ffi.buffer(array, count * dt.itemsize), dtype=dt).copy()
+
+
+def branch_arrays(c_branch, rc) -> tuple[dict, dict]:
     """(fields of :class:`zener.periodic.Branch` but ``special``, fields of its
     ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``."""
-    pts = binding.records(points, binding.BRANCH_POINT, c_branch.n_points)
-    sp = binding.records(special, binding.SPECIAL_POINT, c_branch.n_special)
+    pts = _records(c_branch.points, binding.BRANCH_POINT, c_branch.n_points)
+    sp = _records(c_branch.special, binding.SPECIAL_POINT, c_branch.n_special)
     fields = dict(
         orbit_arrays(pts["orbit"]),
         s=pts["s"].copy(),

@@ -36,6 +36,8 @@ __all__ = [
     "MAX_POINTS",
     "MAX_SPECIAL",
     "MAX_CAPACITY",
+    "DS_LIMIT",
+    "FOLD_MU_TOL",
 ]
 
 #: Branches of the harmonic-balance solution a guess can be taken from (``Z`` ascending).
@@ -48,12 +50,22 @@ N_HARMONICS = binding.ORBIT["X_h"].shape[0]
 DS = binding.CONTINUATION_DEFAULTS.ds
 DS_MIN = binding.CONTINUATION_DEFAULTS.ds_min
 DS_MAX = binding.CONTINUATION_DEFAULTS.ds_max
+#: The largest ``ds_max`` continuation takes (arclength in the orbit's size and ``ln Omega``):
+#: a longer step can cross a whole resonance, and its folds, unseen.
+DS_LIMIT = binding.DS_LIMIT
 MAX_TURN = binding.CONTINUATION_DEFAULTS.max_turn
 MAX_POINTS = 20_000
 MAX_SPECIAL = 64
-#: Largest ``max_points`` / ``max_special`` of :func:`continuation`: the branch buffers are
-#: allocated (and zeroed) up front, ~230 MB at this bound.
+#: Largest ``max_points`` / ``max_special`` of :func:`continuation` (the branch buffers
+#: grow with the points traced, so a large bound costs nothing until it is used).
 MAX_CAPACITY = 1_000_000
+#: A fold (or a fold curve's turn or cusp) is ``suspect`` when its critical multiplier is
+#: further than this from +1.  At a fold a multiplier is +1 exactly; a converged balance
+#: or shooting gets it to 1e-6 or better (5e-7 at ``H = 9`` on Fig. 18 (a), 1e-9 and less
+#: once the harmonics suffice), while too few harmonics leave it off by 1e-2 to 1 (the
+#: jump-down fold of ``Params(3, 0.1, -1.2)`` at ``H = 9``: 1.7e-5 for +1).  1e-3 sits
+#: between the two, three orders of magnitude from each.
+FOLD_MU_TOL = 1e-3
 
 
 @dataclass(frozen=True)
@@ -155,6 +167,14 @@ class SpecialPoints:
         Arclength, frequency and peak amplitudes (units of X0) there.
     mu : ndarray of complex
         The critical multiplier.
+    mu_distance : ndarray
+        How far ``mu`` is from where the kind puts it: ``|mu - 1|`` for folds, turns and
+        cusps, ``|mu + 1|`` for period doublings, ``| |mu| - 1 |`` for Neimark-Sacker
+        points.
+    suspect : ndarray of bool
+        A fold, turn or cusp whose ``mu_distance`` exceeds :data:`FOLD_MU_TOL`: the orbit
+        there is not converged in the harmonics (harmonic balance: raise ``H``), so its
+        place and the stability around it are not to be trusted.
     """
 
     kind: np.ndarray
@@ -165,6 +185,8 @@ class SpecialPoints:
     X: np.ndarray
     Z: np.ndarray
     mu: np.ndarray
+    mu_distance: np.ndarray
+    suspect: np.ndarray
 
     def select(self, kind: str) -> SpecialPoints:
         """The points of one kind."""

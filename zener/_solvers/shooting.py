@@ -35,8 +35,10 @@ from .binding import ffi, lib
 from .results import (
     BRANCHES,
     DS,
+    DS_LIMIT,
     DS_MAX,
     DS_MIN,
+    FOLD_MU_TOL,
     MAX_CAPACITY,
     MAX_POINTS,
     MAX_SPECIAL,
@@ -72,6 +74,8 @@ __all__ = [
     "MAX_POINTS",
     "MAX_SPECIAL",
     "MAX_CAPACITY",
+    "DS_LIMIT",
+    "FOLD_MU_TOL",
 ]
 
 RTOL = binding.PERIODIC_DEFAULTS.rtol
@@ -279,11 +283,14 @@ def continuation(
     direction : {"up", "down"}, optional
         Initial direction in Omega.
     ds, ds_min, ds_max : float, optional
-        First, smallest and largest step in arclength (see ``Branch.s``).
+        First, smallest and largest step in arclength (see ``Branch.s``); ``ds_max`` at
+        most :data:`DS_LIMIT` (1: a longer step can cross a whole resonance, its folds
+        with it, unseen).
     max_turn : float, optional
         A step is retried shorter when the tangent turns by more (radians).
     max_points, max_special : int, optional
-        Capacity of the output, each at most :data:`MAX_CAPACITY`.
+        Most points and special points, each at most :data:`MAX_CAPACITY` (the memory
+        follows the points traced, not these bounds).
     method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
         As in :func:`solve`.
     progress : bool, optional
@@ -319,7 +326,7 @@ def continuation(
         raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
     settings.update(cont, Omega_start=W0, branch=branch_used)
 
-    c_branch, points, special = binding.new_branch(max_points, max_special)
+    c_branch = binding.new_branch(max_points, max_special)
     c_params = binding.c_params(p)
     c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(guess[0]))
     start_time = time.perf_counter()
@@ -332,7 +339,7 @@ def continuation(
     )
     wall = time.perf_counter() - start_time
 
-    fields, specials = orbits.branch_arrays(c_branch, points, special, rc)
+    fields, specials = orbits.branch_arrays(c_branch, rc)
     return Branch(
         **fields, special=SpecialPoints(**specials), params=p, settings=settings, wall_time=wall
     )

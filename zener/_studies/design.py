@@ -262,11 +262,7 @@ def fold_curve(
     max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings.update(cont, parameter=parameter, q_range=(lo, hi), Omega_start=W0)
-    unknowns = np.full((max_points, dim + 1), np.nan)
-    special_unknowns = np.full((max(max_special, 1), dim + 1), np.nan)
-    c_branch, points, special = binding.new_branch(
-        max_points, max_special, unknowns, special_unknowns
-    )
+    c_branch = binding.new_branch(max_points, max_special, keep_unknowns=True)
     c_params = binding.c_params(p)
     c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(guess, dtype=float))
     index = PARAMETERS.index(parameter)
@@ -281,8 +277,9 @@ def fold_curve(
         "fold curve",
     )
     wall = time.perf_counter() - begin
-    fields, specials = branch_arrays(c_branch, points, special, rc)
-    n, m = len(fields["Omega"]), len(specials["kind"])
+    fields, specials = branch_arrays(c_branch, rc)
+    unknowns = binding.branch_unknowns(c_branch, dim + 1)
+    special_unknowns = binding.branch_unknowns(c_branch, dim + 1, special=True)
     sign = np.sign(q0)
     return FoldCurve(
         **fields,
@@ -290,10 +287,10 @@ def fold_curve(
         params=p,
         settings=settings,
         wall_time=wall,
-        coefficients=unknowns[:n, :dim].copy(),
+        coefficients=unknowns[:, :dim].copy(),
         parameter=parameter,
-        q=sign * np.exp(unknowns[:n, dim]),
-        special_q=sign * np.exp(special_unknowns[:m, dim]),
+        q=sign * np.exp(unknowns[:, dim]),
+        special_q=sign * np.exp(special_unknowns[:, dim]),
     )
 
 
