@@ -245,12 +245,15 @@ def test_auto_continuation_and_its_coefficients():
 
 
 def test_auto_warns_when_it_runs_out_of_harmonics():
-    """One Newton iteration converges nowhere: every H is tried, and the caller told."""
-    with pytest.warns(RuntimeWarning, match="auto"):
+    """One Newton iteration converges nowhere past H = 1 (whose start is its root): the
+    caller is told, and as each H starts from the last one's solutions, none left at
+    H = 3 means none at any higher H: it stops there."""
+    with pytest.warns(RuntimeWarning, match="auto.*no point solved"):
         r = hb.solve(0.66, PAPER, H="auto", max_iter=1)
     auto = r.settings["auto"]
     assert not auto["converged"] and auto["estimate"] == np.inf
-    assert auto["H_tried"] == list(hb.H_AUTO) and r.settings["H"] == 63
+    assert auto["H_tried"] == [1, 3] and r.settings["H"] == 3
+    assert list(r.status) == ["not_converged"]
 
 
 @pytest.mark.parametrize("kwargs, name", [

@@ -148,6 +148,13 @@ def _auto(run, estimate, full_basis, auto_tol, hopeless=None):
             result.settings["auto"] = dict(
                 tol=auto_tol, estimate=float(est), H_tried=tried, converged=False
             )
+            if np.any(result.status != binding.NO_BRANCH):  # else the statuses say it all
+                warnings.warn(
+                    f'H="auto" stopped at H = {H_try}: no point solved there, and each '
+                    f"higher H starts from its solutions (statuses: {result.counts()})",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
             return result
         if previous is not None:
             est = estimate(previous, result)
