@@ -23,6 +23,7 @@ Section 7 and Fig. 18 of the source paper.
 
 from __future__ import annotations
 
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -347,7 +348,9 @@ def hb_convergence(
             r = harmonic_balance.solve(W, p, H=int(h), branch=b)
             X[i, j, r.ok], Z[i, j, r.ok] = r.X[r.ok], r.Z[r.ok]
             mu[i, j, r.ok] = np.abs(r.multipliers[r.ok, 0])
-    curves = tuple(harmonic_balance.continuation(p, Omega_range, H=int(h)) for h in H)
+    with warnings.catch_warnings():  # low H on purpose: the study shows its error
+        warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
+        curves = tuple(harmonic_balance.continuation(p, Omega_range, H=int(h)) for h in H)
     exact = shooting.continuation(p, Omega_range)
     return HBConvergence(
         params=p,

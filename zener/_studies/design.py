@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 
 import numpy as np
 
@@ -336,7 +337,9 @@ def _exact_cusp(p, parameter, qc, Wc, beyond, H):
         qs = qc * (factor if beyond else 1.0 / factor)
         ps = _with(p, parameter, qs)
         try:
-            br = harmonic_balance.continuation(ps, Omega_range, H=H)
+            with warnings.catch_warnings():  # H is the caller's choice; the folds are flagged
+                warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
+                br = harmonic_balance.continuation(ps, Omega_range, H=H)
         except ValueError:
             continue
         if len(br.folds.Omega) == 0:
