@@ -63,7 +63,8 @@ void fuzz_checks(rng *r)
     if (crc == ZENER_OK)
         EXPECT(zener_omega_check(cs.Omega_min) && zener_omega_check(cs.Omega_max) &&
                cs.Omega_min < cs.Omega_max && cs.ds_min > 0.0 && cs.ds_min <= cs.ds &&
-               cs.ds <= cs.ds_max && cs.max_iter > 0 && cs.direction != 0);
+               cs.ds <= cs.ds_max && cs.ds_max <= zener_continuation_ds_limit() &&
+               cs.max_iter > 0 && cs.direction != 0);
 }
 
 void fuzz_names(rng *r)

@@ -52,18 +52,26 @@ void fuzz_continue(rng *r)
     random_guess(r, W, y);
     zener_branch_point points[BRANCH_POINTS];
     zener_special_point special[BRANCH_SPECIAL];
-    zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
-                      (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL, NULL};
-    if (chance(r, 0.05))
+    zener_branch caller = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
+                           (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL, NULL,
+                           0, 0, 0, 0};
+    /* sometimes the core's own buffers, grown as the trace goes (from 256 points and
+     * 16 special points: BRANCH_POINTS and BRANCH_SPECIAL bound the caller's) */
+    zener_branch *owned = chance(r, 0.3) ? zener_branch_alloc(caller.max_points * 64 + 1,
+                                                              caller.max_special * 4, 1)
+                                         : NULL;
+    zener_branch b = (owned != NULL) ? *owned : caller;
+    if (owned == NULL && chance(r, 0.05))
         b.points = NULL;
-    if (b.max_special == 0 && chance(r, 0.5))
+    if (owned == NULL && b.max_special == 0 && chance(r, 0.5))
         b.special = NULL;
-    else if (chance(r, 0.03))
+    else if (owned == NULL && chance(r, 0.03))
         b.special = NULL;  /* with max_special > 0: refused */
     zener_progress pr;
     zener_progress *progress = random_progress(r, &pr);
     if (chance(r, 0.02)) {
         EXPECT(zener_continue(&p, &s, &cs, W, y, NULL, progress) == ZENER_BAD_INPUT);
+        zener_branch_free(owned);
         return;
     }
     describe_periodic(&p, &s, W, y);
@@ -77,22 +85,35 @@ void fuzz_continue(rng *r)
     const int preset = (progress != NULL && progress->cancel);
     canceller c;
     canceller_start(r, &c, progress);
-    const int rc = zener_continue(&p, &s, &cs, W, chance(r, 0.02) ? NULL : y, &b, progress);
+    zener_branch *out = (owned != NULL) ? owned : &b;
+    const int rc = zener_continue(&p, &s, &cs, W, chance(r, 0.02) ? NULL : y, out, progress);
     canceller_join(&c);
     H.rc = rc;
-    expect_branch(family, rc, &b);
+    expect_branch(family, rc, out);
+    if (owned != NULL) {
+        EXPECT(owned->capacity >= owned->n_points && owned->capacity <= owned->max_points);
+        EXPECT(owned->special_capacity >= owned->n_special);
+        EXPECT(owned->n_points == 0 || owned->unknowns != NULL);
+        for (size_t i = 0; i < 3 * owned->n_points; i++)
+            EXPECT(isfinite(owned->unknowns[i]));
+        b = *owned;
+    }
     if (progress != NULL && rc != ZENER_BAD_INPUT)
         EXPECT(progress->done == (long)b.n_points);
     if (preset)
         EXPECT(rc == ZENER_CANCELLED || rc == ZENER_BAD_INPUT);
+    const zener_branch_point *pts = b.points;
+    const zener_special_point *special_out = b.special;
     for (size_t i = 0; i < b.n_points; i++) {
-        const zener_orbit *o = &points[i].orbit;
-        EXPECT(o->status == ZENER_OK && isfinite(o->X) && isfinite(points[i].s));
+        const zener_orbit *o = &pts[i].orbit;
+        EXPECT(o->status == ZENER_OK && isfinite(o->X) && isfinite(pts[i].s));
         EXPECT(o->Omega >= cs.Omega_min * (1.0 - 1e-9) && o->Omega <= cs.Omega_max * (1.0 + 1e-9));
     }
     for (size_t i = 0; i < b.n_special; i++) {
-        EXPECT(special[i].kind >= ZENER_FOLD && special[i].kind <= ZENER_NEIMARK_SACKER);
-        EXPECT(special[i].index >= 0 && special[i].index + 1 < (long)b.n_points);
-        EXPECT(special[i].located == 0 || special[i].located == 1);
+        const zener_special_point *sp = &special_out[i];
+        EXPECT(sp->kind >= ZENER_FOLD && sp->kind <= ZENER_NEIMARK_SACKER);
+        EXPECT(sp->index >= 0 && sp->index + 1 < (long)b.n_points);
+        EXPECT(sp->located == 0 || sp->located == 1);
     }
+    zener_branch_free(owned);
 }

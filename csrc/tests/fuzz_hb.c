@@ -105,7 +105,7 @@ void fuzz_hb_continue(rng *r)
         unknowns[i] = NAN;
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
                       (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
-                      chance(r, 0.5) ? unknowns : NULL, NULL};
+                      chance(r, 0.5) ? unknowns : NULL, NULL, 0, 0, 0, 0};
     if (b.max_special == 0 && chance(r, 0.5))
         b.special = NULL;
     zener_progress pr;
@@ -172,7 +172,8 @@ void fuzz_hb_fold(rng *r)
         unknowns[i] = NAN;
     zener_branch b = {(size_t)below(r, BRANCH_POINTS + 1), points, 99,
                       (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
-                      chance(r, 0.5) ? unknowns : NULL, chance(r, 0.5) ? special_unknowns : NULL};
+                      chance(r, 0.5) ? unknowns : NULL, chance(r, 0.5) ? special_unknowns : NULL,
+                      0, 0, 0, 0};
     if (b.max_special == 0 && chance(r, 0.5))
         b.special = NULL;
     zener_progress pr;

@@ -84,7 +84,7 @@ static int s_curve_trace(size_t dim, int direction, size_t max_points, zener_bra
                          zener_progress *progress)
 {
     static zener_special_point special[8];
-    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL, NULL};
+    const zener_branch out = {max_points, s_points, 0, 8, special, 0, NULL, NULL, 0, 0, 0, 0};
     *b = out;
     return s_curve_run(dim, direction, b, progress);
 }
@@ -138,7 +138,7 @@ static void test_owned_branch_memory_follows_the_points_traced(void)
 {
     static double unknowns[S_POINTS * 2];
     static zener_special_point special[8];
-    zener_branch ref = {S_POINTS, s_points, 0, 8, special, 0, unknowns, NULL};
+    zener_branch ref = {S_POINTS, s_points, 0, 8, special, 0, unknowns, NULL, 0, 0, 0, 0};
     CHECK(s_curve_run(2, 1, &ref, NULL) == ZENER_OK);
     zener_branch *b = zener_branch_alloc(1000000, 1000000, 1);
     CHECK(b != NULL);
@@ -231,7 +231,8 @@ static void test_driver_finds_the_cusp_of_a_curve_in_two_parameters(void)
     cs.Omega_min = exp(-3.0);
     cs.Omega_max = exp(3.0);
     cs.direction = -1;
-    zener_branch b = {4000, points, 0, 8, special, 0, unknowns, special_unknowns};
+    zener_branch b = {4000, points, 0, 8, special, 0, unknowns, special_unknowns,
+                      0, 0, 0, 0};
     const double u0[3] = {-1.0, -3.0, 2.0};  /* v = -1 on the curve */
     CHECK(zener_trace(&r, &cs, u0, &b, NULL) == ZENER_OK);
     /* it ends on the parameter's bound, past the cusp */

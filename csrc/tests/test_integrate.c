@@ -143,7 +143,7 @@ static int long_continuation(zener_progress *progress, void *data)
     zener_continuation_settings_default(&cs);
     const double y0[3] = {0.0, 0.0, 0.0};
     zener_branch_point points[2];
-    zener_branch branch = {2, points, 0, 0, NULL, 0, NULL, NULL};
+    zener_branch branch = {2, points, 0, 0, NULL, 0, NULL, NULL, 0, 0, 0, 0};
     return zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, progress);
 }
 

@@ -34,7 +34,7 @@ static void test_periodic_inputs_are_checked(void)
 
     zener_branch_point points[4];
     zener_special_point special[2];
-    zener_branch branch = {4, points, 7, 2, special, 7, NULL, NULL};
+    zener_branch branch = {4, points, 7, 2, special, 7, NULL, NULL, 0, 0, 0, 0};
     cs.direction = 0;
     CHECK(zener_continue(&PAPER, &ps, &cs, 2.0, y0, &branch, NULL) == ZENER_BAD_INPUT);
     CHECK(branch.n_points == 0 && branch.n_special == 0);
