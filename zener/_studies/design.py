@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 
 import numpy as np
 
@@ -329,11 +330,7 @@ def fold_curve(
     max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings.update(cont, parameter=parameter, q_range=(lo, hi), Omega_start=W0)
-    unknowns = np.full((max_points, dim + 1), np.nan)
-    special_unknowns = np.full((max(max_special, 1), dim + 1), np.nan)
-    c_branch, points, special = binding.new_branch(
-        max_points, max_special, unknowns, special_unknowns
-    )
+    c_branch = binding.new_branch(max_points, max_special, keep_unknowns=True)
     c_params = binding.c_params(p)
     c_guess = ffi.from_buffer("double[]", np.ascontiguousarray(guess, dtype=float))
     index = PARAMETERS.index(parameter)
@@ -348,9 +345,8 @@ def fold_curve(
         "fold curve",
     )
     wall = time.perf_counter() - begin
-    fields, specials = branch_arrays(c_branch, points, special, rc)
-    n, m = len(fields["Omega"]), len(specials["kind"])
-    if n == 0 and fields["status"] != "cancelled":
+    fields, specials = branch_arrays(c_branch, rc)
+    if len(fields["Omega"]) == 0 and fields["status"] != "cancelled":
         # the inputs are checked: the corrector from the start found no fold
         how = (
             "wandered out of the parameters' range"
@@ -367,6 +363,8 @@ def fold_curve(
             f"{what}: Newton on the balance with the fold condition from Omega = {W0!r}, "
             f"{parameter} = {q0!r} {how}",
         )
+    unknowns = binding.branch_unknowns(c_branch, dim + 1)
+    special_unknowns = binding.branch_unknowns(c_branch, dim + 1, special=True)
     sign = np.sign(q0)
     return FoldCurve(
         **fields,
@@ -374,10 +372,10 @@ def fold_curve(
         params=p,
         settings=settings,
         wall_time=wall,
-        coefficients=unknowns[:n, :dim].copy(),
+        coefficients=unknowns[:, :dim].copy(),
         parameter=parameter,
-        q=sign * np.exp(unknowns[:n, dim]),
-        special_q=sign * np.exp(special_unknowns[:m, dim]),
+        q=sign * np.exp(unknowns[:, dim]),
+        special_q=sign * np.exp(special_unknowns[:, dim]),
     )
 
 
@@ -449,7 +447,9 @@ def _exact_cusp(p, parameter, qc, Wc, beyond, H):
             status, detail = "bad_input", f"the start {parameter} = {qs!r}: {e}"
             continue
         try:
-            br = harmonic_balance.continuation(ps, Omega_range, H=H)
+            with warnings.catch_warnings():  # H is the caller's choice; the folds are flagged
+                warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
+                br = harmonic_balance.continuation(ps, Omega_range, H=H)
         except ValueError as e:  # no such single-harmonic branch (inputs are checked)
             status, detail = binding.NO_BRANCH, f"at {parameter} = {qs!r}: {e}"
             continue
