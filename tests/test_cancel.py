@@ -35,8 +35,8 @@ CASES = {
     "hb.solve": f"hb.solve(np.full(4, 0.0045), {STIFF}, H=63)",
     "hb.continuation": f"hb.continuation({STIFF}, (0.003, 0.1), H=63)",
     "design.fold_curve": "design.fold_curve(P, 'xi0', q_range=(0.01, 0.2), "
-    "Omega_range=(0.1, 10.0), H=63, ds_max=0.02)",
-    "design.jump_free": "design.jump_free(P, 'xi0', H=63)",
+    "Omega_range=(0.1, 10.0), H=61, ds_max=0.02)",  # 61: the largest odd H of a fold curve
+    "design.jump_free": "design.jump_free(P, 'xi0', H=61)",
     "design.optimum_damping": "design.optimum_damping(P, H=63)",
     "grid": "zener.grid(np.linspace(0.5, 2.0, 32), [3.0], [0.1, 0.2], gamma=-0.1, "
     "t_end=20000.0, threads=2)",

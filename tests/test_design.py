@@ -177,7 +177,7 @@ def test_the_harmonic_bound_is_the_c_cores_unknowns_one_fewer_for_a_fold_curve()
     # the C core's fold curve refuses one more unknown, before any work
     _, c_settings, dim = binding.hb_settings(63, False, None, 1e-10, 20)
     _, c_cont = binding.continuation_settings((0.1, 10.0), "up", 0.05, 1e-6, 0.2, 0.5)
-    c_branch, _, _ = binding.new_branch(4, 1, np.zeros((4, dim + 1)), np.zeros((1, dim + 1)))
+    c_branch = binding.new_branch(4, 1, keep_unknowns=True)
     guess = ffi.new("double[]", [0.0] * dim)
     rc = lib.zener_hb_fold_continue(binding.c_params(P), c_settings, c_cont, 0, 0.05, 0.2,
                                     0.7, guess, c_branch, ffi.NULL)

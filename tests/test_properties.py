@@ -335,3 +335,41 @@ def test_isolation_frequency_lies_between_its_limits_and_has_unit_transmissibili
     assert lo * (1 - 1e-12) <= W <= hi * (1 + 1e-12)
     if 1e-100 < N < 1e100 and W < 1e50:
         assert float(linear.magnitude(W, p)) == pytest.approx(1.0, rel=1e-6)
+
+
+@FEW
+@given(ENGINE_PARAMS, st.lists(log_uniform(1e-2, 1e2), min_size=1, max_size=3),
+       st.sampled_from(zener.hb.BRANCHES), st.integers(1, 15), st.booleans(),
+       log_uniform(zener.hb.TOL_MIN, 1e-4), st.integers(1, 40))
+def test_harmonic_balance_on_any_budget_gives_an_honest_status(p, W, branch, H, full_basis, tol,
+                                                               max_iter):
+    """hb.solve within its bounds: a status for every point, and a point is ok only with a
+    finite orbit and finite multipliers (never NaN or inf with ok); iterations in budget."""
+    r = zener.hb.solve(W, p, H=H, branch=branch, full_basis=full_basis, tol=tol,
+                       max_iter=max_iter)
+    assert set(r.status) <= set(zener.hb.STATUSES) - {"bad_input", "unknown"}
+    ok = r.ok
+    assert np.isfinite(r.X[ok]).all() and np.isfinite(r.Z[ok]).all()
+    assert np.isfinite(r.multipliers[ok]).all() and np.isfinite(r.coefficients[ok]).all()
+    assert (r.iterations <= max_iter).all()
+
+
+@FEW
+@given(st.sampled_from(["jumps", "optimum"]), st.sampled_from(["--X0", "--gamma"]),
+       st.one_of(st.text(max_size=12), st.sampled_from(["1:0:3", "0.5:2:2", "-1,1", "nan",
+                                                        "1e400", "0", "0.5,1", "1:2:0"])),
+       st.one_of(st.integers(-3, 70).map(str), st.sampled_from(["x", "1e6", "9", ""])))
+def test_the_design_command_exits_with_a_documented_status_never_a_traceback(
+        tmp_path_factory, which, option, values, H):
+    """`zener design` on garbled values: 0 (done), 1 (a row failed) or 2 (bad arguments, one
+    line), as its help says; never a traceback (an exception escaping main)."""
+    from zener import cli
+    out = tmp_path_factory.mktemp("design") / "map.csv"
+    other = "--gamma" if option == "--X0" else "--X0"
+    argv = ["design", which, "--N", "3", option, values, other,
+            "-0.1" if other == "--gamma" else "1", "--H", H, "--out", str(out)]
+    try:
+        code = cli.main(argv)
+    except SystemExit as e:   # argparse's own usage errors
+        code = e.code
+    assert code in (0, 1, 2)
