@@ -11,7 +11,6 @@ from ._solvers.harmonic_balance import (  # noqa: F401
     MAX_POINTS,
     MAX_SPECIAL,
     MAX_TURN,
-    STATUSES,
     Branch,
     Params,
     PeriodicResult,

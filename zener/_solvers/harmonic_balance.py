@@ -73,6 +73,7 @@ __all__ = [
     "MAX_ITER",
     "TOL_MIN",
     "MAX_ITER_MAX",
+    "STATUSES",
 ]
 
 #: Default highest harmonic.
@@ -364,20 +365,10 @@ def solve(
             "hb",
         )
     wall = time.perf_counter() - start
-    rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a start: "no_branch", NaN
-    for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
-        rec[name] = np.nan
-    rec["Omega"] = W
-    rec["status"] = STATUSES.index(binding.NO_BRANCH)
-    rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
     coefficients = np.full((len(W), dim), np.nan)
     coefficients[idx] = c_coefficients[: len(idx)]
-    arrays = orbits.orbit_arrays(rec)
-    arrays["Omega"] = W
     return HBResult(
-        **arrays,
-        steps=rec["steps"].astype(np.int64),
-        status=binding.status_names(rec["status"], STATUSES[-1:]),
+        **orbits.point_fields(c_orbits, W, idx),
         branch=branch_used,
         params=p,
         settings=settings,

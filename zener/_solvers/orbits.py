@@ -12,7 +12,14 @@ from .._analytic import single_harmonic
 from . import binding
 from .results import FOLD_MU_TOL
 
-__all__ = ["harmonic_start", "orbit_arrays", "special_arrays", "start_frequency", "branch_arrays"]
+__all__ = [
+    "harmonic_start",
+    "point_fields",
+    "orbit_arrays",
+    "special_arrays",
+    "start_frequency",
+    "branch_arrays",
+]
 
 
 def harmonic_start(W, p, branch):
@@ -34,6 +41,24 @@ def harmonic_start(W, p, branch):
     if branch == "middle":
         Z = np.where(n_roots == 3, Z, np.nan)
     return Z, np.arctan2(W, p.alpha) + theta
+
+
+def point_fields(c_orbits, W, idx) -> dict:
+    """A periodic result's per-point fields (as :func:`orbit_arrays`, with ``Omega = W``,
+    ``steps`` and ``status``) from the C core's orbits of the points ``idx``, those that had a
+    start; the others are ``no_branch``, their amplitudes NaN."""
+    rec = np.zeros(len(W), dtype=binding.ORBIT)
+    for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
+        rec[name] = np.nan
+    rec["status"] = len(binding.STATUSES)  # the first code past the C core's: NO_BRANCH
+    rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
+    fields = orbit_arrays(rec)
+    fields.update(
+        Omega=W,
+        steps=rec["steps"].astype(np.int64),
+        status=binding.status_names(rec["status"], (binding.NO_BRANCH,)),
+    )
+    return fields
 
 
 def orbit_arrays(rec):

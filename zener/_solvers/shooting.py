@@ -231,18 +231,8 @@ def solve(
             "shoot",
         )
     wall = time.perf_counter() - start
-
-    rec = np.zeros(len(W), dtype=binding.ORBIT)  # points without a guess: "no_branch", NaN
-    for name in ("X", "Z", "residual", "X_h", "Z_h", "mu_re", "mu_im", "y0"):
-        rec[name] = np.nan
-    rec["status"] = STATUSES.index(binding.NO_BRANCH)
-    rec[idx] = binding.records(c_orbits, binding.ORBIT, len(idx))
-    arrays = orbits.orbit_arrays(rec)
-    arrays["Omega"] = W
     return PeriodicResult(
-        **arrays,
-        steps=rec["steps"].astype(np.int64),
-        status=binding.status_names(rec["status"], STATUSES[-1:]),
+        **orbits.point_fields(c_orbits, W, idx),
         branch=branch_used,
         params=p,
         settings=settings,
