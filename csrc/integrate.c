@@ -28,6 +28,16 @@
 #define SETTLE_SPAN (2.0 * M_PI)
 #define SETTLE_CALM_SECTIONS 2
 #define SETTLED_WINDOW_PERIODS 4
+/* A stepper of higher order than the septic fit (bsimp, msadams) takes steps whose end
+ * states are accurate but over which the fit is not: bsimp's period / 8 steps read the
+ * window peak 3e-5 off at rtol 1e-8.  From FIT_LEAD_PERIODS before the window (and
+ * while looking for a settled one) its steps are also bounded so that the fit's own
+ * error, estimated from the quintic fit on the same step, stays below FIT_TOL of the
+ * tolerance (the estimate assumes one frequency; a tenth keeps the peaks of the stiff
+ * points of tests/test_tolerance.py within 3 rtol). */
+#define FIT_ORDER 8
+#define FIT_LEAD_PERIODS 2.0
+#define FIT_TOL 0.1
 
 /* What is gathered over the window while stepping. */
 typedef struct {
@@ -150,6 +160,8 @@ typedef struct {
     double jerk_prev, t_jerk;   /* q''' at t_jerk, for the septic fit */
     dense_hermite q;
     dense_signal x, z;
+    int fit_control;            /* the stepper's order is above FIT_ORDER */
+    double h_fit, q_scale;      /* the fit's step bound; the largest |q| at its step ends */
 } point_run;
 
 /* The sampled output of zener_simulate: times from t0, next sample k. */
@@ -168,7 +180,7 @@ typedef struct {
 } settling;
 
 static void point_run_init(point_run *r, const zener_params *p, const zener_settings *s,
-                           double Omega, zener_state *st)
+                           int method, double Omega, zener_state *st)
 {
     zener_model_init(&r->m, p, Omega, s->coordinates, s->escape_factor);
     r->sys = zener_model_system(&r->m);
@@ -181,6 +193,9 @@ static void point_run_init(point_run *r, const zener_params *p, const zener_sett
     r->h_max = r->period / STEPS_PER_PERIOD_MIN;
     r->h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * r->period);
     r->jerk_prev = r->t_jerk = NAN;
+    r->fit_control = zener_method_order(method) > FIT_ORDER;
+    r->h_fit = INFINITY;
+    r->q_scale = 0.0;
 }
 
 /* One accepted step towards t_stop, within the budget and unless cancelled:
@@ -194,7 +209,7 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
         return ZENER_CANCELLED;
     r->t_prev = r->t;
     memcpy(r->y_prev, r->y, sizeof r->y_prev);
-    r->h = fmin(r->h, r->h_max);
+    r->h = fmin(r->h, fmin(r->h_max, r->h_fit));
     const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
                                            t_stop, &r->h, r->y);
     double c, s_unused;
@@ -216,6 +231,28 @@ static int point_fit(point_run *r)
     r->jerk_prev = jerk;
     r->t_jerk = r->t;
     return dense_hermite_finite(&r->q) ? ZENER_OK : ZENER_ESCAPED;
+}
+
+/* The bound on the next step from the fit over the last one: for one frequency w
+ * over a step h, the quintic fit is off by (w h)^6 / 46080 of the amplitude at
+ * mid-step, the septic by (w h)^8 / 10321920; their difference gives w h. */
+static void fit_bound(point_run *r, double rtol, double atol)
+{
+    dense_hermite q5;
+    dense_hermite_fit5(&q5, r->t_prev, r->y_prev, r->t, r->y);
+    r->q_scale = fmax(r->q_scale, fmax(fabs(r->y_prev[0]), fabs(r->y[0])));
+    double gap = 0.0;
+    for (int i = 1; i <= 3; i++)
+        gap = fmax(gap, fabs(dense_hermite_value(&r->q, 0.25 * i) -
+                             dense_hermite_value(&q5, 0.25 * i)));
+    const double h = r->t - r->t_prev, a = r->q_scale;
+    if (!(gap > 0.0 && a > 0.0)) {
+        r->h_fit = 2.0 * h;
+        return;
+    }
+    const double err = a * pow(46080.0 * gap / a, 4.0 / 3.0) / 10321920.0;
+    const double grow = 0.9 * pow(FIT_TOL * (atol + rtol * a) / err, 1.0 / 8.0);
+    r->h_fit = h * fmin(2.0, fmax(0.2, grow));
 }
 
 /* The sections within the last step; once settled, the window becomes the few
@@ -278,9 +315,13 @@ static int point_loop(point_run *r, zener_workspace *ws, const zener_settings *s
         if (status != ZENER_OK)
             return status;
         const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
-        if ((r->t > w->t_window || want_sections || smp->k < smp->n) &&
+        const int bound_fit = r->fit_control &&
+                              (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
+        if ((r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n) &&
             (status = point_fit(r)) != ZENER_OK)
             return status;
+        if (bound_fit)
+            fit_bound(r, s->rtol, s->atol);
         if (want_sections)
             settle_sections(r, &st, s, w, &t_stop, out);
         if (r->t > w->t_window)
@@ -307,7 +348,7 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         return ZENER_BAD_INPUT;
     }
     point_run r;
-    point_run_init(&r, p, s, Omega, st);
+    point_run_init(&r, p, s, ws->method, Omega, st);
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
     samples smp = {n_samples, 0, t_samples, xs, zs, x1s};

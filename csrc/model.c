@@ -463,6 +463,7 @@ zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, doub
     zener_workspace *w = calloc(1, sizeof *w);
     if (w == NULL)
         return NULL;
+    w->method = method;
     w->dim = dim;
     w->atol = atol;
     w->rtol = rtol;

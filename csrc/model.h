@@ -144,6 +144,7 @@ void zener_point_not_run(zener_point *out, int status);
  * control, the flow's on the state and its variational equations with the
  * control rescaled per frequency (zener_workspace_scale). */
 typedef struct {
+    int method;  /* enum zener_method */
     size_t dim;
     double atol, rtol;
     gsl_odeiv2_step *step;
