@@ -33,8 +33,8 @@
  * window peak 3e-5 off at rtol 1e-8.  From FIT_LEAD_PERIODS before the window (and
  * while looking for a settled one) its steps are also bounded so that the fit's own
  * error, estimated from the quintic fit on the same step, stays below FIT_TOL of the
- * tolerance (the estimate assumes one frequency; a tenth keeps the peaks of the stiff
- * points of tests/test_tolerance.py within 3 rtol). */
+ * tolerance (the estimate assumes one frequency; with a tenth, the peaks of stiff points
+ * from alpha = 150 to 1.5e5 were within 3 rtol of a tight reference, rtol 1e-6 to 1e-10). */
 #define FIT_ORDER 8
 #define FIT_LEAD_PERIODS 2.0
 #define FIT_TOL 0.1

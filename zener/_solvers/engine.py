@@ -238,7 +238,10 @@ def sweep(
         ``zener._solvers.binding.STEPPERS``).  ``"auto"`` chooses per point (:func:`auto_method`;
         ``SweepResult.method`` says which): recommended for parameter studies and grids.
     rtol, atol : float, optional
-        Step-control tolerances; ``atol`` is in units of X0.
+        Step-control tolerances; ``atol`` is in units of X0.  With the steppers
+        ``"auto"`` picks (rk8pd, bsimp) the peak X is within 100 rtol of a tight
+        reference (rtol 1e-6 to 1e-10); msadams and msbdf control only the local error,
+        and on stiff points their X can be some 1e3 (msbdf) to 1e6 (msadams) rtol off.
     h0 : float, optional
         First step; default ``min(0.01, 0.01 T)`` with ``T = 2 pi / Omega``.
     max_steps : int, optional
