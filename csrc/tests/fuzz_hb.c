@@ -150,14 +150,19 @@ void fuzz_hb_many(rng *r)
     }
 }
 
-/* Settings of a harmonic-balance trace, mostly valid: H mostly at most H_cap (the work
- * of a call bounded), corrector iterations up to iter_cap; returns the start's Omega. */
+/* Settings of a harmonic-balance trace, mostly valid: H mostly at most H_cap and the
+ * balance's Newton at most 12 iterations (the work of a call bounded), corrector
+ * iterations up to iter_cap; returns the start's Omega. */
 static double random_hb_trace(rng *r, int H_cap, int iter_cap, zener_hb_settings *s,
                               zener_continuation_settings *cs)
 {
     *s = random_hb(r);
     if (s->H > H_cap && chance(r, 0.9))
         s->H = 1 + s->H % H_cap;
+    /* the balance's own Newton budget (fuzzed in full by zener_hb_solve_many) held to a few
+     * tens here: a trace runs it at every point (H 30, 908 iterations: 6 s a call seen) */
+    if (s->max_iter > 12 && s->max_iter <= zener_newton_max_iter())
+        s->max_iter = 1 + s->max_iter % 12;
     *cs = random_continuation(r);
     cs->max_iter = valid_choice(r, 0.95) ? 1 + below(r, iter_cap)
                                          : SPECIAL_INT[below(r, 3)];
