@@ -125,6 +125,11 @@ void fuzz_hb_fold(rng *r);
 int integration_inputs_valid(const zener_params *p, const zener_settings *s);
 /* One point's fields against its status (fuzz_integrate.c). */
 void check_point(int family, const zener_point *o, const zener_settings *s, int valid);
+/* What a many-frequency call (zener_shoot_many, zener_hb_solve_many) must satisfy: its
+ * return code, each point's status against it and the cancel flag set before (preset), the
+ * progress count (fuzz_shoot.c). */
+void expect_many(int family, int rc, int inputs_valid, int preset, const zener_orbit *out,
+                 size_t n, const zener_progress *progress);
 /* What every trace's output must satisfy, whichever residual it continued (fuzz_continue.c). */
 void expect_branch(int family, int rc, const zener_branch *b);
 /* Continuation settings over a range around the Fig. 18 frequencies, mostly valid. */

@@ -125,21 +125,9 @@ void fuzz_hb_many(rng *r)
                                        progress);
     canceller_join(&c);
     H.rc = rc;
-    EXPECT(rc == ZENER_OK || rc == ZENER_BAD_INPUT || rc == ZENER_CANCELLED ||
-           rc == ZENER_NO_MEMORY);
-    if (valid && Wp != NULL && vp != NULL)
-        EXPECT(rc != ZENER_BAD_INPUT);
-    for (size_t i = 0; i < n; i++) {
+    expect_many(family, rc, valid && Wp != NULL && vp != NULL, preset, out, n, progress);
+    for (size_t i = 0; i < n; i++)
         check_hb_orbit(family, &out[i], &s);
-        if (rc == ZENER_BAD_INPUT)
-            EXPECT(out[i].status == ZENER_BAD_INPUT);
-        if (preset && rc != ZENER_BAD_INPUT)
-            EXPECT(out[i].status == ZENER_CANCELLED);
-        if (out[i].status == ZENER_CANCELLED)
-            EXPECT(rc == ZENER_CANCELLED);
-    }
-    if (progress != NULL)
-        EXPECT(progress->done == (long)n);
     if (rc == ZENER_OK && n > 0 && chance(r, 0.2)) {  /* the same as solved alone */
         const size_t i = (size_t)below(r, (int)n);
         zener_orbit alone;

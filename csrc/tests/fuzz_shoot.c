@@ -53,6 +53,25 @@ void fuzz_shoot(rng *r)
         EXPECT(rc == ZENER_BAD_INPUT);
 }
 
+void expect_many(int family, int rc, int inputs_valid, int preset, const zener_orbit *out,
+                 size_t n, const zener_progress *progress)
+{
+    EXPECT(rc == ZENER_OK || rc == ZENER_BAD_INPUT || rc == ZENER_CANCELLED ||
+           rc == ZENER_NO_MEMORY);
+    if (inputs_valid)
+        EXPECT(rc != ZENER_BAD_INPUT);
+    for (size_t i = 0; i < n; i++) {
+        if (rc == ZENER_BAD_INPUT)
+            EXPECT(out[i].status == ZENER_BAD_INPUT);
+        if (preset && rc != ZENER_BAD_INPUT)
+            EXPECT(out[i].status == ZENER_CANCELLED);
+        if (out[i].status == ZENER_CANCELLED)
+            EXPECT(rc == ZENER_CANCELLED);
+    }
+    if (progress != NULL)
+        EXPECT(progress->done == (long)n);
+}
+
 void fuzz_shoot_many(rng *r)
 {
     const int family = F_SHOOT_MANY;
@@ -78,21 +97,9 @@ void fuzz_shoot_many(rng *r)
     const int rc = zener_shoot_many(&p, &s, n, Wp, yp, out, progress);
     canceller_join(&c);
     H.rc = rc;
-    EXPECT(rc == ZENER_OK || rc == ZENER_BAD_INPUT || rc == ZENER_CANCELLED ||
-           rc == ZENER_NO_MEMORY);
-    if (valid && Wp != NULL && yp != NULL)
-        EXPECT(rc != ZENER_BAD_INPUT);
-    for (size_t i = 0; i < n; i++) {
+    expect_many(family, rc, valid && Wp != NULL && yp != NULL, preset, out, n, progress);
+    for (size_t i = 0; i < n; i++)
         check_orbit(family, &out[i], &s);
-        if (rc == ZENER_BAD_INPUT)
-            EXPECT(out[i].status == ZENER_BAD_INPUT);
-        if (preset && rc != ZENER_BAD_INPUT)
-            EXPECT(out[i].status == ZENER_CANCELLED);
-        if (out[i].status == ZENER_CANCELLED)
-            EXPECT(rc == ZENER_CANCELLED);
-    }
-    if (progress != NULL)
-        EXPECT(progress->done == (long)n);
     if (rc == ZENER_OK && n > 0 && chance(r, 0.2)) {
         const size_t i = (size_t)below(r, (int)n);
         zener_orbit alone;
