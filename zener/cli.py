@@ -150,7 +150,7 @@ def add_integration_options(s) -> argparse._ArgumentGroup:
         "--method",
         choices=engine.METHODS,
         default="rkf45",
-        help="GSL stepper (default %(default)s)",
+        help="stepper, a row of the C core's table or auto (default %(default)s)",
     )
     g.add_argument(
         "--rtol", type=float, default=engine.RTOL, help="relative tolerance (default %(default)s)"
