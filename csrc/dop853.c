@@ -6,8 +6,7 @@
  * Hairer's: the 5th-order estimate e5 damped by the 3rd-order one e3, per component
  * yerr_i = h e5_i |e5| / sqrt(|e5|^2 + 0.01 |e3|^2) (Hairer combines them in the
  * scaled norm, which a GSL step type does not see; the 2-norms of e5 and e3 take its
- * place).  The coefficients are Hairer's (dop853.f, as tabulated in SciPy's
- * dop853_coefficients.py), written here to 17 digits.
+ * place).  The coefficients are in dop853.h.
  *
  * References: E. Hairer, S. P. Norsett, G. Wanner, Solving Ordinary Differential
  * Equations I, 2nd ed., Springer (1993), Section II.10. */
@@ -17,28 +16,8 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "dop853.h"
 #include "model.h"
-
-#define DOP853_STAGES 12
-
-static const double C[DOP853_STAGES] = {0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726, 0.3333333333333333, 0.25, 0.3076923076923077, 0.6512820512820513, 0.6, 0.8571428571428571, 1.0};
-static const double A[DOP853_STAGES][DOP853_STAGES] = {
-    {0.0},
-    {0.05260015195876773},
-    {0.0197250569845379, 0.0591751709536137},
-    {0.02958758547680685, 0.0, 0.08876275643042054},
-    {0.2413651341592667, 0.0, -0.8845494793282861, 0.924834003261792},
-    {0.037037037037037035, 0.0, 0.0, 0.17082860872947386, 0.12546768756682242},
-    {0.037109375, 0.0, 0.0, 0.17025221101954405, 0.06021653898045596, -0.017578125},
-    {0.03709200011850479, 0.0, 0.0, 0.17038392571223998, 0.10726203044637328, -0.015319437748624402, 0.008273789163814023},
-    {0.6241109587160757, 0.0, 0.0, -3.3608926294469414, -0.868219346841726, 27.59209969944671, 20.154067550477894, -43.48988418106996},
-    {0.47766253643826434, 0.0, 0.0, -2.4881146199716677, -0.590290826836843, 21.230051448181193, 15.279233632882423, -33.28821096898486, -0.020331201708508627},
-    {-0.9371424300859873, 0.0, 0.0, 5.186372428844064, 1.0914373489967295, -8.149787010746927, -18.52006565999696, 22.739487099350505, 2.4936055526796523, -3.0467644718982196},
-    {2.273310147516538, 0.0, 0.0, -10.53449546673725, -2.0008720582248625, -17.9589318631188, 27.94888452941996, -2.8589982771350235, -8.87285693353063, 12.360567175794303, 0.6433927460157636},
-};
-static const double B[DOP853_STAGES] = {0.054293734116568765, 0.0, 0.0, 0.0, 0.0, 4.450312892752409, 1.8915178993145003, -5.801203960010585, 0.3111643669578199, -0.1521609496625161, 0.20136540080403034, 0.04471061572777259};
-static const double E3[DOP853_STAGES] = {-0.18980075407240762, 0.0, 0.0, 0.0, 0.0, 4.450312892752409, 1.8915178993145003, -5.801203960010585, -0.4226823213237919, -0.1521609496625161, 0.20136540080403034, 0.02265179219836082};
-static const double E5[DOP853_STAGES] = {0.01312004499419488, 0.0, 0.0, 0.0, 0.0, -1.2251564463762044, -0.4957589496572502, 1.6643771824549864, -0.35032884874997366, 0.3341791187130175, 0.08192320648511571, -0.022355307863886294};
 
 typedef struct {
     double *k;             /* the stages' derivatives, stage s at k + s dim (one block) */
@@ -94,11 +73,11 @@ dop853_step(dop853_state *st, const size_t dim, double t, double h, double y[], 
             double sum = 0.0;
 #pragma GCC unroll 12
             for (int j = 0; j < s; j++)
-                if (A[s][j] != 0.0)
-                    sum += A[s][j] * k[j * dim + i];
+                if (DOP853_A[s][j] != 0.0)
+                    sum += DOP853_A[s][j] * k[j * dim + i];
             y_stage[i] = y[i] + h * sum;
         }
-        rc = GSL_ODEIV_FN_EVAL(sys, t + C[s] * h, y_stage, k + s * dim);
+        rc = GSL_ODEIV_FN_EVAL(sys, t + DOP853_C[s] * h, y_stage, k + s * dim);
     }
     if (rc != GSL_SUCCESS)
         return rc;
@@ -107,12 +86,12 @@ dop853_step(dop853_state *st, const size_t dim, double t, double h, double y[], 
         double dy = 0.0, e3 = 0.0, e5 = 0.0;
 #pragma GCC unroll 12
         for (int j = 0; j < DOP853_STAGES; j++) {
-            if (B[j] != 0.0)
-                dy += B[j] * k[j * dim + i];
-            if (E3[j] != 0.0)
-                e3 += E3[j] * k[j * dim + i];
-            if (E5[j] != 0.0)
-                e5 += E5[j] * k[j * dim + i];
+            if (DOP853_B[j] != 0.0)
+                dy += DOP853_B[j] * k[j * dim + i];
+            if (DOP853_E3[j] != 0.0)
+                e3 += DOP853_E3[j] * k[j * dim + i];
+            if (DOP853_E5[j] != 0.0)
+                e5 += DOP853_E5[j] * k[j * dim + i];
         }
         y[i] += h * dy;
         yerr[i] = h * e5;

@@ -338,7 +338,7 @@ static int rhs(double t, const double y[], double f[], void *data)
 static int jacobian(double t, const double y[], double *dfdy, double dfdt[], void *data)
 {
     zener_model *m = data;
-    const double a = m->alpha, W = m->Omega, g = m->g;
+    const double W = m->Omega;
     double c, s, j[3];
     zener_forcing(m, t, &c, &s);
     const int absolute = (m->coordinates == ZENER_ABSOLUTE);
@@ -348,14 +348,7 @@ static int jacobian(double t, const double y[], double *dfdy, double dfdt[], voi
     memcpy(dfdy, first_rows, sizeof first_rows);
     memcpy(dfdy + 6, j, sizeof j);
     dfdt[0] = dfdt[1] = 0.0;
-    if (absolute) {
-        /* z = x - cos(W t), z' = x' + W sin(W t): dz/dt = W s, dz'/dt = W^2 c */
-        dfdt[2] = -g * (2.0 * z * W * s * (3.0 * dz + a * z) +
-                        z * z * (3.0 * W * W * c + a * W * s)) -
-                  a * W * s - (m->N + 1.0) * W * W * c;
-    } else {
-        dfdt[2] = -W * W * W * (a * s + W * c);  /* of W^2 (alpha cos(W t) - W sin(W t)) */
-    }
+    dfdt[2] = zener_jerk_time_derivative(m, z, dz, c, s);
     return GSL_SUCCESS;
 }
 

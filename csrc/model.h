@@ -61,26 +61,12 @@ static inline void zener_jerk_gradient(const zener_model *m, double z, double dz
     j[2] = -m->alpha;
 }
 
-/* (cos, sin)(Omega t) as a pure function of t, with one sincos per cell instead of
- * one per stage: time is cut into cells of pi/4 in Omega t; at a cell's start t_k
- * the forcing is libm's, within it the small angle d = Omega (t - t_k) in [0, pi/4]
- * by the minimax polynomials of fdlibm's __kernel_cos and __kernel_sin (error below
- * 2^-58) and a rotation.  The last two cells are kept: a step (at most a period / 8,
- * one cell) has its stages in at most two.  That the result depends on t alone, not
- * on what was evaluated before, keeps every result independent of which extra
- * evaluations (dense output, sampling) happen beside the stepper's. */
-static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
+/* (c0, s0) rotated by the angle d, |d| <= pi/4: (cos, sin)(theta + d) from (cos, sin)(theta),
+ * with cos d and sin d by the minimax polynomials of fdlibm's __kernel_cos and
+ * __kernel_sin (error below 2^-58), no libm call: the forcing inside a step or a cell. */
+static inline void zener_rotate(double c0, double s0, double d, double *c, double *s)
 {
-    const double k = floor(t * m->cells_per_time);
-    int i = (m->cell[m->newer] == k) ? m->newer : (m->cell[!m->newer] == k) ? !m->newer : -1;
-    if (i < 0) {
-        i = m->newer = !m->newer;
-        m->cell[i] = k;
-        m->t_cell[i] = k / m->cells_per_time;
-        m->c_cell[i] = cos(m->Omega * m->t_cell[i]);
-        m->s_cell[i] = sin(m->Omega * m->t_cell[i]);
-    }
-    const double d = m->Omega * (t - m->t_cell[i]), z = d * d;
+    const double z = d * d;
     const double rc = z * (4.16666666666666019037e-02 +
                       z * (-1.38888888888741095749e-03 +
                       z * (2.48015872894767294178e-05 +
@@ -94,8 +80,42 @@ static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
                       z * 1.58969099521155010221e-10)));
     const double cd = 1.0 - (0.5 * z - z * rc);
     const double sd = d + d * z * (-1.66666666666666324348e-01 + z * rs);
-    *c = m->c_cell[i] * cd - m->s_cell[i] * sd;
-    *s = m->s_cell[i] * cd + m->c_cell[i] * sd;
+    *c = c0 * cd - s0 * sd;
+    *s = s0 * cd + c0 * sd;
+}
+
+/* (cos, sin)(Omega t) as a pure function of t, with one sincos per cell instead of
+ * one per stage: time is cut into cells of pi/4 in Omega t; at a cell's start t_k
+ * the forcing is libm's, within it a rotation by the small angle d = Omega (t - t_k)
+ * in [0, pi/4] (zener_rotate).  The last two cells are kept: a step (at most a
+ * period / 8, one cell) has its stages in at most two.  That the result depends on t
+ * alone, not on what was evaluated before, keeps every result independent of which
+ * extra evaluations (dense output, sampling) happen beside the stepper's. */
+static inline void zener_forcing(zener_model *m, double t, double *c, double *s)
+{
+    const double k = floor(t * m->cells_per_time);
+    int i = (m->cell[m->newer] == k) ? m->newer : (m->cell[!m->newer] == k) ? !m->newer : -1;
+    if (i < 0) {
+        i = m->newer = !m->newer;
+        m->cell[i] = k;
+        m->t_cell[i] = k / m->cells_per_time;
+        m->c_cell[i] = cos(m->Omega * m->t_cell[i]);
+        m->s_cell[i] = sin(m->Omega * m->t_cell[i]);
+    }
+    zener_rotate(m->c_cell[i], m->s_cell[i], m->Omega * (t - m->t_cell[i]), c, s);
+}
+
+/* The explicit time derivative of eq. 18's jerk (zener_jerk) at the forcing (c, s),
+ * the relative displacement z and velocity dz: the df/dt of the implicit steppers. */
+static inline double zener_jerk_time_derivative(const zener_model *m, double z, double dz,
+                                                double c, double s)
+{
+    const double a = m->alpha, W = m->Omega, g = m->g;
+    if (m->coordinates == ZENER_ABSOLUTE)
+        /* z = x - cos(W t), z' = x' + W sin(W t): dz/dt = W s, dz'/dt = W^2 c */
+        return -g * (2.0 * z * W * s * (3.0 * dz + a * z) + z * z * (3.0 * W * W * c + a * W * s)) -
+               a * W * s - (m->N + 1.0) * W * W * c;
+    return -W * W * W * (a * s + W * c);  /* of W^2 (alpha cos(W t) - W sin(W t)) */
 }
 
 gsl_odeiv2_system zener_model_system(zener_model *m);

@@ -1,0 +1,77 @@
+/* kernel.h: the native kernel (internal): eq. 18's 3-component state stepped by the
+ * project's own loop (kernel.c) instead of GSL's evolve and control: the right-hand
+ * side inlined into the stages, the forcing in a step by rotation from its start
+ * (zener_rotate, no libm in the stages), a PI step-size controller.  A native method
+ * is one attempt function and its error order; the stepper table (model.c) names it. */
+#ifndef ZENER_KERNEL_H
+#define ZENER_KERNEL_H
+
+#include <math.h>
+
+#include "model.h"
+
+/* The weighted size of an error estimate: max_i |err_i| / (atol + rtol max(|y0_i|, |y1_i|)),
+ * the step is accepted at <= 1 (GSL's standard control holds the same bound on |y1|). */
+static inline double zener_kernel_norm(const double err[3], const double y0[3],
+                                       const double y1[3], double atol, double rtol)
+{
+    double norm = 0.0;
+    for (int i = 0; i < 3; i++)
+        norm = fmax(norm, fabs(err[i]) / (atol + rtol * fmax(fabs(y0[i]), fabs(y1[i]))));
+    return norm;
+}
+
+/* The state derivative (y', y'', jerk) of eq. 18 at y, the forcing there being (c, s):
+ * the inlined right-hand side of the native stages (zener_model_jerk without the cell
+ * lookup; the same rounding of g z^2 as the GSL system's). */
+static inline void zener_kernel_rhs(const zener_model *m, const double y[3], double c, double s,
+                                    double f[3])
+{
+    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
+    f[0] = y[1];
+    f[1] = y[2];
+    f[2] = zener_jerk(m, y, c, s, (m->coordinates == ZENER_ABSOLUTE) ? m->g * z * z
+                                                                     : m->g * (z * z));
+}
+
+/* One attempt of a native method: from (t, y), f0 = f(t, y) and the forcing
+ * (c0, s0) = (cos, sin)(Omega t), a step of h with Omega h <= pi/4 (so every stage's
+ * forcing is zener_rotate(c0, s0, Omega c_i h)): the new state y1 and the weighted
+ * error norm *err (zener_kernel_norm or the method's own combination; <= 1 accepts).
+ * Returns ZENER_OK, or ZENER_GSL_FAILED if the attempt cannot be used (a singular
+ * matrix, a non-finite stage): the kernel then retries with a smaller step. */
+typedef int zener_kernel_attempt(const zener_model *m, double t, double h, double c0, double s0,
+                                 const double y[3], const double f0[3], double atol, double rtol,
+                                 double y1[3], double *err);
+
+/* A native method: its attempt and the order q of its error estimate (the step
+ * scales by err^(-1/(q+1))). */
+typedef struct {
+    zener_kernel_attempt *attempt;
+    int error_order;
+} zener_kernel_method;
+
+/* The PI step-size controller of Hairer's codes (Gustafsson's, as in dopri5.f and
+ * radau5.f): the factor on h after an attempt with weighted error err, the last
+ * accepted step's being err_prev (1 at the start), for an estimate of order q:
+ * SAFETY err^(-0.7/(q+1)) err_prev^(0.4/(q+1)), within [FACTOR_MIN, FACTOR_MAX], and
+ * at most 1 after a rejected attempt (rejected: err > 1, or the step before was). */
+#define ZENER_KERNEL_SAFETY 0.9
+#define ZENER_KERNEL_FACTOR_MIN 0.2
+#define ZENER_KERNEL_FACTOR_MAX 6.0
+static inline double zener_kernel_factor(double err, double err_prev, int q, int after_reject)
+{
+    if (!(err == err))  /* NaN: a failed attempt */
+        return ZENER_KERNEL_FACTOR_MIN;
+    const double e = fmax(err, 1e-10);
+    double f = ZENER_KERNEL_SAFETY * pow(e, -0.7 / (q + 1)) * pow(fmax(err_prev, 1e-4), 0.4 / (q + 1));
+    f = fmin(ZENER_KERNEL_FACTOR_MAX, fmax(ZENER_KERNEL_FACTOR_MIN, f));
+    return (after_reject || err > 1.0) ? fmin(f, 1.0) : f;
+}
+
+/* Dormand-Prince 8(5,3) (kernel.c). */
+zener_kernel_attempt zener_dop853_attempt;
+/* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
+zener_kernel_attempt zener_rodas_attempt;
+
+#endif
