@@ -7,6 +7,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "dense.h"
+#include "kernel.h"
 #include "model.h"
 
 /* Every step is at most a forcing period / this (see zener_settings), as the
@@ -210,23 +211,30 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
     r->t_prev = r->t;
     memcpy(r->y_prev, r->y, sizeof r->y_prev);
     r->h = fmin(r->h, fmin(r->h_max, r->h_fit));
-    const int rc = gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
-                                           t_stop, &r->h, r->y);
+    const int rc =
+        (ws->kernel != NULL)
+            ? zener_kernel_apply(ws->kernel, &r->m, &r->t, t_stop, &r->h, r->y)
+            : (gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
+                                       t_stop, &r->h, r->y) == GSL_SUCCESS)
+                  ? ZENER_OK
+                  : ZENER_GSL_FAILED;
     double c, s_unused;
     zener_forcing(&r->m, r->t, &c, &s_unused);
-    if (rc != GSL_SUCCESS)
+    if (rc != ZENER_OK)
         return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
     (*steps)++;
     return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_OK;
 }
 
 /* The septic fit over the last step: q''' from eq. 18 at the ends (one evaluation
- * a step).  ZENER_ESCAPED if it is not finite. */
-static int point_fit(point_run *r)
+ * a step; none with the native kernel, which holds f at the step's end, the same
+ * number).  ZENER_ESCAPED if it is not finite. */
+static int point_fit(point_run *r, const zener_workspace *ws)
 {
     if (r->t_jerk != r->t_prev)
         r->jerk_prev = zener_model_jerk(&r->m, r->t_prev, r->y_prev);
-    const double jerk = zener_model_jerk(&r->m, r->t, r->y);
+    const double jerk =
+        (ws->kernel != NULL) ? ws->kernel->f[2] : zener_model_jerk(&r->m, r->t, r->y);
     dense_hermite_fit7(&r->q, r->t_prev, r->y_prev, r->jerk_prev, r->t, r->y, jerk);
     r->jerk_prev = jerk;
     r->t_jerk = r->t;
@@ -318,7 +326,7 @@ static int point_loop(point_run *r, zener_workspace *ws, const zener_settings *s
         const int bound_fit = r->fit_control &&
                               (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
         if ((r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n) &&
-            (status = point_fit(r)) != ZENER_OK)
+            (status = point_fit(r, ws)) != ZENER_OK)
             return status;
         if (bound_fit)
             fit_bound(r, s->rtol, s->atol);
@@ -349,8 +357,12 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
     }
     point_run r;
     point_run_init(&r, p, s, ws->method, Omega, st);
-    gsl_odeiv2_step_reset(ws->step);
-    gsl_odeiv2_evolve_reset(ws->evolve);
+    if (ws->kernel != NULL) {
+        zener_kernel_reset(ws->kernel);
+    } else {
+        gsl_odeiv2_step_reset(ws->step);
+        gsl_odeiv2_evolve_reset(ws->evolve);
+    }
     samples smp = {n_samples, 0, t_samples, xs, zs, x1s};
     sample_start(&r, &smp);  /* sample times count from the start, t0 */
     window_stats w;

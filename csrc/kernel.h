@@ -15,10 +15,15 @@
 static inline double zener_kernel_norm(const double err[3], const double y0[3],
                                        const double y1[3], double atol, double rtol)
 {
-    double norm = 0.0;
-    for (int i = 0; i < 3; i++)
-        norm = fmax(norm, fabs(err[i]) / (atol + rtol * fmax(fabs(y0[i]), fabs(y1[i]))));
-    return norm;
+    /* comparisons, not fmax (a libm call), and NaN if a component is (fmax drops it) */
+    double norm = 0.0, sum = 0.0;
+    for (int i = 0; i < 3; i++) {
+        const double a = fabs(y0[i]), b = fabs(y1[i]);
+        const double v = fabs(err[i]) / (atol + rtol * ((a > b) ? a : b));
+        norm = (v > norm) ? v : norm;
+        sum += v;
+    }
+    return (sum == sum) ? norm : sum;
 }
 
 /* The state derivative (y', y'', jerk) of eq. 18 at y, the forcing there being (c, s):
@@ -53,18 +58,26 @@ typedef struct {
 
 /* The PI step-size controller of Hairer's codes (Gustafsson's, as in dopri5.f and
  * radau5.f): the factor on h after an attempt with weighted error err, the last
- * accepted step's being err_prev (1 at the start), for an estimate of order q:
- * SAFETY err^(-0.7/(q+1)) err_prev^(0.4/(q+1)), within [FACTOR_MIN, FACTOR_MAX], and
- * at most 1 after a rejected attempt (rejected: err > 1, or the step before was). */
-#define ZENER_KERNEL_SAFETY 0.9
+ * accepted step's being err_prev (1 at the start), for an estimate of order q, k = q + 1:
+ * (TARGET / err)^(0.3/k) (err_prev / err)^(0.4/k), within [FACTOR_MIN, FACTOR_MAX], and
+ * at most 1 after a rejected attempt (rejected: err > 1, or the step before was).
+ * On a smooth solution err settles at TARGET.  (The usual safety factor in front,
+ * 0.9 err^(-0.7/k) err_prev^(0.4/k), settles at 0.9^(k/0.3): 0.06 for DOP853's k = 8,
+ * 1.4x the steps of GSL's standard control; with TARGET 0.5 dop853 takes 1-15 % fewer
+ * steps than that at rtol 1e-6 to 1e-10, Omega 0.3 to 100.) */
+#define ZENER_KERNEL_TARGET 0.5
 #define ZENER_KERNEL_FACTOR_MIN 0.2
 #define ZENER_KERNEL_FACTOR_MAX 6.0
 static inline double zener_kernel_factor(double err, double err_prev, int q, int after_reject)
 {
     if (!(err == err))  /* NaN: a failed attempt */
         return ZENER_KERNEL_FACTOR_MIN;
-    const double e = fmax(err, 1e-10);
-    double f = ZENER_KERNEL_SAFETY * pow(e, -0.7 / (q + 1)) * pow(fmax(err_prev, 1e-4), 0.4 / (q + 1));
+    /* one pow: (TARGET^3 err_prev^4 / err^7)^(0.1/k), err within [1e-10, 1e10] (beyond, the
+       factor is at its bound) and err_prev >= 1e-4 keeping the powers in range */
+    const double e = fmin(fmax(err, 1e-10), 1e10), p = fmax(err_prev, 1e-4);
+    const double e2 = e * e, e7 = e2 * e2 * e2 * e, p2 = p * p;
+    double f = pow(ZENER_KERNEL_TARGET * ZENER_KERNEL_TARGET * ZENER_KERNEL_TARGET * p2 * p2 / e7,
+                   0.1 / (q + 1));
     f = fmin(ZENER_KERNEL_FACTOR_MAX, fmax(ZENER_KERNEL_FACTOR_MIN, f));
     return (after_reject || err > 1.0) ? fmin(f, 1.0) : f;
 }
@@ -73,5 +86,38 @@ static inline double zener_kernel_factor(double err, double err_prev, int q, int
 zener_kernel_attempt zener_dop853_attempt;
 /* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
 zener_kernel_attempt zener_rodas_attempt;
+
+/* The native method of a stepper (its row in model.c), NULL if GSL steps it or for
+ * unknown codes. */
+const zener_kernel_method *zener_stepper_native(int method);
+
+/* The native stepping of one integration: the method, the tolerances, f at the current
+ * state (the next step's first stage, and the jerk the window's septic fit reads) and
+ * the PI controller's memory.  zener_kernel_reset before each integration. */
+typedef struct zener_kernel {
+    const zener_kernel_method *method;
+    double atol, rtol;
+    double t, c, s;   /* the time of the last accepted step, the forcing there */
+    double f[3];      /* f(t, y) there (the state's derivative); valid if have_f */
+    int have_f;
+    double err_prev;  /* the last accepted step's weighted error (1 at the start) */
+} zener_kernel;
+
+/* Steps this close to t_stop (as a fraction of the step) are stretched to end on it:
+ * no sliver of a step after one that rounding left just short. */
+#define ZENER_KERNEL_STRETCH 1e-8
+
+void zener_kernel_init(zener_kernel *k, const zener_kernel_method *method, double atol,
+                       double rtol);
+/* Forget the state: the next apply starts a new integration. */
+void zener_kernel_reset(zener_kernel *k);
+/* One accepted step from (*t, y) towards t_stop, first tried with *h (> 0, with
+ * Omega *h <= pi/4): rejected attempts are retried with the controller's smaller step;
+ * a step reaching t_stop (or within ZENER_KERNEL_STRETCH of a step short of it) ends on
+ * it exactly.  On return *t, y are the new state, k->f is f there and *h the proposed
+ * next step.  Returns ZENER_OK, or ZENER_GSL_FAILED when the step no longer advances t
+ * (then *t and y are unchanged). */
+int zener_kernel_apply(zener_kernel *k, zener_model *m, double *t, double t_stop, double *h,
+                       double y[3]);
 
 #endif

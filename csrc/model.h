@@ -162,7 +162,10 @@ void zener_point_not_run(zener_point *out, int status);
 /* GSL objects for one thread, reused from integration to integration (reset
  * before each): the sweep's on the 3-component state with GSL's standard
  * control, the flow's on the state and its variational equations with the
- * control rescaled per frequency (zener_workspace_scale). */
+ * control rescaled per frequency (zener_workspace_scale).  A stepper with a native
+ * method (kernel.h) has, on the 3-component state, the native kernel's instead and
+ * no GSL objects. */
+struct zener_kernel;
 typedef struct {
     int method;  /* enum zener_method */
     size_t dim;
@@ -171,9 +174,11 @@ typedef struct {
     gsl_odeiv2_control *control;
     gsl_odeiv2_evolve *evolve;
     gsl_odeiv2_driver driver;  /* no system: how msadams and msbdf reach the control */
+    struct zener_kernel *kernel;  /* non-NULL: the native kernel steps, step etc. are NULL */
 } zener_workspace;
 
-/* method: enum zener_method; the control holds |error_i| <= atol + rtol |y_i|. */
+/* method: enum zener_method; the control holds |error_i| <= atol + rtol |y_i| (the
+ * native kernel: <= atol + rtol max(|y0_i|, |y1_i|)). */
 zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, double rtol);
 /* Replace the control by one holding |error_i| <= atol scale[i] + rtol |y_i|
  * (scale has dim components).  Returns ZENER_OK or ZENER_NO_MEMORY. */

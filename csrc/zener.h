@@ -54,11 +54,13 @@ enum zener_status {
                                  step control does not resolve it (tighten atol) */
 };
 
-/* GSL steppers, selectable by name (zener_method_from_name); each is one row of the
- * stepper table in model.c, which zener_method_name, _explicit, _needs_jacobian and
- * _order read.  The first five and dop853 (our own step type for GSL) are explicit
- * Runge-Kutta (zener_method_explicit); rk4imp (implicit Gauss, 4th order), bsimp
- * (Bader-Deuflhard semi-implicit extrapolation) and msbdf (variable-order BDF, for
+/* Steppers, selectable by name (zener_method_from_name); each is one row of the
+ * stepper table in model.c, which zener_method_name, _explicit, _needs_jacobian,
+ * _native and _order read.  The first five and dop853 are explicit Runge-Kutta
+ * (zener_method_explicit); dop853 is the native kernel's in zener_solve,
+ * zener_simulate and the sweeps (zener_method_native: our own stepping loop, no GSL),
+ * and our own GSL step type in the periodic solvers; rk4imp (implicit Gauss, 4th
+ * order), bsimp (Bader-Deuflhard semi-implicit extrapolation) and msbdf (variable-order BDF, for
  * stiff points: large alpha = N / (2 xi0)) take the analytic Jacobian of eq. 18 and
  * its df/dt (zener_method_needs_jacobian); msadams (variable-order Adams in Nordsieck
  * form) iterates without it.  "auto" chooses per point (zener_method_for).  The
@@ -75,7 +77,9 @@ enum zener_method {
     ZENER_BSIMP = 6,
     ZENER_MSADAMS = 7,
     ZENER_MSBDF = 8,
-    ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate (csrc/dop853.c) */
+    ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate: the native kernel
+                         (csrc/kernel.c) in the sweeps, a GSL step type (csrc/dop853.c) in
+                         the periodic solvers */
     ZENER_AUTO = 10   /* per point, zener_method_for's choice: not a stepper itself */
 };
 
@@ -150,6 +154,10 @@ int zener_method_from_name(const char *name);  /* enum zener_method, or -1 if un
 const char *zener_method_name(int method);     /* NULL if unknown */
 int zener_method_explicit(int method);         /* 1 for the explicit Runge-Kutta steppers */
 int zener_method_needs_jacobian(int method);   /* 1 for the steppers that read eq. 18's Jacobian */
+/* 1 for the steppers that zener_solve, zener_simulate and the sweeps run on the native
+ * kernel (the project's own stepping loop with eq. 18 inlined, csrc/kernel.c) instead of
+ * GSL's evolve and control */
+int zener_method_native(int method);
 /* The order of the solution a stepper carries on (variable-order ones: the highest);
  * 0 for ZENER_AUTO and unknown codes. */
 int zener_method_order(int method);
