@@ -57,7 +57,7 @@ endif()
 # ASan + UBSan) rather than as a ctest test.
 include(CTest)
 if(BUILD_TESTING)
-  foreach(family model steppers integrate sweep shoot hb continue)
+  foreach(family model steppers kernel integrate sweep shoot hb continue)
     add_executable(test_${family} csrc/tests/test_${family}.c)
     target_link_libraries(test_${family} PRIVATE zener_core)
     target_compile_options(test_${family} PRIVATE -Wall -Wextra)

@@ -61,10 +61,11 @@ def _registry_tables() -> None:
     _write_if_changed(ROOT / "docs" / "_generated" / "statuses.md",
                       "| status | what it means, what to try |\n|---|---|\n" + "\n".join(rows) + "\n")
     rows = [f"| `{m}` | {'explicit' if r['explicit'] else 'implicit'} | "
-            f"{'yes' if r['jacobian'] else 'no'} | {r['order']} |" for m, r in STEPPERS.items()]
+            f"{'yes' if r['jacobian'] else 'no'} | {r['order']} | "
+            f"{'native kernel' if r['native'] else 'GSL'} |" for m, r in STEPPERS.items()]
     _write_if_changed(ROOT / "docs" / "_generated" / "methods.md",
-                      "| method | kind | reads the Jacobian | order |\n|---|---|---|---|\n"
-                      + "\n".join(rows) + "\n")
+                      "| method | kind | reads the Jacobian | order | sweep and simulate loop |\n"
+                      "|---|---|---|---|---|\n" + "\n".join(rows) + "\n")
 
 
 _registry_tables()

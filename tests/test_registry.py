@@ -12,8 +12,9 @@ ROOT = pathlib.Path(__file__).parent.parent
 def test_the_table_lists_each_stepper_once_with_its_properties():
     table = binding.STEPPERS
     assert tuple(table) + ("auto",) == engine.METHODS and len(set(engine.METHODS)) == len(table) + 1
-    assert table["rkf45"] == {"explicit": True, "jacobian": False, "order": 5}
+    assert table["rkf45"] == {"explicit": True, "jacobian": False, "order": 5, "native": False}
     assert table["dop853"]["order"] == 8 and table["dop853"]["explicit"]
+    assert table["dop853"]["native"]  # the native kernel in the sweeps, GSL's step type in the flow
     assert table["bsimp"]["jacobian"] and not table["bsimp"]["explicit"]
     assert {m for m, row in table.items() if row["jacobian"]} == {"rk4imp", "bsimp", "msbdf"}
     assert binding.EXPLICIT_METHODS == tuple(m for m, row in table.items() if row["explicit"])

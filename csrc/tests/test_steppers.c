@@ -40,7 +40,7 @@ static void test_dop853_has_order_8(void)
 }
 
 /* Every code before ZENER_AUTO is one row of the stepper table: named (and found by
- * its name), a GSL step type, an order that a fresh step reports (multistep ones start
+ * its name), a GSL step type (or a native method only), an order that a fresh step reports (multistep ones start
  * lower), explicit exactly when the periodic solvers take it; one that needs no
  * Jacobian integrates y'' = -y without one.  "auto" is named but is no stepper. */
 static void test_every_stepper_is_one_row_of_the_table(void)
@@ -51,8 +51,9 @@ static void test_every_stepper_is_one_row_of_the_table(void)
     for (int m = 0; m < ZENER_AUTO; m++) {
         const char *name = zener_method_name(m);
         const gsl_odeiv2_step_type *type = zener_stepper(m);
-        CHECK(name != NULL && zener_method_from_name(name) == m && type != NULL);
-        if (type == NULL)
+        CHECK(name != NULL && zener_method_from_name(name) == m &&
+              (type != NULL || zener_method_native(m)));
+        if (type == NULL)  /* a native-only method: test_kernel.c's */
             continue;
         CHECK(!(zener_method_explicit(m) && zener_method_needs_jacobian(m)));
         ps.method = m;
@@ -77,7 +78,7 @@ static void test_every_stepper_is_one_row_of_the_table(void)
     CHECK(strcmp(zener_method_name(ZENER_AUTO), "auto") == 0 &&
           zener_method_from_name("auto") == ZENER_AUTO && zener_stepper(ZENER_AUTO) == NULL);
     CHECK(zener_method_order(ZENER_AUTO) == 0 && !zener_method_explicit(ZENER_AUTO) &&
-          !zener_method_needs_jacobian(ZENER_AUTO));
+          !zener_method_needs_jacobian(ZENER_AUTO) && !zener_method_native(ZENER_AUTO));
     CHECK(zener_method_name(ZENER_AUTO + 1) == NULL && zener_method_order(-1) == 0 &&
           zener_stepper(-1) == NULL);
 }

@@ -85,12 +85,14 @@ def names(name_of) -> tuple:
 #: GSL steppers (enum zener_method, in order).
 METHODS = names(lib.zener_method_name)
 #: The C core's stepper table (model.c), a row per stepper ("auto" is none): whether it is an
-#: explicit Runge-Kutta method, whether it reads eq. 18's Jacobian, and its order.
+#: explicit Runge-Kutta method, whether it reads eq. 18's Jacobian, its order, and whether
+#: the sweeps and simulate run it on the native kernel (csrc/kernel.c) rather than GSL's loop.
 STEPPERS = {
     m: {
         "explicit": bool(lib.zener_method_explicit(i)),
         "jacobian": bool(lib.zener_method_needs_jacobian(i)),
         "order": int(lib.zener_method_order(i)),
+        "native": bool(lib.zener_method_native(i)),
     }
     for i, m in enumerate(METHODS)
     if m != "auto"

@@ -1,0 +1,127 @@
+/* test_kernel.c: the native kernel (kernel.h): DOP853's order on eq. 18 where its
+ * solution is known, and the stepping loop's ends (t_stop, no progress). */
+#include <complex.h>
+#include <math.h>
+
+#include "harness.h"
+#include "kernel.h"
+
+/* gamma = 0: eq. 4 is linear, and its steady state is x = Re(H e^{i Omega t}) with
+ * H = (alpha + i (N+1) Omega) / (alpha (1 - Omega^2) + i ((N+1) Omega - Omega^3)) (eq. 6's
+ * transfer function): the exact state (x, x', x'') at t, in the model's coordinates. */
+static void linear_steady_state(const zener_model *m, double t, double y[3])
+{
+    const double W = m->Omega, a = m->alpha, N1 = m->N + 1.0;
+    const double complex H = (a + I * N1 * W) / (a * (1.0 - W * W) + I * (N1 * W - W * W * W));
+    const double complex e = H * cexp(I * W * t);
+    y[0] = creal(e);
+    y[1] = creal(I * W * e);
+    y[2] = creal(-W * W * e);
+    if (m->coordinates == ZENER_RELATIVE) {  /* z = x - cos(W t) */
+        y[0] -= cos(W * t);
+        y[1] += W * sin(W * t);
+        y[2] += W * W * cos(W * t);
+    }
+}
+
+/* Fixed steps of zener_dop853_attempt from the exact state over [0, 2]: the largest
+ * component error, and the largest error estimate met. */
+static double fixed_steps_error(zener_model *m, int n, double *err_max)
+{
+    const double h = 2.0 / n;
+    double y[3], y1[3], f0[3];
+    linear_steady_state(m, 0.0, y);
+    *err_max = 0.0;
+    for (int i = 0; i < n; i++) {
+        const double t = i * h, c = cos(m->Omega * t), s = sin(m->Omega * t);
+        zener_kernel_rhs(m, y, c, s, f0);
+        double err = NAN;
+        CHECK(zener_dop853_attempt(m, t, h, c, s, y, f0, 1e-12, 1e-12, y1, &err) == ZENER_OK);
+        *err_max = fmax(*err_max, err);
+        for (int k = 0; k < 3; k++)
+            y[k] = y1[k];
+    }
+    double exact[3], error = 0.0;
+    linear_steady_state(m, 2.0, exact);
+    for (int k = 0; k < 3; k++)
+        error = fmax(error, fabs(y[k] - exact[k]) / fmax(1.0, fabs(exact[k])));
+    return error;
+}
+
+/* Halving the step divides the global error by 2^8 (DOP853's order 8), in both
+ * coordinate choices; the error estimate falls as h^6 (its 5th-order part) to h^8 (the
+ * damped limit, e3 dominating): 6.6-6.8 at these steps. */
+static void test_native_dop853_has_order_8_on_the_linear_steady_state(void)
+{
+    const zener_params p = {3.0, 0.5, 0.0, 1.0};  /* alpha = 3: h alpha within stability */
+    for (int coordinates = 0; coordinates < 2; coordinates++) {
+        zener_model m;
+        zener_model_init(&m, &p, 2.0, coordinates, 2.0);
+        double est[2];
+        const double e1 = fixed_steps_error(&m, 8, &est[0]);  /* h = 1/4: Omega h = 1/2 */
+        const double e2 = fixed_steps_error(&m, 16, &est[1]);
+        const double order = log2(e1 / e2), est_order = log2(est[0] / est[1]);
+        CHECK(e1 > 1e-10 && e1 < 1e-5);  /* well above rounding, a converged error */
+        CHECK(order > 7.5 && order < 8.7);
+        CHECK(est_order > 5.5 && est_order < 9.0);
+    }
+}
+
+/* The loop ends a run exactly on t_stop, stretches a step that would stop short of it
+ * by rounding only, and its f is eq. 18's at the new state. */
+static void test_kernel_loop_ends_exactly_on_t_stop(void)
+{
+    const zener_params p = {3.0, 0.5, 0.0, 1.0};
+    zener_model m;
+    zener_model_init(&m, &p, 2.0, ZENER_ABSOLUTE, 2.0);
+    zener_kernel k;
+    zener_kernel_init(&k, zener_stepper_native(ZENER_DOP853), 1e-10, 1e-8);
+    double t = 0.0, h = 0.05, y[3];
+    linear_steady_state(&m, 0.0, y);
+    const double t_stop = 1.0 / 3.0;
+    int steps = 0, rc = ZENER_OK;
+    while (t < t_stop && rc == ZENER_OK && steps < 1000) {
+        rc = zener_kernel_apply(&k, &m, &t, t_stop, &h, y);
+        steps++;
+    }
+    CHECK(rc == ZENER_OK && t == t_stop && h > 0.0);
+    CHECK(k.t == t && k.f[0] == y[1] && k.f[1] == y[2] &&
+          k.f[2] == zener_model_jerk(&m, t, y));
+    /* a step 1e-12 of itself short of t_stop is stretched to it: no sliver after it */
+    const double t_stop2 = t + 0.01 * (1.0 + 1e-12);
+    h = 0.01;
+    CHECK(zener_kernel_apply(&k, &m, &t, t_stop2, &h, y) == ZENER_OK && t == t_stop2);
+}
+
+/* A state no step can advance (not finite) is ZENER_GSL_FAILED after the step has
+ * shrunk below what t can resolve, with the state left as it was: no endless loop. */
+static void test_kernel_loop_fails_when_no_step_advances(void)
+{
+    const zener_params p = {3.0, 0.1, -0.1, 1.0};
+    zener_model m;
+    zener_model_init(&m, &p, 2.0, ZENER_ABSOLUTE, 2.0);
+    zener_kernel k;
+    zener_kernel_init(&k, zener_stepper_native(ZENER_DOP853), 1e-10, 1e-8);
+    double t = 1.0, h = 0.05, y[3] = {NAN, 0.0, 0.0};
+    CHECK(zener_kernel_apply(&k, &m, &t, 2.0, &h, y) == ZENER_GSL_FAILED);
+    CHECK(t == 1.0 && isnan(y[0]) && y[1] == 0.0);
+}
+
+/* Only the rows with a native method have one; the others (and unknown codes) do not. */
+static void test_native_methods_are_the_tables(void)
+{
+    CHECK(zener_stepper_native(ZENER_DOP853) != NULL && zener_method_native(ZENER_DOP853));
+    CHECK(zener_stepper_native(ZENER_DOP853)->attempt == zener_dop853_attempt);
+    CHECK(zener_stepper_native(ZENER_DOP853)->error_order == 7);
+    CHECK(zener_stepper_native(ZENER_RKF45) == NULL && !zener_method_native(ZENER_RKF45));
+    CHECK(zener_stepper_native(ZENER_AUTO) == NULL && zener_stepper_native(-1) == NULL);
+}
+
+int main(void)
+{
+    test_native_dop853_has_order_8_on_the_linear_steady_state();
+    test_kernel_loop_ends_exactly_on_t_stop();
+    test_kernel_loop_fails_when_no_step_advances();
+    test_native_methods_are_the_tables();
+    return harness_report("kernel");
+}
