@@ -210,6 +210,10 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
         return ZENER_CANCELLED;
     r->t_prev = r->t;
     memcpy(r->y_prev, r->y, sizeof r->y_prev);
+    if (ws->kernel != NULL && ws->kernel->have_f && ws->kernel->t == r->t) {
+        r->jerk_prev = ws->kernel->f[2];  /* the fit's jerk at the start: the kernel's f */
+        r->t_jerk = r->t;
+    }
     r->h = fmin(r->h, fmin(r->h_max, r->h_fit));
     const int rc =
         (ws->kernel != NULL)
@@ -227,8 +231,8 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
 }
 
 /* The septic fit over the last step: q''' from eq. 18 at the ends (one evaluation
- * a step; none with the native kernel, which holds f at the step's end, the same
- * number).  ZENER_ESCAPED if it is not finite. */
+ * a step; none with the native kernel, which holds f at the step's ends).
+ * ZENER_ESCAPED if it is not finite. */
 static int point_fit(point_run *r, const zener_workspace *ws)
 {
     if (r->t_jerk != r->t_prev)

@@ -7,6 +7,8 @@
 #define ZENER_KERNEL_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "model.h"
 
@@ -27,16 +29,23 @@ static inline double zener_kernel_norm(const double err[3], const double y0[3],
 }
 
 /* The state derivative (y', y'', jerk) of eq. 18 at y, the forcing there being (c, s):
- * the inlined right-hand side of the native stages (zener_model_jerk without the cell
- * lookup; the same rounding of g z^2 as the GSL system's). */
+ * the inlined right-hand side of the native stages.  zener_jerk's eq. 18 regrouped in
+ * the relative displacement z and velocity dz of either coordinate choice,
+ *   jerk = F - alpha (y'' + z) - (N+1) dz - g z^2 (3 dz + alpha z),
+ * F = Omega^2 (alpha c - Omega s) in relative coordinates (0 in absolute ones): fewer
+ * operations than zener_jerk and a shorter chain of them from the stage state (the
+ * stages are a chain, so their latency is the step's); equal to it to rounding. */
 static inline void zener_kernel_rhs(const zener_model *m, const double y[3], double c, double s,
                                     double f[3])
 {
-    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
+    const double a = m->alpha, W = m->Omega;
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    const double z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
+    const double F = absolute ? 0.0 : W * W * (a * c - W * s);
+    const double linear = F - a * (y[2] + z) - (m->N + 1.0) * dz;
     f[0] = y[1];
     f[1] = y[2];
-    f[2] = zener_jerk(m, y, c, s, (m->coordinates == ZENER_ABSOLUTE) ? m->g * z * z
-                                                                     : m->g * (z * z));
+    f[2] = linear - m->g * z * z * (3.0 * dz + a * z);
 }
 
 /* One attempt of a native method: from (t, y), f0 = f(t, y) and the forcing
@@ -68,18 +77,53 @@ typedef struct {
 #define ZENER_KERNEL_TARGET 0.5
 #define ZENER_KERNEL_FACTOR_MIN 0.2
 #define ZENER_KERNEL_FACTOR_MAX 6.0
+
+/* ln x for a normal x > 0 to about 1e-6, and exp y for |y| <= 2 to about 1e-7: the
+ * controller's powers, which need no more (libm's pow was a tenth of a dop853 step, and
+ * the next step waits for its result: short chains of operations here).
+ * ln: x = m 2^E, m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1) / (m + 1));
+ * exp: Taylor's polynomial at y / 4 (Estrin's scheme), squared twice. */
+static inline double zener_kernel_log(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    int E = (int)(b >> 52) - 1023;
+    b = (b & 0xfffffffffffffULL) | 0x3ff0000000000000ULL;
+    double m;
+    memcpy(&m, &b, sizeof m);
+    if (m > 1.4142135623730951) {
+        m *= 0.5;
+        E++;
+    }
+    const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
+    return E * 0.6931471805599453 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + (u2 * u2) * (1.0 / 5.0));
+}
+
+static inline double zener_kernel_exp(double y)
+{
+    const double v = 0.25 * y, v2 = v * v;
+    const double r = ((1.0 + v) + v2 * (0.5 + v * (1.0 / 6.0))) +
+                     (v2 * v2) * ((1.0 / 24.0 + v * (1.0 / 120.0)) +
+                                  v2 * (1.0 / 720.0 + v * (1.0 / 5040.0)));
+    const double r2 = r * r;
+    return r2 * r2;
+}
+
 static inline double zener_kernel_factor(double err, double err_prev, int q, int after_reject)
 {
     if (!(err == err))  /* NaN: a failed attempt */
         return ZENER_KERNEL_FACTOR_MIN;
-    /* one pow: (TARGET^3 err_prev^4 / err^7)^(0.1/k), err within [1e-10, 1e10] (beyond, the
-       factor is at its bound) and err_prev >= 1e-4 keeping the powers in range */
-    const double e = fmin(fmax(err, 1e-10), 1e10), p = fmax(err_prev, 1e-4);
-    const double e2 = e * e, e7 = e2 * e2 * e2 * e, p2 = p * p;
-    double f = pow(ZENER_KERNEL_TARGET * ZENER_KERNEL_TARGET * ZENER_KERNEL_TARGET * p2 * p2 / e7,
-                   0.1 / (q + 1));
-    f = fmin(ZENER_KERNEL_FACTOR_MAX, fmax(ZENER_KERNEL_FACTOR_MIN, f));
-    return (after_reject || err > 1.0) ? fmin(f, 1.0) : f;
+    /* ln f = (0.3 ln TARGET + 0.4 ln err_prev - 0.7 ln err) / k, the errors held to ranges
+       beyond which the bounds decide anyway */
+    const double e = (err < 1e-10) ? 1e-10 : (err > 1e10) ? 1e10 : err;
+    const double p = (err_prev < 1e-4) ? 1e-4 : (err_prev > 1e4) ? 1e4 : err_prev;
+    const double y = (0.3 * log(ZENER_KERNEL_TARGET) /* folded */ + 0.4 * zener_kernel_log(p) -
+                      0.7 * zener_kernel_log(e)) / (q + 1);
+    double f = zener_kernel_exp((y < -2.0) ? -2.0 : (y > 2.0) ? 2.0 : y);  /* e^2 > FACTOR_MAX */
+    f = (f < ZENER_KERNEL_FACTOR_MIN)   ? ZENER_KERNEL_FACTOR_MIN
+        : (f > ZENER_KERNEL_FACTOR_MAX) ? ZENER_KERNEL_FACTOR_MAX
+                                        : f;
+    return ((after_reject || err > 1.0) && f > 1.0) ? 1.0 : f;
 }
 
 /* Dormand-Prince 8(5,3) (kernel.c). */

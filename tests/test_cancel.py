@@ -30,6 +30,8 @@ P = "Params(3.0, 0.1, -0.1)"
 STIFF = "Params(5600, 0.036, -0.02, 0.008)"  # H = 63 balance: seconds per orbit
 CASES = {
     "sweep": "zener.sweep(np.linspace(0.5, 2.0, 64), P, t_end=20000.0, threads=2)",
+    "sweep (native dop853)": "zener.sweep(np.linspace(0.5, 2.0, 64), P, t_end=50000.0, "
+    "threads=2, method='dop853')",
     "periodic.solve": "periodic.solve(np.linspace(0.3, 3.0, 40), P, steps_per_period=100000)",
     "periodic.continuation": "periodic.continuation(P, (0.1, 100.0), steps_per_period=20000)",
     "hb.solve": f"hb.solve(np.full(4, 0.0045), {STIFF}, H=63)",

@@ -86,7 +86,7 @@ static void test_kernel_loop_ends_exactly_on_t_stop(void)
     }
     CHECK(rc == ZENER_OK && t == t_stop && h > 0.0);
     CHECK(k.t == t && k.f[0] == y[1] && k.f[1] == y[2] &&
-          k.f[2] == zener_model_jerk(&m, t, y));
+          fabs(k.f[2] - zener_model_jerk(&m, t, y)) <= 1e-14 * fabs(k.f[2]));
     /* a step 1e-12 of itself short of t_stop is stretched to it: no sliver after it */
     const double t_stop2 = t + 0.01 * (1.0 + 1e-12);
     h = 0.01;
@@ -107,6 +107,30 @@ static void test_kernel_loop_fails_when_no_step_advances(void)
     CHECK(t == 1.0 && isnan(y[0]) && y[1] == 0.0);
 }
 
+/* The stages' right-hand side is eq. 18 as zener_jerk writes it (regrouped: equal to
+ * rounding) in both coordinate choices, on states of all sizes around the barrier. */
+static void test_kernel_rhs_is_zener_jerk(void)
+{
+    const zener_params p = {3.0, 0.02, -0.7, 1.3};
+    for (int coordinates = 0; coordinates < 2; coordinates++) {
+        zener_model m;
+        zener_model_init(&m, &p, 1.7, coordinates, 2.0);
+        for (int i = 0; i < 200; i++) {
+            const double t = 0.37 * i, c = cos(m.Omega * t), s = sin(m.Omega * t);
+            const double y[3] = {3.0 * sin(1.1 * i), 5.0 * cos(0.7 * i), 9.0 * sin(0.3 * i + 1.0)};
+            const double z = (coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
+            const double jerk = zener_jerk(&m, y, c, s, m.g * z * z);
+            double f[3];
+            zener_kernel_rhs(&m, y, c, s, f);
+            /* the terms' size bounds the rounding of their sum */
+            const double size = m.alpha * (fabs(y[2]) + fabs(y[0]) + 1.0) + 4.0 * fabs(y[1]) +
+                                fabs(m.g) * z * z * (3.0 * fabs(y[1]) + 3.0 + m.alpha * fabs(z)) +
+                                m.Omega * m.Omega * (m.alpha + m.Omega);
+            CHECK(f[0] == y[1] && f[1] == y[2] && fabs(f[2] - jerk) <= 1e-14 * size);
+        }
+    }
+}
+
 /* Only the rows with a native method have one; the others (and unknown codes) do not. */
 static void test_native_methods_are_the_tables(void)
 {
@@ -122,6 +146,7 @@ int main(void)
     test_native_dop853_has_order_8_on_the_linear_steady_state();
     test_kernel_loop_ends_exactly_on_t_stop();
     test_kernel_loop_fails_when_no_step_advances();
+    test_kernel_rhs_is_zener_jerk();
     test_native_methods_are_the_tables();
     return harness_report("kernel");
 }
