@@ -72,8 +72,8 @@ typedef struct {
  * at most 1 after a rejected attempt (rejected: err > 1, or the step before was).
  * On a smooth solution err settles at TARGET.  (The usual safety factor in front,
  * 0.9 err^(-0.7/k) err_prev^(0.4/k), settles at 0.9^(k/0.3): 0.06 for DOP853's k = 8,
- * 1.4x the steps of GSL's standard control; with TARGET 0.5 dop853 takes 1-15 % fewer
- * steps than that at rtol 1e-6 to 1e-10, Omega 0.3 to 100.) */
+ * 1.4x the steps of GSL's standard control; with TARGET 0.5 dop853 takes up to 15 %
+ * fewer steps than that at rtol 1e-6 to 1e-10, Omega 0.3 to 100, 1 % more at worst.) */
 #define ZENER_KERNEL_TARGET 0.5
 #define ZENER_KERNEL_FACTOR_MIN 0.2
 #define ZENER_KERNEL_FACTOR_MAX 6.0
