@@ -7,6 +7,8 @@
 #define ZENER_KERNEL_H
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "model.h"
 
@@ -15,23 +17,35 @@
 static inline double zener_kernel_norm(const double err[3], const double y0[3],
                                        const double y1[3], double atol, double rtol)
 {
-    double norm = 0.0;
-    for (int i = 0; i < 3; i++)
-        norm = fmax(norm, fabs(err[i]) / (atol + rtol * fmax(fabs(y0[i]), fabs(y1[i]))));
-    return norm;
+    /* comparisons, not fmax (a libm call), and NaN if a component is (fmax drops it) */
+    double norm = 0.0, sum = 0.0;
+    for (int i = 0; i < 3; i++) {
+        const double a = fabs(y0[i]), b = fabs(y1[i]);
+        const double v = fabs(err[i]) / (atol + rtol * ((a > b) ? a : b));
+        norm = (v > norm) ? v : norm;
+        sum += v;
+    }
+    return (sum == sum) ? norm : sum;
 }
 
 /* The state derivative (y', y'', jerk) of eq. 18 at y, the forcing there being (c, s):
- * the inlined right-hand side of the native stages (zener_model_jerk without the cell
- * lookup; the same rounding of g z^2 as the GSL system's). */
+ * the inlined right-hand side of the native stages.  zener_jerk's eq. 18 regrouped in
+ * the relative displacement z and velocity dz of either coordinate choice,
+ *   jerk = F - alpha (y'' + z) - (N+1) dz - g z^2 (3 dz + alpha z),
+ * F = Omega^2 (alpha c - Omega s) in relative coordinates (0 in absolute ones): fewer
+ * operations than zener_jerk and a shorter chain of them from the stage state (the
+ * stages are a chain, so their latency is the step's); equal to it to rounding. */
 static inline void zener_kernel_rhs(const zener_model *m, const double y[3], double c, double s,
                                     double f[3])
 {
-    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
+    const double a = m->alpha, W = m->Omega;
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    const double z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
+    const double F = absolute ? 0.0 : W * W * (a * c - W * s);
+    const double linear = F - a * (y[2] + z) - (m->N + 1.0) * dz;
     f[0] = y[1];
     f[1] = y[2];
-    f[2] = zener_jerk(m, y, c, s, (m->coordinates == ZENER_ABSOLUTE) ? m->g * z * z
-                                                                     : m->g * (z * z));
+    f[2] = linear - m->g * z * z * (3.0 * dz + a * z);
 }
 
 /* One attempt of a native method: from (t, y), f0 = f(t, y) and the forcing
@@ -53,25 +67,101 @@ typedef struct {
 
 /* The PI step-size controller of Hairer's codes (Gustafsson's, as in dopri5.f and
  * radau5.f): the factor on h after an attempt with weighted error err, the last
- * accepted step's being err_prev (1 at the start), for an estimate of order q:
- * SAFETY err^(-0.7/(q+1)) err_prev^(0.4/(q+1)), within [FACTOR_MIN, FACTOR_MAX], and
- * at most 1 after a rejected attempt (rejected: err > 1, or the step before was). */
-#define ZENER_KERNEL_SAFETY 0.9
+ * accepted step's being err_prev (1 at the start), for an estimate of order q, k = q + 1:
+ * (TARGET / err)^(0.3/k) (err_prev / err)^(0.4/k), within [FACTOR_MIN, FACTOR_MAX], and
+ * at most 1 after a rejected attempt (rejected: err > 1, or the step before was).
+ * On a smooth solution err settles at TARGET.  (The usual safety factor in front,
+ * 0.9 err^(-0.7/k) err_prev^(0.4/k), settles at 0.9^(k/0.3): 0.06 for DOP853's k = 8,
+ * 1.4x the steps of GSL's standard control; with TARGET 0.5 dop853 takes up to 15 %
+ * fewer steps than that at rtol 1e-6 to 1e-10, Omega 0.3 to 100, 1 % more at worst.) */
+#define ZENER_KERNEL_TARGET 0.5
 #define ZENER_KERNEL_FACTOR_MIN 0.2
 #define ZENER_KERNEL_FACTOR_MAX 6.0
+
+/* ln x for a normal x > 0 to about 1e-6, and exp y for |y| <= 2 to about 1e-7: the
+ * controller's powers, which need no more (libm's pow was a tenth of a dop853 step, and
+ * the next step waits for its result: short chains of operations here).
+ * ln: x = m 2^E, m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh((m - 1) / (m + 1));
+ * exp: Taylor's polynomial at y / 4 (Estrin's scheme), squared twice. */
+static inline double zener_kernel_log(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    int E = (int)(b >> 52) - 1023;
+    b = (b & 0xfffffffffffffULL) | 0x3ff0000000000000ULL;
+    double m;
+    memcpy(&m, &b, sizeof m);
+    if (m > 1.4142135623730951) {
+        m *= 0.5;
+        E++;
+    }
+    const double u = (m - 1.0) / (m + 1.0), u2 = u * u;
+    return E * 0.6931471805599453 + 2.0 * u * ((1.0 + u2 * (1.0 / 3.0)) + (u2 * u2) * (1.0 / 5.0));
+}
+
+static inline double zener_kernel_exp(double y)
+{
+    const double v = 0.25 * y, v2 = v * v;
+    const double r = ((1.0 + v) + v2 * (0.5 + v * (1.0 / 6.0))) +
+                     (v2 * v2) * ((1.0 / 24.0 + v * (1.0 / 120.0)) +
+                                  v2 * (1.0 / 720.0 + v * (1.0 / 5040.0)));
+    const double r2 = r * r;
+    return r2 * r2;
+}
+
 static inline double zener_kernel_factor(double err, double err_prev, int q, int after_reject)
 {
     if (!(err == err))  /* NaN: a failed attempt */
         return ZENER_KERNEL_FACTOR_MIN;
-    const double e = fmax(err, 1e-10);
-    double f = ZENER_KERNEL_SAFETY * pow(e, -0.7 / (q + 1)) * pow(fmax(err_prev, 1e-4), 0.4 / (q + 1));
-    f = fmin(ZENER_KERNEL_FACTOR_MAX, fmax(ZENER_KERNEL_FACTOR_MIN, f));
-    return (after_reject || err > 1.0) ? fmin(f, 1.0) : f;
+    /* ln f = (0.3 ln TARGET + 0.4 ln err_prev - 0.7 ln err) / k, the errors held to ranges
+       beyond which the bounds decide anyway */
+    const double e = (err < 1e-10) ? 1e-10 : (err > 1e10) ? 1e10 : err;
+    const double p = (err_prev < 1e-4) ? 1e-4 : (err_prev > 1e4) ? 1e4 : err_prev;
+    const double y = (0.3 * log(ZENER_KERNEL_TARGET) /* folded */ + 0.4 * zener_kernel_log(p) -
+                      0.7 * zener_kernel_log(e)) / (q + 1);
+    double f = zener_kernel_exp((y < -2.0) ? -2.0 : (y > 2.0) ? 2.0 : y);  /* e^2 > FACTOR_MAX */
+    f = (f < ZENER_KERNEL_FACTOR_MIN)   ? ZENER_KERNEL_FACTOR_MIN
+        : (f > ZENER_KERNEL_FACTOR_MAX) ? ZENER_KERNEL_FACTOR_MAX
+                                        : f;
+    return ((after_reject || err > 1.0) && f > 1.0) ? 1.0 : f;
 }
 
 /* Dormand-Prince 8(5,3) (kernel.c). */
 zener_kernel_attempt zener_dop853_attempt;
 /* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
 zener_kernel_attempt zener_rodas_attempt;
+
+/* The native method of a stepper (its row in model.c), NULL if GSL steps it or for
+ * unknown codes. */
+const zener_kernel_method *zener_stepper_native(int method);
+
+/* The native stepping of one integration: the method, the tolerances, f at the current
+ * state (the next step's first stage, and the jerk the window's septic fit reads) and
+ * the PI controller's memory.  zener_kernel_reset before each integration. */
+typedef struct zener_kernel {
+    const zener_kernel_method *method;
+    double atol, rtol;
+    double t, c, s;   /* the time of the last accepted step, the forcing there */
+    double f[3];      /* f(t, y) there (the state's derivative); valid if have_f */
+    int have_f;
+    double err_prev;  /* the last accepted step's weighted error (1 at the start) */
+} zener_kernel;
+
+/* Steps this close to t_stop (as a fraction of the step) are stretched to end on it:
+ * no sliver of a step after one that rounding left just short. */
+#define ZENER_KERNEL_STRETCH 1e-8
+
+void zener_kernel_init(zener_kernel *k, const zener_kernel_method *method, double atol,
+                       double rtol);
+/* Forget the state: the next apply starts a new integration. */
+void zener_kernel_reset(zener_kernel *k);
+/* One accepted step from (*t, y) towards t_stop, first tried with *h (> 0, with
+ * Omega *h <= pi/4): rejected attempts are retried with the controller's smaller step;
+ * a step reaching t_stop (or within ZENER_KERNEL_STRETCH of a step short of it) ends on
+ * it exactly.  On return *t, y are the new state, k->f is f there and *h the proposed
+ * next step.  Returns ZENER_OK, or ZENER_GSL_FAILED when the step no longer advances t
+ * (then *t and y are unchanged). */
+int zener_kernel_apply(zener_kernel *k, zener_model *m, double *t, double t_stop, double *h,
+                       double y[3]);
 
 #endif
