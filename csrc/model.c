@@ -43,6 +43,7 @@ static const stepper_row STEPPERS[] = {
     [ZENER_MSBDF] = {"msbdf", &gsl_odeiv2_step_msbdf, 0, 1, 5},
     [ZENER_DOP853] = {"dop853", &zener_step_dop853, 1, 0, 8,
                       &(const zener_kernel_method){zener_dop853_attempt, 7}},
+    [ZENER_RODAS5P] = {"rodas5p", NULL, 0, 1, 5, &(const zener_kernel_method){zener_rodas_attempt, 4}},
 };
 #define N_STEPPERS ((int)(sizeof STEPPERS / sizeof STEPPERS[0]))
 _Static_assert(N_STEPPERS == ZENER_STEPPERS, "a row for every stepper of enum zener_method");
@@ -485,6 +486,10 @@ zener_workspace *zener_workspace_alloc(int method, size_t dim, double atol, doub
         }
         zener_kernel_init(w->kernel, native, atol, rtol);
         return w;
+    }
+    if (zener_stepper(method) == NULL) {  /* a native-only method, asked for another dim */
+        free(w);
+        return NULL;
     }
     w->step = gsl_odeiv2_step_alloc(zener_stepper(method), dim);
     w->control = gsl_odeiv2_control_y_new(atol, rtol);

@@ -63,7 +63,9 @@ enum zener_status {
  * order), bsimp (Bader-Deuflhard semi-implicit extrapolation) and msbdf (variable-order BDF, for
  * stiff points: large alpha = N / (2 xi0)) take the analytic Jacobian of eq. 18 and
  * its df/dt (zener_method_needs_jacobian); msadams (variable-order Adams in Nordsieck
- * form) iterates without it.  "auto" chooses per point (zener_method_for).  The
+ * form) iterates without it; rodas5p (Rodas5P, Steinebach 2023: 8 stages, order 5,
+ * L-stable, with the analytic Jacobian) is native only, for stiff points in the sweeps
+ * and zener_simulate.  "auto" chooses per point (zener_method_for).  The
  * periodic solvers (shooting, continuation, the stability of harmonic balance) take
  * the explicit ones only.  A new stepper: its value here (before ZENER_AUTO), its row
  * in the table. */
@@ -80,7 +82,8 @@ enum zener_method {
     ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate: the native kernel
                          (csrc/kernel.c) in the sweeps, a GSL step type (csrc/dop853.c) in
                          the periodic solvers */
-    ZENER_AUTO = 10   /* per point, zener_method_for's choice: not a stepper itself */
+    ZENER_RODAS5P = 10, /* Rosenbrock, eq. 18's Jacobian; native only (csrc/rosenbrock.c) */
+    ZENER_AUTO = 11   /* per point, zener_method_for's choice: not a stepper itself */
 };
 
 /* Which state the integrator carries.  Both give the same trajectory; they
