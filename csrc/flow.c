@@ -13,7 +13,9 @@
 #include <gsl/gsl_matrix.h>
 
 #include "dense.h"
+#include "dop853.h"
 #include "flow.h"
+#include "kernel.h"
 
 _Static_assert(sizeof(((zener_orbit *)0)->X_h) == ZENER_N_HARMONICS * sizeof(double),
                "zener_orbit holds ZENER_N_HARMONICS harmonics");
@@ -40,12 +42,12 @@ void zener_flow_model_init(zener_flow_model *fm, const zener_params *p,
  * sincos (which otherwise takes a third of the time) and the forcing is exact
  * to far below the tolerance (steps of at most 1/steps_per_period of a period).
  * J has rows (0 1 0), (0 0 1), (j0 j1 j2), see zener_jerk_gradient. */
-static int rhs_variational(double t, const double y[], double f[], void *data)
+static inline __attribute__((always_inline)) void
+flow_rhs(const zener_flow_model *fm, const size_t dim, double t, const double y[], double f[])
 {
-    const zener_flow_model *fm = data;
     const zener_model *m = &fm->m;
     const double a = m->alpha, W = m->Omega, g = m->g;
-    const size_t osc = fm->dim - 2;
+    const size_t osc = dim - 2;
     const double c = y[osc], s = y[osc + 1];
     const int absolute = (m->coordinates == ZENER_ABSOLUTE);
     const double z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
@@ -60,7 +62,7 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
         f[6 + k] = y[9 + k];
         f[9 + k] = j[0] * y[3 + k] + j[1] * y[6 + k] + j[2] * y[9 + k];
     }
-    if (fm->dim == ZENER_DIM_SENSITIVITY) {
+    if (dim == ZENER_DIM_SENSITIVITY) {
         double fW;
         if (absolute) {
             /* z = x - cos(W t), z' = x' + W sin(W t): dz/dW = t s, dz'/dW = s + W t c */
@@ -77,6 +79,13 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
     }
     f[osc] = -W * s;
     f[osc + 1] = W * c;
+}
+
+/* The GSL system's right-hand side (the steppers other than dop853). */
+static int rhs_variational(double t, const double y[], double f[], void *data)
+{
+    const zener_flow_model *fm = data;
+    flow_rhs(fm, fm->dim, t, y, f);
     return GSL_SUCCESS;
 }
 
@@ -110,9 +119,11 @@ zener_flow *zener_flow_alloc(const zener_periodic_settings *s, size_t dim)
     if (f == NULL)
         return NULL;
     f->control_Omega = NAN;
-    f->ws = zener_workspace_alloc(s->method, dim, s->atol, s->rtol);
+    f->native = (s->method == ZENER_DOP853);
+    if (!f->native)
+        f->ws = zener_workspace_alloc(s->method, dim, s->atol, s->rtol);
     f->eigen = zener_multipliers_alloc();
-    if (f->ws == NULL || f->eigen == NULL) {
+    if ((!f->native && f->ws == NULL) || f->eigen == NULL) {
         zener_flow_free(f);
         return NULL;
     }
@@ -135,7 +146,7 @@ static int flow_set_control(zener_flow *f, const zener_flow_model *fm)
 {
     if (f->control_Omega == fm->m.Omega)
         return ZENER_OK;
-    double scale[MAX_DIM];
+    double *scale = f->scale;
     for (int i = 0; i < 3; i++) {
         scale[i] = fm->scale[i];
         for (int j = 0; j < 3; j++)
@@ -143,34 +154,43 @@ static int flow_set_control(zener_flow *f, const zener_flow_model *fm)
         scale[12 + i] = fm->scale[i];
     }
     scale[fm->dim - 2] = scale[fm->dim - 1] = 1.0;
-    if (zener_workspace_scale(f->ws, scale) != ZENER_OK)
+    if (!f->native && zener_workspace_scale(f->ws, scale) != ZENER_OK)
         return ZENER_NO_MEMORY;
     f->control_Omega = fm->m.Omega;
     return ZENER_OK;
 }
 
-int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
-                      const double y0[3], zener_period_map *pm)
+/* After an accepted step from (t0, y0) to (t1, y1): the escape test, and the dense
+ * output's peaks and harmonics added to st.  Returns ZENER_OK or ZENER_ESCAPED. */
+static int flow_step_done(const zener_flow_model *fm, double T, double t0, const double y0[3],
+                          double t1, const double y1[], zener_orbit_stats *st)
 {
-    pm->steps = 0;
-    if (flow_set_control(f, fm) != ZENER_OK)
-        return ZENER_NO_MEMORY;
+    const zener_model *m = &fm->m;
+    if (zener_escaped(m, y1[fm->dim - 2], y1, fm->dim))  /* y1[dim - 2]: the forcing's cosine */
+        return ZENER_ESCAPED;
+    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
+    dense_hermite q;
+    const dense_signal x = {&q, absolute ? 0.0 : 1.0, m->Omega},
+                       z = {&q, absolute ? -1.0 : 0.0, m->Omega};
+    dense_hermite_fit5(&q, t0, y0, t1, y1);
+    if (!dense_hermite_finite(&q))
+        return ZENER_ESCAPED;
+    stats_add(st, &q, &x, &z, T);
+    return ZENER_OK;
+}
+
+/* One period through GSL's evolve and control (every method but dop853): y from
+ * its start at t = 0 to t = T. */
+static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                           double T, double y[], zener_period_map *pm)
+{
     const zener_model *m = &fm->m;
     zener_workspace *ws = f->ws;
-    const double W = m->Omega, T = 2.0 * M_PI / W, h_max = T / s->steps_per_period;
-    const int absolute = (m->coordinates == ZENER_ABSOLUTE);
-    double y[MAX_DIM] = {0.0}, y_prev[3];
-    memcpy(y, y0, 3 * sizeof y[0]);
-    y[3] = y[7] = y[11] = 1.0;  /* Phi(0) = I; v(0) = 0 */
-    y[fm->dim - 2] = 1.0;       /* forcing (cos, sin)(0) */
+    const double h_max = T / s->steps_per_period;
     gsl_odeiv2_system sys = {rhs_variational, NULL, fm->dim, fm};
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
-
-    dense_hermite q;
-    const dense_signal x = {&q, absolute ? 0.0 : 1.0, W}, z = {&q, absolute ? -1.0 : 0.0, W};
-    memset(&pm->stats, 0, sizeof pm->stats);
-    double t = 0.0, h = h_max;
+    double t = 0.0, h = h_max, y_prev[3];
     while (t < T) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
@@ -181,22 +201,163 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
         h = fmin(h, h_max);
         const int rc =
             gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t, T, &h, y);
-        const double c = y[fm->dim - 2];  /* the forcing's cosine, carried */
         if (rc != GSL_SUCCESS)
-            return zener_escaped(m, c, y, fm->dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+            return zener_escaped(m, y[fm->dim - 2], y, fm->dim) ? ZENER_ESCAPED
+                                                                : ZENER_GSL_FAILED;
         pm->steps++;
-        if (zener_escaped(m, c, y, fm->dim))
-            return ZENER_ESCAPED;
-        dense_hermite_fit5(&q, t_prev, y_prev, t, y);
-        if (!dense_hermite_finite(&q))
-            return ZENER_ESCAPED;
-        stats_add(&pm->stats, &q, &x, &z, T);
+        const int status = flow_step_done(fm, T, t_prev, y_prev, t, y, &pm->stats);
+        if (status != ZENER_OK)
+            return status;
     }
+    return ZENER_OK;
+}
+
+/* The native DOP853 step's error estimate is of order 7: h scales by err^(-1/8), as in
+ * dop853.f. */
+#define FLOW_DOP853_ERROR_ORDER 7
+
+/* One DOP853 attempt of a step h from (t, y), f0 = f(t, y): the new point y1 and the
+ * weighted error, accepted at <= 1 (NaN if a stage is not finite).  Hairer's estimate,
+ * the 5th-order one e5 damped by the 3rd-order e3, in the max norm of GSL's scaled
+ * control: max_i |h e5_i| / w_i sqrt(|e5/w|^2 / (|e5/w|^2 + 0.01 |e3/w|^2)) with
+ * w_i = atol scale_i + rtol max(|y_i|, |y1_i|) (zener_kernel_norm's weights).  Written
+ * once for any dim; flow_period_dop853 calls it with a constant dim, so that the loops
+ * unroll and the zero coefficients drop out (as dop853.c's dop853_step). */
+static inline __attribute__((always_inline)) double
+flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, double h,
+                    const double y[], const double f0[], const double scale[], double atol,
+                    double rtol, double y1[])
+{
+    double k[DOP853_STAGES][MAX_DIM], y_stage[MAX_DIM];
+    memcpy(k[0], f0, dim * sizeof(double));
+#pragma GCC unroll 12
+    for (int s = 1; s < DOP853_STAGES; s++) {
+        for (size_t i = 0; i < dim; i++) {
+            double sum = 0.0;
+#pragma GCC unroll 12
+            for (int j = 0; j < s; j++)
+                if (DOP853_A[s][j] != 0.0)
+                    sum += DOP853_A[s][j] * k[j][i];
+            y_stage[i] = y[i] + h * sum;
+        }
+        flow_rhs(fm, dim, t + DOP853_C[s] * h, y_stage, k[s]);
+    }
+    double e5_max = 0.0, e5_2 = 0.0, e3_2 = 0.0;
+    for (size_t i = 0; i < dim; i++) {
+        double dy = 0.0, e3 = 0.0, e5 = 0.0;
+#pragma GCC unroll 12
+        for (int j = 0; j < DOP853_STAGES; j++) {
+            if (DOP853_B[j] != 0.0)
+                dy += DOP853_B[j] * k[j][i];
+            if (DOP853_E3[j] != 0.0)
+                e3 += DOP853_E3[j] * k[j][i];
+            if (DOP853_E5[j] != 0.0)
+                e5 += DOP853_E5[j] * k[j][i];
+        }
+        y1[i] = y[i] + h * dy;
+        const double w = atol * scale[i] + rtol * fmax(fabs(y[i]), fabs(y1[i]));
+        e3 /= w;
+        e5 /= w;
+        e5_max = fmax(e5_max, fabs(e5));
+        e3_2 += e3 * e3;
+        e5_2 += e5 * e5;  /* NaN from a non-finite stage stays NaN (fmax would drop it) */
+    }
+    const double denom = e5_2 + 0.01 * e3_2;
+    return fabs(h) * e5_max * ((denom > 0.0) ? sqrt(e5_2 / denom) : (denom == 0.0) ? 1.0 : NAN);
+}
+
+/* One period by the native DOP853 loop: y from its start at t = 0 to t = T, f0 left at
+ * f(T, y).  The PI controller of the native kernel (zener_kernel_factor), steps of at
+ * most T / steps_per_period, the last one stretched by up to 1 % to end exactly at T
+ * (no sliver, as in dop853.f); first same as last: f at an accepted step's end is the
+ * next step's f0.  The checks of every step as in flow_period_gsl. */
+static inline __attribute__((always_inline)) int
+flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
+                   const zener_periodic_settings *s, double T, double y[], double f0[],
+                   zener_period_map *pm)
+{
+    const zener_model *m = &fm->m;
+    const double h_max = T / s->steps_per_period;
+    double t = 0.0, h = h_max, err_prev = 1.0, y1[MAX_DIM];
+    int rejected = 0;
+    flow_rhs(fm, dim, t, y, f0);
+    while (t < T) {
+        if (pm->steps >= s->max_steps)
+            return ZENER_MAX_STEPS;
+        if (zener_cancelled(f->progress))
+            return ZENER_CANCELLED;
+        h = fmin(h, h_max);
+        int last;
+        double err, factor;
+        for (;;) {
+            last = (T - t <= 1.01 * h);
+            if (last)
+                h = T - t;
+            err = flow_dop853_attempt(fm, dim, t, h, y, f0, f->scale, s->atol, s->rtol, y1);
+            factor = zener_kernel_factor(err, err_prev, FLOW_DOP853_ERROR_ORDER, rejected);
+            if (err <= 1.0)
+                break;
+            rejected = 1;
+            h *= factor;
+            if (t + h == t)  /* no step left: the orbit blows up, or the tolerance is beyond reach */
+                return zener_escaped(m, y1[dim - 2], y1, dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
+        }
+        const double t_prev = t, y_prev[3] = {y[0], y[1], y[2]};
+        t = last ? T : t + h;
+        memcpy(y, y1, dim * sizeof(double));
+        h *= factor;
+        err_prev = err;
+        rejected = 0;
+        pm->steps++;
+        const int status = flow_step_done(fm, T, t_prev, y_prev, t, y, &pm->stats);
+        if (status != ZENER_OK)
+            return status;
+        flow_rhs(fm, dim, t, y, f0);
+    }
+    return ZENER_OK;
+}
+
+/* The native loop with its dimension a constant: one copy per flow dimension. */
+static int flow_period_dop853_14(zener_flow *f, const zener_flow_model *fm,
+                                 const zener_periodic_settings *s, double T, double y[],
+                                 double f0[], zener_period_map *pm)
+{
+    return flow_period_dop853(f, fm, ZENER_DIM_MONODROMY, s, T, y, f0, pm);
+}
+
+static int flow_period_dop853_17(zener_flow *f, const zener_flow_model *fm,
+                                 const zener_periodic_settings *s, double T, double y[],
+                                 double f0[], zener_period_map *pm)
+{
+    return flow_period_dop853(f, fm, ZENER_DIM_SENSITIVITY, s, T, y, f0, pm);
+}
+
+int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                      const double y0[3], zener_period_map *pm)
+{
+    pm->steps = 0;
+    if (flow_set_control(f, fm) != ZENER_OK)
+        return ZENER_NO_MEMORY;
+    const double W = fm->m.Omega, T = 2.0 * M_PI / W;
+    double y[MAX_DIM] = {0.0}, dy[MAX_DIM];
+    memcpy(y, y0, 3 * sizeof y[0]);
+    y[3] = y[7] = y[11] = 1.0;  /* Phi(0) = I; v(0) = 0 */
+    y[fm->dim - 2] = 1.0;       /* forcing (cos, sin)(0) */
+    memset(&pm->stats, 0, sizeof pm->stats);
+    int status;
+    if (!f->native)
+        status = flow_period_gsl(f, fm, s, T, y, pm);
+    else if (fm->dim == ZENER_DIM_SENSITIVITY)
+        status = flow_period_dop853_17(f, fm, s, T, y, dy, pm);
+    else
+        status = flow_period_dop853_14(f, fm, s, T, y, dy, pm);
+    if (status != ZENER_OK)
+        return status;
     memcpy(pm->y, y, sizeof pm->y);
     memcpy(pm->M, y + 3, sizeof pm->M);
     if (fm->dim == ZENER_DIM_SENSITIVITY) {
-        double dy[MAX_DIM];
-        rhs_variational(T, y, dy, fm);
+        if (!f->native)  /* the native loop left f(T, y) in dy */
+            rhs_variational(T, y, dy, fm);
         for (int i = 0; i < 3; i++)  /* d/dOmega of y(T(Omega); Omega), dT/dOmega = -T / Omega */
             pm->dW[i] = y[12 + i] - (T / W) * dy[i];
     }

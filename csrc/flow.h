@@ -36,10 +36,12 @@ typedef struct {
     long steps;
 } zener_period_map;
 
-/* The flow's GSL objects, reused from period map to period map. */
+/* The flow's stepping objects, reused from period map to period map. */
 typedef struct {
-    zener_workspace *ws;                /* dimension fixed at allocation */
-    double control_Omega;               /* frequency ws's control is scaled to (NaN: none) */
+    int native;                         /* method dop853: flow.c's own loop, no GSL objects */
+    zener_workspace *ws;                /* the other methods' (NULL if native); dim fixed */
+    double scale[ZENER_DIM_SENSITIVITY]; /* the step control's component sizes, per frequency */
+    double control_Omega;               /* frequency scale (and ws's control) is for (NaN: none) */
     gsl_eigen_nonsymm_workspace *eigen; /* for the Floquet multipliers */
     const zener_progress *progress;     /* the caller's cancel flag, read every step (NULL: none) */
 } zener_flow;
