@@ -255,12 +255,13 @@ flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, doub
                 e5 += DOP853_E5[j] * k[j][i];
         }
         y1[i] = y[i] + h * dy;
-        const double w = atol * scale[i] + rtol * fmax(fabs(y[i]), fabs(y1[i]));
-        e3 /= w;
-        e5 /= w;
-        e5_max = fmax(e5_max, fabs(e5));
+        const double a0 = fabs(y[i]), a1 = fabs(y1[i]);  /* no fmax: a libm call here */
+        const double w = 1.0 / (atol * scale[i] + rtol * ((a0 > a1) ? a0 : a1));
+        e3 *= w;
+        e5 *= w;
+        e5_max = (fabs(e5) > e5_max) ? fabs(e5) : e5_max;
         e3_2 += e3 * e3;
-        e5_2 += e5 * e5;  /* NaN from a non-finite stage stays NaN (fmax would drop it) */
+        e5_2 += e5 * e5;  /* a NaN of a non-finite stage stays in the sums */
     }
     const double denom = e5_2 + 0.01 * e3_2;
     return fabs(h) * e5_max * ((denom > 0.0) ? sqrt(e5_2 / denom) : (denom == 0.0) ? 1.0 : NAN);

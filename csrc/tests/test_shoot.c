@@ -2,6 +2,7 @@
  * 6, statuses. */
 #include <math.h>
 
+#include "../flow.h"
 #include "harness.h"
 
 static void test_periodic_inputs_are_checked(void)
@@ -99,6 +100,80 @@ static void test_period_step_budget_is_max_steps(void)
     CHECK(isnan(orbit.X));
 }
 
+/* One period map of the flow of dim with method from the integrator state y at W
+ * (rtol = atol = 1e-12). */
+static int period_map(int method, size_t dim, double W, const double y[3], zener_period_map *pm)
+{
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    ps.method = method;
+    ps.rtol = ps.atol = 1e-12;
+    zener_flow *f = zener_flow_alloc(&ps, dim);
+    if (f == NULL)
+        return ZENER_NO_MEMORY;
+    zener_flow_model fm;
+    zener_flow_model_init(&fm, &PAPER, &ps, W, dim);
+    const int rc = zener_flow_period(f, &fm, &ps, y, pm);
+    zener_flow_free(f);
+    return rc;
+}
+
+static void test_monodromy_and_frequency_derivative_are_those_of_the_period_map(void)
+{
+    /* central differences of phi_T in y0 (monodromy M) and in Omega (dW, T = 2 pi / Omega
+     * moving with it), for the native dop853 loop and for GSL's rk8pd */
+    const int methods[2] = {ZENER_DOP853, ZENER_RK8PD};
+    const double W = 1.2, y[3] = {1.3, 0.2, -1.1}, d = 1e-5;
+    for (int k = 0; k < 2; k++) {
+        zener_period_map pm, plus, minus;
+        CHECK(period_map(methods[k], ZENER_DIM_SENSITIVITY, W, y, &pm) == ZENER_OK);
+        double M_max = 0.0;
+        for (int i = 0; i < 9; i++)
+            M_max = fmax(M_max, fabs(pm.M[i]));
+        double worst = 0.0;
+        for (int j = 0; j < 3; j++) {
+            double yp[3] = {y[0], y[1], y[2]}, ym[3] = {y[0], y[1], y[2]};
+            yp[j] += d;
+            ym[j] -= d;
+            CHECK(period_map(methods[k], ZENER_DIM_MONODROMY, W, yp, &plus) == ZENER_OK);
+            CHECK(period_map(methods[k], ZENER_DIM_MONODROMY, W, ym, &minus) == ZENER_OK);
+            for (int i = 0; i < 3; i++)
+                worst = fmax(worst, fabs((plus.y[i] - minus.y[i]) / (2.0 * d) - pm.M[3 * i + j]));
+        }
+        CHECK(M_max > 0.1 && worst < 1e-6 * M_max);
+        CHECK(period_map(methods[k], ZENER_DIM_SENSITIVITY, W + d, y, &plus) == ZENER_OK);
+        CHECK(period_map(methods[k], ZENER_DIM_SENSITIVITY, W - d, y, &minus) == ZENER_OK);
+        double dW_max = 0.0;
+        worst = 0.0;
+        for (int i = 0; i < 3; i++) {
+            dW_max = fmax(dW_max, fabs(pm.dW[i]));
+            worst = fmax(worst, fabs((plus.y[i] - minus.y[i]) / (2.0 * d) - pm.dW[i]));
+        }
+        CHECK(dW_max > 0.1 && worst < 1e-6 * dW_max);
+    }
+}
+
+static void test_native_dop853_period_map_is_rk8pds(void)
+{
+    /* state, monodromy and dphi/dOmega of one period map at rtol 1e-12, both flow dims */
+    const double y[3] = {1.3, 0.2, -1.1};
+    zener_period_map native, gsl, native14;
+    CHECK(period_map(ZENER_DOP853, ZENER_DIM_SENSITIVITY, 0.7, y, &native) == ZENER_OK);
+    CHECK(period_map(ZENER_RK8PD, ZENER_DIM_SENSITIVITY, 0.7, y, &gsl) == ZENER_OK);
+    CHECK(period_map(ZENER_DOP853, ZENER_DIM_MONODROMY, 0.7, y, &native14) == ZENER_OK);
+    double worst = 0.0;
+    for (int i = 0; i < 3; i++) {
+        worst = fmax(worst, fabs(native.y[i] - gsl.y[i]) / (1.0 + fabs(gsl.y[i])));
+        worst = fmax(worst, fabs(native.dW[i] - gsl.dW[i]) / (1.0 + fabs(gsl.dW[i])));
+    }
+    for (int i = 0; i < 9; i++) {
+        worst = fmax(worst, fabs(native.M[i] - gsl.M[i]) / (1.0 + fabs(gsl.M[i])));
+        worst = fmax(worst, fabs(native14.M[i] - gsl.M[i]) / (1.0 + fabs(gsl.M[i])));
+    }
+    CHECK(worst < 1e-9);
+    CHECK(native.steps >= 64 && native14.steps >= 64);  /* the cap T / steps_per_period */
+}
+
 int main(void)
 {
     test_periodic_inputs_are_checked();
@@ -106,5 +181,7 @@ int main(void)
     test_shooting_into_the_barrier_is_a_status();
     test_cancelled_shooting_sweep();
     test_period_step_budget_is_max_steps();
+    test_monodromy_and_frequency_derivative_are_those_of_the_period_map();
+    test_native_dop853_period_map_is_rk8pds();
     return harness_report("shoot");
 }
