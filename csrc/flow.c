@@ -300,7 +300,8 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
                 break;
             rejected = 1;
             h *= factor;
-            if (t + h == t)  /* no step left: the orbit blows up, or the tolerance is beyond reach */
+            if (!(t + h > t && h < INFINITY))  /* no step left (or T overflowed): the orbit
+                                                  blows up, or the tolerance is beyond reach */
                 return zener_escaped(m, y1[dim - 2], y1, dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
         }
         const double t_prev = t, y_prev[3] = {y[0], y[1], y[2]};

@@ -1,5 +1,6 @@
 /* test_shoot.c: periodic orbits by shooting: input checks, a linear orbit against eq.
  * 6, statuses. */
+#include <float.h>
 #include <math.h>
 
 #include "../flow.h"
@@ -174,6 +175,20 @@ static void test_native_dop853_period_map_is_rk8pds(void)
     CHECK(native.steps >= 64 && native14.steps >= 64);  /* the cap T / steps_per_period */
 }
 
+static void test_native_dop853_period_overflowing_to_infinity_is_escaped(void)
+{
+    /* Omega = DBL_MIN: T = 2 pi / Omega overflows, every attempt is NaN; the native loop
+     * used to shrink h = inf by 0.2 forever (found by fuzz_zener, seed 1797541312) */
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    ps.method = ZENER_DOP853;
+    const double guess[3] = {0.1, 0.0, 0.0};
+    zener_orbit orbit;
+    CHECK(zener_shoot(&PAPER, &ps, DBL_MIN, guess, &orbit) == ZENER_ESCAPED);
+    ps.method = ZENER_RK8PD;  /* as GSL's path says */
+    CHECK(zener_shoot(&PAPER, &ps, DBL_MIN, guess, &orbit) == ZENER_ESCAPED);
+}
+
 int main(void)
 {
     test_periodic_inputs_are_checked();
@@ -183,5 +198,6 @@ int main(void)
     test_period_step_budget_is_max_steps();
     test_monodromy_and_frequency_derivative_are_those_of_the_period_map();
     test_native_dop853_period_map_is_rk8pds();
+    test_native_dop853_period_overflowing_to_infinity_is_escaped();
     return harness_report("shoot");
 }
