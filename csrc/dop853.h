@@ -1,6 +1,6 @@
 /* dop853.h: the Dormand-Prince 8(5,3) tableau (internal): Hairer's coefficients
  * (dop853.f, as tabulated in SciPy's dop853_coefficients.py) to 17 digits, for every
- * implementation of the pair (the GSL step type of dop853.c, the native kernel).
+ * implementation of the pair (the native kernel for eq. 18, kernel.c; the flow, flow.c).
  *
  * References: E. Hairer, S. P. Norsett, G. Wanner, Solving Ordinary Differential
  * Equations I, 2nd ed., Springer (1993), Section II.10. */

@@ -41,7 +41,7 @@ static const stepper_row STEPPERS[] = {
     [ZENER_BSIMP] = {"bsimp", &gsl_odeiv2_step_bsimp, 0, 1, 12},
     [ZENER_MSADAMS] = {"msadams", &gsl_odeiv2_step_msadams, 0, 0, 12},  /* functional iteration */
     [ZENER_MSBDF] = {"msbdf", &gsl_odeiv2_step_msbdf, 0, 1, 5},
-    [ZENER_DOP853] = {"dop853", &zener_step_dop853, 1, 0, 8,
+    [ZENER_DOP853] = {"dop853", NULL, 1, 0, 8,
                       &(const zener_kernel_method){zener_dop853_attempt, 7}},
     [ZENER_RODAS5P] = {"rodas5p", NULL, 0, 1, 5, &(const zener_kernel_method){zener_rodas_attempt, 4}},
 };

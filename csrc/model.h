@@ -131,8 +131,6 @@ int zener_escaped(const zener_model *m, double c, const double *y, size_t dim);
 #define ZENER_STEPPERS ZENER_AUTO
 /* The GSL step type of a stepper (the table's row), NULL for ZENER_AUTO and unknown codes. */
 const gsl_odeiv2_step_type *zener_stepper(int method);
-/* The Dormand-Prince 8(5,3) step type (dop853.c). */
-extern const gsl_odeiv2_step_type *zener_step_dop853;
 
 /* 1 if the window [t0 + t_end (1 - window), t0 + t_end] is resolved in floating point at
  * these times (see zener_window_check, which is this at t0 = 0 with the ranges checked). */

@@ -57,9 +57,9 @@ enum zener_status {
 /* Steppers, selectable by name (zener_method_from_name); each is one row of the
  * stepper table in model.c, which zener_method_name, _explicit, _needs_jacobian,
  * _native and _order read.  The first five and dop853 are explicit Runge-Kutta
- * (zener_method_explicit); dop853 is the native kernel's in zener_solve,
- * zener_simulate and the sweeps (zener_method_native: our own stepping loop, no GSL),
- * and our own GSL step type in the periodic solvers; rk4imp (implicit Gauss, 4th
+ * (zener_method_explicit).  dop853 and rodas5p are native (zener_method_native): our own
+ * stepping loops, no GSL (csrc/kernel.c for eq. 18's state, csrc/flow.c for the periodic
+ * solvers' variational flow); the others are GSL's.  rk4imp (implicit Gauss, 4th
  * order), bsimp (Bader-Deuflhard semi-implicit extrapolation) and msbdf (variable-order BDF, for
  * stiff points: large alpha = N / (2 xi0)) take the analytic Jacobian of eq. 18 and
  * its df/dt (zener_method_needs_jacobian); msadams (variable-order Adams in Nordsieck
@@ -79,9 +79,8 @@ enum zener_method {
     ZENER_BSIMP = 6,
     ZENER_MSADAMS = 7,
     ZENER_MSBDF = 8,
-    ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate: the native kernel
-                         (csrc/kernel.c) in the sweeps, a GSL step type (csrc/dop853.c) in
-                         the periodic solvers */
+    ZENER_DOP853 = 9, /* Dormand-Prince 8(5,3), Hairer's error estimate; native only
+                         (csrc/kernel.c, csrc/flow.c) */
     ZENER_RODAS5P = 10, /* Rosenbrock, eq. 18's Jacobian; native only (csrc/rosenbrock.c) */
     ZENER_AUTO = 11   /* per point, zener_method_for's choice: not a stepper itself */
 };

@@ -23,11 +23,6 @@ def rk8pd_X(params, Omega, t_end=T_END):
     return r.X[0]
 
 
-def test_dop853_is_the_native_row_and_gsl_rows_are_not():
-    assert binding.STEPPERS["dop853"]["native"]
-    assert not any(row["native"] for m, row in binding.STEPPERS.items() if m != "dop853")
-
-
 @pytest.mark.parametrize(
     "params, Omega",
     [(PAPER_SOFT, 0.5), (PAPER_SOFT, 1.5), (PAPER_SOFT, 4.0), (PAPER_HARD, 0.7), (PAPER_HARD, 2.0)],

@@ -14,9 +14,11 @@ def test_the_table_lists_each_stepper_once_with_its_properties():
     assert tuple(table) + ("auto",) == engine.METHODS and len(set(engine.METHODS)) == len(table) + 1
     assert table["rkf45"] == {"explicit": True, "jacobian": False, "order": 5, "native": False}
     assert table["dop853"]["order"] == 8 and table["dop853"]["explicit"]
-    assert table["dop853"]["native"]  # the native kernel in the sweeps, GSL's step type in the flow
     assert table["bsimp"]["jacobian"] and not table["bsimp"]["explicit"]
-    assert {m for m, row in table.items() if row["jacobian"]} == {"rk4imp", "bsimp", "msbdf"}
+    assert table["rodas5p"] == {"explicit": False, "jacobian": True, "order": 5, "native": True}
+    assert {m for m, row in table.items() if row["native"]} == {"dop853", "rodas5p"}
+    jacobian = {m for m, row in table.items() if row["jacobian"]}
+    assert jacobian == {"rk4imp", "bsimp", "msbdf", "rodas5p"}
     assert binding.EXPLICIT_METHODS == tuple(m for m, row in table.items() if row["explicit"])
     assert binding.lib.zener_method_order(len(engine.METHODS)) == 0  # past the end: no stepper
 

@@ -137,6 +137,9 @@ static void test_native_methods_are_the_tables(void)
     CHECK(zener_stepper_native(ZENER_DOP853) != NULL && zener_method_native(ZENER_DOP853));
     CHECK(zener_stepper_native(ZENER_DOP853)->attempt == zener_dop853_attempt);
     CHECK(zener_stepper_native(ZENER_DOP853)->error_order == 7);
+    CHECK(zener_stepper_native(ZENER_RODAS5P)->attempt == zener_rodas_attempt);
+    CHECK(zener_stepper_native(ZENER_RODAS5P)->error_order == 4);
+    CHECK(zener_stepper(ZENER_DOP853) == NULL && zener_stepper(ZENER_RODAS5P) == NULL);
     CHECK(zener_stepper_native(ZENER_RKF45) == NULL && !zener_method_native(ZENER_RKF45));
     CHECK(zener_stepper_native(ZENER_AUTO) == NULL && zener_stepper_native(-1) == NULL);
 }

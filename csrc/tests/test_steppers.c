@@ -1,5 +1,5 @@
-/* test_steppers.c: the steppers: the table read through zener.h against the GSL step
- * types it names, and our own step types' order. */
+/* test_steppers.c: the stepper table read through zener.h against the GSL step types
+ * it names (the native methods' order: test_kernel.c, test_rosenbrock.c). */
 #include <math.h>
 #include <string.h>
 
@@ -15,28 +15,6 @@ static int oscillator(double t, const double y[], double f[], void *params)
     f[0] = y[1];
     f[1] = -y[0];
     return GSL_SUCCESS;
-}
-
-/* DOP853 on y'' = -y over one unit of time with fixed steps h and h/2: the global
- * error falls by 2^8 (its order), and the error estimate is of the step's size. */
-static void test_dop853_has_order_8(void)
-{
-    gsl_odeiv2_system sys = {oscillator, NULL, 2, NULL};
-    double error[2];
-    for (int level = 0; level < 2; level++) {
-        const int n = 2 << level;  /* h = 1/2, 1/4: above rounding (at 1/8 the error is 4e-15) */
-        gsl_odeiv2_step *step = gsl_odeiv2_step_alloc(zener_stepper(ZENER_DOP853), 2);
-        double y[2] = {1.0, 0.0}, yerr[2], dydt_out[2], t = 0.0;
-        for (int i = 0; i < n; i++, t += 1.0 / n)
-            CHECK(gsl_odeiv2_step_apply(step, t, 1.0 / n, y, yerr, NULL, dydt_out, &sys) ==
-                  GSL_SUCCESS);
-        error[level] = hypot(y[0] - cos(1.0), y[1] + sin(1.0));
-        CHECK(fabs(dydt_out[0] - y[1]) < 1e-15 && fabs(dydt_out[1] + y[0]) < 1e-15);
-        CHECK(fabs(yerr[0]) > 0.0 && fabs(yerr[0]) < 1e-8);
-        gsl_odeiv2_step_free(step);
-    }
-    const double order = log2(error[0] / error[1]);
-    CHECK(order > 7.5 && order < 8.7);
 }
 
 /* Every code before ZENER_AUTO is one row of the stepper table: named (and found by
@@ -86,6 +64,5 @@ static void test_every_stepper_is_one_row_of_the_table(void)
 int main(void)
 {
     test_every_stepper_is_one_row_of_the_table();
-    test_dop853_has_order_8();
     return harness_report("steppers");
 }
