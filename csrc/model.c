@@ -50,8 +50,11 @@ _Static_assert(N_STEPPERS == ZENER_STEPPERS, "a row for every stepper of enum ze
 /* "auto" is named too, after the steppers (Python reads the names 0, 1, ... until NULL) */
 static const char AUTO_NAME[] = "auto";
 
-/* method="auto": stiff where alpha / max(Omega, 1) exceeds this (zener_method_for) */
-#define AUTO_STIFFNESS 100.0
+/* method="auto": stiff where alpha / Omega exceeds this (zener_method_for).  Where
+ * rodas5p and dop853 cost the same at rtol 1e-6 and 1e-8 over 600 time units
+ * (alpha 15 and 150, N = 3, gamma = -0.1: alpha / Omega 20 to 30; rodas5p 2x cheaper
+ * at 100, dop853 2x cheaper at 5); see bench/results/steppers.md. */
+#define AUTO_STIFFNESS 30.0
 
 static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
 #define N_COORDINATES ((int)(sizeof COORDINATE_NAMES / sizeof COORDINATE_NAMES[0]))
@@ -269,7 +272,7 @@ int zener_method_for(const zener_params *p, const zener_settings *s, double Omeg
     if (s->method != ZENER_AUTO)
         return s->method;
     const double alpha = p->N / (2.0 * p->xi0);
-    return (alpha / fmax(Omega, 1.0) > AUTO_STIFFNESS) ? ZENER_BSIMP : ZENER_RK8PD;
+    return (alpha / Omega > AUTO_STIFFNESS) ? ZENER_RODAS5P : ZENER_DOP853;
 }
 
 /* See zener_omega_max in zener.h. */

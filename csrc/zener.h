@@ -157,17 +157,17 @@ const char *zener_method_name(int method);     /* NULL if unknown */
 int zener_method_explicit(int method);         /* 1 for the explicit Runge-Kutta steppers */
 int zener_method_needs_jacobian(int method);   /* 1 for the steppers that read eq. 18's Jacobian */
 /* 1 for the steppers that zener_solve, zener_simulate and the sweeps run on the native
- * kernel (the project's own stepping loop with eq. 18 inlined, csrc/kernel.c) instead of
- * GSL's evolve and control */
+ * kernel (the project's own stepping loop with eq. 18 inlined, csrc/kernel.c; the
+ * flow's, csrc/flow.c) instead of GSL's evolve and control */
 int zener_method_native(int method);
 /* The order of the solution a stepper carries on (variable-order ones: the highest);
  * 0 for ZENER_AUTO and unknown codes. */
 int zener_method_order(int method);
 /* The stepper a point at Omega is integrated with: settings->method, or with
- * ZENER_AUTO, bsimp where the damper's relaxation is stiff against the motion,
- * alpha / max(Omega, 1) > zener_auto_stiffness() (alpha = N / (2 xi0)), else rk8pd.
- * The threshold is where bsimp overtakes rk8pd at equal accuracy in
- * bench/bench_steppers.py.  -1 for invalid settings. */
+ * ZENER_AUTO, rodas5p where the damper's relaxation is stiff against the motion,
+ * alpha / Omega > zener_auto_stiffness() (alpha = N / (2 xi0)), else dop853: both
+ * native.  The threshold is where rodas5p overtakes dop853 at equal tolerance
+ * (bench/bench_steppers.py).  -1 for invalid settings. */
 int zener_method_for(const zener_params *params, const zener_settings *settings, double Omega);
 double zener_auto_stiffness(void);
 const char *zener_coordinates_name(int coordinates);  /* "absolute", "relative"; NULL if unknown */

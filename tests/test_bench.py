@@ -112,7 +112,7 @@ def test_steppers_quick_mode_runs_every_engine_stepper(tmp_path):
     res = json.loads((tmp_path / "steppers.json").read_text())
     soft, stiff = res["points"]
     assert soft["alpha"] == 15 and stiff["alpha"] == 15000
-    for pt, chosen in ((soft, "rk8pd"), (stiff, "bsimp")):
+    for pt, chosen in ((soft, "dop853"), (stiff, "rodas5p")):
         runs = {r["method"]: r for r in pt["runs"]}
         assert {f"engine {m}" for m in module.ENGINE} <= set(runs)
         assert runs["engine auto"]["used"] == chosen

@@ -533,10 +533,12 @@ def test_each_accurate_stepper_reproduces_rkf45_and_the_stiff_reference(method, 
 
 
 def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones():
-    # the paper's rkf45 first; the implicit ones are GSL's four
-    assert engine.METHODS == ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT + ("dop853", "auto")
+    # the paper's rkf45 first; the implicit ones are GSL's four, then the native rodas5p
+    assert engine.METHODS == (
+        ("rkf45", "rkck", "rk8pd", "rk4", "rk2") + IMPLICIT[:4] + ("dop853", "rodas5p", "auto")
+    )
     assert set(ACCURATE) == {"rkck", "rk8pd", "dop853"} | set(IMPLICIT)
-    assert IMPLICIT == ("rk4imp", "bsimp", "msadams", "msbdf")
+    assert IMPLICIT == ("rk4imp", "bsimp", "msadams", "msbdf", "rodas5p")
     with pytest.raises(ValueError,
                        match="method must be one of " + ", ".join(binding.EXPLICIT_METHODS) + ";"):
         zener.periodic.solve(1.0, PAPER_SOFT, method="msbdf")
@@ -545,19 +547,19 @@ def test_every_method_is_listed_and_the_periodic_solvers_take_the_explicit_ones(
 
 
 def test_auto_picks_by_stiffness_and_says_so(stepper_references):
-    """alpha = 15 and 1.5e4 at the same frequency: rk8pd and bsimp; the stiff point
+    """alpha = 15 and 1.5e4 at the same frequency: dop853 and rodas5p; the stiff point
     still matches the tight reference."""
     W = [3.0]
     soft, stiff = PAPER_SOFT, PAPER_SOFT.replace(xi0=1e-4)
-    assert list(engine.auto_method(W, soft)) == ["rk8pd"]
-    assert list(engine.auto_method(W, stiff)) == ["bsimp"]
-    # the rule's boundary: alpha / max(Omega, 1) against AUTO_STIFFNESS
-    p = PAPER_SOFT.replace(xi0=3.0 / (2 * engine.AUTO_STIFFNESS * 4.0))  # alpha = 400
-    assert list(engine.auto_method([3.9, 4.1], p)) == ["bsimp", "rk8pd"]
-    r = zener.sweep(W + [0.5], soft, method="auto", threads=1, t_end=200.0)
-    assert list(r.method) == ["rk8pd", "rk8pd"] and r.settings["method"] == "auto"
+    assert list(engine.auto_method(W, soft)) == ["dop853"]
+    assert list(engine.auto_method(W, stiff)) == ["rodas5p"]
+    # the rule's boundary: alpha / Omega against AUTO_STIFFNESS
+    p = PAPER_SOFT.replace(xi0=3.0 / (2 * engine.AUTO_STIFFNESS * 4.0))  # alpha / 4 = 30
+    assert list(engine.auto_method([3.9, 4.1], p)) == ["rodas5p", "dop853"]
+    r = zener.sweep(W + [0.4], soft, method="auto", threads=1, t_end=200.0)
+    assert list(r.method) == ["dop853", "rodas5p"] and r.settings["method"] == "auto"
     _, _, W_stiff, tight = stepper_references
     s = zener.sweep(W_stiff, STIFF, method="auto", t_end=200.0, rtol=1e-10, atol=1e-13)
-    assert list(s.method) == ["bsimp"]
+    assert list(s.method) == ["rodas5p"]
     np.testing.assert_allclose(s.X, tight.X, rtol=1e-6)
     assert list(zener.sweep(W, soft, t_end=20.0).method) == ["rkf45"]  # the default

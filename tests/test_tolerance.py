@@ -16,13 +16,13 @@ from zener import engine
 RTOLS_ALLOWED = 100.0
 T_END = 200.0
 
-#: (N, xi0, gamma, Omega): auto picks bsimp (alpha / max(Omega, 1) > 100) ...
+#: (N, xi0, gamma, Omega): auto picks rodas5p (alpha / Omega > 30) ...
 STIFF = [
     (3.0, 0.01, 0.1, 1.2),  # alpha = 150, the hardening resonance
     (3.0, 1e-3, -0.1, 0.3),  # alpha = 1500
     (3.0, 1e-4, 0.0, 0.1),  # alpha = 1.5e4
 ]
-#: ... and rk8pd here.
+#: ... and dop853 here.
 NON_STIFF = [
     (3.0, 0.1, -0.1, 1.5),  # Fig. 18 (a)
     (3.0, 0.1, 0.01, 0.7),  # Fig. 18 (b)
@@ -39,9 +39,9 @@ def reference_X(N, xi0, gamma, Omega, t_end=T_END):
     return r.X[0]
 
 
-def auto_error_in_rtols(point, rtol, t_end=T_END):
+def auto_error_in_rtols(point, rtol, t_end=T_END, method="auto"):
     N, xi0, gamma, Omega = point
-    r = zener.sweep([Omega], zener.Params(N, xi0, gamma), t_end=t_end, method="auto", rtol=rtol)
+    r = zener.sweep([Omega], zener.Params(N, xi0, gamma), t_end=t_end, method=method, rtol=rtol)
     assert r.ok.all(), r.status
     X_ref = reference_X(*point, t_end)
     return abs(r.X[0] - X_ref) / X_ref / rtol
@@ -50,10 +50,10 @@ def auto_error_in_rtols(point, rtol, t_end=T_END):
 @pytest.mark.parametrize("rtol", [1e-6, 1e-8])
 @pytest.mark.parametrize("point", STIFF + NON_STIFF)
 def test_auto_window_peak_within_100_rtol_of_tight_reference(point, rtol):
-    """The peak X of auto's stepper (bsimp on the stiff points, rk8pd on the others) is
+    """The peak X of auto's stepper (rodas5p on the stiff points, dop853 on the others) is
     within 100 rtol of the tight reference: its error tracks the tolerance asked for."""
     assert engine.auto_method([point[3]], zener.Params(*point[:3]))[0] == (
-        "bsimp" if point in STIFF else "rk8pd"
+        "rodas5p" if point in STIFF else "dop853"
     )
     assert auto_error_in_rtols(point, rtol) <= RTOLS_ALLOWED
 
@@ -63,5 +63,5 @@ def test_bsimp_peak_not_read_from_steps_the_fit_cannot_follow():
     bsimp's end states were within 2 rtol, but the peak read over its period / 8 steps was
     3e-5 (3,000 rtol) off; the steps near the window are now bounded by the fit's error."""
     point = (3.0, 0.002, -0.1, 0.1939227447486858)
-    assert engine.auto_method([point[3]], zener.Params(*point[:3]))[0] == "bsimp"
-    assert auto_error_in_rtols(point, 1e-8, t_end=600.0) <= RTOLS_ALLOWED
+    assert auto_error_in_rtols(point, 1e-8, t_end=600.0, method="bsimp") <= RTOLS_ALLOWED
+    assert auto_error_in_rtols(point, 1e-8, t_end=600.0) <= RTOLS_ALLOWED  # rodas5p

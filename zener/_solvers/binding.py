@@ -99,7 +99,7 @@ STEPPERS = {
 }
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
 EXPLICIT_METHODS = tuple(m for m, row in STEPPERS.items() if row["explicit"])
-#: method="auto" is stiff where alpha / max(Omega, 1) exceeds this (zener_method_for).
+#: method="auto" is stiff where alpha / Omega exceeds this (zener_method_for).
 AUTO_STIFFNESS = lib.zener_auto_stiffness()
 
 

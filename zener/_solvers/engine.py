@@ -51,7 +51,7 @@ ATOL = binding.SWEEP_DEFAULTS.atol  # in units of X0
 MAX_STEPS = binding.SWEEP_DEFAULTS.max_steps
 ESCAPE_FACTOR = binding.SWEEP_DEFAULTS.escape_factor
 OMEGA_MAX = binding.OMEGA_MAX  # the C core's largest frequency ratio
-#: method="auto" takes bsimp where alpha / max(Omega, 1) exceeds this, else rk8pd.
+#: method="auto" takes rodas5p where alpha / Omega exceeds this, else dop853.
 AUTO_STIFFNESS = binding.AUTO_STIFFNESS
 SAMPLES_PER_PERIOD = 64  # simulate(): default sampling of the time series
 #: simulate(): most samples of one time series (each of t, x, z, x1, x0 is an array this long:
@@ -239,7 +239,7 @@ def sweep(
         ``SweepResult.method`` says which): recommended for parameter studies and grids.
     rtol, atol : float, optional
         Step-control tolerances; ``atol`` is in units of X0.  With the steppers
-        ``"auto"`` picks (rk8pd, bsimp) the peak X is within 100 rtol of a tight
+        ``"auto"`` picks (dop853, rodas5p) the peak X is within 100 rtol of a tight
         reference (rtol 1e-6 to 1e-10); msadams and msbdf control only the local error,
         and on stiff points their X can be some 1e3 (msbdf) to 1e6 (msadams) rtol off.
     h0 : float, optional
@@ -351,11 +351,11 @@ def sweep(
 def auto_method(Omega, p: Params) -> np.ndarray:
     """The stepper ``method="auto"`` integrates each frequency with.
 
-    bsimp (semi-implicit extrapolation with the analytic Jacobian) where the
-    damper's relaxation rate is stiff against the motion, ``alpha / max(Omega, 1)
-    > AUTO_STIFFNESS`` (``alpha = N / (2 xi0)``), else rk8pd.  The threshold is where
-    bsimp overtook rk8pd at equal accuracy (``bench/results/steppers.md``); it does
-    not depend on the tolerances over the 1e-6 to 1e-10 measured.
+    rodas5p (Rodas5P, a Rosenbrock method with the analytic Jacobian) where the
+    damper's relaxation rate is stiff against the motion, ``alpha / Omega >
+    AUTO_STIFFNESS`` (``alpha = N / (2 xi0)``), else dop853; both run in the C core's
+    native kernel.  The threshold is where rodas5p overtook dop853 at equal
+    tolerance, rtol 1e-6 and 1e-8 (``bench/results/steppers.md``).
     """
     W = binding.frequencies(Omega)
     settings, c_settings = binding.sweep_settings(
