@@ -87,9 +87,9 @@ def median_time(fn, repeats: int) -> Timing:
 
 # --------------------------------------------------------------------------- eq. 18 for peers
 #
-# Eq. 18 for every Python peer is written once, in eq18_jerk: plain Python on floats, so
-# SciPy and pygslodeiv2 call it as it is and numba compiles the same function (njit) into
-# numbalsoda's cfunc.  The forms below only place its value where each solver expects it.
+# Eq. 18 for every Python peer is written once, in eq18_jerk_cs (eq18_jerk on floats), so
+# SciPy and pygslodeiv2 call it as it is, numba compiles the same function (njit) into
+# numbalsoda's cfunc, JAX traces it for diffrax and symengine for jitcode.  The forms below only place its value where each solver expects it.
 
 
 def eq18_coefficients(p, Omega: float) -> tuple:
@@ -98,16 +98,22 @@ def eq18_coefficients(p, Omega: float) -> tuple:
     return (p.N / (2.0 * p.xi0), p.N + 1.0, p.gamma * p.X0 ** 2, float(Omega))
 
 
-def eq18_jerk(t, x, dx, ddx, a, N1, g, W):
-    """The third derivative of ``x`` by eq. 18 in absolute coordinates, ``x = z + cos(W t)``.
+def eq18_jerk_cs(x, dx, ddx, c, s, a, N1, g, W):
+    """The third derivative of ``x`` by eq. 18 in absolute coordinates, ``x = z + cos(W t)``,
+    given ``c = cos(W t)`` and ``s = sin(W t)``.
 
-    Lengths over X0; ``(a, N1, g, W)`` are :func:`eq18_coefficients`.  The same
-    right-hand side as the engine's default (``rhs`` in csrc/model.c), written as a
-    user would.
+    Lengths over X0; ``(a, N1, g, W)`` are :func:`eq18_coefficients`.  Only arithmetic,
+    so the same function serves floats, numba, JAX arrays (diffrax) and symengine
+    symbols (jitcode).
     """
-    c, s = math.cos(W * t), math.sin(W * t)
     z, dz = x - c, dx + W * s
     return -a * ddx - N1 * dx - a * x - g * z * z * (3.0 * dz + a * z) + a * c - N1 * W * s
+
+
+def eq18_jerk(t, x, dx, ddx, a, N1, g, W):
+    """:func:`eq18_jerk_cs` at time ``t``: the same right-hand side as the engine's default
+    (``rhs`` in csrc/model.c), written as a user would."""
+    return eq18_jerk_cs(x, dx, ddx, math.cos(W * t), math.sin(W * t), a, N1, g, W)
 
 
 def eq18_rhs(p, Omega: float):
@@ -132,9 +138,10 @@ def eq18_rhs_inplace(p, Omega: float):
     return rhs
 
 
-def eq18_cfunc():
+def eq18_cfunc(count: bool = False):
     """Eq. 18 as a numba cfunc of numbalsoda's signature ``rhs(t, y, dy, data)``, with
-    ``data`` = :func:`eq18_coefficients`: :func:`eq18_jerk` compiled by ``numba.njit``.
+    ``data`` = :func:`eq18_coefficients`: :func:`eq18_jerk_cs` compiled by ``numba.njit``.
+    With ``count``, ``data[4]`` is incremented at every call (the evaluations; not for timing).
 
     Needs numba and numbalsoda; compiling takes seconds, so call it once.  The stores
     come one by one, ``dy[2]`` last, as in a hand-written cfunc: computing the jerk
@@ -143,15 +150,17 @@ def eq18_cfunc():
     from numba import cfunc, njit
     from numbalsoda import lsoda_sig
 
-    jerk = njit(eq18_jerk)
+    jerk = njit(eq18_jerk_cs)
 
-    @cfunc(lsoda_sig)
     def rhs(t, y, dy, d):
+        if count:  # a compile-time constant: numba drops the branch
+            d[4] += 1.0
         dy[0] = y[1]
         dy[1] = y[2]
-        dy[2] = jerk(t, y[0], y[1], y[2], d[0], d[1], d[2], d[3])
+        dy[2] = jerk(y[0], y[1], y[2], math.cos(d[3] * t), math.sin(d[3] * t),
+                     d[0], d[1], d[2], d[3])
 
-    return rhs
+    return cfunc(lsoda_sig)(rhs)
 
 
 def eq18_jacobian(p, Omega: float):
