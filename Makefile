@@ -101,11 +101,19 @@ bench: setup
 	$(BIN)/python -c "import scipy, pygslodeiv2, numbalsoda" 2>/dev/null || { \
 	  $(BIN)/python -m pip install -q cython setuptools wheel numba numbalsoda && \
 	  $(BIN)/python -m pip install -q --no-build-isolation -e ".[bench]"; }
+	@# bench_steppers.py's further peers, each optional (the script says which it lacks)
+	$(BIN)/python -c "import sksundae, jax, diffrax, jitcode" 2>/dev/null || \
+	  $(BIN)/python -m pip install -q scikit-sundae==1.2.0 jax==0.10.2 jaxlib==0.10.2 \
+	    diffrax==0.7.2 jitcode==1.7.3 || echo "bench: some optional peers did not install"
+	@command -v valgrind >/dev/null 2>&1 || { \
+	  echo "valgrind not found: installing Debian's valgrind (bench_steppers.py --callgrind)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind; }
 	$(BIN)/python bench/bench_sweep.py
 	$(BIN)/python bench/bench_periodic.py
 	$(BIN)/python bench/bench_hbm.py
 	$(BIN)/python bench/bench_hb.py
 	$(BIN)/python bench/bench_design.py
+	$(BIN)/python bench/bench_steppers.py --callgrind
 	$(BIN)/python bench/bench_steppers.py
 	$(BIN)/python bench/bench_grid.py
 

@@ -13,6 +13,8 @@ engine reads its own.
 """
 from __future__ import annotations
 
+import os
+import tempfile
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Optional
@@ -265,7 +267,15 @@ def jitcode_peers() -> list:
     ode.generate_f_C(simplify=False)
     ode.generate_jac_sym(simplify=False)
     ode.generate_jac_C()
-    ode.compile_C()
+    # setuptools builds the module in the working directory, and finds the repository's
+    # packages there: build in a temporary one
+    here = os.getcwd()
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chdir(tmp)
+        try:
+            ode.compile_C()
+        finally:
+            os.chdir(here)
     compile_s = time.perf_counter() - c0
 
     def run(p, W, rtol, atol):
@@ -314,7 +324,7 @@ def available(families=tuple(FAMILIES)) -> tuple:
     for fam in families:
         try:
             peers += FAMILIES[fam]()
-        except Exception as e:  # ImportError, or a compiler missing for jitcode
+        except (Exception, SystemExit) as e:  # ImportError; setuptools' exit for jitcode
             notes[fam] = f"{type(e).__name__}: {e}".splitlines()[0][:200]
             print(f"peer {fam} left out: {notes[fam]}", flush=True)
     return peers, notes

@@ -16,8 +16,8 @@ thread), one point per call.
 Contenders: the engine's methods of ENGINE_TRY that the installed engine has (so native
 methods added later are measured on a rerun), and the peers of bench/_wp_peers.py whose
 import works (numbalsoda, SUNDIALS CVODE, diffrax, jitcode, SciPy).  The tolerance
-ladder is every decade from 1e-3 to 1e-11 (atol = 1e-3 rtol), every second decade for
-a Python right-hand side; a contender's tighter rungs at a point are skipped once one
+ladder is every second decade from 1e-3 to 1e-11 (atol = 1e-3 rtol; ``--full-ladder``
+every decade), every third (second) decade for a Python right-hand side; a contender's tighter rungs at a point are skipped once one
 run there takes over BUDGET_S.  Repetitions go round-robin over all contenders of a
 point (drift hits them alike) and each time is the median.  At each accuracy level the
 summary gives each contender's cheapest run that reaches it and the ratio best peer /
@@ -50,8 +50,11 @@ from zener.engine import METHODS  # noqa: E402
 ENGINE_TRY = ("rkf45", "rk8pd", "dop853", "bsimp", "msbdf", "dop853n", "vern7", "vern9",
               "rodas4", "rodas5", "rodas5p", "auto")
 ENGINE = tuple(m for m in ENGINE_TRY if m in METHODS)
-RTOLS = tuple(10.0 ** -k for k in range(3, 12))
-PYTHON_RTOLS = RTOLS[::2]
+#: --full-ladder: every decade (a Python right-hand side every second one), ~25 min on 2
+#: shared cores; the default every second decade (a Python right-hand side every third)
+FULL_RTOLS = tuple(10.0 ** -k for k in range(3, 12))
+RTOLS = FULL_RTOLS[::2]
+PYTHON_RTOLS = FULL_RTOLS[::2]
 ATOL_OVER_RTOL = 1e-3
 LEVELS = (1e-6, 1e-9)
 GAMMA = -0.1
@@ -110,8 +113,9 @@ def jobs_of(p, W, alpha, rtols, peers, label):
             continue
         if peer.prepare is not None:
             peer.compile_s[label] = peer.prepare(p, W)
-        ladder = [r for r in rtols if r in PYTHON_RTOLS] if peer.python_rhs else rtols
-        for rtol in ladder or rtols[:1]:
+        python = PYTHON_RTOLS if len(rtols) == len(FULL_RTOLS) else FULL_RTOLS[::3]
+        ladder = python if peer.python_rhs and len(rtols) > 1 else rtols
+        for rtol in ladder:
             def fn(peer=peer, rtol=rtol):
                 return peer.run(p, W, rtol, rtol * ATOL_OVER_RTOL)
             count = getattr(peer.run, "count", None)
@@ -356,6 +360,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=REPEATS)
     ap.add_argument("--peers", default="numbalsoda,CVODE,diffrax,jitcode,scipy",
                     help="peer families, comma-separated (default all)")
+    ap.add_argument("--full-ladder", action="store_true",
+                    help="rtol every decade 1e-3..1e-11 (default every second decade)")
     ap.add_argument("--no-ensemble", action="store_true")
     ap.add_argument("--callgrind", action="store_true",
                     help="only the instruction counts (valgrind), into steppers_callgrind.md")
@@ -368,7 +374,7 @@ def main(argv=None) -> int:
     machine = describe_machine()
     families = [f for f in args.peers.split(",") if f]
     todo = [POINTS[2], POINTS[7]] if args.quick else POINTS
-    rtols = (1e-8,) if args.quick else RTOLS
+    rtols = (1e-8,) if args.quick else FULL_RTOLS if args.full_ladder else RTOLS
     repeats = 1 if args.quick else args.repeats
     peers, left_out = available(families)
     points = []
