@@ -85,10 +85,10 @@ def reference(p, W):
 
 
 def engine_revision() -> str:
-    """The engine's source commit (and "+dirty" if the tree differs from it)."""
+    """The last commit that changed the engine (csrc/, zener/), "+dirty" if they differ from it."""
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO_DIR,
-                             capture_output=True, text=True).stdout.strip()
+        rev = subprocess.run(["git", "log", "-1", "--format=%h", "--", "csrc", "zener"],
+                             cwd=REPO_DIR, capture_output=True, text=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "csrc", "zener"],
                                cwd=REPO_DIR, capture_output=True, text=True).stdout.strip()
         return rev + ("+dirty" if dirty else "")
@@ -231,7 +231,8 @@ def markdown(result) -> str:
                      f"{auto} | {beng} | {peer} | {_ms(r['peer_cpu'])} | {ratio} | "
                      f"{r['fewest_steps'] or '–'} |")
     if result.get("compile"):
-        lines += ["", "## Compile time (not in the CPU above; wall, s)", "",
+        lines += ["", "## Compile time (not in the CPU above; wall, s; 0.00: XLA's cache, "
+                  "the same shapes as a point before)", "",
                   "| contender | per point or once |", "|---|---|"]
         for name, d in result["compile"].items():
             lines.append(f"| {name} | " + ", ".join(f"{k}: {v:.2f}" for k, v in d.items())

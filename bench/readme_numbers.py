@@ -87,7 +87,7 @@ def rows(results_dir: Path = RESULTS_DIR) -> list:
          f"{_error(max(h9['fold_error']))}; {_times(h9['speedup_vs_shooting'])} faster",
          _source("bench_hb.py", "hb")),
         ('`method="auto"` against the best peer (numbalsoda with a numba right-hand side, '
-         "CVODE, diffrax, jitcode, SciPy) at '
+         "CVODE, diffrax, jitcode, SciPy) at "
          f"equal accuracy (errors {levels}), alpha = N / (2 xi0) from {min(alphas):g} to "
          f"{max(alphas):g}: the best peer's time / auto's",
          f"{min(ratios):.2f}x to {max(ratios):.2f}x, median {statistics.median(ratios):.2f}x",
