@@ -46,9 +46,8 @@ from _wp_peers import T_END, WINDOW, available, diffrax_ensemble  # noqa: E402
 import zener  # noqa: E402
 from zener.engine import METHODS  # noqa: E402
 
-#: engine methods tried, those the installed engine has (native ones land later)
-ENGINE_TRY = ("rkf45", "rk8pd", "dop853", "bsimp", "msbdf", "dop853n", "vern7", "vern9",
-              "rodas4", "rodas5", "rodas5p", "auto")
+#: the engine methods measured (those the installed engine has)
+ENGINE_TRY = ("rkf45", "rk8pd", "dop853", "bsimp", "msbdf", "rodas5p", "auto")
 ENGINE = tuple(m for m in ENGINE_TRY if m in METHODS)
 #: --full-ladder: every decade (a Python right-hand side every second one), ~25 min on 2
 #: shared cores; the default every second decade (a Python right-hand side every third)
