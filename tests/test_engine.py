@@ -2,6 +2,7 @@
 import signal
 import subprocess
 import sys
+import os
 import threading
 import time
 
@@ -391,6 +392,41 @@ def test_runner_waits_for_a_slow_worker_whatever_interrupts_arrive():
     assert len(raised) == 1 and raised[0] >= 1.2, raised
     assert seen["cancel"] == 1
     assert alive == []
+
+
+def test_c_calls_reuse_one_idle_worker_thread():
+    """binding.run hands each C call to a kept worker (starting a thread cost some 50 us of
+    a one-point sweep's 250): fifty calls in a row leave one idle worker, named as such,
+    and none named as running; a call runs in a worker, not in the caller's thread."""
+    def idle():
+        return [t for t in threading.enumerate() if t.name == binding.IDLE_WORKER]
+
+    where = []
+    binding.run(lambda ctl: where.append(threading.current_thread().name) or 0, 1, False, None,
+                "probe")
+    before = len(idle())
+    for _ in range(50):
+        zener.sweep([2.0], PAPER_SOFT, t_end=1.0, threads=1)
+    assert where == ["zener-probe"]
+    assert len(idle()) == before >= 1
+    assert not [t for t in threading.enumerate() if t.name.startswith("zener-")]
+
+
+def test_a_forked_child_runs_sweeps_without_the_parents_workers():
+    """A worker thread does not survive fork: the child starts its own."""
+    zener.sweep([2.0], PAPER_SOFT, t_end=1.0, threads=1)  # the parent has an idle worker
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: one sweep, its status through the pipe, then out
+        try:
+            status = zener.sweep([2.0], PAPER_SOFT, t_end=1.0, threads=1).status[0]
+            os.write(write, str(status).encode())
+        finally:
+            os._exit(0)
+    os.close(write)
+    _, code = os.waitpid(pid, 0)
+    with os.fdopen(read) as f:
+        assert f.read() == "ok" and code == 0
 
 
 def test_an_exception_in_the_worker_is_raised_as_itself():

@@ -10,6 +10,8 @@ written again here; arguments are checked with :mod:`zener._base.checks`.
 
 from __future__ import annotations
 
+import os
+import queue
 import threading
 import time
 from typing import Any
@@ -513,84 +515,121 @@ def branch_unknowns(branch, dim: int, special: bool = False) -> np.ndarray:
     return np.frombuffer(ffi.buffer(buffer, n * dim * 8), dtype=np.float64).reshape(n, dim).copy()
 
 
+class _Workers:
+    """Worker threads kept between C calls: handing a call to an idle one costs some
+    7 us of CPU, starting a thread some 50 us (of a one-point sweep's 250 us).  One
+    worker per call running at once; a worker is named ``zener-<desc>`` while it runs a
+    call and :data:`IDLE_WORKER` while it waits.  A forked child starts with none."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._idle: list = []  # the inboxes of idle workers
+        os.register_at_fork(after_in_child=self._forget)
+
+    def _forget(self):
+        self._lock = threading.Lock()
+        self._idle = []
+
+    def submit(self, job, name: str) -> None:
+        """Run ``job(park)`` on an idle worker (a new one if none is), named ``name``
+        meanwhile: ``job`` must not raise, and calls ``park()`` (which makes the worker
+        idle again) before it signals its end, so that the next call finds it idle."""
+        with self._lock:
+            inbox = self._idle.pop() if self._idle else None
+        if inbox is None:
+            inbox = queue.SimpleQueue()
+            threading.Thread(
+                target=self._serve, args=(inbox,), name=IDLE_WORKER, daemon=True
+            ).start()
+        inbox.put((job, name))
+
+    def _serve(self, inbox) -> None:
+        me = threading.current_thread()
+
+        def park():
+            me.name = IDLE_WORKER
+            with self._lock:
+                self._idle.append(inbox)
+
+        while True:
+            job, me.name = inbox.get()
+            job(park)
+
+
+#: The name of a worker thread between calls (see :func:`run`).
+IDLE_WORKER = "zener idle worker"
+_WORKERS = _Workers()
+
+
 def run(call, total: int, progress: bool, cancel, desc: str) -> int:
-    """Run ``call(zener_progress *)`` in a thread (the GIL is released inside
+    """Run ``call(zener_progress *)`` in a worker thread (the GIL is released inside
     the C call) while this thread shows progress and watches for Ctrl-C.
 
     On KeyboardInterrupt (or any other exception raised in this thread while
     it waits) the C core is told to stop, which it does within a fraction of
     a second; this thread then waits until the worker has really finished,
     whatever further interrupts arrive meanwhile, and re-raises the first one.
-    No C work outlives the call.  ``cancel`` (a ``threading.Event``) stops the
-    core the same way without raising.  An exception inside the worker (the
-    call itself failing) is raised here, as itself.  Returns the C call's
-    return code.
+    No C work outlives the call: the worker (a thread kept for the next call,
+    :class:`_Workers`) is idle again when this returns.  ``cancel`` (a
+    ``threading.Event``) stops the core the same way without raising.  An
+    exception inside the worker (the call itself failing) is raised here, as
+    itself.  Returns the C call's return code.
 
-    The waiting never uses ``Thread.join`` while the worker runs: on Python
-    3.11 a join interrupted by a signal marks the thread stopped although it
-    is still running (bpo-45274), after which ``join`` and ``is_alive`` lie.
-    The worker reports its end through a flag and a lock of its own.
+    The waiting never uses ``Thread.join``: on Python 3.11 a join interrupted by a
+    signal marks the thread stopped although it is still running (bpo-45274).  The
+    worker reports the end of the call through a flag and a lock of its own.
     """
     cancel = checks.event("cancel", cancel)
     progress = checks.progress(progress)
     ctl = ffi.new("zener_progress *")
     state: dict[str, Any] = {"finished": False}
-    done = threading.Lock()  # held while the worker runs; released by it at the very end
+    done = threading.Lock()  # held while the worker runs the call; released by it at the end
     done.acquire()
 
-    def work():
+    def work(park):
         try:
             state["rc"] = call(ctl)
         except BaseException as e:  # surfaces in the caller as itself
             state["error"] = e
         finally:
+            park()
             state["finished"] = True
             done.release()
 
-    worker = threading.Thread(target=work, name=f"zener-{desc}", daemon=True)
     bar = None
+    submitted = False
     try:
         if progress:
             from tqdm.auto import tqdm
 
             bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
-        worker.start()
-        while not state["finished"]:
-            done.acquire(timeout=PROGRESS_POLL_S)
+        _WORKERS.submit(work, f"zener-{desc}")
+        submitted = True
+        while not done.acquire(timeout=PROGRESS_POLL_S):
             if cancel is not None and cancel.is_set():
                 ctl.cancel = 1
             if bar is not None:
                 bar.update(ctl.done - bar.n)
     except BaseException:
         ctl.cancel = 1
-        if worker.ident is not None:
-            _wait_for(worker, state)
+        if submitted:
+            _wait_for(state)
         raise
     finally:
         if bar is not None:
+            bar.update(ctl.done - bar.n)
             bar.close()
-    late = _wait_for(worker, state)
     if "error" in state:
         raise state["error"]
-    if late is not None:  # Ctrl-C in the instant the worker ended: still honoured
-        raise late
     return state["rc"]
 
 
-def _wait_for(worker: threading.Thread, state: dict):
-    """Wait until ``worker`` has run to its end, whatever exceptions arrive in this
-    thread meanwhile (a second Ctrl-C: the C core has been told to cancel, so the
-    wait is short).  Returns the first such exception, or None."""
-    first = None
+def _wait_for(state: dict):
+    """Wait until the worker has finished its call, whatever exceptions arrive in this
+    thread meanwhile (a second Ctrl-C: the C core has been told to cancel, so the wait
+    is short); the first exception raised stays the one in flight."""
     while not state["finished"]:
         try:
             time.sleep(JOIN_POLL_S)
-        except BaseException as e:
-            first = first or e
-    # the C call has returned; the thread only has its Python epilogue left
-    while True:
-        try:
-            worker.join()
-            return first
-        except BaseException as e:
-            first = first or e
+        except BaseException:
+            pass
