@@ -145,7 +145,7 @@ static point solve(model *m, const settings *s)
     double y[3] = {1.0, 0.0, 0.0}, k1[3], y1[3], err[3];
     double t = 0.0, h = fmin(1e-2, 1e-2 * period), peak = 0.0, jerk0 = NAN;
     dense_hermite q;
-    const dense_signal x = {&q, 0.0, m->Omega};
+    const dense_signal x = {&q, 0.0, m->Omega, 0, 1.0, 0.0};
     point out = {NAN, 0, OK};
     while (t < s->t_end) {
         if (out.steps >= MAX_STEPS) {

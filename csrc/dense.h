@@ -12,6 +12,8 @@
 #include <float.h>
 #include <math.h>
 
+#include "model.h"  /* zener_rotate */
+
 /* Extremum search: each step is scanned in pieces no longer than this
  * fraction of a forcing period, so harmonics up to about the 8th are seen. */
 #define DENSE_SCAN_PER_PERIOD 16
@@ -101,31 +103,63 @@ static inline double dense_hermite_curvature(const dense_hermite *q, double s)  
 }
 
 /* A displacement seen through the interpolant: q + shift cos(Omega t), shift
- * 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0). */
+ * 0, +1 or -1 (x = z + x0 and z = x - x0, lengths in units of X0).  rotate: the
+ * forcing inside the step is zener_rotate's from (c0, s0), the forcing at q->t0
+ * (the native kernel's steps, Omega h <= pi/4; no libm in the peak search), else
+ * libm's cos and sin of Omega t (the GSL steppers' results stay what they were). */
 typedef struct {
     const dense_hermite *q;
     double shift, Omega;
+    int rotate;
+    double c0, s0;
 } dense_signal;
+
+/* (cos, sin)(Omega t) at t = q->t0 + s q->h. */
+static inline void dense_signal_forcing(const dense_signal *g, double s, double *c, double *sn)
+{
+    if (g->rotate) {
+        zener_rotate(g->c0, g->s0, g->Omega * (s * g->q->h), c, sn);
+    } else {
+        *c = cos(g->Omega * (g->q->t0 + s * g->q->h));
+        *sn = sin(g->Omega * (g->q->t0 + s * g->q->h));
+    }
+}
 
 /* The shift == 0 tests skip the trigonometry for the state's own displacement. */
 static inline double dense_signal_value(const dense_signal *g, double s)
 {
     const double v = dense_hermite_value(g->q, s);
-    return (g->shift == 0.0) ? v : v + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
+    if (g->shift == 0.0)
+        return v;
+    if (!g->rotate)
+        return v + g->shift * cos(g->Omega * (g->q->t0 + s * g->q->h));
+    double c, sn;
+    dense_signal_forcing(g, s, &c, &sn);
+    return v + g->shift * c;
 }
 
 static inline double dense_signal_slope(const dense_signal *g, double s)  /* d/ds */
 {
     const double v = dense_hermite_slope(g->q, s);
-    return (g->shift == 0.0) ? v : v - g->shift * g->Omega * g->q->h *
-                                           sin(g->Omega * (g->q->t0 + s * g->q->h));
+    if (g->shift == 0.0)
+        return v;
+    if (!g->rotate)
+        return v - g->shift * g->Omega * g->q->h * sin(g->Omega * (g->q->t0 + s * g->q->h));
+    double c, sn;
+    dense_signal_forcing(g, s, &c, &sn);
+    return v - g->shift * g->Omega * g->q->h * sn;
 }
 
 static inline double dense_signal_curvature(const dense_signal *g, double s)  /* d2/ds2 */
 {
     const double v = dense_hermite_curvature(g->q, s), wh = g->Omega * g->q->h;
-    return (g->shift == 0.0) ? v : v - g->shift * wh * wh *
-                                           cos(g->Omega * (g->q->t0 + s * g->q->h));
+    if (g->shift == 0.0)
+        return v;
+    if (!g->rotate)
+        return v - g->shift * wh * wh * cos(g->Omega * (g->q->t0 + s * g->q->h));
+    double c, sn;
+    dense_signal_forcing(g, s, &c, &sn);
+    return v - g->shift * wh * wh * c;
 }
 
 /* The zero of the slope in [a, b], where it changes sign (da: slope at a). */

@@ -170,8 +170,8 @@ static int flow_step_done(const zener_flow_model *fm, double T, double t0, const
         return ZENER_ESCAPED;
     const int absolute = (m->coordinates == ZENER_ABSOLUTE);
     dense_hermite q;
-    const dense_signal x = {&q, absolute ? 0.0 : 1.0, m->Omega},
-                       z = {&q, absolute ? -1.0 : 0.0, m->Omega};
+    const dense_signal x = {&q, absolute ? 0.0 : 1.0, m->Omega, 0, 1.0, 0.0},
+                       z = {&q, absolute ? -1.0 : 0.0, m->Omega, 0, 1.0, 0.0};
     dense_hermite_fit5(&q, t0, y0, t1, y1);
     if (!dense_hermite_finite(&q))
         return ZENER_ESCAPED;

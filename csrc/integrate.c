@@ -78,10 +78,17 @@ static void window_add(window_stats *w, const dense_hermite *q, const dense_sign
     if (hi > lo) {
         const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
         for (int i = 0; i < 5; i++) {
-            const double t = mid + half * DENSE_GL_X[i];
-            const double v = dense_signal_value(x, (t - t0) / q->h), wt = half * DENSE_GL_W[i];
-            w->a1 += wt * v * cos(x->Omega * t);
-            w->b1 += wt * v * sin(x->Omega * t);
+            const double t = mid + half * DENSE_GL_X[i], sn = (t - t0) / q->h;
+            const double v = dense_signal_value(x, sn), wt = half * DENSE_GL_W[i];
+            double c, s;
+            if (x->rotate) {
+                dense_signal_forcing(x, sn, &c, &s);
+            } else {
+                c = cos(x->Omega * t);
+                s = sin(x->Omega * t);
+            }
+            w->a1 += wt * v * c;
+            w->b1 += wt * v * s;
         }
     }
 }
@@ -186,8 +193,8 @@ static void point_run_init(point_run *r, const zener_params *p, const zener_sett
     zener_model_init(&r->m, p, Omega, s->coordinates, s->escape_factor);
     r->sys = zener_model_system(&r->m);
     const int absolute = (r->m.coordinates == ZENER_ABSOLUTE);
-    r->x = (dense_signal){&r->q, absolute ? 0.0 : 1.0, Omega};
-    r->z = (dense_signal){&r->q, absolute ? -1.0 : 0.0, Omega};
+    r->x = (dense_signal){&r->q, absolute ? 0.0 : 1.0, Omega, 0, 1.0, 0.0};
+    r->z = (dense_signal){&r->q, absolute ? -1.0 : 0.0, Omega, 0, 1.0, 0.0};
     r->t0 = r->t = st->t;
     r->y = st->y;
     r->period = 2.0 * M_PI / Omega;
@@ -222,8 +229,12 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
                                        t_stop, &r->h, r->y) == GSL_SUCCESS)
                   ? ZENER_OK
                   : ZENER_GSL_FAILED;
+    /* the forcing at the new t: the kernel's (zener_forcing there, the same bits) */
     double c, s_unused;
-    zener_forcing(&r->m, r->t, &c, &s_unused);
+    if (ws->kernel != NULL && ws->kernel->have_f && ws->kernel->t == r->t)
+        c = ws->kernel->c;
+    else
+        zener_forcing(&r->m, r->t, &c, &s_unused);
     if (rc != ZENER_OK)
         return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
     (*steps)++;
@@ -336,8 +347,16 @@ static int point_loop(point_run *r, zener_workspace *ws, const zener_settings *s
             fit_bound(r, s->rtol, s->atol);
         if (want_sections)
             settle_sections(r, &st, s, w, &t_stop, out);
-        if (r->t > w->t_window)
+        if (r->t > w->t_window) {
+            if (ws->kernel != NULL) {  /* the window's forcing by rotation from the step start */
+                double c0, s0;
+                zener_forcing(&r->m, r->t_prev, &c0, &s0);
+                r->x.rotate = r->z.rotate = 1;
+                r->x.c0 = r->z.c0 = c0;
+                r->x.s0 = r->z.s0 = s0;
+            }
             window_add(w, &r->q, &r->x, &r->z);
+        }
         sample_step(r, smp);
         if (r->t >= t_stop && smp->k < smp->n)  /* settled early: on to the last sample */
             t_stop = r->t0 + smp->t[smp->n - 1];

@@ -79,7 +79,7 @@ dop853_attempt(const zener_model *model, int coordinates, double h, double c0, d
 /* Also compiled for AVX, chosen at load time where the CPU has it: its three-operand
  * instructions save the register copies of a third of the attempt's instructions, with
  * the same IEEE operations (no FMA contraction: results are the same on every CPU). */
-__attribute__((target_clones("default", "avx"))) int
+__attribute__((target_clones("default", "avx", "fma"))) int
 zener_dop853_attempt(const zener_model *m, double t, double h, double c0, double s0,
                      const double y[3], const double f0[3], double atol, double rtol,
                      double y1[3], double *err)

@@ -437,15 +437,6 @@ void zener_state_continue(double Omega_from, const zener_model *to, zener_state 
     st->t = psi / to->Omega;
 }
 
-int zener_escaped(const zener_model *m, double c, const double *y, size_t dim)
-{
-    for (size_t i = 0; i < dim; i++)
-        if (!isfinite(y[i]))
-            return 1;
-    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
-    return fabs(z) > m->escape_bound;
-}
-
 int zener_cancelled(const zener_progress *progress)
 {
     return progress != NULL && __atomic_load_n(&progress->cancel, __ATOMIC_RELAXED);

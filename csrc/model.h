@@ -4,6 +4,8 @@
 #ifndef ZENER_MODEL_H
 #define ZENER_MODEL_H
 
+#include <math.h>
+
 #include <gsl/gsl_odeiv2.h>
 
 #include "zener.h"
@@ -126,7 +128,15 @@ double zener_model_jerk(zener_model *m, double t, const double y[3]);
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
 /* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape
  * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
-int zener_escaped(const zener_model *m, double c, const double *y, size_t dim);
+/* (inline: it runs after every step) */
+static inline int zener_escaped(const zener_model *m, double c, const double *y, size_t dim)
+{
+    for (size_t i = 0; i < dim; i++)
+        if (!isfinite(y[i]))
+            return 1;
+    const double z = (m->coordinates == ZENER_ABSOLUTE) ? y[0] - c : y[0];
+    return fabs(z) > m->escape_bound;
+}
 /* Steppers in the table of model.c: the codes of enum zener_method before ZENER_AUTO. */
 #define ZENER_STEPPERS ZENER_AUTO
 /* The GSL step type of a stepper (the table's row), NULL for ZENER_AUTO and unknown codes. */
