@@ -76,9 +76,13 @@ dop853_attempt(const zener_model *model, int coordinates, double h, double c0, d
         *err = NAN;
 }
 
-/* Also compiled for AVX, chosen at load time where the CPU has it: its three-operand
- * instructions save the register copies of a third of the attempt's instructions, with
- * the same IEEE operations (no FMA contraction: results are the same on every CPU). */
+/* Also compiled for AVX and for FMA, the clone chosen once at load time by the CPU: AVX's
+ * three-operand instructions save the register copies of a third of the attempt's
+ * instructions; the FMA clone contracts a * b + c (gnu11's -ffp-contract=fast), 1142 ->
+ * 864 instructions an attempt, 4-11 % less CPU a point (Omega 0.3 to 100, rtol 1e-6 to
+ * 1e-10).  So the last bits of dop853's (and rodas5p's) results differ between CPUs with
+ * and without FMA (the tests compare with tolerances); on one machine every thread runs
+ * the same clone, so results stay bitwise the same for any thread count. */
 __attribute__((target_clones("default", "avx", "fma"))) int
 zener_dop853_attempt(const zener_model *m, double t, double h, double c0, double s0,
                      const double y[3], const double f0[3], double atol, double rtol,
@@ -143,6 +147,8 @@ int zener_kernel_apply(zener_kernel *k, zener_model *m, double *t, double t_stop
         for (int i = 0; i < 3; i++)
             y[i] = y1[i];
         k->t = *t;
+        /* zener_forcing, not the attempt's last rotation: the forcing at a step's start
+           stays a function of t alone (no rounding carried from step to step) */
         zener_forcing(m, k->t, &k->c, &k->s);
         zener_kernel_rhs(m, y, k->c, k->s, k->f);
         return ZENER_OK;

@@ -68,7 +68,9 @@ static inline void rodas_solve(double mu, const double j[3], double inv, const d
     k[0] = mu * (r[0] + k[1]);
 }
 
-int zener_rodas_attempt(const zener_model *m, double t, double h, double c0, double s0,
+/* Clones as zener_dop853_attempt's (kernel.c): the FMA one 10 % fewer instructions a step. */
+__attribute__((target_clones("default", "avx", "fma"))) int
+zener_rodas_attempt(const zener_model *m, double t, double h, double c0, double s0,
                         const double y[3], const double f0[3], double atol, double rtol,
                         double y1[3], double *err)
 {

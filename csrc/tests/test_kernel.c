@@ -1,8 +1,10 @@
 /* test_kernel.c: the native kernel (kernel.h): DOP853's order on eq. 18 where its
  * solution is known, and the stepping loop's ends (t_stop, no progress). */
 #include <complex.h>
+#include <float.h>
 #include <math.h>
 
+#include "dense.h"
 #include "harness.h"
 #include "kernel.h"
 
@@ -144,6 +146,32 @@ static void test_native_methods_are_the_tables(void)
     CHECK(zener_stepper_native(ZENER_AUTO) == NULL && zener_stepper_native(-1) == NULL);
 }
 
+/* The window's forcing by rotation from the step start (the native steps) is libm's
+ * cos and sin of Omega t to rounding over a whole step of a period / 8 (Omega h = pi/4,
+ * stretched by 1e-8): the shifted signal's value, slope and curvature agree, to the
+ * rounding of libm's argument Omega t. */
+static void test_window_rotation_is_the_forcing_over_a_step(void)
+{
+    dense_hermite q = {0.0, 0.0, {0.3, -0.2, 0.1, 0.05, -0.04, 0.03, -0.02, 0.01}};
+    const double Omega = 37.3;
+    for (int i = 0; i < 50; i++) {
+        q.t0 = 0.731 * i;
+        q.h = M_PI / 4.0 / Omega * (1.0 + 1e-8);
+        dense_signal libm = {&q, 1.0, Omega, 0, 1.0, 0.0};
+        dense_signal rot = {&q, 1.0, Omega, 1, cos(Omega * q.t0), sin(Omega * q.t0)};
+        const double wh = Omega * q.h, tol = 1e-15 + 2.0 * DBL_EPSILON * Omega * (q.t0 + q.h);
+        int ok = 1;
+        for (int j = 0; j <= 16; j++) {
+            const double s = j / 16.0;
+            ok &= fabs(dense_signal_value(&rot, s) - dense_signal_value(&libm, s)) <= tol;
+            ok &= fabs(dense_signal_slope(&rot, s) - dense_signal_slope(&libm, s)) <= tol * wh;
+            ok &= fabs(dense_signal_curvature(&rot, s) - dense_signal_curvature(&libm, s)) <=
+                  tol * wh * wh;
+        }
+        CHECK(ok);
+    }
+}
+
 int main(void)
 {
     test_native_dop853_has_order_8_on_the_linear_steady_state();
@@ -151,5 +179,6 @@ int main(void)
     test_kernel_loop_fails_when_no_step_advances();
     test_kernel_rhs_is_zener_jerk();
     test_native_methods_are_the_tables();
+    test_window_rotation_is_the_forcing_over_a_step();
     return harness_report("kernel");
 }
