@@ -46,12 +46,12 @@ def callgrind(cmd, collect, outfile):
         for line in f:
             if line.startswith(("summary:", "totals:")):
                 total = max(total, int(line.split()[1]))
-            elif line.startswith("cfn="):
-                m = re.match(r"cfn=\((\d+)\)(?: (.*))?", line.strip())
+            elif line.startswith(("cfn=", "fn=")):  # a name is given once, at its first id
+                m = re.match(r"c?fn=\((\d+)\)(?: (.*))?", line.strip())
                 if m:
                     if m.group(2):
                         names[m.group(1)] = m.group(2)
-                    cfn = names.get(m.group(1))
+                    cfn = names.get(m.group(1)) if line.startswith("cfn=") else None
             elif line.startswith("calls=") and cfn:
                 calls[cfn] = calls.get(cfn, 0) + int(line.split("=")[1].split()[0])
     return total, calls
@@ -69,7 +69,8 @@ def main(outdir) -> int:
     from zener._solvers.binding import STEPPERS
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for m in [m for m, row in STEPPERS.items() if row["explicit"] and row["order"] >= 5]:
+        for m in [m for m, row in STEPPERS.items()
+                  if row["native"] or (row["explicit"] and row["order"] >= 5)]:
             out = subprocess.run([str(BUILD / "profile_point"), m, str(OMEGA), str(RTOL)],
                                  capture_output=True, text=True).stdout
             steps = int(re.search(r"steps (\d+)", out).group(1))
