@@ -521,12 +521,12 @@ class _Workers:
     worker per call running at once; a worker is named ``zener-<desc>`` while it runs a
     call and :data:`IDLE_WORKER` while it waits.  A forked child starts with none."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._lock = threading.Lock()
         self._idle: list = []  # the inboxes of idle workers
         os.register_at_fork(after_in_child=self._forget)
 
-    def _forget(self):
+    def _forget(self) -> None:
         self._lock = threading.Lock()
         self._idle = []
 
@@ -546,7 +546,7 @@ class _Workers:
     def _serve(self, inbox) -> None:
         me = threading.current_thread()
 
-        def park():
+        def park() -> None:
             me.name = IDLE_WORKER
             with self._lock:
                 self._idle.append(inbox)
