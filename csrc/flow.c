@@ -218,9 +218,10 @@ static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_peri
 
 /* One DOP853 attempt of a step h from (t, y), f0 = f(t, y): the new point y1 and the
  * weighted error, accepted at <= 1 (NaN if a stage is not finite).  Hairer's estimate,
- * the 5th-order one e5 damped by the 3rd-order e3, in the max norm of GSL's scaled
- * control: max_i |h e5_i| / w_i sqrt(|e5/w|^2 / (|e5/w|^2 + 0.01 |e3/w|^2)) with
- * w_i = atol scale_i + rtol max(|y_i|, |y1_i|) (zener_kernel_norm's weights).  Written
+ * the 5th-order one e5 damped by the 3rd-order e3 as the sweep kernel's (kernel.c):
+ * |h| n5^2 / sqrt(n5^2 + 0.01 n3^2) with n the weighted max norms, the weights
+ * w_i = atol scale_i + rtol max(|y_i|, |y1_i|) (zener_kernel_norm's, with GSL's scaled
+ * control's per-component scale).  Written
  * once for any dim; flow_period_dop853 calls it with a constant dim, so that the loops
  * unroll and the zero coefficients drop out (as dop853.c's dop853_step). */
 static inline __attribute__((always_inline)) double
@@ -242,7 +243,7 @@ flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, doub
         }
         flow_rhs(fm, dim, t + DOP853_C[s] * h, y_stage, k[s]);
     }
-    double e5_max = 0.0, e5_2 = 0.0, e3_2 = 0.0;
+    double n5 = 0.0, n3 = 0.0, sum = 0.0;  /* the weighted max norms, as the kernel's */
     for (size_t i = 0; i < dim; i++) {
         double dy = 0.0, e3 = 0.0, e5 = 0.0;
 #pragma GCC unroll 12
@@ -257,14 +258,15 @@ flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, doub
         y1[i] = y[i] + h * dy;
         const double a0 = fabs(y[i]), a1 = fabs(y1[i]);  /* no fmax: a libm call here */
         const double w = 1.0 / (atol * scale[i] + rtol * ((a0 > a1) ? a0 : a1));
-        e3 *= w;
-        e5 *= w;
-        e5_max = (fabs(e5) > e5_max) ? fabs(e5) : e5_max;
-        e3_2 += e3 * e3;
-        e5_2 += e5 * e5;  /* a NaN of a non-finite stage stays in the sums */
+        e3 = fabs(e3 * w);
+        e5 = fabs(e5 * w);
+        n5 = (e5 > n5) ? e5 : n5;
+        n3 = (e3 > n3) ? e3 : n3;
+        sum += e3 + e5;  /* a NaN of a non-finite stage stays here */
     }
-    const double denom = e5_2 + 0.01 * e3_2;
-    return fabs(h) * e5_max * ((denom > 0.0) ? sqrt(e5_2 / denom) : (denom == 0.0) ? 1.0 : NAN);
+    /* Hairer's e5 damped by e3, as zener_dop853_attempt combines them */
+    const double denom = n5 * n5 + 0.01 * n3 * n3;
+    return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
 }
 
 /* One period by the native DOP853 loop: y from its start at t = 0 to t = T, f0 left at
