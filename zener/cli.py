@@ -150,7 +150,8 @@ def add_integration_options(s) -> argparse._ArgumentGroup:
         "--method",
         choices=engine.METHODS,
         default="rkf45",
-        help="stepper, a row of the C core's table or auto (default %(default)s)",
+        help="stepper, a row of the C core's table, or auto: the native dop853, or rodas5p "
+        "where the damper is stiff (N / (2 xi0) > 30 Omega); default %(default)s, the paper's",
     )
     g.add_argument(
         "--rtol", type=float, default=engine.RTOL, help="relative tolerance (default %(default)s)"
@@ -197,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser(
         "sweep",
         help="integrate eq. 18 over a frequency grid, write a CSV",
-        description="Integrate eq. 18 of the paper from rest with GSL at every "
+        description="Integrate eq. 18 of the paper from rest with the C engine at every "
         "frequency of a grid, in parallel threads, and write the "
         "steady-state response as CSV.",
         epilog=SWEEP_EPILOG,
