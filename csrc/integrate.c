@@ -206,12 +206,12 @@ static void point_run_init(point_run *r, const zener_params *p, const zener_sett
     r->q_scale = 0.0;
 }
 
-/* One accepted step towards t_stop, within the budget and unless cancelled:
- * ZENER_OK, or the status that ends the point. */
-static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s, double t_stop,
-                      long *steps, zener_progress *progress)
+/* A step's start, within the budget and unless cancelled: ZENER_OK, or the status
+ * that ends the point. */
+static int point_step_begin(point_run *r, const zener_workspace *ws, const zener_settings *s,
+                            long steps, zener_progress *progress)
 {
-    if (*steps >= s->max_steps)
+    if (steps >= s->max_steps)
         return ZENER_MAX_STEPS;
     if (zener_cancelled(progress))  /* a relaxed load: nothing beside a step */
         return ZENER_CANCELLED;
@@ -222,13 +222,13 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
         r->t_jerk = r->t;
     }
     r->h = fmin(r->h, fmin(r->h_max, r->h_fit));
-    const int rc =
-        (ws->kernel != NULL)
-            ? zener_kernel_apply(ws->kernel, &r->m, &r->t, t_stop, &r->h, r->y)
-            : (gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
-                                       t_stop, &r->h, r->y) == GSL_SUCCESS)
-                  ? ZENER_OK
-                  : ZENER_GSL_FAILED;
+    return ZENER_OK;
+}
+
+/* A step's end, the stepper having returned rc: ZENER_OK, or the status that ends
+ * the point. */
+static int point_step_end(point_run *r, const zener_workspace *ws, int rc, long *steps)
+{
     /* the forcing at the new t: the kernel's (zener_forcing there, the same bits) */
     double c, s_unused;
     if (ws->kernel != NULL && ws->kernel->have_f && ws->kernel->t == r->t)
@@ -239,6 +239,24 @@ static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s
         return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
     (*steps)++;
     return zener_escaped(&r->m, c, r->y, 3) ? ZENER_ESCAPED : ZENER_OK;
+}
+
+/* One accepted step towards t_stop, within the budget and unless cancelled:
+ * ZENER_OK, or the status that ends the point. */
+static int point_step(point_run *r, zener_workspace *ws, const zener_settings *s, double t_stop,
+                      long *steps, zener_progress *progress)
+{
+    const int status = point_step_begin(r, ws, s, *steps, progress);
+    if (status != ZENER_OK)
+        return status;
+    const int rc =
+        (ws->kernel != NULL)
+            ? zener_kernel_apply(ws->kernel, &r->m, &r->t, t_stop, &r->h, r->y)
+            : (gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &r->sys, &r->t,
+                                       t_stop, &r->h, r->y) == GSL_SUCCESS)
+                  ? ZENER_OK
+                  : ZENER_GSL_FAILED;
+    return point_step_end(r, ws, rc, steps);
 }
 
 /* The septic fit over the last step: q''' from eq. 18 at the ends (one evaluation
@@ -326,48 +344,67 @@ static void sample_step(const point_run *r, samples *out)
     }
 }
 
+static void settling_init(const point_run *r, settling *st)
+{
+    *st = (settling){r->period * ceil(SETTLE_SPAN / r->period * (1.0 - 1e-12)), {0.0}, NAN, 1, 0};
+}
+
+/* What follows an accepted step: the fit, its bound, the sections, the window, the
+ * samples.  ZENER_OK, or the status that ends the point. */
+static int point_after(point_run *r, const zener_workspace *ws, const zener_settings *s,
+                       samples *smp, window_stats *w, settling *st, double *t_stop,
+                       zener_point *out)
+{
+    int status;
+    const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
+    const int bound_fit = r->fit_control &&
+                          (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
+    if ((r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n) &&
+        (status = point_fit(r, ws)) != ZENER_OK)
+        return status;
+    if (bound_fit)
+        fit_bound(r, s->rtol, s->atol);
+    if (want_sections)
+        settle_sections(r, st, s, w, t_stop, out);
+    if (r->t > w->t_window) {
+        if (ws->kernel != NULL) {  /* the window's forcing by rotation from the step start */
+            double c0, s0;
+            zener_forcing(&r->m, r->t_prev, &c0, &s0);
+            r->x.rotate = r->z.rotate = 1;
+            r->x.c0 = r->z.c0 = c0;
+            r->x.s0 = r->z.s0 = s0;
+        }
+        window_add(w, &r->q, &r->x, &r->z);
+    }
+    sample_step(r, smp);
+    if (r->t >= *t_stop && smp->k < smp->n)  /* settled early: on to the last sample */
+        *t_stop = r->t0 + smp->t[smp->n - 1];
+    return ZENER_OK;
+}
+
 /* Step from r's state to t0 + t_end, or to the end of a settled window (then on to
  * the last sample), or until a status ends the point. */
 static int point_loop(point_run *r, zener_workspace *ws, const zener_settings *s, samples *smp,
                       window_stats *w, zener_point *out, zener_progress *progress)
 {
     double t_stop = r->t0 + s->t_end;
-    settling st = {r->period * ceil(SETTLE_SPAN / r->period * (1.0 - 1e-12)), {0.0}, NAN, 1, 0};
+    settling st;
+    settling_init(r, &st);
     while (r->t < t_stop) {
         int status = point_step(r, ws, s, t_stop, &out->steps, progress);
+        if (status == ZENER_OK)
+            status = point_after(r, ws, s, smp, w, &st, &t_stop, out);
         if (status != ZENER_OK)
             return status;
-        const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
-        const int bound_fit = r->fit_control &&
-                              (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
-        if ((r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n) &&
-            (status = point_fit(r, ws)) != ZENER_OK)
-            return status;
-        if (bound_fit)
-            fit_bound(r, s->rtol, s->atol);
-        if (want_sections)
-            settle_sections(r, &st, s, w, &t_stop, out);
-        if (r->t > w->t_window) {
-            if (ws->kernel != NULL) {  /* the window's forcing by rotation from the step start */
-                double c0, s0;
-                zener_forcing(&r->m, r->t_prev, &c0, &s0);
-                r->x.rotate = r->z.rotate = 1;
-                r->x.c0 = r->z.c0 = c0;
-                r->x.s0 = r->z.s0 = s0;
-            }
-            window_add(w, &r->q, &r->x, &r->z);
-        }
-        sample_step(r, smp);
-        if (r->t >= t_stop && smp->k < smp->n)  /* settled early: on to the last sample */
-            t_stop = r->t0 + smp->t[smp->n - 1];
     }
     return ZENER_OK;
 }
 
-int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_settings *s,
-                    double Omega, zener_state *st, size_t n_samples, const double *t_samples,
-                    double *xs, double *zs, double *x1s, zener_point *out,
-                    zener_progress *progress)
+/* zener_integrate's start: checks, r, the stepper reset, the first samples and the
+ * window.  ZENER_OK, or ZENER_BAD_INPUT (then out says so). */
+static int point_open(point_run *r, zener_workspace *ws, const zener_params *p,
+                      const zener_settings *s, double Omega, zener_state *st, samples *smp,
+                      window_stats *w, zener_point *out)
 {
     out->steps = 0;
     out->t_settled = NAN;
@@ -376,28 +413,32 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2])) ||
         !zener_window_resolvable(st->t, s->t_end, s->window)) {
         zener_point_invalid(out, ZENER_BAD_INPUT);
+        out->status = ZENER_BAD_INPUT;
         return ZENER_BAD_INPUT;
     }
-    point_run r;
-    point_run_init(&r, p, s, ws->method, Omega, st);
+    point_run_init(r, p, s, ws->method, Omega, st);
     if (ws->kernel != NULL) {
         zener_kernel_reset(ws->kernel);
     } else {
         gsl_odeiv2_step_reset(ws->step);
         gsl_odeiv2_evolve_reset(ws->evolve);
     }
-    samples smp = {n_samples, 0, t_samples, xs, zs, x1s};
-    sample_start(&r, &smp);  /* sample times count from the start, t0 */
-    window_stats w;
-    window_init(&w, r.t0 + s->t_end * (1.0 - s->window), r.t0 + s->t_end, Omega);
+    sample_start(r, smp);  /* sample times count from the start, t0 */
+    window_init(w, r->t0 + s->t_end * (1.0 - s->window), r->t0 + s->t_end, Omega);
+    return ZENER_OK;
+}
 
-    int status = point_loop(&r, ws, s, &smp, &w, out, progress);
-    for (; smp.k < n_samples; smp.k++)
-        xs[smp.k] = zs[smp.k] = x1s[smp.k] = NAN;
-    st->t = r.t;
+/* zener_integrate's end, the loop having returned status: the samples left, the end
+ * state, the window's results and the point's status. */
+static int point_close(const point_run *r, const zener_settings *s, samples *smp,
+                       const window_stats *w, zener_state *st, int status, zener_point *out)
+{
+    for (; smp->k < smp->n; smp->k++)
+        smp->x[smp->k] = smp->z[smp->k] = smp->x1[smp->k] = NAN;
+    st->t = r->t;
     if (status == ZENER_OK) {
-        window_finish(&w, out);
-        out->periods = (w.t_end - w.t_window) / r.period;
+        window_finish(w, out);
+        out->periods = (w->t_end - w->t_window) / r->period;
         if (!(out->X >= RESOLVED_ATOLS * s->atol))
             status = ZENER_UNRESOLVED;
     }
@@ -405,6 +446,20 @@ int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_sett
         zener_point_invalid(out, status);
     out->status = status;
     return status;
+}
+
+int zener_integrate(zener_workspace *ws, const zener_params *p, const zener_settings *s,
+                    double Omega, zener_state *st, size_t n_samples, const double *t_samples,
+                    double *xs, double *zs, double *x1s, zener_point *out,
+                    zener_progress *progress)
+{
+    point_run r;
+    samples smp = {n_samples, 0, t_samples, xs, zs, x1s};
+    window_stats w;
+    if (point_open(&r, ws, p, s, Omega, st, &smp, &w, out) != ZENER_OK)
+        return ZENER_BAD_INPUT;
+    const int status = point_loop(&r, ws, s, &smp, &w, out, progress);
+    return point_close(&r, s, &smp, &w, st, status, out);
 }
 
 int zener_solve(const zener_params *p, const zener_settings *s, double Omega, const double *y0,
@@ -442,5 +497,174 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
     zener_rest_state(&m, y0, p->X0, &st);
     const int status = zener_integrate(ws, p, s, Omega, &st, n, t, x, z, x1, out, progress);
     zener_workspaces_free(&set);
+    return status;
+}
+
+/* A sweep thread's points two at a time (zener_sweep_lanes): each lane one point,
+ * integrated as zener_integrate does, by the same functions, but an attempt at a time,
+ * so that both lanes' DOP853 attempts run as one (zener_dop853_attempt2): a step's 12
+ * stages are a chain of dependent operations, and two chains side by side keep the core
+ * busier than one.  Each lane's attempt is bitwise the one-lane attempt, so a point's
+ * result does not depend on its lane, its neighbour or the thread count. */
+typedef struct {
+    zener_workspaces set;  /* the lane's own (a kernel holds its point's state) */
+    zener_workspace *ws;
+    zener_state st;
+    point_run r;
+    samples smp;
+    window_stats w;
+    settling sett;
+    double t_stop;
+    zener_point *out;
+    int busy;       /* a point is being integrated */
+    int in_step;    /* its step has begun (point_step_begin, zener_kernel_begin) */
+    int rejected;   /* of the step's attempts so far */
+    double step;    /* the pending attempt's */
+    int last;
+} lane;
+
+/* The lane's point ends with status. */
+static void lane_close(lane *L, const zener_settings *s, int status, zener_progress *progress)
+{
+    point_close(&L->r, s, &L->smp, &L->w, &L->st, status, L->out);
+    L->busy = 0;
+    zener_progress_advance(progress);
+}
+
+/* Takes the next point into an idle lane; points a kernel does not step are
+ * integrated here whole.  0 when no point is left. */
+static int lane_take(lane *L, const zener_params *p, const zener_settings *s, size_t n,
+                     const double *Omega, const double *y0, size_t *next, zener_point *out,
+                     zener_progress *progress, int *status)
+{
+    for (;;) {
+        const size_t i = __atomic_fetch_add(next, 1, __ATOMIC_RELAXED);
+        if (i >= n)
+            return 0;
+        L->out = &out[i];
+        if (zener_cancelled(progress)) {
+            zener_point_not_run(L->out, ZENER_CANCELLED);
+            zener_progress_advance(progress);
+            continue;
+        }
+        L->ws = zener_workspace_for(&L->set, zener_method_for(p, s, Omega[i]));
+        if (L->ws == NULL) {
+            zener_point_not_run(L->out, ZENER_NO_MEMORY);
+            *status = ZENER_NO_MEMORY;
+            zener_progress_advance(progress);
+            continue;
+        }
+        zener_model m;
+        zener_model_init(&m, p, Omega[i], s->coordinates, s->escape_factor);
+        zener_rest_state(&m, y0, p->X0, &L->st);
+        if (L->ws->kernel == NULL) {
+            zener_integrate(L->ws, p, s, Omega[i], &L->st, 0, NULL, NULL, NULL, NULL, L->out,
+                            progress);
+            zener_progress_advance(progress);
+            continue;
+        }
+        L->smp = (samples){0, 0, NULL, NULL, NULL, NULL};
+        if (point_open(&L->r, L->ws, p, s, Omega[i], &L->st, &L->smp, &L->w, L->out) !=
+            ZENER_OK) {
+            zener_progress_advance(progress);
+            continue;
+        }
+        L->t_stop = L->r.t0 + s->t_end;
+        settling_init(&L->r, &L->sett);
+        L->busy = 1;
+        L->in_step = 0;
+        return 1;
+    }
+}
+
+/* Readies the lane's next attempt (point_loop's and zener_kernel_apply's, in parts):
+ * 1, or 0 when the point has ended (or none was left). */
+static int lane_ready(lane *L, const zener_params *p, const zener_settings *s, size_t n,
+                      const double *Omega, const double *y0, size_t *next, zener_point *out,
+                      zener_progress *progress, int *status)
+{
+    for (;;) {
+        if (!L->busy && !lane_take(L, p, s, n, Omega, y0, next, out, progress, status))
+            return 0;
+        point_run *r = &L->r;
+        if (!L->in_step) {
+            if (!(r->t < L->t_stop)) {
+                lane_close(L, s, ZENER_OK, progress);
+                continue;
+            }
+            const int st = point_step_begin(r, L->ws, s, L->out->steps, progress);
+            if (st != ZENER_OK) {
+                lane_close(L, s, st, progress);
+                continue;
+            }
+            zener_kernel_begin(L->ws->kernel, &r->m, r->t, r->y);
+            L->in_step = 1;
+            L->rejected = 0;
+        }
+        if (zener_kernel_propose(r->t, L->t_stop, r->h, &L->step, &L->last) == ZENER_OK)
+            return 1;
+        L->in_step = 0;
+        lane_close(L, s, point_step_end(r, L->ws, ZENER_GSL_FAILED, &L->out->steps), progress);
+    }
+}
+
+/* The lane's attempt gave (y1, err). */
+static void lane_finish(lane *L, const zener_settings *s, const double y1[3], double err,
+                        zener_progress *progress)
+{
+    point_run *r = &L->r;
+    if (!zener_kernel_take(L->ws->kernel, &r->m, L->step, L->last, err, &L->rejected, &r->t,
+                           L->t_stop, &r->h, r->y, y1))
+        return;  /* rejected: lane_ready retries with the smaller step */
+    L->in_step = 0;
+    int st = point_step_end(r, L->ws, ZENER_OK, &L->out->steps);
+    if (st == ZENER_OK)
+        st = point_after(r, L->ws, s, &L->smp, &L->w, &L->sett, &L->t_stop, L->out);
+    if (st != ZENER_OK)
+        lane_close(L, s, st, progress);
+}
+
+int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
+                      const double *Omega, const double *y0, size_t *next, zener_point *out,
+                      zener_progress *progress)
+{
+    lane lanes[2];
+    int status = ZENER_OK;
+    for (int l = 0; l < 2; l++) {
+        lanes[l].set = (zener_workspaces){s->atol, s->rtol, {NULL}};
+        lanes[l].ws = NULL;
+        lanes[l].busy = 0;
+    }
+    for (;;) {
+        int ready[2];
+        for (int l = 0; l < 2; l++)
+            ready[l] = lane_ready(&lanes[l], p, s, n, Omega, y0, next, out, progress, &status);
+        if (!ready[0] && !ready[1])
+            break;
+        double y1[2][3], err[2];
+        const zener_kernel *k[2] = {ready[0] ? lanes[0].ws->kernel : NULL,
+                                    ready[1] ? lanes[1].ws->kernel : NULL};
+        if (ready[0] && ready[1] && lanes[0].ws->method == ZENER_DOP853 &&
+            lanes[1].ws->method == ZENER_DOP853) {
+            const zener_model *m[2] = {&lanes[0].r.m, &lanes[1].r.m};
+            const double h[2] = {lanes[0].step, lanes[1].step};
+            const double c0[2] = {k[0]->c, k[1]->c}, s0[2] = {k[0]->s, k[1]->s};
+            const double *y[2] = {lanes[0].r.y, lanes[1].r.y}, *f0[2] = {k[0]->f, k[1]->f};
+            double *y1p[2] = {y1[0], y1[1]};
+            zener_dop853_attempt2(m, h, c0, s0, y, f0, k[0]->atol, k[0]->rtol, y1p, err);
+        } else {
+            for (int l = 0; l < 2; l++)
+                if (ready[l] && k[l]->method->attempt(&lanes[l].r.m, lanes[l].r.t, lanes[l].step,
+                                                      k[l]->c, k[l]->s, lanes[l].r.y, k[l]->f,
+                                                      k[l]->atol, k[l]->rtol, y1[l],
+                                                      &err[l]) != ZENER_OK)
+                    err[l] = NAN;
+        }
+        for (int l = 0; l < 2; l++)
+            if (ready[l])
+                lane_finish(&lanes[l], s, y1[l], err[l], progress);
+    }
+    for (int l = 0; l < 2; l++)
+        zener_workspaces_free(&lanes[l].set);
     return status;
 }

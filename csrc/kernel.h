@@ -128,6 +128,13 @@ static inline double zener_kernel_factor(double err, double err_prev, int q, int
 
 /* Dormand-Prince 8(5,3) (kernel.c). */
 zener_kernel_attempt zener_dop853_attempt;
+/* Two DOP853 attempts, one a lane, each bitwise zener_dop853_attempt's (for the two
+ * points a sweep thread steps in lockstep); both models of one coordinate choice
+ * (else ZENER_BAD_INPUT). */
+int zener_dop853_attempt2(const zener_model *const m[2], const double h[2], const double c0[2],
+                          const double s0[2], const double *const y[2],
+                          const double *const f0[2], double atol, double rtol,
+                          double *const y1[2], double err[2]);
 /* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
 zener_kernel_attempt zener_rodas_attempt;
 
@@ -163,5 +170,15 @@ void zener_kernel_reset(zener_kernel *k);
  * (then *t and y are unchanged). */
 int zener_kernel_apply(zener_kernel *k, zener_model *m, double *t, double t_stop, double *h,
                        double y[3]);
+/* zener_kernel_apply in parts, for a caller that makes the attempts itself (two points in
+ * lockstep, integrate.c): begin (f at (t, y)); then per attempt propose (the step from
+ * t0 with *h, ZENER_GSL_FAILED if it no longer advances t), the method's attempt with
+ * k->f and the forcing (k->c, k->s), and take its result (1: accepted, *t, y, k->f
+ * and *h as apply leaves them; 0: rejected, *h the retry's step; *rejected starts 0). */
+void zener_kernel_begin(zener_kernel *k, zener_model *m, double t, const double y[3]);
+int zener_kernel_propose(double t0, double t_stop, double h, double *step, int *last);
+int zener_kernel_take(zener_kernel *k, zener_model *m, double step, int last, double err,
+                      int *rejected, double *t, double t_stop, double *h, double y[3],
+                      const double y1[3]);
 
 #endif

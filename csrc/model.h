@@ -229,4 +229,13 @@ int zener_integrate(zener_workspace *w, const zener_params *p, const zener_setti
                     double Omega, zener_state *st, size_t n_samples, const double *t_samples,
                     double *x, double *z, double *x1, zener_point *out, zener_progress *progress);
 
+/* A sweep thread's share of the n independent points (zener_sweep): each taken from the
+ * shared counter *next, integrated as zener_integrate from rest, two at a time in
+ * lockstep (integrate.c), each point's result bitwise as if alone; a point taken after
+ * the cancel flag is raised is not run.  ZENER_OK, or ZENER_NO_MEMORY if a point had
+ * none. */
+int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
+                      const double *Omega, const double *y0, size_t *next, zener_point *out,
+                      zener_progress *progress);
+
 #endif

@@ -1,9 +1,10 @@
 /* sweep.c: a frequency array spread over POSIX threads.
  *
  * Threads take the next unfinished point from a shared counter, so costly
- * high-frequency points do not pile up on one thread.  Which thread runs a
- * point does not change how it is integrated: results are bitwise the same
- * for any thread count.  pthreads rather than OpenMP, whose pool is not
+ * high-frequency points do not pile up on one thread; each thread steps two
+ * points at once (zener_sweep_lanes: two native DOP853 chains side by side keep
+ * a core busier than one).  Which thread or lane runs a point does not change
+ * how it is integrated: results are bitwise the same for any thread count.  pthreads rather than OpenMP, whose pool is not
  * fork-safe (Python multiprocessing, Dask workers). */
 #include <math.h>
 #include <pthread.h>
@@ -51,25 +52,12 @@ static int sweep_point(zener_workspaces *set, const zener_params *p, const zener
     return zener_integrate(ws, p, s, Omega, st, 0, NULL, NULL, NULL, NULL, out, progress);
 }
 
-/* Runs points until none is left; returns ZENER_OK or ZENER_NO_MEMORY. */
+/* Runs points until none is left, two at a time (zener_sweep_lanes); returns ZENER_OK
+ * or ZENER_NO_MEMORY. */
 static int sweep_run(sweep_job *job)
 {
-    zener_workspaces set = {job->settings->atol, job->settings->rtol, {NULL}};
-    int status = ZENER_OK;
-    for (;;) {
-        const size_t i = __atomic_fetch_add(&job->next, 1, __ATOMIC_RELAXED);
-        if (i >= job->n)
-            break;
-        zener_point *out = &job->out[i];
-        if (zener_cancelled(job->progress))
-            zener_point_not_run(out, ZENER_CANCELLED);
-        else if (sweep_point(&set, job->params, job->settings, job->Omega[i], job->y0, NULL,
-                             out, job->progress, NULL) == ZENER_NO_MEMORY)
-            status = ZENER_NO_MEMORY;
-        zener_progress_advance(job->progress);
-    }
-    zener_workspaces_free(&set);
-    return status;
+    return zener_sweep_lanes(job->params, job->settings, job->n, job->Omega, job->y0, &job->next,
+                             job->out, job->progress);
 }
 
 static void *sweep_thread(void *arg)

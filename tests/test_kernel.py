@@ -70,6 +70,26 @@ def test_native_method_reports_the_softening_escape(method):
     assert full.X[[0, 2]].tobytes() == alone.X.tobytes()
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("method", [*NATIVE, "auto"])
+def test_sweep_points_stepped_two_at_a_time_are_bitwise_their_one_point_sweeps(method, threads):
+    """A sweep thread steps two points in lockstep (csrc/integrate.c, zener_sweep_lanes):
+    each point, whichever lane and neighbour it had, is bitwise the point swept alone
+    (one lane), its status its own; an odd count leaves one point a lane of its own, and
+    the escape at 0.9 frees its lane mid-sweep."""
+    W = [0.5, 0.9, 1.3, 2.0, 3.0, 7.0, 20.0]
+    full = zener.sweep(W, PAPER_SOFT, t_end=200.0, method=method, threads=threads)
+    assert list(full.status) == ["ok", "escaped", "ok", "ok", "ok", "ok", "ok"]
+    for i, Omega in enumerate(W):
+        alone = zener.sweep([Omega], PAPER_SOFT, t_end=200.0, method=method)
+        assert full.status[i] == alone.status[0]
+        for name in ("X", "Z", "X_h1", "beta_h1", "settling", "steps"):
+            assert getattr(full, name)[i].tobytes() == getattr(alone, name)[0].tobytes(), (
+                Omega,
+                name,
+            )
+
+
 @pytest.mark.parametrize("method", NATIVE)
 def test_native_method_step_budget_is_a_status(method):
     r = zener.sweep([2.0], PAPER_SOFT, t_end=200.0, method=method, max_steps=100)
