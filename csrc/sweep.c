@@ -4,8 +4,9 @@
  * high-frequency points do not pile up on one thread; each thread steps two
  * points at once (zener_sweep_lanes: two native DOP853 chains side by side keep
  * a core busier than one).  Which thread or lane runs a point does not change
- * how it is integrated: results are bitwise the same for any thread count.  pthreads rather than OpenMP, whose pool is not
- * fork-safe (Python multiprocessing, Dask workers). */
+ * how it is integrated: results are bitwise the same for any thread count.
+ * pthreads rather than OpenMP, whose pool is not fork-safe (Python
+ * multiprocessing, Dask workers). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
