@@ -281,7 +281,7 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
 {
     const zener_model *m = &fm->m;
     const double h_max = T / s->steps_per_period;
-    double t = 0.0, h = h_max, err_prev = 1.0, y1[MAX_DIM];
+    double t = 0.0, h = h_max, memory = zener_kernel_memory(1.0), y1[MAX_DIM];
     int rejected = 0;
     flow_rhs(fm, dim, t, y, f0);
     while (t < T) {
@@ -291,13 +291,13 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
             return ZENER_CANCELLED;
         h = fmin(h, h_max);
         int last;
-        double err, factor;
+        double err, factor, next;
         for (;;) {
             last = (T - t <= 1.01 * h);
             if (last)
                 h = T - t;
             err = flow_dop853_attempt(fm, dim, t, h, y, f0, f->scale, s->atol, s->rtol, y1);
-            factor = zener_kernel_factor(err, err_prev, FLOW_DOP853_ERROR_ORDER, rejected);
+            factor = zener_kernel_factor(err, memory, FLOW_DOP853_ERROR_ORDER, rejected, &next);
             if (err <= 1.0)
                 break;
             rejected = 1;
@@ -310,7 +310,7 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
         t = last ? T : t + h;
         memcpy(y, y1, dim * sizeof(double));
         h *= factor;
-        err_prev = err;
+        memory = next;
         rejected = 0;
         pm->steps++;
         const int status = flow_step_done(fm, T, t_prev, y_prev, t, y, &pm->stats);

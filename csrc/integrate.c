@@ -500,10 +500,10 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
     return status;
 }
 
-/* A sweep thread's points two at a time (zener_sweep_lanes): each lane one point,
+/* A sweep thread's points ZENER_LANES at a time (zener_sweep_lanes): each lane one point,
  * integrated as zener_integrate does, by the same functions, but an attempt at a time,
- * so that both lanes' DOP853 attempts run as one (zener_dop853_attempt2): a step's 12
- * stages are a chain of dependent operations, and two chains side by side keep the core
+ * so that the lanes' DOP853 attempts run as one (zener_dop853_attempt_lanes): a step's 12
+ * stages are a chain of dependent operations, and chains side by side keep the core
  * busier than one.  Each lane's attempt is bitwise the one-lane attempt, so a point's
  * result does not depend on its lane, its neighbour or the thread count. */
 typedef struct {
@@ -628,43 +628,61 @@ int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
                       const double *Omega, const double *y0, size_t *next, zener_point *out,
                       zener_progress *progress)
 {
-    lane lanes[2];
+    lane lanes[ZENER_LANES];
     int status = ZENER_OK;
-    for (int l = 0; l < 2; l++) {
+    for (int l = 0; l < ZENER_LANES; l++) {
         lanes[l].set = (zener_workspaces){s->atol, s->rtol, {NULL}};
         lanes[l].ws = NULL;
         lanes[l].busy = 0;
     }
     for (;;) {
-        int ready[2];
-        for (int l = 0; l < 2; l++)
-            ready[l] = lane_ready(&lanes[l], p, s, n, Omega, y0, next, out, progress, &status);
-        if (!ready[0] && !ready[1])
+        int ready[ZENER_LANES], any = 0;
+        for (int l = 0; l < ZENER_LANES; l++)
+            any |= ready[l] = lane_ready(&lanes[l], p, s, n, Omega, y0, next, out, progress,
+                                         &status);
+        if (!any)
             break;
-        double y1[2][3], err[2];
-        const zener_kernel *k[2] = {ready[0] ? lanes[0].ws->kernel : NULL,
-                                    ready[1] ? lanes[1].ws->kernel : NULL};
-        if (ready[0] && ready[1] && lanes[0].ws->method == ZENER_DOP853 &&
-            lanes[1].ws->method == ZENER_DOP853) {
-            const zener_model *m[2] = {&lanes[0].r.m, &lanes[1].r.m};
-            const double h[2] = {lanes[0].step, lanes[1].step};
-            const double c0[2] = {k[0]->c, k[1]->c}, s0[2] = {k[0]->s, k[1]->s};
-            const double *y[2] = {lanes[0].r.y, lanes[1].r.y}, *f0[2] = {k[0]->f, k[1]->f};
-            double *y1p[2] = {y1[0], y1[1]};
-            zener_dop853_attempt2(m, h, c0, s0, y, f0, k[0]->atol, k[0]->rtol, y1p, err);
-        } else {
-            for (int l = 0; l < 2; l++)
-                if (ready[l] && k[l]->method->attempt(&lanes[l].r.m, lanes[l].r.t, lanes[l].step,
-                                                      k[l]->c, k[l]->s, lanes[l].r.y, k[l]->f,
-                                                      k[l]->atol, k[l]->rtol, y1[l],
-                                                      &err[l]) != ZENER_OK)
-                    err[l] = NAN;
+        /* the ready DOP853 lanes in one call, the free places filled with copies of the
+           first; any other method's attempt alone */
+        double y1[ZENER_LANES][3], err[ZENER_LANES], copies[ZENER_LANES][3];
+        int packed[ZENER_LANES], np = 0;
+        for (int l = 0; l < ZENER_LANES; l++)
+            if (ready[l] && lanes[l].ws->method == ZENER_DOP853)
+                packed[np++] = l;
+        if (np > 0) {
+            const zener_model *m[ZENER_LANES];
+            const double *y[ZENER_LANES], *f0[ZENER_LANES];
+            double h[ZENER_LANES], c0[ZENER_LANES], s0[ZENER_LANES], e[ZENER_LANES];
+            double *y1p[ZENER_LANES];
+            for (int j = 0; j < ZENER_LANES; j++) {
+                lane *L = &lanes[packed[(j < np) ? j : 0]];
+                const zener_kernel *k = L->ws->kernel;
+                m[j] = &L->r.m;
+                h[j] = L->step;
+                c0[j] = k->c;
+                s0[j] = k->s;
+                y[j] = L->r.y;
+                f0[j] = k->f;
+                y1p[j] = (j < np) ? y1[packed[j]] : copies[j];
+            }
+            const zener_kernel *k = lanes[packed[0]].ws->kernel;
+            zener_dop853_attempt_lanes(m, h, c0, s0, y, f0, k->atol, k->rtol, y1p, e);
+            for (int j = 0; j < np; j++)
+                err[packed[j]] = e[j];
         }
-        for (int l = 0; l < 2; l++)
+        for (int l = 0; l < ZENER_LANES; l++) {
+            const zener_kernel *k = ready[l] ? lanes[l].ws->kernel : NULL;
+            if (k != NULL && lanes[l].ws->method != ZENER_DOP853 &&
+                k->method->attempt(&lanes[l].r.m, lanes[l].r.t, lanes[l].step, k->c, k->s,
+                                   lanes[l].r.y, k->f, k->atol, k->rtol, y1[l],
+                                   &err[l]) != ZENER_OK)
+                err[l] = NAN;
+        }
+        for (int l = 0; l < ZENER_LANES; l++)
             if (ready[l])
                 lane_finish(&lanes[l], s, y1[l], err[l], progress);
     }
-    for (int l = 0; l < 2; l++)
+    for (int l = 0; l < ZENER_LANES; l++)
         zener_workspaces_free(&lanes[l].set);
     return status;
 }

@@ -10,11 +10,12 @@
 #include "dop853.h"
 #include "kernel.h"
 
-/* DOP853 attempts two at a time, one a lane, the lanes packed in one SSE/AVX register:
- * a sweep thread steps two points in lockstep (integrate.c), since one attempt's 12
- * stages are a chain, each waiting for the last, that leaves the core partly idle, and
- * two chains side by side as packed instructions cost little more than one.  A lone
- * attempt (zener_dop853_attempt) is lane 0 of the same code, its copy in lane 1: one
+/* DOP853 attempts ZENER_LANES at a time, one a lane, the lanes packed in one AVX register
+ * (two SSE ones without AVX): a sweep thread steps that many points in lockstep
+ * (integrate.c), since one attempt's 12 stages are a chain, each waiting for the last,
+ * that leaves the core partly idle, and chains side by side as packed instructions cost
+ * little more than one.  A lone attempt (zener_dop853_attempt) is lane 0 of the same
+ * code, its copies in the other lanes: one
  * code for both, so that a point's bits do not depend on whether it had a neighbour
  * (two codes of the same operations need not contract a * b + c alike: they did at -O3,
  * not at -O2 with the sanitizers).
@@ -23,61 +24,72 @@
  * components being the stage state's y' and y''.  The error is Hairer's: the 5th-order
  * estimate damped by the 3rd-order one in the scaled norm, err = e5^2 / sqrt(e5^2 + 0.01
  * e3^2), here with zener_kernel_norm's max-norm weights (dop853.f takes the RMS norm). */
-typedef double lanes2 __attribute__((vector_size(16)));
+typedef double lanes __attribute__((vector_size(8 * ZENER_LANES)));
 
 /* zener_kernel_rhs lane by lane (the model's fields per lane), for a constant coordinate
  * choice (its branches fold). */
 static inline __attribute__((always_inline)) void
-kernel_rhs2(lanes2 a, lanes2 W, lanes2 N, lanes2 g, int absolute, const lanes2 y[3], lanes2 c,
-            lanes2 s, lanes2 f[3])
+kernel_rhs_lanes(lanes a, lanes W, lanes N, lanes g, int absolute, const lanes y[3], lanes c,
+            lanes s, lanes f[3])
 {
-    const lanes2 z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
-    const lanes2 F = absolute ? (lanes2){0.0, 0.0} : W * W * (a * c - W * s);
-    const lanes2 linear = F - a * (y[2] + z) - (N + 1.0) * dz;
+    const lanes z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
+    const lanes F = absolute ? (lanes){0.0} : W * W * (a * c - W * s);
+    const lanes linear = F - a * (y[2] + z) - (N + 1.0) * dz;
     f[0] = y[1];
     f[1] = y[2];
     f[2] = linear - g * z * z * (3.0 * dz + a * z);
 }
 
 static inline __attribute__((always_inline)) void
-dop853_attempt2(const zener_model *const m[2], int coordinates, const double h[2],
-                const double c0[2], const double s0[2], const double *const y[2],
-                const double *const f0[2], double atol, double rtol, double *const y1[2],
-                double err[2])
+dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], int coordinates,
+                     const double h[ZENER_LANES], const double c0[ZENER_LANES],
+                     const double s0[ZENER_LANES], const double *const y[ZENER_LANES],
+                     const double *const f0[ZENER_LANES], double atol, double rtol,
+                     double *const y1[ZENER_LANES], double err[ZENER_LANES])
 {
-    const lanes2 a = {m[0]->alpha, m[1]->alpha}, W = {m[0]->Omega, m[1]->Omega};
-    const lanes2 N = {m[0]->N, m[1]->N}, g = {m[0]->g, m[1]->g}, hv = {h[0], h[1]};
+    lanes a, W, N, g, hv;
+    for (int l = 0; l < ZENER_LANES; l++) {
+        a[l] = m[l]->alpha;
+        W[l] = m[l]->Omega;
+        N[l] = m[l]->N;
+        g[l] = m[l]->g;
+        hv[l] = h[l];
+    }
     /* the stages' forcing first, in loops of their own that the compiler vectorizes */
-    double cs[2][DOP853_STAGES], sn[2][DOP853_STAGES];
-    for (int l = 0; l < 2; l++) {
+    double cs[ZENER_LANES][DOP853_STAGES], sn[ZENER_LANES][DOP853_STAGES];
+    for (int l = 0; l < ZENER_LANES; l++) {
         const double Wh = m[l]->Omega * h[l];
         for (int s = 0; s < DOP853_STAGES; s++)
             zener_rotate(c0[l], s0[l], Wh * DOP853_C[s], &cs[l][s], &sn[l][s]);
     }
-    lanes2 k[DOP853_STAGES][3], yv[3];
-    for (int i = 0; i < 3; i++) {
-        k[0][i] = (lanes2){f0[0][i], f0[1][i]};
-        yv[i] = (lanes2){y[0][i], y[1][i]};
-    }
+    lanes k[DOP853_STAGES][3], yv[3];
+    for (int i = 0; i < 3; i++)
+        for (int l = 0; l < ZENER_LANES; l++) {
+            k[0][i][l] = f0[l][i];
+            yv[i][l] = y[l][i];
+        }
 #pragma GCC unroll 12
     for (int s = 1; s < DOP853_STAGES; s++) {
-        lanes2 ys[3];
+        lanes ys[3], cv, sv;
 #pragma GCC unroll 3
         for (int i = 0; i < 3; i++) {
-            lanes2 sum = {0.0, 0.0};
+            lanes sum = {0.0};
 #pragma GCC unroll 12
             for (int j = 0; j < s; j++)
                 if (DOP853_A[s][j] != 0.0)
                     sum += DOP853_A[s][j] * k[j][i];
             ys[i] = yv[i] + hv * sum;
         }
-        kernel_rhs2(a, W, N, g, coordinates == ZENER_ABSOLUTE, ys,
-                    (lanes2){cs[0][s], cs[1][s]}, (lanes2){sn[0][s], sn[1][s]}, k[s]);
+        for (int l = 0; l < ZENER_LANES; l++) {
+            cv[l] = cs[l][s];
+            sv[l] = sn[l][s];
+        }
+        kernel_rhs_lanes(a, W, N, g, coordinates == ZENER_ABSOLUTE, ys, cv, sv, k[s]);
     }
-    double e3[2][3], e5[2][3];
+    double e3[ZENER_LANES][3], e5[ZENER_LANES][3];
 #pragma GCC unroll 3
     for (int i = 0; i < 3; i++) {
-        lanes2 dy = {0.0, 0.0}, d3 = {0.0, 0.0}, d5 = {0.0, 0.0};
+        lanes dy = {0.0}, d3 = {0.0}, d5 = {0.0};
 #pragma GCC unroll 12
         for (int j = 0; j < DOP853_STAGES; j++) {
             if (DOP853_B[j] != 0.0)
@@ -87,14 +99,14 @@ dop853_attempt2(const zener_model *const m[2], int coordinates, const double h[2
             if (DOP853_E5[j] != 0.0)
                 d5 += DOP853_E5[j] * k[j][i];
         }
-        const lanes2 y1v = yv[i] + hv * dy, e3v = hv * d3, e5v = hv * d5;
-        for (int l = 0; l < 2; l++) {
+        const lanes y1v = yv[i] + hv * dy, e3v = hv * d3, e5v = hv * d5;
+        for (int l = 0; l < ZENER_LANES; l++) {
             y1[l][i] = y1v[l];
             e3[l][i] = e3v[l];
             e5[l][i] = e5v[l];
         }
     }
-    for (int l = 0; l < 2; l++) {
+    for (int l = 0; l < ZENER_LANES; l++) {
         const double n5 = zener_kernel_norm(e5[l], y[l], y1[l], atol, rtol);
         const double n3 = zener_kernel_norm(e3[l], y[l], y1[l], atol, rtol);
         const double denom = n5 * n5 + 0.01 * n3 * n3;
@@ -111,16 +123,19 @@ dop853_attempt2(const zener_model *const m[2], int coordinates, const double h[2
  * and without FMA (the tests compare with tolerances); on one machine every thread runs
  * the same clone, so results stay bitwise the same for any thread count. */
 __attribute__((target_clones("default", "avx", "fma"))) int
-zener_dop853_attempt2(const zener_model *const m[2], const double h[2], const double c0[2],
-                      const double s0[2], const double *const y[2], const double *const f0[2],
-                      double atol, double rtol, double *const y1[2], double err[2])
+zener_dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], const double h[ZENER_LANES],
+                           const double c0[ZENER_LANES], const double s0[ZENER_LANES],
+                           const double *const y[ZENER_LANES],
+                           const double *const f0[ZENER_LANES], double atol, double rtol,
+                           double *const y1[ZENER_LANES], double err[ZENER_LANES])
 {
-    if (m[0]->coordinates != m[1]->coordinates)
-        return ZENER_BAD_INPUT;
+    for (int l = 1; l < ZENER_LANES; l++)
+        if (m[l]->coordinates != m[0]->coordinates)
+            return ZENER_BAD_INPUT;
     if (m[0]->coordinates == ZENER_ABSOLUTE)
-        dop853_attempt2(m, ZENER_ABSOLUTE, h, c0, s0, y, f0, atol, rtol, y1, err);
+        dop853_attempt_lanes(m, ZENER_ABSOLUTE, h, c0, s0, y, f0, atol, rtol, y1, err);
     else
-        dop853_attempt2(m, ZENER_RELATIVE, h, c0, s0, y, f0, atol, rtol, y1, err);
+        dop853_attempt_lanes(m, ZENER_RELATIVE, h, c0, s0, y, f0, atol, rtol, y1, err);
     return ZENER_OK;
 }
 
@@ -129,11 +144,20 @@ int zener_dop853_attempt(const zener_model *m, double t, double h, double c0, do
                          double y1[3], double *err)
 {
     (void)t;  /* the forcing comes from (c0, s0) */
-    const zener_model *mm[2] = {m, m};
-    const double hh[2] = {h, h}, cc[2] = {c0, c0}, ss[2] = {s0, s0};
-    const double *yy[2] = {y, y}, *ff[2] = {f0, f0};
-    double copy[3], errs[2], *out[2] = {y1, copy};
-    const int status = zener_dop853_attempt2(mm, hh, cc, ss, yy, ff, atol, rtol, out, errs);
+    const zener_model *mm[ZENER_LANES];
+    const double *yy[ZENER_LANES], *ff[ZENER_LANES];
+    double hh[ZENER_LANES], cc[ZENER_LANES], ss[ZENER_LANES], errs[ZENER_LANES];
+    double copies[ZENER_LANES][3], *out[ZENER_LANES];
+    for (int l = 0; l < ZENER_LANES; l++) {
+        mm[l] = m;
+        yy[l] = y;
+        ff[l] = f0;
+        hh[l] = h;
+        cc[l] = c0;
+        ss[l] = s0;
+        out[l] = (l == 0) ? y1 : copies[l];
+    }
+    const int status = zener_dop853_attempt_lanes(mm, hh, cc, ss, yy, ff, atol, rtol, out, errs);
     *err = errs[0];
     return status;
 }
@@ -150,7 +174,7 @@ void zener_kernel_init(zener_kernel *k, const zener_kernel_method *method, doubl
 void zener_kernel_reset(zener_kernel *k)
 {
     k->have_f = 0;
-    k->err_prev = 1.0;
+    k->memory = zener_kernel_memory(1.0);
 }
 
 void zener_kernel_begin(zener_kernel *k, zener_model *m, double t, const double y[3])
@@ -177,13 +201,15 @@ int zener_kernel_take(zener_kernel *k, zener_model *m, double step, int last, do
                       int *rejected, double *t, double t_stop, double *h, double y[3],
                       const double y1[3])
 {
-    const double factor = zener_kernel_factor(err, k->err_prev, k->method->error_order, *rejected);
+    double next;
+    const double factor =
+        zener_kernel_factor(err, k->memory, k->method->error_order, *rejected, &next);
     *h = step * factor;
     if (!(err <= 1.0)) {
         *rejected = 1;
         return 0;
     }
-    k->err_prev = err;
+    k->memory = next;
     *t = last ? t_stop : *t + step;
     for (int i = 0; i < 3; i++)
         y[i] = y1[i];

@@ -67,7 +67,7 @@ typedef struct {
 
 /* The PI step-size controller of Hairer's codes (Gustafsson's, as in dopri5.f and
  * radau5.f): the factor on h after an attempt with weighted error err, the last
- * accepted step's being err_prev (1 at the start), for an estimate of order q, k = q + 1:
+ * accepted step's being err_prev (1 at the start; passed as zener_kernel_memory), for an estimate of order q, k = q + 1:
  * (TARGET / err)^(0.3/k) (err_prev / err)^(0.4/k), within [FACTOR_MIN, FACTOR_MAX], and
  * at most 1 after a rejected attempt (rejected: err > 1, or the step before was).
  * On a smooth solution err settles at TARGET.  (The usual safety factor in front,
@@ -109,16 +109,32 @@ static inline double zener_kernel_exp(double y)
     return r2 * r2;
 }
 
-static inline double zener_kernel_factor(double err, double err_prev, int q, int after_reject)
+/* The controller's memory of the last accepted step's error err_prev: 0.4 ln err_prev,
+ * err_prev held to a range beyond which the bounds decide anyway; carried from step to
+ * step (zener_kernel_memory(1.0) at the start). */
+static inline double zener_kernel_memory(double err_prev)
 {
-    if (!(err == err))  /* NaN: a failed attempt */
+    const double p = (err_prev < 1e-4) ? 1e-4 : (err_prev > 1e4) ? 1e4 : err_prev;
+    return 0.4 * zener_kernel_log(p);
+}
+
+/* The factor, and in *next the memory to carry if the attempt is accepted: the
+ * logarithm of err it took, so that an attempt takes one logarithm (bitwise
+ * zener_kernel_memory(err)). */
+static inline double zener_kernel_factor(double err, double memory, int q, int after_reject,
+                                         double *next)
+{
+    if (!(err == err)) {  /* NaN: a failed attempt */
+        *next = memory;
         return ZENER_KERNEL_FACTOR_MIN;
-    /* ln f = (0.3 ln TARGET + 0.4 ln err_prev - 0.7 ln err) / k, the errors held to ranges
+    }
+    /* ln f = (0.3 ln TARGET + 0.4 ln err_prev - 0.7 ln err) / k, err held to a range
        beyond which the bounds decide anyway */
     const double e = (err < 1e-10) ? 1e-10 : (err > 1e10) ? 1e10 : err;
-    const double p = (err_prev < 1e-4) ? 1e-4 : (err_prev > 1e4) ? 1e4 : err_prev;
-    const double y = (0.3 * log(ZENER_KERNEL_TARGET) /* folded */ + 0.4 * zener_kernel_log(p) -
-                      0.7 * zener_kernel_log(e)) / (q + 1);
+    const double log_e = zener_kernel_log(e);
+    *next = (err >= 1e-4 && err <= 1e4) ? 0.4 * log_e : zener_kernel_memory(err);
+    const double y = (0.3 * log(ZENER_KERNEL_TARGET) /* folded */ + memory - 0.7 * log_e) /
+                     (q + 1);
     double f = zener_kernel_exp((y < -2.0) ? -2.0 : (y > 2.0) ? 2.0 : y);  /* e^2 > FACTOR_MAX */
     f = (f < ZENER_KERNEL_FACTOR_MIN)   ? ZENER_KERNEL_FACTOR_MIN
         : (f > ZENER_KERNEL_FACTOR_MAX) ? ZENER_KERNEL_FACTOR_MAX
@@ -128,13 +144,15 @@ static inline double zener_kernel_factor(double err, double err_prev, int q, int
 
 /* Dormand-Prince 8(5,3) (kernel.c). */
 zener_kernel_attempt zener_dop853_attempt;
-/* Two DOP853 attempts, one a lane, each bitwise zener_dop853_attempt's (for the two
- * points a sweep thread steps in lockstep); both models of one coordinate choice
- * (else ZENER_BAD_INPUT). */
-int zener_dop853_attempt2(const zener_model *const m[2], const double h[2], const double c0[2],
-                          const double s0[2], const double *const y[2],
-                          const double *const f0[2], double atol, double rtol,
-                          double *const y1[2], double err[2]);
+/* The DOP853 attempts of the points a sweep thread steps in lockstep, one a lane, each
+ * bitwise zener_dop853_attempt's; all models of one coordinate choice (else
+ * ZENER_BAD_INPUT).  Four lanes fill an AVX register. */
+#define ZENER_LANES 4
+int zener_dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], const double h[ZENER_LANES],
+                               const double c0[ZENER_LANES], const double s0[ZENER_LANES],
+                               const double *const y[ZENER_LANES],
+                               const double *const f0[ZENER_LANES], double atol, double rtol,
+                               double *const y1[ZENER_LANES], double err[ZENER_LANES]);
 /* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
 zener_kernel_attempt zener_rodas_attempt;
 
@@ -151,7 +169,7 @@ typedef struct zener_kernel {
     double t, c, s;   /* the time of the last accepted step, the forcing there */
     double f[3];      /* f(t, y) there (the state's derivative); valid if have_f */
     int have_f;
-    double err_prev;  /* the last accepted step's weighted error (1 at the start) */
+    double memory;    /* zener_kernel_memory of the last accepted step's weighted error */
 } zener_kernel;
 
 /* Steps this close to t_stop (as a fraction of the step) are stretched to end on it:
@@ -170,7 +188,7 @@ void zener_kernel_reset(zener_kernel *k);
  * (then *t and y are unchanged). */
 int zener_kernel_apply(zener_kernel *k, zener_model *m, double *t, double t_stop, double *h,
                        double y[3]);
-/* zener_kernel_apply in parts, for a caller that makes the attempts itself (two points in
+/* zener_kernel_apply in parts, for a caller that makes the attempts itself (points in
  * lockstep, integrate.c): begin (f at (t, y)); then per attempt propose (the step from
  * t0 with *h, ZENER_GSL_FAILED if it no longer advances t), the method's attempt with
  * k->f and the forcing (k->c, k->s), and take its result (1: accepted, *t, y, k->f

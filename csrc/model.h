@@ -230,7 +230,7 @@ int zener_integrate(zener_workspace *w, const zener_params *p, const zener_setti
                     double *x, double *z, double *x1, zener_point *out, zener_progress *progress);
 
 /* A sweep thread's share of the n independent points (zener_sweep): each taken from the
- * shared counter *next, integrated as zener_integrate from rest, two at a time in
+ * shared counter *next, integrated as zener_integrate from rest, ZENER_LANES at a time in
  * lockstep (integrate.c), each point's result bitwise as if alone; a point taken after
  * the cancel flag is raised is not run.  ZENER_OK, or ZENER_NO_MEMORY if a point had
  * none. */

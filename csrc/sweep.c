@@ -1,9 +1,9 @@
 /* sweep.c: a frequency array spread over POSIX threads.
  *
  * Threads take the next unfinished point from a shared counter, so costly
- * high-frequency points do not pile up on one thread; each thread steps two
- * points at once (zener_sweep_lanes: two native DOP853 chains side by side keep
- * a core busier than one).  Which thread or lane runs a point does not change
+ * high-frequency points do not pile up on one thread; each thread steps
+ * ZENER_LANES points at once (zener_sweep_lanes: native DOP853 chains side by side
+ * keep a core busier than one).  Which thread or lane runs a point does not change
  * how it is integrated: results are bitwise the same for any thread count.
  * pthreads rather than OpenMP, whose pool is not fork-safe (Python
  * multiprocessing, Dask workers). */
@@ -53,7 +53,7 @@ static int sweep_point(zener_workspaces *set, const zener_params *p, const zener
     return zener_integrate(ws, p, s, Omega, st, 0, NULL, NULL, NULL, NULL, out, progress);
 }
 
-/* Runs points until none is left, two at a time (zener_sweep_lanes); returns ZENER_OK
+/* Runs points until none is left, ZENER_LANES at a time (zener_sweep_lanes); returns ZENER_OK
  * or ZENER_NO_MEMORY. */
 static int sweep_run(sweep_job *job)
 {

@@ -72,11 +72,11 @@ def test_native_method_reports_the_softening_escape(method):
 
 @pytest.mark.parametrize("threads", [1, 2])
 @pytest.mark.parametrize("method", [*NATIVE, "auto"])
-def test_sweep_points_stepped_two_at_a_time_are_bitwise_their_one_point_sweeps(method, threads):
-    """A sweep thread steps two points in lockstep (csrc/integrate.c, zener_sweep_lanes):
-    each point, whichever lane and neighbour it had, is bitwise the point swept alone
-    (one lane), its status its own; an odd count leaves one point a lane of its own, and
-    the escape at 0.9 frees its lane mid-sweep."""
+def test_sweep_points_stepped_in_lockstep_are_bitwise_their_one_point_sweeps(method, threads):
+    """A sweep thread steps four points in lockstep (csrc/integrate.c, zener_sweep_lanes):
+    each point, whichever lane and neighbours it had, is bitwise the point swept alone
+    (one lane), its status its own; seven points leave lanes idle at the end, and the
+    escape at 0.9 frees its lane mid-sweep."""
     W = [0.5, 0.9, 1.3, 2.0, 3.0, 7.0, 20.0]
     full = zener.sweep(W, PAPER_SOFT, t_end=200.0, method=method, threads=threads)
     assert list(full.status) == ["ok", "escaped", "ok", "ok", "ok", "ok", "ok"]

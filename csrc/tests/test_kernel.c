@@ -173,19 +173,20 @@ static void test_window_rotation_is_the_forcing_over_a_step(void)
     }
 }
 
-/* The two-lane attempt (a sweep thread's two points in lockstep) is, lane by lane,
- * bitwise the one-lane attempt: a lane's result does not depend on its position or on
- * its neighbour, in both coordinate choices, for lanes at different frequencies, states
- * and steps, and when a lane's stage overflows (its error NaN, the other lane's own). */
-static void test_dop853_two_lanes_are_bitwise_the_one_lane_attempt(void)
+/* The lanes' attempt (a sweep thread's points in lockstep) is, lane by lane, bitwise the
+ * one-lane attempt: a lane's result does not depend on its position or on its
+ * neighbours, in both coordinate choices, for lanes at different frequencies, states
+ * and steps, and when a lane's stage overflows (its error NaN, the others' their own). */
+static void test_dop853_lanes_are_bitwise_the_one_lane_attempt(void)
 {
     const zener_params p = {3.0, 0.1, -0.1, 1.0};
     for (int coordinates = 0; coordinates < 2; coordinates++) {
         int same = 1;
         for (int i = 0; i < 300; i++) {
-            zener_model m[2];
-            double h[2], c0[2], s0[2], y[2][3], f0[2][3];
-            for (int l = 0; l < 2; l++) {
+            zener_model m[ZENER_LANES];
+            double h[ZENER_LANES], c0[ZENER_LANES], s0[ZENER_LANES], y[ZENER_LANES][3];
+            double f0[ZENER_LANES][3];
+            for (int l = 0; l < ZENER_LANES; l++) {
                 const double W = 0.3 * exp(0.023 * i + 1.7 * l), t = 0.37 * i + 0.11 * l;
                 zener_model_init(&m[l], &p, W, coordinates, 2.0);
                 h[l] = (0.05 + 0.7 * fabs(sin(1.3 * i + l))) * M_PI / 4.0 / W;
@@ -194,17 +195,23 @@ static void test_dop853_two_lanes_are_bitwise_the_one_lane_attempt(void)
                 y[l][0] = 1.5 * sin(1.1 * i + l);
                 y[l][1] = 2.0 * cos(0.7 * i - l);
                 y[l][2] = 4.0 * sin(0.3 * i + 1.0);
-                if (i % 50 == 7 && l == 1)
+                if (i % 50 == 7 && l == i % ZENER_LANES)
                     y[l][0] = 1e150;  /* overflows a stage */
                 zener_kernel_rhs(&m[l], y[l], c0[l], s0[l], f0[l]);
             }
-            double y1[2][3], err[2], one[3], err1;
-            const zener_model *mp[2] = {&m[0], &m[1]};
-            const double *yp[2] = {y[0], y[1]}, *fp[2] = {f0[0], f0[1]};
-            double *y1p[2] = {y1[0], y1[1]};
-            CHECK(zener_dop853_attempt2(mp, h, c0, s0, yp, fp, 1e-12, 1e-8, y1p, err) ==
+            double y1[ZENER_LANES][3], err[ZENER_LANES], one[3], err1;
+            const zener_model *mp[ZENER_LANES];
+            const double *yp[ZENER_LANES], *fp[ZENER_LANES];
+            double *y1p[ZENER_LANES];
+            for (int l = 0; l < ZENER_LANES; l++) {
+                mp[l] = &m[l];
+                yp[l] = y[l];
+                fp[l] = f0[l];
+                y1p[l] = y1[l];
+            }
+            CHECK(zener_dop853_attempt_lanes(mp, h, c0, s0, yp, fp, 1e-12, 1e-8, y1p, err) ==
                   ZENER_OK);
-            for (int l = 0; l < 2; l++) {
+            for (int l = 0; l < ZENER_LANES; l++) {
                 CHECK(zener_dop853_attempt(&m[l], 0.0, h[l], c0[l], s0[l], y[l], f0[l], 1e-12,
                                            1e-8, one, &err1) == ZENER_OK);
                 same &= (memcmp(one, y1[l], sizeof one) == 0) &&
@@ -217,11 +224,19 @@ static void test_dop853_two_lanes_are_bitwise_the_one_lane_attempt(void)
     zener_model a, b;
     zener_model_init(&a, &p, 1.0, ZENER_ABSOLUTE, 2.0);
     zener_model_init(&b, &p, 1.0, ZENER_RELATIVE, 2.0);
-    const zener_model *mp[2] = {&a, &b};
-    const double h[2] = {0.1, 0.1}, c0[2] = {1.0, 1.0}, s0[2] = {0.0, 0.0}, y[3] = {0.0};
-    const double *yp[2] = {y, y};
-    double y1[2][3], err[2], *y1p[2] = {y1[0], y1[1]};
-    CHECK(zener_dop853_attempt2(mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p, err) ==
+    const zener_model *mp[ZENER_LANES];
+    const double y[3] = {0.0}, *yp[ZENER_LANES];
+    double h[ZENER_LANES], c0[ZENER_LANES], s0[ZENER_LANES], y1[ZENER_LANES][3];
+    double err[ZENER_LANES], *y1p[ZENER_LANES];
+    for (int l = 0; l < ZENER_LANES; l++) {
+        mp[l] = (l == ZENER_LANES - 1) ? &b : &a;
+        yp[l] = y;
+        h[l] = 0.1;
+        c0[l] = 1.0;
+        s0[l] = 0.0;
+        y1p[l] = y1[l];
+    }
+    CHECK(zener_dop853_attempt_lanes(mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p, err) ==
           ZENER_BAD_INPUT);
 }
 
@@ -233,6 +248,6 @@ int main(void)
     test_kernel_rhs_is_zener_jerk();
     test_native_methods_are_the_tables();
     test_window_rotation_is_the_forcing_over_a_step();
-    test_dop853_two_lanes_are_bitwise_the_one_lane_attempt();
+    test_dop853_lanes_are_bitwise_the_one_lane_attempt();
     return harness_report("kernel");
 }

@@ -66,7 +66,7 @@ static long adaptive(const zener_model *m, double t0, double t1, double rtol, do
                      double y[3])
 {
     const double h_max = M_PI / (4.0 * m->Omega);
-    double t = t0, h = fmin(0.01, h_max), err_prev = 1.0;
+    double t = t0, h = fmin(0.01, h_max), memory = zener_kernel_memory(1.0);
     int rejected = 0;
     long steps = 0;
     while (t < t1) {
@@ -81,12 +81,13 @@ static long adaptive(const zener_model *m, double t0, double t1, double rtol, do
             rejected = 1;
             continue;
         }
-        const double factor = zener_kernel_factor(err, err_prev, RODAS_ERROR_ORDER, rejected);
+        double next;
+        const double factor = zener_kernel_factor(err, memory, RODAS_ERROR_ORDER, rejected, &next);
         if (err <= 1.0) {
             t = last ? t1 : t + h;
             for (int k = 0; k < 3; k++)
                 y[k] = y1[k];
-            err_prev = err;
+            memory = next;
             rejected = 0;
             steps++;
         } else {
