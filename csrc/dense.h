@@ -207,6 +207,67 @@ static inline double dense_scan_peak(const dense_signal *g, double sa, double sb
     return peak;
 }
 
+/* dense_signal_bounds' rounding allowance, of the magnitudes involved (thousands of
+ * ulps), and its largest forcing step Omega h (the callers' steps are at most a
+ * period / 8, pi/4, where zener_rotate is within an ulp of cos and sin). */
+#define DENSE_BOUND_MARGIN 1e-12
+#define DENSE_BOUND_PHI_MAX 0.8
+
+typedef double dense_pair __attribute__((vector_size(16)));  /* x's and z's, side by side */
+
+/* Upper bounds on every |x| and |z| dense_scan_peak can compute on the step (s in
+ * [0, 1]), x and z two signals on one fit and one forcing: where a bound is within
+ * the peak held, the scan cannot raise it and need not run.  A polynomial lies
+ * within the hull of its Bernstein coefficients, max |p| <= max |b_i|, b_i = sum_k
+ * C(i, k) / C(7, k) p_k; the forcing, c0 cos(phi s) - s0 sin(phi s) with phi =
+ * Omega h, enters as its Taylor polynomial of degree 7, off by at most phi^8 / 8!.
+ * The margin covers the rounding here, in the scan's Horner sums (14 ulps of sum
+ * |c_k|), in zener_rotate and in libm's cos(Omega t) (ulps of Omega t).  INFINITY
+ * for a shifted signal over a forcing step beyond DENSE_BOUND_PHI_MAX, or for a fit
+ * too large to sum or not finite.  (Unrolled: the loops are the whole cost.) */
+static inline void dense_signal_bounds(const dense_signal *x, const dense_signal *z,
+                                       double *bound_x, double *bound_z)
+{
+    static const double inv_binom[8] = {1.0, 1.0 / 7.0, 1.0 / 21.0, 1.0 / 35.0,
+                                        1.0 / 35.0, 1.0 / 21.0, 1.0 / 7.0, 1.0};
+    static const double inv_k[8] = {1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0,
+                                    1.0 / 5.0, 1.0 / 6.0, 1.0 / 7.0, 1.0 / 8.0};
+    const dense_hermite *q = x->q;
+    const int near = (x->Omega * q->h <= DENSE_BOUND_PHI_MAX);
+    const double phi = near ? x->Omega * q->h : 0.0;
+    const double c0 = !near ? 0.0 : x->rotate ? x->c0 : cos(x->Omega * q->t0);
+    const double s0 = !near ? 0.0 : x->rotate ? x->s0 : sin(x->Omega * q->t0);
+    const double cycle[4] = {c0, -s0, -c0, s0};  /* the forcing's derivatives at s = 0 */
+    const dense_pair shift = {x->shift, z->shift};
+    double mag = 0.0, tk = 1.0;                  /* tk: phi^k / k! */
+    dense_pair b[8];
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; k++) {
+        mag += fabs(q->c[k]);
+        b[k] = (q->c[k] + shift * (tk * cycle[k & 3])) * inv_binom[k];
+        tk *= phi * inv_k[k];
+    }
+#pragma GCC unroll 8
+    for (int j = 1; j < 8; j++)  /* b_i = sum_k C(i, k) b_k, by Pascal's rule */
+#pragma GCC unroll 8
+        for (int i = 7; i >= j; i--)
+            b[i] += b[i - 1];
+    double top_x = 0.0, top_z = 0.0;
+#pragma GCC unroll 8
+    for (int i = 0; i < 8; i++) {
+        top_x = (fabs(b[i][0]) > top_x) ? fabs(b[i][0]) : top_x;
+        top_z = (fabs(b[i][1]) > top_z) ? fabs(b[i][1]) : top_z;
+    }
+    /* NaN anywhere (also in the unshifted lane, from 0 NaN) gives INFINITY */
+    const double slack_q =
+        (mag + fabs(c0) + fabs(s0) < 1e300) ? DENSE_BOUND_MARGIN * mag : INFINITY;
+    const double slack_f = !near ? INFINITY
+                                 : tk + DENSE_BOUND_MARGIN * (4.0 + fabs(c0) + fabs(s0) +
+                                                              x->Omega * (fabs(q->t0) + q->h));
+    *bound_x = top_x + slack_q + ((x->shift == 0.0) ? 0.0 : fabs(x->shift) * slack_f);
+    *bound_z = top_z + slack_q + ((z->shift == 0.0) ? 0.0 : fabs(z->shift) * slack_f);
+}
+
 /* 5-point Gauss-Legendre on [-1, 1]: exact to degree 9. */
 static const double DENSE_GL_X[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
                                      0.5384693101056831, 0.9061798459386640};

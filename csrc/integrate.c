@@ -66,12 +66,18 @@ static void window_add(window_stats *w, const dense_hermite *q, const dense_sign
 {
     const double t0 = q->t0, t1 = q->t0 + q->h;
     const double bounds[3] = {w->t_window, w->t_mid, w->t_end};
+    /* a step bounded within the peak held cannot raise it: most steps, unscanned */
+    double bound_x, bound_z;
+    dense_signal_bounds(x, z, &bound_x, &bound_z);
     for (int half = 0; half < 2; half++) {
         const double lo = fmax(t0, bounds[half]), hi = fmin(t1, bounds[half + 1]);
         if (hi > lo) {
             const double sa = (lo - t0) / q->h, sb = (hi - t0) / q->h;
-            w->peak_x[half] = fmax(w->peak_x[half], dense_scan_peak(x, sa, sb, w->period));
-            w->peak_z = fmax(w->peak_z, dense_scan_peak(z, sa, sb, w->period));
+            const int inside = (sa >= 0.0 && sb <= 1.0);  /* where the bounds hold */
+            if (!(inside && bound_x <= w->peak_x[half]))
+                w->peak_x[half] = fmax(w->peak_x[half], dense_scan_peak(x, sa, sb, w->period));
+            if (!(inside && bound_z <= w->peak_z))
+                w->peak_z = fmax(w->peak_z, dense_scan_peak(z, sa, sb, w->period));
         }
     }
     const double lo = fmax(t0, w->t_h1), hi = fmin(t1, w->t_end);  /* false when t_h1 is NaN */

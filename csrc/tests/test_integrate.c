@@ -284,9 +284,81 @@ static void test_septic_dense_output_has_order_8(void)
     CHECK(order > 7.6 && order < 8.4);
 }
 
+/* [-1, 1), from a 64-bit LCG (Knuth's MMIX constants) */
+static double uniform(unsigned long long *state)
+{
+    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*state >> 11) * 0x1p-52 - 1.0;
+}
+
+/* The largest |signal| over 4001 points of the step, and the scan's own peak. */
+static double sampled_peak(const dense_signal *g)
+{
+    double top = dense_scan_peak(g, 0.0, 1.0, 2.0 * M_PI / g->Omega);
+    for (int i = 0; i <= 4000; i++)
+        top = fmax(top, fabs(dense_signal_value(g, i / 4000.0)));
+    return top;
+}
+
+/* The window skips a step's peak scan where dense_signal_bounds puts the signal
+ * within the peak held, so the bound must be above every value the scan can
+ * compute: random septic fits (wiggles up to 2 radians a step, magnitudes 1e-3 to
+ * 1e3), signals with and without the forcing (by rotation and by libm, Omega h up
+ * to 0.8).  And it is close: by the peak of a smooth signal within 1e-3 of it (a
+ * twentieth of a radian a step) or 1e-2 (0.7 radians), so that the skip fires. */
+static void test_signal_bound_is_above_every_value_of_the_step(void)
+{
+    unsigned long long seed = 2024;
+    int under = 0;
+    for (int trial = 0; trial < 3000; trial++) {
+        const double scale = pow(10.0, 3.0 * uniform(&seed)), w = 5.0 + 4.9 * uniform(&seed);
+        const double h = (1.0 + uniform(&seed)) / w, t0 = 500.0 * (1.0 + uniform(&seed));
+        double y0[3], y1[3], j0 = scale * w * w * w * uniform(&seed);
+        for (int k = 0; k < 3; k++) {
+            y0[k] = scale * pow(w, k) * uniform(&seed);
+            y1[k] = scale * pow(w, k) * uniform(&seed);
+        }
+        dense_hermite q;
+        dense_hermite_fit7(&q, t0, y0, j0, t0 + h, y1, scale * w * w * w * uniform(&seed));
+        const double Omega = 0.4 * (1.0 + uniform(&seed)) / h, c0 = cos(Omega * t0);
+        const int rotate = trial % 2;
+        const dense_signal x = {&q, (trial % 3) - 1.0, Omega, rotate, c0, sin(Omega * t0)};
+        const dense_signal z = {&q, ((trial / 3) % 3) - 1.0, Omega, rotate, c0, sin(Omega * t0)};
+        double bound_x, bound_z;
+        dense_signal_bounds(&x, &z, &bound_x, &bound_z);
+        under += !(bound_x >= sampled_peak(&x)) + !(bound_z >= sampled_peak(&z));
+    }
+    CHECK(under == 0);
+    /* z = x - cos(Omega t) = |2 e^i - 1| cos(Omega t + arg(2 e^i - 1)), x = 2 cos(Omega t + 1),
+       over a step centred on the peak of |z| */
+    const double Omega = 3.0, theta = M_PI - atan2(2.0 * sin(1.0), 2.0 * cos(1.0) - 1.0);
+    for (int wide = 0; wide < 2; wide++) {
+        const double h = (wide ? 0.7 : 0.05) / Omega, t0 = theta / Omega - 0.5 * h;
+        double y[2][3];
+        for (int e = 0; e < 2; e++) {
+            const double a = Omega * (t0 + e * h) + 1.0;
+            y[e][0] = 2.0 * cos(a);
+            y[e][1] = -2.0 * Omega * sin(a);
+            y[e][2] = -Omega * Omega * y[e][0];
+        }
+        dense_hermite q;
+        dense_hermite_fit7(&q, t0, y[0], -Omega * Omega * y[0][1], t0 + h, y[1],
+                           -Omega * Omega * y[1][1]);
+        for (int rotate = 0; rotate < 2; rotate++) {
+            const dense_signal x = {&q, 0.0, Omega, rotate, cos(Omega * t0), sin(Omega * t0)};
+            const dense_signal z = {&q, -1.0, Omega, rotate, cos(Omega * t0), sin(Omega * t0)};
+            double bound_x, bound_z;
+            dense_signal_bounds(&x, &z, &bound_x, &bound_z);
+            const double top = sampled_peak(&z);
+            CHECK(bound_z >= top && bound_z <= top * (1.0 + (wide ? 1e-2 : 1e-3)));
+        }
+    }
+}
+
 int main(void)
 {
     test_septic_dense_output_has_order_8();
+    test_signal_bound_is_above_every_value_of_the_step();
     test_an_amplitude_below_the_absolute_tolerance_is_unresolved();
     test_a_window_that_cannot_hold_a_measurement_is_refused();
     test_a_step_longer_than_the_forcing_period_is_not_taken();
