@@ -3,7 +3,8 @@
  * The state carries a displacement q and its first two time derivatives, so a
  * quintic Hermite interpolant of q on a step needs no extra right-hand-side
  * calls; a septic one needs the right-hand side (the third derivative) at the ends.  On it: the peak of |q + shift cos(Omega t)| found by safeguarded
- * Newton iteration on the slope, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
+ * Newton iteration on the slope, a bound on it that lets a step below the peak held go
+ * unscanned, and 5-point Gauss-Legendre nodes for Fourier integrals.  The peak is
  * a maximum of the continuous solution, not of the step points the controller
  * happened to accept. */
 #ifndef ZENER_DENSE_H

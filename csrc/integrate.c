@@ -355,18 +355,17 @@ static void settling_init(const point_run *r, settling *st)
     *st = (settling){r->period * ceil(SETTLE_SPAN / r->period * (1.0 - 1e-12)), {0.0}, NAN, 1, 0};
 }
 
-/* What follows an accepted step: the fit, its bound, the sections, the window, the
- * samples.  ZENER_OK, or the status that ends the point. */
-static int point_after(point_run *r, const zener_workspace *ws, const zener_settings *s,
-                       samples *smp, window_stats *w, settling *st, double *t_stop,
-                       zener_point *out)
+/* point_after's work on a step that is read: the fit, its bound, the sections, the
+ * window, the samples.  Kept out of line so that the steps read off nothing (most)
+ * do not pay for its registers. */
+static __attribute__((noinline)) int point_read(point_run *r, const zener_workspace *ws,
+                                                const zener_settings *s, samples *smp,
+                                                window_stats *w, settling *st, double *t_stop,
+                                                zener_point *out, int want_sections,
+                                                int bound_fit)
 {
-    int status;
-    const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
-    const int bound_fit = r->fit_control &&
-                          (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
-    if ((r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n) &&
-        (status = point_fit(r, ws)) != ZENER_OK)
+    const int status = point_fit(r, ws);
+    if (status != ZENER_OK)
         return status;
     if (bound_fit)
         fit_bound(r, s->rtol, s->atol);
@@ -386,6 +385,19 @@ static int point_after(point_run *r, const zener_workspace *ws, const zener_sett
     if (r->t >= *t_stop && smp->k < smp->n)  /* settled early: on to the last sample */
         *t_stop = r->t0 + smp->t[smp->n - 1];
     return ZENER_OK;
+}
+
+/* What follows an accepted step: ZENER_OK, or the status that ends the point. */
+static int point_after(point_run *r, const zener_workspace *ws, const zener_settings *s,
+                       samples *smp, window_stats *w, settling *st, double *t_stop,
+                       zener_point *out)
+{
+    const int want_sections = (s->settle_tol > 0.0) && isnan(out->t_settled);
+    const int bound_fit = r->fit_control &&
+                          (r->t > w->t_window - FIT_LEAD_PERIODS * r->period || want_sections);
+    if (!(r->t > w->t_window || want_sections || bound_fit || smp->k < smp->n))
+        return ZENER_OK;
+    return point_read(r, ws, s, smp, w, st, t_stop, out, want_sections, bound_fit);
 }
 
 /* Step from r's state to t0 + t_end, or to the end of a settled window (then on to
