@@ -660,9 +660,8 @@ int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
                                          &status);
         if (!any)
             break;
-        /* the ready DOP853 lanes in one call, the free places filled with copies of the
-           first; any other method's attempt alone */
-        double y1[ZENER_LANES][3], err[ZENER_LANES], copies[ZENER_LANES][3];
+        /* the ready DOP853 lanes in one call; any other method's attempt alone */
+        double y1[ZENER_LANES][3], err[ZENER_LANES];
         int packed[ZENER_LANES], np = 0;
         for (int l = 0; l < ZENER_LANES; l++)
             if (ready[l] && lanes[l].ws->method == ZENER_DOP853)
@@ -672,8 +671,8 @@ int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
             const double *y[ZENER_LANES], *f0[ZENER_LANES];
             double h[ZENER_LANES], c0[ZENER_LANES], s0[ZENER_LANES], e[ZENER_LANES];
             double *y1p[ZENER_LANES];
-            for (int j = 0; j < ZENER_LANES; j++) {
-                lane *L = &lanes[packed[(j < np) ? j : 0]];
+            for (int j = 0; j < np; j++) {
+                lane *L = &lanes[packed[j]];
                 const zener_kernel *k = L->ws->kernel;
                 m[j] = &L->r.m;
                 h[j] = L->step;
@@ -681,10 +680,10 @@ int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
                 s0[j] = k->s;
                 y[j] = L->r.y;
                 f0[j] = k->f;
-                y1p[j] = (j < np) ? y1[packed[j]] : copies[j];
+                y1p[j] = y1[packed[j]];
             }
             const zener_kernel *k = lanes[packed[0]].ws->kernel;
-            zener_dop853_attempt_lanes(m, h, c0, s0, y, f0, k->atol, k->rtol, y1p, e);
+            zener_dop853_attempt_lanes(np, m, h, c0, s0, y, f0, k->atol, k->rtol, y1p, e);
             for (int j = 0; j < np; j++)
                 err[packed[j]] = e[j];
         }

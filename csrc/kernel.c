@@ -6,6 +6,7 @@
  * Equations I, 2nd ed., Springer (1993), Sections II.4 (step size control) and II.10
  * (dop853). */
 #include <math.h>
+#include <string.h>
 
 #include "dop853.h"
 #include "kernel.h"
@@ -41,32 +42,40 @@ kernel_rhs_lanes(lanes a, lanes W, lanes N, lanes g, int absolute, const lanes y
 }
 
 static inline __attribute__((always_inline)) void
-dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], int coordinates,
-                     const double h[ZENER_LANES], const double c0[ZENER_LANES],
-                     const double s0[ZENER_LANES], const double *const y[ZENER_LANES],
-                     const double *const f0[ZENER_LANES], double atol, double rtol,
-                     double *const y1[ZENER_LANES], double err[ZENER_LANES])
+dop853_attempt_lanes(int n, const zener_model *const m[], int coordinates, const double h[],
+                     const double c0[], const double s0[], const double *const y[],
+                     const double *const f0[], double atol, double rtol, double *const y1[],
+                     double err[])
 {
+    /* the free lanes (n and up) copy lane 0's inputs; their results are dropped, and
+       their lane-by-lane work (the forcing, the norms) is not done */
+    int src[ZENER_LANES];
+    for (int l = 0; l < ZENER_LANES; l++)
+        src[l] = (l < n) ? l : 0;
     lanes a, W, N, g, hv;
     for (int l = 0; l < ZENER_LANES; l++) {
-        a[l] = m[l]->alpha;
-        W[l] = m[l]->Omega;
-        N[l] = m[l]->N;
-        g[l] = m[l]->g;
-        hv[l] = h[l];
+        a[l] = m[src[l]]->alpha;
+        W[l] = m[src[l]]->Omega;
+        N[l] = m[src[l]]->N;
+        g[l] = m[src[l]]->g;
+        hv[l] = h[src[l]];
     }
     /* the stages' forcing first, in loops of their own that the compiler vectorizes */
     double cs[ZENER_LANES][DOP853_STAGES], sn[ZENER_LANES][DOP853_STAGES];
-    for (int l = 0; l < ZENER_LANES; l++) {
+    for (int l = 0; l < n; l++) {
         const double Wh = m[l]->Omega * h[l];
         for (int s = 0; s < DOP853_STAGES; s++)
             zener_rotate(c0[l], s0[l], Wh * DOP853_C[s], &cs[l][s], &sn[l][s]);
     }
+    for (int l = n; l < ZENER_LANES; l++) {
+        memcpy(cs[l], cs[0], sizeof cs[l]);
+        memcpy(sn[l], sn[0], sizeof sn[l]);
+    }
     lanes k[DOP853_STAGES][3], yv[3];
     for (int i = 0; i < 3; i++)
         for (int l = 0; l < ZENER_LANES; l++) {
-            k[0][i][l] = f0[l][i];
-            yv[i][l] = y[l][i];
+            k[0][i][l] = f0[src[l]][i];
+            yv[i][l] = y[src[l]][i];
         }
 #pragma GCC unroll 12
     for (int s = 1; s < DOP853_STAGES; s++) {
@@ -100,13 +109,13 @@ dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], int coordinates,
                 d5 += DOP853_E5[j] * k[j][i];
         }
         const lanes y1v = yv[i] + hv * dy, e3v = hv * d3, e5v = hv * d5;
-        for (int l = 0; l < ZENER_LANES; l++) {
+        for (int l = 0; l < n; l++) {
             y1[l][i] = y1v[l];
             e3[l][i] = e3v[l];
             e5[l][i] = e5v[l];
         }
     }
-    for (int l = 0; l < ZENER_LANES; l++) {
+    for (int l = 0; l < n; l++) {
         const double n5 = zener_kernel_norm(e5[l], y[l], y1[l], atol, rtol);
         const double n3 = zener_kernel_norm(e3[l], y[l], y1[l], atol, rtol);
         const double denom = n5 * n5 + 0.01 * n3 * n3;
@@ -123,19 +132,20 @@ dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], int coordinates,
  * and without FMA (the tests compare with tolerances); on one machine every thread runs
  * the same clone, so results stay bitwise the same for any thread count. */
 __attribute__((target_clones("default", "avx", "fma"))) int
-zener_dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], const double h[ZENER_LANES],
-                           const double c0[ZENER_LANES], const double s0[ZENER_LANES],
-                           const double *const y[ZENER_LANES],
-                           const double *const f0[ZENER_LANES], double atol, double rtol,
-                           double *const y1[ZENER_LANES], double err[ZENER_LANES])
+zener_dop853_attempt_lanes(int n, const zener_model *const m[], const double h[],
+                           const double c0[], const double s0[], const double *const y[],
+                           const double *const f0[], double atol, double rtol,
+                           double *const y1[], double err[])
 {
-    for (int l = 1; l < ZENER_LANES; l++)
+    if (n < 1 || n > ZENER_LANES)
+        return ZENER_BAD_INPUT;
+    for (int l = 1; l < n; l++)
         if (m[l]->coordinates != m[0]->coordinates)
             return ZENER_BAD_INPUT;
     if (m[0]->coordinates == ZENER_ABSOLUTE)
-        dop853_attempt_lanes(m, ZENER_ABSOLUTE, h, c0, s0, y, f0, atol, rtol, y1, err);
+        dop853_attempt_lanes(n, m, ZENER_ABSOLUTE, h, c0, s0, y, f0, atol, rtol, y1, err);
     else
-        dop853_attempt_lanes(m, ZENER_RELATIVE, h, c0, s0, y, f0, atol, rtol, y1, err);
+        dop853_attempt_lanes(n, m, ZENER_RELATIVE, h, c0, s0, y, f0, atol, rtol, y1, err);
     return ZENER_OK;
 }
 
@@ -144,22 +154,7 @@ int zener_dop853_attempt(const zener_model *m, double t, double h, double c0, do
                          double y1[3], double *err)
 {
     (void)t;  /* the forcing comes from (c0, s0) */
-    const zener_model *mm[ZENER_LANES];
-    const double *yy[ZENER_LANES], *ff[ZENER_LANES];
-    double hh[ZENER_LANES], cc[ZENER_LANES], ss[ZENER_LANES], errs[ZENER_LANES];
-    double copies[ZENER_LANES][3], *out[ZENER_LANES];
-    for (int l = 0; l < ZENER_LANES; l++) {
-        mm[l] = m;
-        yy[l] = y;
-        ff[l] = f0;
-        hh[l] = h;
-        cc[l] = c0;
-        ss[l] = s0;
-        out[l] = (l == 0) ? y1 : copies[l];
-    }
-    const int status = zener_dop853_attempt_lanes(mm, hh, cc, ss, yy, ff, atol, rtol, out, errs);
-    *err = errs[0];
-    return status;
+    return zener_dop853_attempt_lanes(1, &m, &h, &c0, &s0, &y, &f0, atol, rtol, &y1, err);
 }
 
 void zener_kernel_init(zener_kernel *k, const zener_kernel_method *method, double atol,

@@ -144,15 +144,15 @@ static inline double zener_kernel_factor(double err, double memory, int q, int a
 
 /* Dormand-Prince 8(5,3) (kernel.c). */
 zener_kernel_attempt zener_dop853_attempt;
-/* The DOP853 attempts of the points a sweep thread steps in lockstep, one a lane, each
- * bitwise zener_dop853_attempt's; all models of one coordinate choice (else
- * ZENER_BAD_INPUT).  Four lanes fill an AVX register. */
+/* The DOP853 attempts of the n points (1 <= n <= ZENER_LANES) a sweep thread steps in
+ * lockstep, one a lane, each bitwise zener_dop853_attempt's (which is n = 1); all models
+ * of one coordinate choice (else ZENER_BAD_INPUT).  Four lanes fill an AVX register. */
 #define ZENER_LANES 4
-int zener_dop853_attempt_lanes(const zener_model *const m[ZENER_LANES], const double h[ZENER_LANES],
-                               const double c0[ZENER_LANES], const double s0[ZENER_LANES],
-                               const double *const y[ZENER_LANES],
-                               const double *const f0[ZENER_LANES], double atol, double rtol,
-                               double *const y1[ZENER_LANES], double err[ZENER_LANES]);
+int zener_dop853_attempt_lanes(int n, const zener_model *const m[], const double h[],
+                               const double c0[], const double s0[], const double *const y[],
+                               const double *const f0[], double atol, double rtol,
+                               double *const y1[], double err[]);
+
 /* A Rosenbrock method with eq. 18's analytic Jacobian, for stiff points (rosenbrock.c). */
 zener_kernel_attempt zener_rodas_attempt;
 

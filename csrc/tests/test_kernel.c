@@ -175,8 +175,9 @@ static void test_window_rotation_is_the_forcing_over_a_step(void)
 
 /* The lanes' attempt (a sweep thread's points in lockstep) is, lane by lane, bitwise the
  * one-lane attempt: a lane's result does not depend on its position or on its
- * neighbours, in both coordinate choices, for lanes at different frequencies, states
- * and steps, and when a lane's stage overflows (its error NaN, the others' their own). */
+ * neighbours or on how many lanes are in use, in both coordinate choices, for lanes at
+ * different frequencies, states and steps, and when a lane's stage overflows (its error
+ * NaN, the others' their own). */
 static void test_dop853_lanes_are_bitwise_the_one_lane_attempt(void)
 {
     const zener_params p = {3.0, 0.1, -0.1, 1.0};
@@ -209,9 +210,10 @@ static void test_dop853_lanes_are_bitwise_the_one_lane_attempt(void)
                 fp[l] = f0[l];
                 y1p[l] = y1[l];
             }
-            CHECK(zener_dop853_attempt_lanes(mp, h, c0, s0, yp, fp, 1e-12, 1e-8, y1p, err) ==
+            const int n = 1 + i % ZENER_LANES;  /* lanes in use */
+            CHECK(zener_dop853_attempt_lanes(n, mp, h, c0, s0, yp, fp, 1e-12, 1e-8, y1p, err) ==
                   ZENER_OK);
-            for (int l = 0; l < ZENER_LANES; l++) {
+            for (int l = 0; l < n; l++) {
                 CHECK(zener_dop853_attempt(&m[l], 0.0, h[l], c0[l], s0[l], y[l], f0[l], 1e-12,
                                            1e-8, one, &err1) == ZENER_OK);
                 same &= (memcmp(one, y1[l], sizeof one) == 0) &&
@@ -236,8 +238,14 @@ static void test_dop853_lanes_are_bitwise_the_one_lane_attempt(void)
         s0[l] = 0.0;
         y1p[l] = y1[l];
     }
-    CHECK(zener_dop853_attempt_lanes(mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p, err) ==
+    CHECK(zener_dop853_attempt_lanes(ZENER_LANES, mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p, err) ==
           ZENER_BAD_INPUT);
+    /* and a lane count out of 1 .. ZENER_LANES */
+    mp[ZENER_LANES - 1] = &a;
+    CHECK(zener_dop853_attempt_lanes(0, mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p, err) ==
+          ZENER_BAD_INPUT);
+    CHECK(zener_dop853_attempt_lanes(ZENER_LANES + 1, mp, h, c0, s0, yp, yp, 1e-12, 1e-8, y1p,
+                                     err) == ZENER_BAD_INPUT);
 }
 
 int main(void)
