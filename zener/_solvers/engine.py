@@ -42,6 +42,10 @@ __all__ = [
     "ESCAPE_FACTOR",
     "SAMPLES_PER_PERIOD",
     "STATUS_MESSAGES",
+    "UNSETTLED",
+    "UNSETTLED_PERIODS",
+    "UNSETTLED_ADVICE",
+    "unsettled",
 ]
 
 T_END = binding.SWEEP_DEFAULTS.t_end  # paper: 600 units of nondimensional time
@@ -64,6 +68,39 @@ SAMPLE_BYTES = 80
 
 #: Sweep order: every point from rest (None), or a slow sweep up or down in Omega.
 DIRECTIONS = (None,) + binding.DIRECTIONS
+
+#: A point is flagged ``unsettled`` where its settling estimate, ``settling * max(1, X / Z)``,
+#: exceeds this.  Measured: settled points sit at 1e-6 and below (Fig. 18 (a) at the paper's
+#: settings: at most 2.8e-7, its integration error), and a point flagged is off the periodic
+#: orbit by about the estimate or more (docs/guide.md, "settling").
+UNSETTLED = 1e-4
+#: ... judged only where the window holds at least this many forcing periods (each half a
+#: whole period): with fewer, the halves' peaks are of different phases of one cycle.
+UNSETTLED_PERIODS = 2.0
+#: What the summary says of unsettled points.
+UNSETTLED_ADVICE = (
+    f"ok, but the peak |x| still changed by more than {UNSETTLED:g} across the window (settling, "
+    "scaled to the smaller of X and Z): the transient has not died out and X, Z can be off by "
+    "several times that; integrate longer (t_end), stop at a steady state (settle=1e-8), or "
+    "solve the periodic orbit itself (zener.periodic.solve); with a loose rtol the "
+    "integration's own error shows here too"
+)
+
+
+def unsettled(settling, periods, status, X, Z) -> np.ndarray:
+    """Boolean mask: ``ok`` points whose window holds at least :data:`UNSETTLED_PERIODS`
+    periods and whose ``settling * max(1, X / Z)`` exceeds :data:`UNSETTLED`.
+
+    ``settling`` compares peaks of ``|x|``; the same transient weighs ``X / Z`` times more
+    in ``Z`` where ``Z < X`` (below resonance), hence the scaling.
+    """
+    s, X, Z = (np.asarray(a, dtype=np.float64) for a in (settling, X, Z))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        estimate = s * np.maximum(1.0, X / Z)
+    judged = (np.asarray(status) == "ok") & (np.asarray(periods) >= UNSETTLED_PERIODS)
+    # NaN > UNSETTLED is False; Z = 0 with settling > 0 gives inf, flagged
+    return judged & (estimate > UNSETTLED)
+
 
 _POINT_FIELDS: tuple[str, ...] = (
     binding.POINT.names or ()
@@ -91,6 +128,13 @@ class SweepResult(binding.StatusMask, Tables):
     settling : ndarray
         ``|P1 - P2| / P2`` with P1, P2 the peak ``|x|`` in the first and second
         half of the window: near 0 once the transient has died out.
+    unsettled : ndarray of bool
+        Property (derived from settling, periods, status, X and Z, not stored): ``ok``
+        points whose ``settling * max(1, X / Z)`` exceeds :data:`UNSETTLED` (1e-4), where
+        the window holds at least :data:`UNSETTLED_PERIODS` (2) periods (below that
+        settling is not judged and the flag is False): the transient has not died out,
+        X and Z are kept but may be off the steady state by several times the estimate.
+        :meth:`summary` counts them.
     t_settled : ndarray
         With ``settle``: time each point needed until its period-to-period change
         fell below the tolerance (NaN if it never did: the fixed window was used).
@@ -127,10 +171,26 @@ class SweepResult(binding.StatusMask, Tables):
     wall_time: float = 0.0
     method: np.ndarray | None = field(default=None, repr=False)
 
+    @property
+    def unsettled(self) -> np.ndarray:
+        """``ok`` points that had not settled in the window (:func:`unsettled`)."""
+        return unsettled(self.settling, self.periods, self.status, self.X, self.Z)
+
+    def advice(self) -> list:
+        """One line per status other than ``"ok"`` present, and one for the unsettled
+        points if any: what it means, what to try."""
+        n = int(np.count_nonzero(self.unsettled))
+        return super().advice() + ([f"unsettled ({n}): {UNSETTLED_ADVICE}"] if n else [])
+
     def summary(self) -> str:
-        """Points per status, total steps, wall time; then, for each status other than
-        ``"ok"`` present, a line saying what it means and what to try."""
-        parts = ", ".join(f"{n} {s}" for s, n in self.counts().items())
+        """Points per status (and how many ``ok`` ones are unsettled), total steps, wall
+        time; then, for each status other than ``"ok"`` present, and for the unsettled
+        points, a line saying what it means and what to try."""
+        n = int(np.count_nonzero(self.unsettled))
+        parts = ", ".join(
+            f"{k} {s}" + (f" ({n} unsettled)" if s == "ok" and n else "")
+            for s, k in self.counts().items()
+        )
         head = (
             f"{len(self.Omega)} points: {parts}; {int(self.steps.sum())} steps; "
             f"{self.wall_time:.2f} s"
@@ -139,10 +199,12 @@ class SweepResult(binding.StatusMask, Tables):
 
     def _frame(self):
         columns = {name: np.asarray(getattr(self, name)) for name in _POINT_FIELDS + ("method",)}
+        columns["unsettled"] = self.unsettled
         return "Omega", self.Omega, columns, {}, {}
 
     def to_csv(self, path) -> None:
-        """Write one row per frequency, with status, and the settings as ``#`` comments.
+        """Write one row per frequency, with status (and, last, ``unsettled`` as 0 or 1), and
+        the settings as ``#`` comments.
 
         The write is atomic (:func:`zener._output.files.atomic_file`): a temporary
         file in the target's directory, renamed onto ``path`` once complete and
@@ -155,15 +217,14 @@ class SweepResult(binding.StatusMask, Tables):
             f"zener sweep: N={p.N!r} xi0={p.xi0!r} gamma={p.gamma!r} X0={p.X0!r}",
             " ".join(f"{k}={v!r}" for k, v in self.settings.items()),
             "X, Z: peak |x|/X0, |z|/X0 over the window; X_h1, beta_h1: first harmonic of x",
+            f"unsettled: 1 where ok but settling * max(1, X/Z) > {UNSETTLED:g} (not settled)",
         ]
-        write_table(
-            path,
-            comments,
-            {
-                name: np.asarray(getattr(self, name))
-                for name in ("Omega",) + _POINT_FIELDS + ("method",)
-            },
-        )
+        columns = {
+            name: np.asarray(getattr(self, name))
+            for name in ("Omega",) + _POINT_FIELDS + ("method",)
+        }
+        columns["unsettled"] = self.unsettled.astype(np.int8)
+        write_table(path, comments, columns)
 
 
 @dataclass(frozen=True)
