@@ -85,7 +85,11 @@ holds; settling = relative change of the peak |x| between the window's halves;
 t_settled = with --settle, the time a point needed to settle; steps = accepted
 steps; status = ok, escaped (thrown over the softening barrier), max_steps,
 failed, bad_input or cancelled; method = the stepper used (with --method auto,
-the one chosen for that point).  Amplitudes are nan where the status is not ok.
+the one chosen for that point); unsettled = 1 where the point is ok but
+settling * max(1, X/Z) > 1e-4 with at least 2 periods in the window: the
+transient had not died out, X and Z are kept but may be off the steady state
+(the summary counts them; try a longer --t-end, --settle 1e-8, or the periodic
+orbit, zener.periodic.solve).  Amplitudes are nan where the status is not ok.
 
 Example (the paper's Fig. 18a grid):
   zener sweep --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.1:100:200 --log --out sweep.csv
@@ -260,6 +264,11 @@ def run_sweep(args) -> int:
         listed = ", ".join(f"{w:.4g} ({s})" for w, s in zip(r.Omega[bad][:10], r.status[bad][:10]))
         more = f" and {bad.sum() - 10} more" if bad.sum() > 10 else ""
         print(f"not ok at Omega = {listed}{more}")
+    loose = r.unsettled
+    if loose.any():
+        listed = ", ".join(f"{w:.4g}" for w in r.Omega[loose][:10])
+        more = f" and {loose.sum() - 10} more" if loose.sum() > 10 else ""
+        print(f"unsettled at Omega = {listed}{more}")
     print(f"wrote {args.out}")
     return 0
 
@@ -925,6 +934,9 @@ def run_grid(args) -> int:
     for s in STATUS_NAMES:
         if s != "ok" and s in engine.STATUS_MESSAGES and np.any(status == s):
             print(f"  {s}: {engine.STATUS_MESSAGES[s]}")
+    loose = int(ds.unsettled.sum()) if "unsettled" in ds else 0
+    if loose:
+        print(f"  unsettled ({loose}): {engine.UNSETTLED_ADVICE}")
     print(f"wrote {args.out}")
     return 0
 

@@ -97,7 +97,13 @@ _VAR_ATTRS = {
     "t_settled": {"long_name": "time until the period-to-period change met settle"},
     "steps": {"long_name": "accepted integrator steps"},
     "status": {"long_name": "point status"},
+    "unsettled": {
+        "long_name": "ok, but settling * max(1, X/Z) > zener.engine.UNSETTLED (not settled)"
+    },
 }
+# Derived from the stored variables when a grid is returned, never stored: a store's
+# variables (and so its fingerprint) are those of format 3, which resumes as before.
+_DERIVED_FROM = ("settling", "periods", "status", "X", "Z")
 
 
 def _extra(name: str):
@@ -894,6 +900,9 @@ def _dataset(coords: dict, buffers: dict, attrs: dict):
         if name == "status":
             values = np.asarray(STATUS_NAMES)[values]
         data[name] = (AXES, values, _VAR_ATTRS.get(name, {}))
+    if all(name in data for name in _DERIVED_FROM):
+        flag = engine.unsettled(*(data[name][1] for name in _DERIVED_FROM))
+        data["unsettled"] = (AXES, flag, _VAR_ATTRS["unsettled"])
     return xr.Dataset(data, coords={axis: coords[axis] for axis in AXES}, attrs=attrs)
 
 
@@ -976,8 +985,11 @@ def grid(
         Dimensions ``(Omega, N, xi0, gamma, X0)``; variables X, Z, X_h1,
         beta_h1, periods, settling, steps and status (strings, as in
         :class:`zener.SweepResult`) and any further per-point field of the
-        engine.  Attributes: every setting (``"default"`` where sweep's own
-        default applies), ``block``, and for this call ``tasks`` (total),
+        engine; and ``unsettled`` (bool, :attr:`zener.SweepResult.unsettled`),
+        derived from the stored settling, periods, status, X and Z, not stored
+        itself (so stores resume as before).  Attributes: every setting
+        (``"default"`` where sweep's own default applies), ``block``, and for
+        this call ``tasks`` (total),
         ``tasks_run`` (computed now), ``tasks_reused`` (found in the store and
         verified), ``tasks_damaged`` (found but failed verification, so among
         ``tasks_run``), ``wall_time`` (s).
