@@ -25,8 +25,8 @@ def test_sweep_writes_one_row_per_frequency_with_status(tmp_path, capsys):
                    "--out", str(out)])
     assert rc == 0
     rows = [l for l in out.read_text().splitlines() if not l.startswith("#")]
-    assert rows[0].split(",")[0] == "Omega" and rows[0].endswith("status,method")
-    assert len(rows) == 5 and all(r.endswith(",rkf45") for r in rows[1:])
+    assert rows[0].split(",")[0] == "Omega" and rows[0].endswith("status,method,unsettled")
+    assert len(rows) == 5 and all(r.split(",")[-2] == "rkf45" for r in rows[1:])
     np.testing.assert_allclose([float(r.split(",")[0]) for r in rows[1:]],
                                np.geomspace(0.5, 5, 4))
     printed = capsys.readouterr().out
