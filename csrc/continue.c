@@ -40,7 +40,7 @@
 #define N_MULTIPLIERS ((int)(sizeof(((zener_orbit *)0)->mu_re) / sizeof(double)))
 
 static const char *const SPECIAL_NAMES[] = {"fold", "period_doubling", "neimark_sacker", "turn",
-                                            "cusp"};
+                                            "cusp", "pitchfork"};
 #define N_SPECIALS ((int)(sizeof SPECIAL_NAMES / sizeof SPECIAL_NAMES[0]))
 
 void zener_continuation_settings_default(zener_continuation_settings *c)
@@ -328,17 +328,28 @@ static void special_unknowns(const tracer *tr, zener_branch *br, const double *u
                tr->r->dim * sizeof u[0]);
 }
 
+/* The special point being added at unknowns u0, its kind set: a fold the residual's
+ * classify hook may make another kind (moving it), then its unknowns kept. */
+static void fold_classify(const tracer *tr, zener_branch *br, const double *u0, long *steps)
+{
+    zener_special_point *sp = &br->special[br->n_special];
+    double u[MAX_UNKNOWNS];
+    memcpy(u, u0, tr->n * sizeof u[0]);
+    if (sp->kind == ZENER_FOLD && tr->r->type->classify != NULL)
+        tr->r->type->classify(tr->r->state, u, sp, steps);  /* not made: a fold, as found */
+    special_unknowns(tr, br, u);
+}
+
 static void special_interpolated(const tracer *tr, int kind, long index, double ga, double gb,
                                  const branch_node *na, const branch_node *nb,
                                  const zener_branch_point *a, const zener_branch_point *b,
-                                 double target, zener_branch *br)
+                                 double target, zener_branch *br, long *steps)
 {
     zener_special_point *sp = &br->special[br->n_special];
     const double f = ga / (ga - gb);
     double u[MAX_UNKNOWNS];
     for (size_t i = 0; i < tr->n; i++)
         u[i] = na->u[i] + f * (nb->u[i] - na->u[i]);
-    special_unknowns(tr, br, u);
     const zener_orbit *near = (f < 0.5) ? &a->orbit : &b->orbit;
     sp->kind = kind;
     sp->index = index;
@@ -356,6 +367,7 @@ static void special_interpolated(const tracer *tr, int kind, long index, double 
     }
     sp->mu_re = near->mu_re[k];
     sp->mu_im = near->mu_im[k];
+    fold_classify(tr, br, u, steps);
     br->n_special++;
 }
 
@@ -383,7 +395,6 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
             if (tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
                 return ZENER_GSL_FAILED;
             const int k = nearest_multiplier(&o, 1.0);
-            special_unknowns(tr, br, tr->u);
             const int cusp = (kind == ZENER_TURN && fabs(t[n - 1]) <= CUSP_TANGENT_TOL);
             sp->kind = cusp ? ZENER_CUSP : kind;
             sp->index = index;
@@ -394,6 +405,7 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
             sp->Z = o.Z;
             sp->mu_re = o.mu_re[k];
             sp->mu_im = o.mu_im[k];
+            fold_classify(tr, br, tr->u, steps);
             br->n_special++;
             return ZENER_OK;
         }
@@ -432,7 +444,7 @@ static void turn_detect(tracer *tr, size_t c, int kind, const branch_node *a,
         return;
     if (turn_locate(tr, c, kind, a, b, ds, (long)k - 1, br, steps) != ZENER_OK)
         special_interpolated(tr, kind, (long)k - 1, a->t[c], b->t[c], a, b, &br->points[k - 1],
-                             &br->points[k], 1.0, br);
+                             &br->points[k], 1.0, br, steps);
 }
 
 /* Special points between branch points k - 1 and k (nodes a, b). */
@@ -446,11 +458,11 @@ static void detect_special(tracer *tr, const branch_node *a, const branch_node *
     const double pd_a = period_doubling_test(&pa->orbit), pd_b = period_doubling_test(&pb->orbit);
     if ((pd_a < 0.0) != (pd_b < 0.0) && has_room(tr, br))
         special_interpolated(tr, ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, a, b, pa, pb,
-                             -1.0, br);
+                             -1.0, br, steps);
     const double ns_a = neimark_sacker_test(&pa->orbit), ns_b = neimark_sacker_test(&pb->orbit);
     if (isfinite(ns_a) && isfinite(ns_b) && (ns_a < 0.0) != (ns_b < 0.0) && has_room(tr, br))
         special_interpolated(tr, ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, a, b, pa, pb,
-                             0.0, br);
+                             0.0, br, steps);
 }
 
 /* Whether u is past an end of the range, Omega's or the parameter's; if so the

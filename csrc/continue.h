@@ -29,6 +29,13 @@ typedef struct {
      * residual, steps and status, which the driver sets.  Returns ZENER_OK or
      * a zener_status (the orbit's fields then may be NaN). */
     int (*orbit)(void *state, zener_orbit *out);
+    /* Optional (NULL: none): a fold (dOmega/ds = 0, located or interpolated) at the
+     * unknowns u (dim + 1) that is another special point the tangent sees as a turn
+     * (shooting: a symmetry-breaking pitchfork) is made that one here: sp's kind, place
+     * and critical multiplier, u moved to it.  Left as they are otherwise, or when the
+     * test could not be made (the return value then a zener_status).  *steps adds work;
+     * the state's last evaluated point may change. */
+    int (*classify)(void *state, double *u, zener_special_point *sp, long *steps);
 } zener_residual_type;
 
 typedef struct {

@@ -179,10 +179,10 @@ static int flow_step_done(const zener_flow_model *fm, double T, double t0, const
     return ZENER_OK;
 }
 
-/* One period through GSL's evolve and control (every method but dop853): y from
- * its start at t = 0 to t = T. */
+/* One span through GSL's evolve and control (every method but dop853): y from
+ * its start at t = 0 to t = t_end (a period T, or half of one). */
 static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
-                           double T, double y[], zener_period_map *pm)
+                           double T, double t_end, double y[], zener_period_map *pm)
 {
     const zener_model *m = &fm->m;
     zener_workspace *ws = f->ws;
@@ -191,7 +191,7 @@ static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_peri
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
     double t = 0.0, h = h_max, y_prev[3];
-    while (t < T) {
+    while (t < t_end) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
         if (zener_cancelled(f->progress))
@@ -200,7 +200,7 @@ static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_peri
         memcpy(y_prev, y, sizeof y_prev);
         h = fmin(h, h_max);
         const int rc =
-            gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t, T, &h, y);
+            gsl_odeiv2_evolve_apply(ws->evolve, ws->control, ws->step, &sys, &t, t_end, &h, y);
         if (rc != GSL_SUCCESS)
             return zener_escaped(m, y[fm->dim - 2], y, fm->dim) ? ZENER_ESCAPED
                                                                 : ZENER_GSL_FAILED;
@@ -269,22 +269,22 @@ flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, doub
     return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
 }
 
-/* One period by the native DOP853 loop: y from its start at t = 0 to t = T, f0 left at
- * f(T, y).  The PI controller of the native kernel (zener_kernel_factor), steps of at
- * most T / steps_per_period, the last one stretched by up to 1 % to end exactly at T
- * (no sliver, as in dop853.f); first same as last: f at an accepted step's end is the
- * next step's f0.  The checks of every step as in flow_period_gsl. */
+/* One span by the native DOP853 loop: y from its start at t = 0 to t = t_end (a period
+ * T, or half of one), f0 left at f(t_end, y).  The PI controller of the native kernel
+ * (zener_kernel_factor), steps of at most T / steps_per_period, the last one stretched
+ * by up to 1 % to end exactly at t_end (no sliver, as in dop853.f); first same as last:
+ * f at an accepted step's end is the next step's f0.  The checks of every step as in flow_period_gsl. */
 static inline __attribute__((always_inline)) int
 flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
-                   const zener_periodic_settings *s, double T, double y[], double f0[],
-                   zener_period_map *pm)
+                   const zener_periodic_settings *s, double T, double t_end, double y[],
+                   double f0[], zener_period_map *pm)
 {
     const zener_model *m = &fm->m;
     const double h_max = T / s->steps_per_period;
     double t = 0.0, h = h_max, memory = zener_kernel_memory(1.0), y1[MAX_DIM];
     int rejected = 0;
     flow_rhs(fm, dim, t, y, f0);
-    while (t < T) {
+    while (t < t_end) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
         if (zener_cancelled(f->progress))
@@ -293,9 +293,9 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
         int last;
         double err, factor, next;
         for (;;) {
-            last = (T - t <= 1.01 * h);
+            last = (t_end - t <= 1.01 * h);
             if (last)
-                h = T - t;
+                h = t_end - t;
             err = flow_dop853_attempt(fm, dim, t, h, y, f0, f->scale, s->atol, s->rtol, y1);
             factor = zener_kernel_factor(err, memory, FLOW_DOP853_ERROR_ORDER, rejected, &next);
             if (err <= 1.0)
@@ -307,7 +307,7 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
                 return zener_escaped(m, y1[dim - 2], y1, dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
         }
         const double t_prev = t, y_prev[3] = {y[0], y[1], y[2]};
-        t = last ? T : t + h;
+        t = last ? t_end : t + h;
         memcpy(y, y1, dim * sizeof(double));
         h *= factor;
         memory = next;
@@ -323,26 +323,32 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
 
 /* The native loop with its dimension a constant: one copy per flow dimension. */
 static int flow_period_dop853_14(zener_flow *f, const zener_flow_model *fm,
-                                 const zener_periodic_settings *s, double T, double y[],
-                                 double f0[], zener_period_map *pm)
+                                 const zener_periodic_settings *s, double T, double t_end,
+                                 double y[], double f0[], zener_period_map *pm)
 {
-    return flow_period_dop853(f, fm, ZENER_DIM_MONODROMY, s, T, y, f0, pm);
+    return flow_period_dop853(f, fm, ZENER_DIM_MONODROMY, s, T, t_end, y, f0, pm);
 }
 
 static int flow_period_dop853_17(zener_flow *f, const zener_flow_model *fm,
-                                 const zener_periodic_settings *s, double T, double y[],
-                                 double f0[], zener_period_map *pm)
+                                 const zener_periodic_settings *s, double T, double t_end,
+                                 double y[], double f0[], zener_period_map *pm)
 {
-    return flow_period_dop853(f, fm, ZENER_DIM_SENSITIVITY, s, T, y, f0, pm);
+    return flow_period_dop853(f, fm, ZENER_DIM_SENSITIVITY, s, T, t_end, y, f0, pm);
 }
 
 int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
                       const double y0[3], zener_period_map *pm)
 {
+    return zener_flow_span(f, fm, s, 0, y0, pm);
+}
+
+int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                    int half, const double y0[3], zener_period_map *pm)
+{
     pm->steps = 0;
     if (flow_set_control(f, fm) != ZENER_OK)
         return ZENER_NO_MEMORY;
-    const double W = fm->m.Omega, T = 2.0 * M_PI / W;
+    const double W = fm->m.Omega, T = 2.0 * M_PI / W, t_end = half ? 0.5 * T : T;
     double y[MAX_DIM] = {0.0}, dy[MAX_DIM];
     memcpy(y, y0, 3 * sizeof y[0]);
     y[3] = y[7] = y[11] = 1.0;  /* Phi(0) = I; v(0) = 0 */
@@ -350,22 +356,38 @@ int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_
     memset(&pm->stats, 0, sizeof pm->stats);
     int status;
     if (!f->native)
-        status = flow_period_gsl(f, fm, s, T, y, pm);
+        status = flow_period_gsl(f, fm, s, T, t_end, y, pm);
     else if (fm->dim == ZENER_DIM_SENSITIVITY)
-        status = flow_period_dop853_17(f, fm, s, T, y, dy, pm);
+        status = flow_period_dop853_17(f, fm, s, T, t_end, y, dy, pm);
     else
-        status = flow_period_dop853_14(f, fm, s, T, y, dy, pm);
+        status = flow_period_dop853_14(f, fm, s, T, t_end, y, dy, pm);
     if (status != ZENER_OK)
         return status;
     memcpy(pm->y, y, sizeof pm->y);
     memcpy(pm->M, y + 3, sizeof pm->M);
     if (fm->dim == ZENER_DIM_SENSITIVITY) {
         if (!f->native)  /* the native loop left f(T, y) in dy */
-            rhs_variational(T, y, dy, fm);
-        for (int i = 0; i < 3; i++)  /* d/dOmega of y(T(Omega); Omega), dT/dOmega = -T / Omega */
-            pm->dW[i] = y[12 + i] - (T / W) * dy[i];
+            rhs_variational(t_end, y, dy, fm);
+        for (int i = 0; i < 3; i++)  /* d/dOmega of y(t_end(Omega); Omega), t_end ~ 1 / Omega */
+            pm->dW[i] = y[12 + i] - (t_end / W) * dy[i];
     }
     return ZENER_OK;
+}
+
+int zener_flow_half_map(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                        const double y[3], zener_period_map *pm, double *residual, double M_h[9],
+                        double re[3], double im[3])
+{
+    const int rc = zener_flow_span(f, fm, s, 1, y, pm);
+    if (rc != ZENER_OK)
+        return rc;
+    double r[3];
+    for (int i = 0; i < 3; i++)
+        r[i] = pm->y[i] + y[i];
+    *residual = zener_flow_residual(r, y, fm);
+    for (int i = 0; i < 9; i++)
+        M_h[i] = -pm->M[i];
+    return zener_multipliers(f->eigen, M_h, re, im);
 }
 
 /* Absolute for orbits smaller than the component sizes, relative for larger ones. */

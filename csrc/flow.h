@@ -55,6 +55,20 @@ void zener_flow_free(zener_flow *f);
 int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
                       const double y0[3], zener_period_map *pm);
 
+/* Half a period (half != 0) or a whole one (half == 0) from y0, as zener_flow_period:
+ * pm then holds phi_{T/2}(y0), dphi_{T/2}/dy0 and dphi_{T/2}/dOmega (stats over the span). */
+int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                    int half, const double y0[3], zener_period_map *pm);
+
+/* The symmetry's half-period map G(y) = -phi_{T/2}(y) at y (integrator coordinates):
+ * pm its span (zener_flow_span), *residual = zener_flow_residual of phi_{T/2}(y) + y (0 on
+ * a symmetric orbit), M_h = -dphi_{T/2}/dy row-major (M_h^2 = M on a symmetric orbit) and
+ * its eigenvalues (|mu| descending).  Statuses as zener_flow_period's, or GSL_FAILED
+ * (eigensolver). */
+int zener_flow_half_map(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
+                        const double y[3], zener_period_map *pm, double *residual, double M_h[9],
+                        double re[3], double im[3]);
+
 /* The Newton residual max_i |r_i| / (scale_i + |y_i|) of r = phi_T(y) - y. */
 double zener_flow_residual(const double r[3], const double y[3], const zener_flow_model *fm);
 

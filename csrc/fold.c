@@ -207,7 +207,7 @@ static int fold_orbit(void *state, zener_orbit *out)
     return zener_hb_orbit(fp->h, fp->h->m.Omega, fp->h->v, out);
 }
 
-static const zener_residual_type fold_type = {"fold_curve", fold_evaluate, fold_orbit};
+static const zener_residual_type fold_type = {"fold_curve", fold_evaluate, fold_orbit, NULL};
 
 int zener_hb_fold_continue(const zener_params *p, const zener_hb_settings *s,
                            const zener_continuation_settings *cs, int parameter, double q_min,

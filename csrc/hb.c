@@ -599,7 +599,7 @@ static int hb_residual_orbit(void *state, zener_orbit *out)
 }
 
 static const zener_residual_type hb_type = {"harmonic_balance", hb_residual_evaluate,
-                                            hb_residual_orbit};
+                                            hb_residual_orbit, NULL};
 
 int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
                       const zener_continuation_settings *cs, double W, const double *guess,

@@ -186,7 +186,146 @@ static int shooting_orbit(void *state, zener_orbit *out)
     return zener_orbit_fill(sh->flow, &sh->fm, sh->p->X0, sh->y, &sh->pm, out);
 }
 
-static const zener_residual_type shooting_type = {"shooting", shooting_evaluate, shooting_orbit};
+/* ---- symmetry-breaking pitchforks ----
+ *
+ * Eq. 18 under x0 = cos(Omega tau) is symmetric under (z, tau) -> (-z, tau + T/2): a
+ * symmetric orbit is a fixed point of the half-period map G(y) = -phi_{T/2}(y), whose
+ * Jacobian M_h squares to the monodromy.  A multiplier +1 of the monodromy is M_h's +1
+ * (a fold) or M_h's -1 (a pitchfork: the symmetric branch goes on, an asymmetric pair
+ * branches off, and the tangent, walking onto it, turns there as at a fold).  Newton on
+ * G(y) = y is regular at the pitchfork (M_h - I is not singular there). */
+#define HALF_NEWTON_ITER 20
+#define HALF_NEWTON_TOL 1e-11
+/* A fold is a pitchfork when the symmetric orbit at its frequency lies within this of it
+ * (as zener_flow_residual: the asymmetry near the pitchfork, one step away, is ~1e-2), its
+ * M_h's eigenvalue nearest +-1 is nearer -1, and the zero of that eigenvalue + 1 is found
+ * within PITCHFORK_LN_OMEGA of the fold in ln Omega. */
+#define PITCHFORK_NEAR 0.2
+#define PITCHFORK_LN_OMEGA 0.05
+#define PITCHFORK_ITER 40
+#define PITCHFORK_TOL 1e-12
+
+/* The symmetric orbit at fm's frequency from y (in place) by Newton on G(y) = y; pm, M_h
+ * and its eigenvalues those of the last iterate.  ZENER_OK when converged. */
+static int half_newton(shooting *sh, double y[3], zener_period_map *pm, double M_h[9],
+                       double re[3], double im[3], long *steps)
+{
+    for (int it = 0; it < HALF_NEWTON_ITER; it++) {
+        double residual, A[9], dy[3];
+        const int rc = zener_flow_half_map(sh->flow, &sh->fm, sh->s, y, pm, &residual, M_h, re, im);
+        *steps += pm->steps;
+        if (rc != ZENER_OK)
+            return rc;
+        if (residual <= HALF_NEWTON_TOL)
+            return ZENER_OK;
+        /* G(y + dy) - (y + dy) = 0: (M_h - I) dy = phi_{T/2}(y) + y */
+        for (int i = 0; i < 9; i++)
+            A[i] = M_h[i] - ((i % 4 == 0) ? 1.0 : 0.0);
+        for (int i = 0; i < 3; i++)
+            dy[i] = pm->y[i] + y[i];
+        if (zener_linear_solve(3, A, dy) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        for (int i = 0; i < 3; i++)
+            y[i] += dy[i];
+    }
+    return ZENER_NOT_CONVERGED;
+}
+
+/* M_h's real eigenvalue nearest -1 plus 1 (its index in *k), at the symmetric orbit at
+ * Omega = exp(ln_W) from y (in place). */
+static int pitchfork_test(shooting *sh, double ln_W, double y[3], zener_period_map *pm,
+                          double re[3], double im[3], int *k, double *g, long *steps)
+{
+    double M_h[9];
+    zener_flow_model_init(&sh->fm, sh->p, sh->s, exp(ln_W), ZENER_DIM_SENSITIVITY);
+    const int rc = half_newton(sh, y, pm, M_h, re, im, steps);
+    if (rc != ZENER_OK)
+        return rc;
+    *k = 0;
+    for (int i = 1; i < 3; i++)
+        if (hypot(re[i] + 1.0, im[i]) < hypot(re[*k] + 1.0, im[*k]))
+            *k = i;
+    *g = re[*k] + 1.0;
+    return (im[*k] == 0.0) ? ZENER_OK : ZENER_NOT_CONVERGED;
+}
+
+static int shooting_classify(void *state, double *u, zener_special_point *sp, long *steps)
+{
+    shooting *sh = state;
+    const double W = exp(u[3]);
+    const double y_fold[3] = {u[0], W * u[1], W * W * u[2]};
+    double y[3] = {y_fold[0], y_fold[1], y_fold[2]}, re[3], im[3], r[3];
+    zener_period_map pm;
+    int k;
+    double g;
+    int rc = pitchfork_test(sh, u[3], y, &pm, re, im, &k, &g, steps);
+    if (rc != ZENER_OK)
+        return rc;
+    for (int i = 0; i < 3; i++)
+        r[i] = y[i] - y_fold[i];
+    int nearest = 0;  /* M_h's eigenvalue nearest +-1 */
+    for (int i = 1; i < 3; i++)
+        if (fmin(hypot(re[i] - 1.0, im[i]), hypot(re[i] + 1.0, im[i])) <
+            fmin(hypot(re[nearest] - 1.0, im[nearest]), hypot(re[nearest] + 1.0, im[nearest])))
+            nearest = i;
+    if (!(zener_flow_residual(r, y, &sh->fm) <= PITCHFORK_NEAR) || nearest != k ||
+        !(hypot(re[k] + 1.0, im[k]) < hypot(re[k] - 1.0, im[k])))
+        return ZENER_OK;  /* a fold */
+    /* secant in ln Omega on g, each point's symmetric orbit from the last one's */
+    double w0 = u[3], g0 = g, w1 = u[3] + 1e-4, g1, y1[3];
+    memcpy(y1, y, sizeof y);
+    rc = pitchfork_test(sh, w1, y1, &pm, re, im, &k, &g1, steps);
+    for (int it = 0; rc == ZENER_OK && fabs(g1) > PITCHFORK_TOL; it++) {
+        if (it == PITCHFORK_ITER || g1 == g0 || fabs(w1 - u[3]) > PITCHFORK_LN_OMEGA)
+            return ZENER_NOT_CONVERGED;
+        const double w2 = w1 - g1 * (w1 - w0) / (g1 - g0);
+        w0 = w1;
+        g0 = g1;
+        w1 = w2;
+        rc = pitchfork_test(sh, w1, y1, &pm, re, im, &k, &g1, steps);
+    }
+    if (rc != ZENER_OK || fabs(w1 - u[3]) > PITCHFORK_LN_OMEGA)
+        return rc;
+    const double W1 = exp(w1);
+    sp->kind = ZENER_PITCHFORK;
+    sp->located = 1;
+    sp->Omega = W1;
+    sp->X = pm.stats.X;  /* over half the period: a symmetric orbit's peaks */
+    sp->Z = pm.stats.Z;
+    sp->mu_re = re[k];
+    sp->mu_im = im[k];
+    u[0] = y1[0];
+    u[1] = y1[1] / W1;
+    u[2] = y1[2] / (W1 * W1);
+    u[3] = w1;
+    return ZENER_OK;
+}
+
+static const zener_residual_type shooting_type = {"shooting", shooting_evaluate, shooting_orbit,
+                                                  shooting_classify};
+
+int zener_half_period(const zener_params *p, const zener_periodic_settings *s, double Omega,
+                      const double *y0, double *residual, double *M_h, double *mu_re,
+                      double *mu_im)
+{
+    if (zener_params_check(p) != ZENER_OK || zener_periodic_settings_check(s) != ZENER_OK ||
+        !zener_omega_check(Omega) || y0 == NULL || residual == NULL || mu_re == NULL ||
+        mu_im == NULL || !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2])))
+        return ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    zener_flow *f = zener_flow_alloc(s, ZENER_DIM_MONODROMY);
+    if (f == NULL)
+        return ZENER_NO_MEMORY;
+    zener_flow_model fm;
+    zener_flow_model_init(&fm, p, s, Omega, ZENER_DIM_MONODROMY);
+    double y[3], A[9];
+    zener_period_map pm;
+    zener_initial_state(&fm.m, y0, p->X0, y);
+    const int status = zener_flow_half_map(f, &fm, s, y, &pm, residual, (M_h != NULL) ? M_h : A,
+                                           mu_re, mu_im);
+    zener_flow_free(f);
+    return status;
+}
 
 int zener_continue(const zener_params *p, const zener_periodic_settings *s,
                    const zener_continuation_settings *cs, double Omega, const double *y0,

@@ -270,7 +270,10 @@ enum zener_special_kind {
     ZENER_PERIOD_DOUBLING = 1,   /* a real multiplier crosses -1 */
     ZENER_NEIMARK_SACKER = 2,    /* a complex pair crosses |mu| = 1 */
     ZENER_TURN = 3,              /* a fold curve's parameter turns (zener_hb_fold_continue) */
-    ZENER_CUSP = 4               /* ... at a cusp: Omega stops there too, the two folds meet */
+    ZENER_CUSP = 4,              /* ... at a cusp: Omega stops there too, the two folds meet */
+    ZENER_PITCHFORK = 5          /* a symmetric orbit's half-period map has an eigenvalue -1
+                                    (its monodromy a multiplier +1, no turn): symmetry breaks
+                                    (zener_continue; the critical multiplier is that -1) */
 };
 
 typedef struct {
@@ -399,6 +402,17 @@ int zener_shoot(const zener_params *params, const zener_periodic_settings *setti
 int zener_shoot_many(const zener_params *params, const zener_periodic_settings *settings,
                      size_t n, const double *Omega, const double *y0, zener_orbit *out,
                      zener_progress *progress);
+
+/* The symmetry of eq. 18, (z, tau) -> (-z, tau + T/2), at the orbit start y0 ((z, z', z'')
+ * at tau = 0, length units, as zener_orbit's y0) and Omega: *residual =
+ * max_i |phi_{T/2}(y)_i + y_i| / (s_i + |y_i|) in the integrator's coordinates y (as tol's;
+ * 0 on a symmetric orbit), M_h = -dphi_{T/2}/dy (3 x 3 row-major, NULL allowed; on a symmetric
+ * orbit the half-period map's Jacobian, M_h^2 the monodromy) and its eigenvalues mu_re,
+ * mu_im (|mu| descending).  Returns ZENER_OK, ESCAPED, MAX_STEPS, GSL_FAILED, BAD_INPUT or
+ * NO_MEMORY. */
+int zener_half_period(const zener_params *params, const zener_periodic_settings *settings,
+                      double Omega, const double *y0, double *residual, double *M_h,
+                      double *mu_re, double *mu_im);
 
 /* Trace the branch through the orbit found from (Omega, y0), first in the
  * direction continuation->direction, until Omega leaves [Omega_min, Omega_max]

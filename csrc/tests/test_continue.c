@@ -55,7 +55,7 @@ static int s_curve_orbit(void *state, zener_orbit *out)
     return ZENER_OK;
 }
 
-static const zener_residual_type S_CURVE = {"s_curve", s_curve_evaluate, s_curve_orbit};
+static const zener_residual_type S_CURVE = {"s_curve", s_curve_evaluate, s_curve_orbit, NULL};
 
 #define S_POINTS 4000
 static zener_branch_point s_points[S_POINTS];
@@ -216,7 +216,7 @@ static int cusp_orbit(void *state, zener_orbit *out)
     return ZENER_OK;
 }
 
-static const zener_residual_type CUSP_FORM = {"cusp_form", cusp_evaluate, cusp_orbit};
+static const zener_residual_type CUSP_FORM = {"cusp_form", cusp_evaluate, cusp_orbit, NULL};
 
 static void test_driver_finds_the_cusp_of_a_curve_in_two_parameters(void)
 {

@@ -154,6 +154,57 @@ static void test_monodromy_and_frequency_derivative_are_those_of_the_period_map(
     }
 }
 
+static void test_symmetric_orbit_half_period_map_squares_to_the_monodromy(void)
+{
+    /* eq. 18's symmetry (z, tau) -> (-z, tau + T/2): a symmetric orbit from zener_shoot has
+     * phi_{T/2}(y0) = -y0, and M_h = -dphi_{T/2}/dy0 squares to the monodromy; not so at a
+     * start off the orbit; for the native dop853 loop and for GSL's rk8pd */
+    const int methods[2] = {ZENER_DOP853, ZENER_RK8PD};
+    const double W = 2.0, guess[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 2; k++) {
+        zener_periodic_settings ps;
+        zener_periodic_settings_default(&ps);
+        ps.method = methods[k];
+        ps.rtol = ps.atol = 1e-12;
+        ps.tol = 1e-11;
+        zener_orbit orbit;
+        CHECK(zener_shoot(&PAPER, &ps, W, guess, &orbit) == ZENER_OK);
+        double residual, M_h[9], re[3], im[3];
+        CHECK(zener_half_period(&PAPER, &ps, W, orbit.y0, &residual, M_h, re, im) == ZENER_OK);
+        CHECK(residual < 1e-9);
+        zener_model m;
+        zener_model_init(&m, &PAPER, W, ps.coordinates, ps.escape_factor);
+        double y[3];
+        zener_initial_state(&m, orbit.y0, PAPER.X0, y);
+        zener_period_map pm;
+        CHECK(period_map(methods[k], ZENER_DIM_MONODROMY, W, y, &pm) == ZENER_OK);
+        double M_max = 0.0, worst = 0.0;
+        for (int i = 0; i < 9; i++)
+            M_max = fmax(M_max, fabs(pm.M[i]));
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                double sq = 0.0;
+                for (int l = 0; l < 3; l++)
+                    sq += M_h[3 * i + l] * M_h[3 * l + j];
+                worst = fmax(worst, fabs(sq - pm.M[3 * i + j]));
+            }
+        CHECK(M_max > 0.01 && worst < 1e-8 * fmax(1.0, M_max));
+        /* the multipliers are the squares of M_h's eigenvalues (|mu| descending both) */
+        for (int i = 0; i < 3; i++)
+            CHECK(fabs(hypot(re[i], im[i]) * hypot(re[i], im[i]) -
+                       hypot(orbit.mu_re[i], orbit.mu_im[i])) < 1e-8);
+        const double off[3] = {orbit.y0[0] + 0.1, orbit.y0[1], orbit.y0[2]};
+        CHECK(zener_half_period(&PAPER, &ps, W, off, &residual, NULL, re, im) == ZENER_OK);
+        CHECK(residual > 1e-3);
+    }
+    double residual, re[3], im[3];
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    CHECK(zener_half_period(&PAPER, &ps, 0.0, guess, &residual, NULL, re, im) ==
+          ZENER_BAD_INPUT);
+    CHECK(zener_half_period(&PAPER, &ps, W, NULL, &residual, NULL, re, im) == ZENER_BAD_INPUT);
+}
+
 static void test_native_dop853_period_map_is_rk8pds(void)
 {
     /* state, monodromy and dphi/dOmega of one period map at rtol 1e-12, both flow dims */
@@ -198,6 +249,7 @@ int main(void)
     test_period_step_budget_is_max_steps();
     test_monodromy_and_frequency_derivative_are_those_of_the_period_map();
     test_native_dop853_period_map_is_rk8pds();
+    test_symmetric_orbit_half_period_map_squares_to_the_monodromy();
     test_native_dop853_period_overflowing_to_infinity_is_escaped();
     return harness_report("shoot");
 }
