@@ -306,3 +306,32 @@ def test_a_wandering_shooting_newton_stops_once_its_residual_stops_decreasing():
     r = periodic.solve(0.72, PAPER, y0=y0, max_iter=periodic.MAX_ITER_MAX)
     assert r.status[0] == "not_converged" and r.residual[0] > 0.1
     assert r.iterations[0] < 500  # 16 stalled steps, each with at most 10 halvings
+
+
+@pytest.fixture(scope="module")
+def symmetry_breaking_branch():
+    # X0 = 1.5: the symmetric branch loses its symmetry in two pitchforks, where
+    # continuation walks onto the asymmetric branch and the tangent turns as at a fold
+    return periodic.continuation(zener.Params(N=3, xi0=0.1, gamma=-0.1, X0=1.5), (0.2, 5))
+
+
+@pytest.mark.parametrize("Omega_pf", [0.48846, 0.92637])
+def test_symmetry_breaking_pitchfork_is_not_called_a_fold(symmetry_breaking_branch, Omega_pf):
+    sp = symmetry_breaking_branch.special
+    pf = sp.select("pitchfork")
+    near = np.abs(pf.Omega - Omega_pf) < 1e-4
+    assert near.sum() == 1
+    # the half-period map's eigenvalue, at -1 (the monodromy's +1 is its square)
+    assert abs(pf.mu[near][0] + 1.0) < 1e-6
+    assert pf.located[near][0] and pf.mu_distance[near][0] < 1e-6
+    assert not pf.suspect[near][0]
+    folds = symmetry_breaking_branch.folds
+    assert not np.any(np.abs(folds.Omega - pf.Omega[near][0]) < 1e-5)
+
+
+def test_jump_frequencies_of_fig18a_stay_folds(paper_branch):
+    # the symmetric branch's own turning points: M_h's eigenvalue +1, not -1
+    assert "pitchfork" not in set(paper_branch.special.kind)
+    folds = paper_branch.folds
+    assert len(folds.Omega) == 2
+    assert np.all(np.abs(folds.mu - 1.0) < 1e-6)

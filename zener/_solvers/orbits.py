@@ -83,12 +83,17 @@ FOLD_KINDS = ("fold", "turn", "cusp")
 
 def mu_distance(kind, mu) -> np.ndarray:
     """Distance of each critical multiplier from where its kind puts it (+1 for folds,
-    -1 for period doublings, the unit circle for Neimark-Sacker points)."""
+    -1 for period doublings and pitchforks (the half-period map's multiplier), the unit
+    circle for Neimark-Sacker points)."""
     kind, mu = np.asarray(kind), np.asarray(mu)
     return np.where(
         np.isin(kind, FOLD_KINDS),
         np.abs(mu - 1.0),
-        np.where(kind == "period_doubling", np.abs(mu + 1.0), np.abs(np.abs(mu) - 1.0)),
+        np.where(
+            np.isin(kind, ("period_doubling", "pitchfork")),
+            np.abs(mu + 1.0),
+            np.abs(np.abs(mu) - 1.0),
+        ),
     )
 
 

@@ -155,13 +155,17 @@ class SpecialPoints:
     kind : ndarray of str
         ``"fold"`` (``dOmega/ds = 0``, a multiplier at +1), ``"period_doubling"``
         (a real multiplier crossing -1), ``"neimark_sacker"`` (a complex pair
-        crossing ``|mu| = 1``); on a fold curve (:func:`zener.design.fold_curve`)
+        crossing ``|mu| = 1``), ``"pitchfork"`` (shooting: a symmetric orbit's
+        half-period map has an eigenvalue -1, its monodromy a multiplier +1 that is not a
+        fold: the symmetry (z, tau) -> (-z, tau + T/2) breaks; ``mu`` is the half-period
+        map's, at -1); on a fold curve (:func:`zener.design.fold_curve`)
         also ``"turn"`` (its second parameter turns) and ``"cusp"`` (a turn where
         Omega stops too).
     index : ndarray of int
         Lies between branch points ``index`` and ``index + 1``.
     located : ndarray of bool
-        Refined until the tangent's Omega component vanishes (folds); otherwise
+        Refined until the tangent's Omega component vanishes (folds), or the half-period
+        map's eigenvalue is -1 (pitchforks); otherwise
         linearly interpolated between the two branch points.
     s, Omega, X, Z : ndarray
         Arclength, frequency and peak amplitudes (units of X0) there.
@@ -169,8 +173,8 @@ class SpecialPoints:
         The critical multiplier.
     mu_distance : ndarray
         How far ``mu`` is from where the kind puts it: ``|mu - 1|`` for folds, turns and
-        cusps, ``|mu + 1|`` for period doublings, ``| |mu| - 1 |`` for Neimark-Sacker
-        points.
+        cusps, ``|mu + 1|`` for period doublings and pitchforks, ``| |mu| - 1 |`` for
+        Neimark-Sacker points.
     suspect : ndarray of bool
         A fold, turn or cusp whose ``mu_distance`` exceeds :data:`FOLD_MU_TOL`: the orbit
         there is not converged in the harmonics (harmonic balance: raise ``H``), so its
@@ -291,5 +295,6 @@ class Branch(_Orbits):
 
     @property
     def folds(self) -> SpecialPoints:
-        """The fold points (jump frequencies), in order along the branch."""
+        """The fold points (jump frequencies), in order along the branch (a pitchfork,
+        where the symmetric orbit loses its symmetry, is not one)."""
         return self.special.select("fold")
