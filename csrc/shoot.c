@@ -249,9 +249,20 @@ static int pitchfork_test(shooting *sh, double ln_W, double y[3], zener_period_m
     return (im[*k] == 0.0) ? ZENER_OK : ZENER_NOT_CONVERGED;
 }
 
+static int shooting_classify_at(shooting *sh, double *u, zener_special_point *sp, long *steps);
+
+/* The hook: sh's last evaluated model is kept (the driver's next orbit() reads it). */
 static int shooting_classify(void *state, double *u, zener_special_point *sp, long *steps)
 {
     shooting *sh = state;
+    const zener_flow_model fm = sh->fm;
+    const int rc = shooting_classify_at(sh, u, sp, steps);
+    sh->fm = fm;
+    return rc;
+}
+
+static int shooting_classify_at(shooting *sh, double *u, zener_special_point *sp, long *steps)
+{
     const double W = exp(u[3]);
     const double y_fold[3] = {u[0], W * u[1], W * W * u[2]};
     double y[3] = {y_fold[0], y_fold[1], y_fold[2]}, re[3], im[3], r[3];
