@@ -431,7 +431,6 @@ static int point_open(point_run *r, zener_workspace *ws, const zener_params *p,
         !(isfinite(st->t) && isfinite(st->y[0]) && isfinite(st->y[1]) && isfinite(st->y[2])) ||
         !zener_window_resolvable(st->t, s->t_end, s->window)) {
         zener_point_invalid(out, ZENER_BAD_INPUT);
-        out->status = ZENER_BAD_INPUT;
         return ZENER_BAD_INPUT;
     }
     point_run_init(r, p, s, ws->method, Omega, st);
@@ -683,9 +682,10 @@ int zener_sweep_lanes(const zener_params *p, const zener_settings *s, size_t n,
                 y1p[j] = y1[packed[j]];
             }
             const zener_kernel *k = lanes[packed[0]].ws->kernel;
-            zener_dop853_attempt_lanes(np, m, h, c0, s0, y, f0, k->atol, k->rtol, y1p, e);
-            for (int j = 0; j < np; j++)
-                err[packed[j]] = e[j];
+            const int rc =
+                zener_dop853_attempt_lanes(np, m, h, c0, s0, y, f0, k->atol, k->rtol, y1p, e);
+            for (int j = 0; j < np; j++)  /* not made: failed, as a lone attempt's */
+                err[packed[j]] = (rc == ZENER_OK) ? e[j] : NAN;
         }
         for (int l = 0; l < ZENER_LANES; l++) {
             const zener_kernel *k = ready[l] ? lanes[l].ws->kernel : NULL;

@@ -16,10 +16,9 @@
  * (integrate.c), since one attempt's 12 stages are a chain, each waiting for the last,
  * that leaves the core partly idle, and chains side by side as packed instructions cost
  * little more than one.  A lone attempt (zener_dop853_attempt) is lane 0 of the same
- * code, its copies in the other lanes: one
- * code for both, so that a point's bits do not depend on whether it had a neighbour
- * (two codes of the same operations need not contract a * b + c alike: they did at -O3,
- * not at -O2 with the sanitizers).
+ * code, the free lanes copying its inputs: one code for all, so that a point's bits do
+ * not depend on whether it had neighbours (two codes of the same operations need not
+ * contract a * b + c alike: they did at -O3, not at -O2 with the sanitizers).
  * The tableau's loops are unrolled (dim 3, constant coefficients: the products with
  * Hairer's zeros vanish); each stage computes only the jerk, its first two derivative
  * components being the stage state's y' and y''.  The error is Hairer's: the 5th-order
@@ -31,7 +30,7 @@ typedef double lanes __attribute__((vector_size(8 * ZENER_LANES)));
  * choice (its branches fold). */
 static inline __attribute__((always_inline)) void
 kernel_rhs_lanes(lanes a, lanes W, lanes N, lanes g, int absolute, const lanes y[3], lanes c,
-            lanes s, lanes f[3])
+                 lanes s, lanes f[3])
 {
     const lanes z = absolute ? y[0] - c : y[0], dz = absolute ? y[1] + W * s : y[1];
     const lanes F = absolute ? (lanes){0.0} : W * W * (a * c - W * s);

@@ -77,7 +77,7 @@ Exit status:
   completed; zener grid keeps every finished task for a rerun to resume.
 """
 
-SWEEP_EPILOG = """\
+SWEEP_EPILOG = f"""\
 Output columns: Omega; X, Z = peak |x|/X0 and |z|/X0 over the window (on the
 continuous solution); X_h1, beta_h1 = first-harmonic amplitude/X0 and phase of
 x over the whole periods in the window; periods = forcing periods the window
@@ -86,10 +86,11 @@ t_settled = with --settle, the time a point needed to settle; steps = accepted
 steps; status = ok, escaped (thrown over the softening barrier), max_steps,
 failed, bad_input or cancelled; method = the stepper used (with --method auto,
 the one chosen for that point); unsettled = 1 where the point is ok but
-settling * max(1, X/Z) > 1e-4 with at least 2 periods in the window: the
-transient had not died out, X and Z are kept but may be off the steady state
-(the summary counts them; try a longer --t-end, --settle 1e-8, or the periodic
-orbit, zener.periodic.solve).  Amplitudes are nan where the status is not ok.
+settling * max(1, X/Z) > {engine.UNSETTLED:g} with at least {engine.UNSETTLED_PERIODS:g} periods
+in the window: the transient had not died out, X and Z are kept but may be off
+the steady state (the summary counts them; try a longer --t-end, --settle 1e-8,
+or the periodic orbit, zener.periodic.solve).  Amplitudes are nan where the
+status is not ok.
 
 Example (the paper's Fig. 18a grid):
   zener sweep --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.1:100:200 --log --out sweep.csv
@@ -155,7 +156,8 @@ def add_integration_options(s) -> argparse._ArgumentGroup:
         choices=engine.METHODS,
         default="rkf45",
         help="stepper, a row of the C core's table, or auto: the native dop853, or rodas5p "
-        "where the damper is stiff (N / (2 xi0) > 30 Omega); default %(default)s, the paper's",
+        f"where the damper is stiff (N / (2 xi0) > {engine.AUTO_STIFFNESS:g} Omega); "
+        "default %(default)s, the paper's",
     )
     g.add_argument(
         "--rtol", type=float, default=engine.RTOL, help="relative tolerance (default %(default)s)"
