@@ -4,11 +4,21 @@
  * a curve, a branch, traced by an Euler predictor along the unit tangent and a
  * Newton corrector on F(u) = 0 bordered by the arclength condition
  * t . (u - u_p) = 0.  What v is and which orbit a solution stands for is the
- * residual's business (continue.h); here nothing depends on it.  Folds are
- * located where the tangent's ln Omega component changes sign, and turning
- * points in a residual's parameter where its component does; period
- * doublings and Neimark-Sacker points are interpolated from the orbits'
- * Floquet multipliers. */
+ * residual's business (continue.h); here nothing depends on it.
+ *
+ * Special points, each refined to the zero of its test function between two branch points:
+ * - a fold where the tangent's ln Omega component changes sign together with the sign of
+ *   det dF/dv (the Jacobian without its ln Omega column; singular at every fold).  A sign
+ *   change of the tangent alone is not a turn: near a branch point, where dF/du loses rank,
+ *   the tangent is ill-determined and may flip for one point;
+ * - a branch point where det dF/dv changes sign without a turn;
+ * - a pitchfork where a multiplier crosses +1 and det dF/dv does not change sign (the
+ *   residual does not see the mode: a balance in odd harmonics only, whose orbits are
+ *   symmetric, at a symmetry-breaking pitchfork);
+ * - period doublings (a real multiplier through -1) and Neimark-Sacker points (a complex
+ *   pair through |mu| = 1) from the orbits' Floquet multipliers;
+ * - turning points in a residual's parameter where its tangent component changes sign.
+ * The residual's classify hook may then name a fold or a branch point more precisely. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -21,9 +31,14 @@
 #define HARD_ITER 6
 #define STEP_GROW 1.5
 #define STEP_SHRINK 0.5
-/* Fold and turn refinement (Illinois on a component of the tangent). */
+/* Fold and turn refinement (Illinois on a component of the tangent), and that of the
+ * other special points (Illinois on their test function along the chord between two
+ * branch points, until the bracket is LOCATE_TOL of the chord). */
 #define FOLD_ITER 60
 #define FOLD_TANGENT_TOL 1e-11
+#define LOCATE_TOL 1e-12
+/* Two pitchforks met one interval apart within this (relative, in Omega) are one. */
+#define PITCHFORK_SAME 1e-9
 /* A located turn is a cusp when the tangent's ln Omega component is below this too
  * (at a smooth turn it is of order one; at a cusp as small as the location's error). */
 #define CUSP_TANGENT_TOL 1e-6
@@ -40,7 +55,7 @@
 #define N_MULTIPLIERS ((int)(sizeof(((zener_orbit *)0)->mu_re) / sizeof(double)))
 
 static const char *const SPECIAL_NAMES[] = {"fold", "period_doubling", "neimark_sacker", "turn",
-                                            "cusp", "pitchfork"};
+                                            "cusp", "pitchfork", "branch_point"};
 #define N_SPECIALS ((int)(sizeof SPECIAL_NAMES / sizeof SPECIAL_NAMES[0]))
 
 void zener_continuation_settings_default(zener_continuation_settings *c)
@@ -198,6 +213,8 @@ typedef struct {
     double u[MAX_UNKNOWNS];
     double t[MAX_UNKNOWNS];  /* unit tangent */
     double s;                /* arclength */
+    int singular_sign;       /* sign of det dF/dv (0: unknown) */
+    double singular_log;     /* ln |det dF/dv| */
 } branch_node;
 
 /* The driver's working memory: the last evaluation and the bordered system. */
@@ -211,6 +228,7 @@ typedef struct {
     double norm;                                       /* the residual's size of F(u) */
     double A[MAX_UNKNOWNS * MAX_UNKNOWNS];             /* the bordered matrix, n x n */
     int no_memory;                                     /* a special point found no room */
+    int crossed;                                       /* branches cross in the last interval */
 } tracer;
 
 /* A = (J; c), the Jacobian bordered by the row c. */
@@ -269,6 +287,16 @@ static int tangent(tracer *tr, const double *t_old, double *t)
     return ZENER_OK;
 }
 
+/* ln |det dF/dv| at the last evaluation, its sign in *sign (0 if it could not be had). */
+static double singular_log(tracer *tr, int *sign)
+{
+    const size_t dim = tr->n - 1;
+    double A[ZENER_CONTINUE_MAX_DIM * ZENER_CONTINUE_MAX_DIM];
+    for (size_t i = 0; i < dim; i++)
+        memcpy(&A[i * dim], &tr->J[i * tr->n], dim * sizeof A[0]);
+    return zener_linear_log_det(dim, A, sign);
+}
+
 /* Branch point k from the last evaluation, node being its place on the branch (its
  * unknowns kept only if its orbit is: a failed point is not on the branch). */
 static int point_fill(tracer *tr, const branch_node *node, int iterations, long steps,
@@ -298,12 +326,13 @@ static int nearest_multiplier(const zener_orbit *o, double target)
     return best;
 }
 
-/* prod (1 + mu) = det(M + I): changes sign when a real multiplier crosses -1. */
-static double period_doubling_test(const zener_orbit *o)
+/* Re prod (mu - target) = det(M - target I): changes sign when a real multiplier
+ * crosses target (+1 or -1). */
+static double multiplier_test(const zener_orbit *o, double target)
 {
     double re = 1.0, im = 0.0;
     for (int i = 0; i < N_MULTIPLIERS; i++) {
-        const double a = 1.0 + o->mu_re[i], b = o->mu_im[i];
+        const double a = o->mu_re[i] - target, b = o->mu_im[i];
         const double r = re * a - im * b;
         im = re * b + im * a;
         re = r;
@@ -320,6 +349,54 @@ static double neimark_sacker_test(const zener_orbit *o)
     return NAN;
 }
 
+/* An orbit is symmetric, (z, tau) -> (-z, tau + T/2) mapping it onto itself, when the
+ * mean of z is below this (relative to its peak): integration error, not asymmetry. */
+#define SYMMETRIC_TOL 1e-8
+/* The test of the symmetry test function (not a kind): the mean of z. */
+#define SYMMETRY_TEST (-1)
+
+/* The symmetry test function: the mean of z, 0 on a symmetric orbit (NaN: not known). */
+static double symmetry_test(const zener_orbit *o)
+{
+    return (fabs(o->z_mean) <= SYMMETRIC_TOL * o->Z) ? 0.0 : o->z_mean;
+}
+
+/* The test function of a special point of kind (not a fold or turn) at orbit o: a
+ * branch point's is det dF/dv at the last evaluation, divided by e^ref (its size at the
+ * ends of the interval), the symmetry test's the mean of z, the others' the
+ * multipliers'. */
+static double special_test(tracer *tr, int kind, const zener_orbit *o, double ref)
+{
+    int sign;
+    switch (kind) {
+    case SYMMETRY_TEST:
+        return symmetry_test(o);
+    case ZENER_BRANCH_POINT: {
+        const double ln = singular_log(tr, &sign);
+        return (sign == 0) ? ((ln == -INFINITY) ? 0.0 : NAN) : sign * exp(ln - ref);
+    }
+    case ZENER_PERIOD_DOUBLING:
+        return multiplier_test(o, -1.0);
+    case ZENER_NEIMARK_SACKER:
+        return neimark_sacker_test(o);
+    default: /* a pitchfork the residual does not see */
+        return multiplier_test(o, 1.0);
+    }
+}
+
+/* The critical multiplier of a special point of kind: the complex one (Neimark-Sacker),
+ * else the one nearest -1 (period doubling) or +1. */
+static int critical_multiplier(const zener_orbit *o, int kind)
+{
+    if (kind == ZENER_NEIMARK_SACKER) {
+        int k;
+        for (k = 0; k < N_MULTIPLIERS - 1 && o->mu_im[k] == 0.0; k++)
+            ;
+        return k;
+    }
+    return nearest_multiplier(o, (kind == ZENER_PERIOD_DOUBLING) ? -1.0 : 1.0);
+}
+
 /* The special point's unknowns into its row of br->special_unknowns, if kept. */
 static void special_unknowns(const tracer *tr, zener_branch *br, const double *u)
 {
@@ -328,47 +405,68 @@ static void special_unknowns(const tracer *tr, zener_branch *br, const double *u
                tr->r->dim * sizeof u[0]);
 }
 
-/* The special point being added at unknowns u0, its kind set: a fold the residual's
- * classify hook may make another kind (moving it), then its unknowns kept. */
-static void fold_classify(const tracer *tr, zener_branch *br, const double *u0, long *steps)
+/* The special point being added at unknowns u0, its kind set: a fold or branch point the
+ * residual's classify hook may make another kind (moving it), then its unknowns kept. */
+static void special_classify(const tracer *tr, zener_branch *br, const double *u0, long *steps)
 {
     zener_special_point *sp = &br->special[br->n_special];
     double u[MAX_UNKNOWNS];
     memcpy(u, u0, tr->n * sizeof u[0]);
-    if (sp->kind == ZENER_FOLD && tr->r->type->classify != NULL)
-        tr->r->type->classify(tr->r->state, u, sp, steps);  /* not made: a fold, as found */
+    if ((sp->kind == ZENER_FOLD || sp->kind == ZENER_BRANCH_POINT) &&
+        tr->r->type->classify != NULL)
+        tr->r->type->classify(tr->r->state, u, sp, steps);  /* not made: as found */
     special_unknowns(tr, br, u);
 }
 
-static void special_interpolated(const tracer *tr, int kind, long index, double ga, double gb,
-                                 const branch_node *na, const branch_node *nb,
-                                 const zener_branch_point *a, const zener_branch_point *b,
-                                 double target, zener_branch *br, long *steps)
+/* Whether the special point being added is a pitchfork the one before it already is, one
+ * interval earlier: a trace that steps off the symmetric orbit for one point sees the
+ * pitchfork it passes twice. */
+static int seen_twice(const zener_branch *br)
+{
+    const zener_special_point *sp = &br->special[br->n_special], *before = sp - 1;
+    return br->n_special > 0 && sp->kind == ZENER_PITCHFORK && before->kind == ZENER_PITCHFORK &&
+           sp->index - before->index <= 1 &&
+           fabs(sp->Omega - before->Omega) <= PITCHFORK_SAME * sp->Omega;
+}
+
+/* The special point of kind at the orbit o, arclength s, located or not, to br. */
+static void special_add(tracer *tr, int kind, long index, int located, double s,
+                        const zener_orbit *o, const double *u, zener_branch *br, long *steps)
 {
     zener_special_point *sp = &br->special[br->n_special];
+    const int k = critical_multiplier(o, kind);
+    sp->kind = kind;
+    sp->index = index;
+    sp->located = located;
+    sp->s = s;
+    sp->Omega = o->Omega;
+    sp->X = o->X;
+    sp->Z = o->Z;
+    sp->mu_re = o->mu_re[k];
+    sp->mu_im = o->mu_im[k];
+    if (kind == ZENER_PITCHFORK && sp->mu_im == 0.0 && sp->mu_re > 0.0)
+        sp->mu_re = -sqrt(sp->mu_re);  /* the half-period map's eigenvalue, as shooting's */
+    special_classify(tr, br, u, steps);
+    if (!seen_twice(br))
+        br->n_special++;
+}
+
+/* A special point interpolated linearly where its test function (ga at a, gb at b)
+ * changes sign, its multiplier the nearer point's. */
+static void special_interpolated(tracer *tr, int kind, long index, double ga, double gb,
+                                 const branch_node *na, const branch_node *nb,
+                                 const zener_branch_point *a, const zener_branch_point *b,
+                                 zener_branch *br, long *steps)
+{
     const double f = ga / (ga - gb);
     double u[MAX_UNKNOWNS];
     for (size_t i = 0; i < tr->n; i++)
         u[i] = na->u[i] + f * (nb->u[i] - na->u[i]);
-    const zener_orbit *near = (f < 0.5) ? &a->orbit : &b->orbit;
-    sp->kind = kind;
-    sp->index = index;
-    sp->located = 0;
-    sp->s = a->s + f * (b->s - a->s);
-    sp->Omega = a->orbit.Omega + f * (b->orbit.Omega - a->orbit.Omega);
-    sp->X = a->orbit.X + f * (b->orbit.X - a->orbit.X);
-    sp->Z = a->orbit.Z + f * (b->orbit.Z - a->orbit.Z);
-    int k;
-    if (kind == ZENER_NEIMARK_SACKER) {
-        for (k = 0; k < N_MULTIPLIERS - 1 && near->mu_im[k] == 0.0; k++)
-            ;
-    } else {
-        k = nearest_multiplier(near, target);
-    }
-    sp->mu_re = near->mu_re[k];
-    sp->mu_im = near->mu_im[k];
-    fold_classify(tr, br, u, steps);
-    br->n_special++;
+    zener_orbit o = (f < 0.5) ? a->orbit : b->orbit;
+    o.Omega = a->orbit.Omega + f * (b->orbit.Omega - a->orbit.Omega);
+    o.X = a->orbit.X + f * (b->orbit.X - a->orbit.X);
+    o.Z = a->orbit.Z + f * (b->orbit.Z - a->orbit.Z);
+    special_add(tr, kind, index, 0, a->s + f * (b->s - a->s), &o, u, br, steps);
 }
 
 /* The zero of tangent component c between nodes a and b (b reached from a with step
@@ -379,7 +477,6 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
                        long *steps)
 {
     const size_t n = tr->n;
-    zener_special_point *sp = &br->special[br->n_special];
     double lo = 0.0, f_lo = a->t[c], hi = ds, f_hi = b->t[c];
     int side = 0, iterations;
     double t[MAX_UNKNOWNS], u_p[MAX_UNKNOWNS];
@@ -394,19 +491,9 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
             zener_orbit o;
             if (tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
                 return ZENER_GSL_FAILED;
-            const int k = nearest_multiplier(&o, 1.0);
             const int cusp = (kind == ZENER_TURN && fabs(t[n - 1]) <= CUSP_TANGENT_TOL);
-            sp->kind = cusp ? ZENER_CUSP : kind;
-            sp->index = index;
-            sp->located = 1;
-            sp->s = a->s + sigma;
-            sp->Omega = o.Omega;
-            sp->X = o.X;
-            sp->Z = o.Z;
-            sp->mu_re = o.mu_re[k];
-            sp->mu_im = o.mu_im[k];
-            fold_classify(tr, br, tr->u, steps);
-            br->n_special++;
+            special_add(tr, cusp ? ZENER_CUSP : kind, index, 1, a->s + sigma, &o, tr->u, br,
+                        steps);
             return ZENER_OK;
         }
         if ((t[c] < 0.0) == (f_hi < 0.0)) {
@@ -418,6 +505,60 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
         } else {
             lo = sigma;
             f_lo = t[c];
+            if (side == 1)
+                f_hi *= 0.5;
+            side = 1;
+        }
+    }
+    return ZENER_NOT_CONVERGED;
+}
+
+/* The zero of a test function (special_test's test: ga at a, gb at b; ref as it takes
+ * it) between nodes a and b, a special point of kind: Illinois on sigma along the chord from a to b, each point
+ * corrected on the hyperplane normal to the chord (the tangent is not trusted: near a
+ * branch point it is ill-determined).  Returns ZENER_OK if located (and adds it to br). */
+static int test_locate(tracer *tr, int test, int kind, const branch_node *a,
+                       const branch_node *b, double ga, double gb, double ref, long index,
+                       zener_branch *br, long *steps)
+{
+    const size_t n = tr->n;
+    double d[MAX_UNKNOWNS], length = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        d[i] = b->u[i] - a->u[i];
+        length += d[i] * d[i];
+    }
+    length = sqrt(length);
+    if (!(length > 0.0))
+        return ZENER_NOT_CONVERGED;
+    for (size_t i = 0; i < n; i++)
+        d[i] /= length;
+    double lo = 0.0, f_lo = ga, hi = length, f_hi = gb, u_p[MAX_UNKNOWNS];
+    int side = 0, iterations;
+    for (int it = 0; it < FOLD_ITER; it++) {
+        const double sigma = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        for (size_t i = 0; i < n; i++)
+            u_p[i] = a->u[i] + sigma * d[i];
+        zener_orbit o;
+        if (correct(tr, tr->cs->max_iter, u_p, d, &iterations, steps) != ZENER_OK ||
+            tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        const double g = special_test(tr, test, &o, ref);
+        if (!isfinite(g))
+            return ZENER_GSL_FAILED;
+        if (g == 0.0 || hi - lo <= LOCATE_TOL * length) {
+            special_add(tr, kind, index, 1, a->s + sigma / length * (b->s - a->s), &o, tr->u,
+                        br, steps);
+            return ZENER_OK;
+        }
+        if ((g < 0.0) == (f_hi < 0.0)) {
+            hi = sigma;
+            f_hi = g;
+            if (side == -1)
+                f_lo *= 0.5;
+            side = -1;
+        } else {
+            lo = sigma;
+            f_lo = g;
             if (side == 1)
                 f_hi *= 0.5;
             side = 1;
@@ -444,25 +585,60 @@ static void turn_detect(tracer *tr, size_t c, int kind, const branch_node *a,
         return;
     if (turn_locate(tr, c, kind, a, b, ds, (long)k - 1, br, steps) != ZENER_OK)
         special_interpolated(tr, kind, (long)k - 1, a->t[c], b->t[c], a, b, &br->points[k - 1],
-                             &br->points[k], 1.0, br, steps);
+                             &br->points[k], br, steps);
 }
 
-/* Special points between branch points k - 1 and k (nodes a, b). */
+/* A zero of a test function (special_test's test) between branch points k - 1 and k
+ * (nodes a, b), a special point of kind: located, or interpolated.  Returns 1 if the
+ * test function changes sign there (or reaches 0 at one end only). */
+static int test_detect(tracer *tr, int test, int kind, const branch_node *a,
+                       const branch_node *b, zener_branch *br, size_t k, long *steps)
+{
+    const zener_orbit *oa = &br->points[k - 1].orbit, *ob = &br->points[k].orbit;
+    double ga, gb, ref = 0.0;
+    if (test == ZENER_BRANCH_POINT) {
+        ref = fmax(a->singular_log, b->singular_log);
+        ga = a->singular_sign * exp(a->singular_log - ref);
+        gb = b->singular_sign * exp(b->singular_log - ref);
+    } else {
+        ga = special_test(tr, test, oa, ref);
+        gb = special_test(tr, test, ob, ref);
+    }
+    if (!(isfinite(ga) && isfinite(gb)) || (ga == 0.0 && gb == 0.0) ||
+        (ga != 0.0 && gb != 0.0 && (ga < 0.0) == (gb < 0.0)))
+        return 0;
+    if (has_room(tr, br) &&
+        test_locate(tr, test, kind, a, b, ga, gb, ref, (long)k - 1, br, steps) != ZENER_OK)
+        special_interpolated(tr, kind, (long)k - 1, ga, gb, a, b, &br->points[k - 1],
+                             &br->points[k], br, steps);
+    return 1;
+}
+
+/* Special points between branch points k - 1 and k (nodes a, b).  Where the orbit's
+ * symmetry changes (an asymmetric orbit's mean of z through 0, to a mirror image, or
+ * from or to a symmetric orbit) the branch has met a pitchfork, which the multiplier
+ * tests may not see: the trace may walk from one branch onto another there, det dF/dv
+ * keeping its sign and the tangent turning or not.  The classify hook names it. */
 static void detect_special(tracer *tr, const branch_node *a, const branch_node *b, double ds,
                            zener_branch *br, size_t k, long *steps)
 {
-    const zener_branch_point *pa = &br->points[k - 1], *pb = &br->points[k];
-    turn_detect(tr, tr->n - 1, ZENER_FOLD, a, b, ds, br, k, steps);
+    const size_t last = tr->n - 1;
+    const int turn = (a->t[last] < 0.0) != (b->t[last] < 0.0);
+    const int known = (a->singular_sign != 0 && b->singular_sign != 0);
+    const int singular = known && (a->singular_sign != b->singular_sign);
+    tr->crossed = test_detect(tr, SYMMETRY_TEST, ZENER_BRANCH_POINT, a, b, br, k, steps);
+    if (tr->crossed)
+        ;  /* the crossing accounts for the turn or the singular Jacobian */
+    else if (turn && (singular || !known))
+        turn_detect(tr, last, ZENER_FOLD, a, b, ds, br, k, steps);
+    else if (singular)
+        tr->crossed = test_detect(tr, ZENER_BRANCH_POINT, ZENER_BRANCH_POINT, a, b, br, k, steps);
+    else if (!turn && tr->r->symmetric)
+        test_detect(tr, ZENER_PITCHFORK, ZENER_PITCHFORK, a, b, br, k, steps);
     if (tr->r->has_parameter)
         turn_detect(tr, tr->r->parameter, ZENER_TURN, a, b, ds, br, k, steps);
-    const double pd_a = period_doubling_test(&pa->orbit), pd_b = period_doubling_test(&pb->orbit);
-    if ((pd_a < 0.0) != (pd_b < 0.0) && has_room(tr, br))
-        special_interpolated(tr, ZENER_PERIOD_DOUBLING, (long)k - 1, pd_a, pd_b, a, b, pa, pb,
-                             -1.0, br, steps);
-    const double ns_a = neimark_sacker_test(&pa->orbit), ns_b = neimark_sacker_test(&pb->orbit);
-    if (isfinite(ns_a) && isfinite(ns_b) && (ns_a < 0.0) != (ns_b < 0.0) && has_room(tr, br))
-        special_interpolated(tr, ZENER_NEIMARK_SACKER, (long)k - 1, ns_a, ns_b, a, b, pa, pb,
-                             0.0, br, steps);
+    test_detect(tr, ZENER_PERIOD_DOUBLING, ZENER_PERIOD_DOUBLING, a, b, br, k, steps);
+    test_detect(tr, ZENER_NEIMARK_SACKER, ZENER_NEIMARK_SACKER, a, b, br, k, steps);
 }
 
 /* Whether u is past an end of the range, Omega's or the parameter's; if so the
@@ -491,18 +667,30 @@ static void progress_set(zener_progress *progress, size_t done)
         __atomic_store_n(&progress->done, (long)done, __ATOMIC_RELAXED);
 }
 
-/* The first point, corrected from u0 at fixed Omega, its tangent pointing in the
- * direction asked for: branch point 0 and *node. */
-static int trace_start(tracer *tr, const double *u0, zener_branch *br, branch_node *node)
+/* The first point, corrected from u0 at fixed Omega (v NULL) or from a step along v,
+ * its tangent pointing in the direction asked for: branch point 0 and *node. */
+static int trace_start(tracer *tr, const double *u0, const double *v, zener_branch *br,
+                       branch_node *node)
 {
     const size_t n = tr->n, last = n - 1;
-    double u_p[MAX_UNKNOWNS], fix_omega[MAX_UNKNOWNS] = {0.0}, t_dir[MAX_UNKNOWNS] = {0.0};
-    fix_omega[last] = 1.0;
-    t_dir[last] = (tr->cs->direction > 0) ? 1.0 : -1.0;
-    memcpy(u_p, u0, n * sizeof u0[0]);
+    double u_p[MAX_UNKNOWNS], fix[MAX_UNKNOWNS] = {0.0}, t_dir[MAX_UNKNOWNS] = {0.0};
+    if (v == NULL) {  /* at u0's Omega, the tangent pointing the direction asked for */
+        fix[last] = 1.0;
+        t_dir[last] = (tr->cs->direction > 0) ? 1.0 : -1.0;
+        memcpy(u_p, u0, n * sizeof u0[0]);
+    } else {  /* a step ds from u0 along v, normal to it, the tangent along v */
+        double norm = 0.0;
+        for (size_t i = 0; i < n; i++)
+            norm += v[i] * v[i];
+        norm = sqrt(norm);
+        for (size_t i = 0; i < n; i++) {
+            fix[i] = t_dir[i] = v[i] / norm;
+            u_p[i] = u0[i] + tr->cs->ds * fix[i];
+        }
+    }
     int iterations;
     long steps = 0;
-    int rc = correct(tr, tr->r->max_iter, u_p, fix_omega, &iterations, &steps);
+    int rc = correct(tr, tr->r->max_iter, u_p, fix, &iterations, &steps);
     size_t c;
     double bound;
     if (rc == ZENER_OK && past_end(tr, tr->u, &c, &bound))
@@ -513,6 +701,7 @@ static int trace_start(tracer *tr, const double *u0, zener_branch *br, branch_no
         return rc;
     memcpy(node->u, tr->u, n * sizeof tr->u[0]);
     node->s = 0.0;
+    node->singular_log = singular_log(tr, &node->singular_sign);
     if (point_fill(tr, node, iterations, steps, br, 0) != ZENER_OK)
         return ZENER_GSL_FAILED;
     br->n_points = 1;
@@ -576,6 +765,7 @@ static int accept(tracer *tr, const branch_node *node, branch_node *next, double
 {
     memcpy(next->u, tr->u, tr->n * sizeof tr->u[0]);
     next->s = node->s + step;
+    next->singular_log = singular_log(tr, &next->singular_sign);
     const size_t k = br->n_points;
     if (point_fill(tr, next, iterations, steps, br, k) != ZENER_OK)
         return ZENER_GSL_FAILED;
@@ -594,11 +784,13 @@ static double step_control(const zener_continuation_settings *cs, double ds, int
     return ds;
 }
 
-static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress *progress)
+
+static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br,
+                 zener_progress *progress)
 {
     const zener_continuation_settings *cs = tr->cs;
     branch_node node, next;
-    int rc = trace_start(tr, u0, br, &node);
+    int rc = trace_start(tr, u0, v, br, &node);
     if (rc != ZENER_OK)
         return rc;
     double ds = cs->ds;
@@ -624,7 +816,8 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             return ZENER_GSL_FAILED;
         if (tr->no_memory)
             return ZENER_NO_MEMORY;
-        if (at_end) {
+        /* a branch switched onto ends where it meets another */
+        if (at_end || (tr->crossed && tr->r->stop_at_crossing)) {
             progress_set(progress, br->n_points);
             return ZENER_OK;
         }
@@ -636,13 +829,25 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
 int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
                 zener_branch *branch, zener_progress *progress)
 {
+    return zener_trace_from(r, cs, u0, NULL, branch, progress);
+}
+
+int zener_trace_from(const zener_residual *r, const zener_continuation_settings *cs,
+                     const double *u0, const double *v, zener_branch *branch,
+                     zener_progress *progress)
+{
     if (zener_branch_open(cs, branch) != ZENER_OK || r == NULL || r->type == NULL ||
         r->dim < 1 || r->dim > ZENER_CONTINUE_MAX_DIM || !(r->tol > 0.0) || r->max_iter <= 0 ||
         u0 == NULL)
         return ZENER_BAD_INPUT;
-    for (size_t i = 0; i <= r->dim; i++)
-        if (!isfinite(u0[i]))
+    double v_norm = 0.0;
+    for (size_t i = 0; i <= r->dim; i++) {
+        if (!isfinite(u0[i]) || (v != NULL && !isfinite(v[i])))
             return ZENER_BAD_INPUT;
+        v_norm += (v != NULL) ? v[i] * v[i] : 0.0;
+    }
+    if (v != NULL && !(v_norm > 0.0))
+        return ZENER_BAD_INPUT;
     if (!(u0[r->dim] >= log(cs->Omega_min) && u0[r->dim] <= log(cs->Omega_max)))
         return ZENER_BAD_INPUT;
     if (r->has_parameter && !(r->parameter < r->dim && r->lower < r->upper &&
@@ -658,7 +863,8 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
     tr->cs = cs;
     tr->n = r->dim + 1;
     tr->no_memory = 0;
-    const int status = trace(tr, u0, branch, progress);
+    tr->crossed = 0;
+    const int status = trace(tr, u0, v, branch, progress);
     free(tr);
     return status;
 }

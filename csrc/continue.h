@@ -29,12 +29,13 @@ typedef struct {
      * residual, steps and status, which the driver sets.  Returns ZENER_OK or
      * a zener_status (the orbit's fields then may be NaN). */
     int (*orbit)(void *state, zener_orbit *out);
-    /* Optional (NULL: none): a fold (dOmega/ds = 0, located or interpolated) at the
-     * unknowns u (dim + 1) that is another special point the tangent sees as a turn
-     * (shooting: a symmetry-breaking pitchfork) is made that one here: sp's kind, place
-     * and critical multiplier, u moved to it.  Left as they are otherwise, or when the
-     * test could not be made (the return value then a zener_status).  *steps adds work;
-     * the state's last evaluated point may change. */
+    /* Optional (NULL: none): a fold (dOmega/ds = 0) or a branch point (dF/dv singular
+     * without a turn), located or interpolated, at the unknowns u (dim + 1), that is
+     * another special point (shooting: a symmetry-breaking pitchfork, which the tangent
+     * may see as a turn) is made that one here: sp's kind, place and critical multiplier,
+     * u moved to it.  Left as they are otherwise, or when the test could not be made (the
+     * return value then a zener_status).  *steps adds work; the state's last evaluated
+     * point may change. */
     int (*classify)(void *state, double *u, zener_special_point *sp, long *steps);
 } zener_residual_type;
 
@@ -52,6 +53,13 @@ typedef struct {
     int has_parameter;
     size_t parameter;
     double lower, upper;
+    /* 1: every solution is a symmetric orbit and F does not see the symmetry-breaking
+     * modes (a balance in odd harmonics only), so that a multiplier crossing +1 where
+     * det dF/dv keeps its sign is a pitchfork; 0: the residual sees every mode. */
+    int symmetric;
+    /* 1: the trace ends (ZENER_OK) one step past the first pitchfork or branch point it
+     * meets: a branch switched onto has reached another branch there. */
+    int stop_at_crossing;
 } zener_residual;
 
 /* The start of every trace: empties branch (no points, no special points; branch may
@@ -64,5 +72,13 @@ int zener_branch_open(const zener_continuation_settings *cs, zener_branch *branc
  * describes: the same statuses, the same output. */
 int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
                 zener_branch *branch, zener_progress *progress);
+
+/* Trace the branch of r that leaves u0 (dim + 1 components: a point where branches cross,
+ * as a branch point, a pitchfork or a period doubling of another branch) in the direction
+ * v (dim + 1, any nonzero length): its first point is corrected from u0 + cs->ds v/|v| on
+ * the hyperplane normal to v, its tangent along v; then as zener_trace. */
+int zener_trace_from(const zener_residual *r, const zener_continuation_settings *cs,
+                     const double *u0, const double *v, zener_branch *branch,
+                     zener_progress *progress);
 
 #endif

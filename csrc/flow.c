@@ -100,6 +100,7 @@ static void stats_add(zener_orbit_stats *st, const dense_hermite *q, const dense
         const double t = mid + half * DENSE_GL_X[i], wt = half * DENSE_GL_W[i];
         const double c1 = cos(W * t), s1 = sin(W * t);
         const double xv = dense_signal_value(x, (t - q->t0) / q->h), zv = xv - c1;
+        st->z_sum += wt * zv;
         double ck = c1, sk = s1;
         for (int k = 0; k < ZENER_N_HARMONICS; k++) {
             st->xa[k] += wt * xv * ck;
@@ -434,7 +435,7 @@ int zener_multipliers(gsl_eigen_nonsymm_workspace *eigen, const double M[9], dou
 void zener_orbit_clear(zener_orbit *out, double Omega, int status)
 {
     out->Omega = Omega;
-    out->X = out->Z = out->residual = NAN;
+    out->X = out->Z = out->residual = out->z_mean = NAN;
     for (int i = 0; i < 3; i++)
         out->y0[i] = out->mu_re[i] = out->mu_im[i] = NAN;
     for (int k = 0; k < ZENER_N_HARMONICS; k++)
@@ -451,14 +452,7 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
     const zener_model *m = &fm->m;
     const double W = m->Omega, T = 2.0 * M_PI / W;
     out->Omega = W;
-    if (m->coordinates == ZENER_ABSOLUTE) {  /* z = x - x0, x0 = cos(W t) at t = 0 */
-        out->y0[0] = X0 * (y[0] - 1.0);
-        out->y0[1] = X0 * y[1];
-        out->y0[2] = X0 * (y[2] + W * W);
-    } else {
-        for (int i = 0; i < 3; i++)
-            out->y0[i] = X0 * y[i];
-    }
+    zener_length_state(m, y, X0, out->y0);
     if (zener_multipliers(f->eigen, pm->M, out->mu_re, out->mu_im) != ZENER_OK)
         return ZENER_GSL_FAILED;  /* the amplitudes stay NaN */
     const zener_orbit_stats *st = &pm->stats;
@@ -471,6 +465,7 @@ int zener_orbit_fill(zener_flow *f, const zener_flow_model *fm, double X0, const
     }
     out->X = st->X;
     out->Z = st->Z;
+    out->z_mean = st->z_sum / T;
     for (int k = 0; k < ZENER_N_HARMONICS; k++) {
         out->X_h[k] = 2.0 / T * hypot(st->xa[k], st->xb[k]);
         out->Z_h[k] = 2.0 / T * hypot(st->za[k], st->zb[k]);

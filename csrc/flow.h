@@ -23,6 +23,7 @@ void zener_flow_model_init(zener_flow_model *fm, const zener_params *p,
 /* Peak and Fourier sums over one period, from the dense output of each step. */
 typedef struct {
     double X, Z;
+    double z_sum;  /* of z/X0 over the span (its mean times the span's length) */
     double xa[ZENER_N_HARMONICS], xb[ZENER_N_HARMONICS];
     double za[ZENER_N_HARMONICS], zb[ZENER_N_HARMONICS];
 } zener_orbit_stats;

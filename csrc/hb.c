@@ -428,6 +428,7 @@ int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
         out->Z_h[k - 1] = (k <= h->H) ? hypot(h->zc[k], h->zs[k]) : 0.0;
         out->X_h[k - 1] = (k <= h->H) ? hypot(xc[k], xs[k]) : (k == 1 ? 1.0 : 0.0);
     }
+    out->z_mean = h->zc[0];  /* 0 in the odd basis */
     memcpy(out->y0, y0, sizeof y0);
     return ZENER_OK;
 }
@@ -613,7 +614,8 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
     if (h == NULL)
         return ZENER_NO_MEMORY;
     h->progress = progress;
-    const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter, .has_parameter = 0};
+    const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter, .has_parameter = 0,
+                              .symmetric = !s->full_basis};
     double u0[ZENER_CONTINUE_MAX_DIM + 1];
     memcpy(u0, guess, h->dim * sizeof *u0);
     u0[h->dim] = log(W);

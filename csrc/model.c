@@ -387,6 +387,19 @@ gsl_odeiv2_system zener_model_system(zener_model *m)
     return sys;
 }
 
+void zener_length_state(const zener_model *m, const double y[3], double X0, double y0_length[3])
+{
+    const double W2 = m->Omega * m->Omega;
+    if (m->coordinates == ZENER_ABSOLUTE) {  /* z = x - x0, x0 = cos(W t) at t = 0 */
+        y0_length[0] = X0 * (y[0] - 1.0);
+        y0_length[1] = X0 * y[1];
+        y0_length[2] = X0 * (y[2] + W2);
+    } else {
+        for (int i = 0; i < 3; i++)
+            y0_length[i] = X0 * y[i];
+    }
+}
+
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3])
 {
     const double W2 = m->Omega * m->Omega;
@@ -555,4 +568,25 @@ int zener_linear_solve(size_t n, double *A, double *b)
         if (!isfinite(b[i]))
             return ZENER_GSL_FAILED;
     return ZENER_OK;
+}
+
+double zener_linear_log_det(size_t n, double *A, int *sign)
+{
+    *sign = 0;
+    if (n == 0 || n > ZENER_LINEAR_MAX)
+        return -INFINITY;
+    for (size_t i = 0; i < n * n; i++)
+        if (!isfinite(A[i]))
+            return NAN;
+    gsl_matrix_view Av = gsl_matrix_view_array(A, n, n);
+    size_t perm_data[ZENER_LINEAR_MAX];
+    gsl_permutation perm = {n, perm_data};
+    int swaps;
+    if (gsl_linalg_LU_decomp(&Av.matrix, &perm, &swaps) != GSL_SUCCESS)
+        return NAN;
+    const double ln = gsl_linalg_LU_lndet(&Av.matrix);
+    if (!isfinite(ln))
+        return -INFINITY;
+    *sign = gsl_linalg_LU_sgndet(&Av.matrix, swaps);
+    return ln;
 }

@@ -126,6 +126,8 @@ gsl_odeiv2_system zener_model_system(zener_model *m);
 double zener_model_jerk(zener_model *m, double t, const double y[3]);
 /* The integrator's state at tau = 0 from (z, z', z'') in length units, or the rest state if NULL. */
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
+/* Its inverse: (z, z', z'') at tau = 0 in length units from the integrator's state y. */
+void zener_length_state(const zener_model *m, const double y[3], double X0, double y0_length[3]);
 /* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape
  * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
 /* (inline: it runs after every step) */
@@ -209,6 +211,9 @@ void zener_workspaces_free(zener_workspaces *set);
 /* Solve the n x n system A x = b (row-major, both overwritten; x in b), n <= ZENER_LINEAR_MAX.
  * Returns ZENER_OK, or ZENER_GSL_FAILED if A is singular or x not finite. */
 int zener_linear_solve(size_t n, double *A, double *b);
+/* ln |det A| of the n x n matrix A (row-major, overwritten; n <= ZENER_LINEAR_MAX), its
+ * sign in *sign: -1 or +1; 0 when A is singular (-inf returned) or not finite (NaN). */
+double zener_linear_log_det(size_t n, double *A, int *sign);
 
 /* The integrator's state y at time t (the forcing is cos(Omega t) in absolute time). */
 typedef struct {

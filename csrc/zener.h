@@ -271,9 +271,11 @@ enum zener_special_kind {
     ZENER_NEIMARK_SACKER = 2,    /* a complex pair crosses |mu| = 1 */
     ZENER_TURN = 3,              /* a fold curve's parameter turns (zener_hb_fold_continue) */
     ZENER_CUSP = 4,              /* ... at a cusp: Omega stops there too, the two folds meet */
-    ZENER_PITCHFORK = 5          /* a symmetric orbit's half-period map has an eigenvalue -1
+    ZENER_PITCHFORK = 5,         /* a symmetric orbit's half-period map has an eigenvalue -1
                                     (its monodromy a multiplier +1, no turn): symmetry breaks
                                     (zener_continue; the critical multiplier is that -1) */
+    ZENER_BRANCH_POINT = 6       /* the residual's Jacobian singular without a turn (branches
+                                    cross there) and not shown to be a pitchfork */
 };
 
 typedef struct {
@@ -301,6 +303,8 @@ typedef struct {
     double Z;            /* peak |z|/X0, likewise */
     double X_h[5];       /* amplitudes of the harmonics k = 1..5 of x/X0 over the period */
     double Z_h[5];       /* likewise for z/X0 */
+    double z_mean;       /* mean of z/X0 over the period: 0 on a symmetric orbit, of opposite
+                            signs on the two orbits of an asymmetric pair (NaN: not known) */
     double mu_re[3];     /* Floquet multipliers, |mu| descending */
     double mu_im[3];
     int stable;          /* 1 when every |mu| < 1 */
@@ -334,7 +338,7 @@ typedef struct {
 typedef struct {
     int kind;             /* enum zener_special_kind */
     long index;           /* lies between branch points index and index + 1 */
-    int located;          /* 1: refined until dOmega/ds = 0 (folds); 0: linearly interpolated */
+    int located;          /* 1: refined to the zero of its test function; 0: interpolated */
     double s;
     double Omega;
     double X;             /* peak |x|/X0 */
@@ -426,6 +430,36 @@ int zener_half_period(const zener_params *params, const zener_periodic_settings 
 int zener_continue(const zener_params *params, const zener_periodic_settings *settings,
                    const zener_continuation_settings *continuation, double Omega,
                    const double *y0, zener_branch *branch, zener_progress *progress);
+
+/* Branch switching: trace the branch that leaves a special point of zener_continue's, of
+ * kind ZENER_PITCHFORK (one of the asymmetric pair: the mirror image is the other) or
+ * ZENER_PERIOD_DOUBLING (the period-2 branch: each point's orbit has period 2T, its
+ * multipliers are those of phi_T twice, X and Z its peaks over 2T, X_h and Z_h the
+ * harmonics of Omega, z_mean half the difference of the two periods' means, unknowns and
+ * y0 its start), at about Omega from y0 (the orbit at or near the special point, as
+ * zener_orbit's y0: the nearest branch point's will do).  The critical orbit is found
+ * first (Newton on the half-period or the period map with the multiplier condition), then
+ * the branch leaves it along the critical eigenvector times side (+1 or -1: the two
+ * halves, mirror images or shifts by T of each other), traced as zener_continue does and
+ * ending one step past the first pitchfork or period doubling it meets (it has reached
+ * another branch there; that point is its last special point), else at the range's end.
+ * Returns zener_continue's statuses; NOT_CONVERGED also when the critical orbit is not
+ * found within 0.05 of Omega in ln Omega. */
+int zener_continue_switch(const zener_params *params, const zener_periodic_settings *settings,
+                          const zener_continuation_settings *continuation, int kind,
+                          double Omega, const double *y0, int side, zener_branch *branch,
+                          zener_progress *progress);
+
+/* The other half of a switched branch, point by point: the image of the orbit start
+ * y0[3 k ..] at Omega[k] (k < n; length units, as zener_orbit's y0) under the symmetry
+ * that maps one half onto the other: (z, tau) -> (-z, tau + T/2), the start -phi_{T/2}(y0)
+ * (kind ZENER_PITCHFORK: an asymmetric orbit's mirror image), or tau -> tau + T, the start
+ * phi_T(y0) (ZENER_PERIOD_DOUBLING: a period-2 orbit shifted by one period), to
+ * out[3 k ..].  Returns ZENER_OK, or the first point's failure (ESCAPED, MAX_STEPS,
+ * GSL_FAILED; BAD_INPUT for a bad Omega or start: that point's image is NaN), BAD_INPUT
+ * or NO_MEMORY. */
+int zener_orbit_image(const zener_params *params, const zener_periodic_settings *settings,
+                      int kind, size_t n, const double *Omega, const double *y0, double *out);
 
 /* ---- Multi-harmonic balance ----
  *

@@ -320,13 +320,54 @@ def test_symmetry_breaking_pitchfork_is_not_called_a_fold(symmetry_breaking_bran
     sp = symmetry_breaking_branch.special
     pf = sp.select("pitchfork")
     near = np.abs(pf.Omega - Omega_pf) < 1e-4
-    assert near.sum() == 1
+    # the trace passes each pitchfork twice (onto the asymmetric pair, and back), and
+    # locates it the same each time
+    assert near.sum() >= 1
+    assert np.ptp(pf.Omega[near]) <= 1e-10 * Omega_pf
     # the half-period map's eigenvalue, at -1 (the monodromy's +1 is its square)
-    assert abs(pf.mu[near][0] + 1.0) < 1e-6
-    assert pf.located[near][0] and pf.mu_distance[near][0] < 1e-6
-    assert not pf.suspect[near][0]
+    assert np.all(np.abs(pf.mu[near] + 1.0) < 1e-6)
+    assert np.all(pf.located[near]) and np.all(pf.mu_distance[near] < 1e-6)
+    assert not np.any(pf.suspect[near])
     folds = symmetry_breaking_branch.folds
-    assert not np.any(np.abs(folds.Omega - pf.Omega[near][0]) < 1e-5)
+    assert not np.any(np.abs(folds.Omega - Omega_pf) < 1e-4)
+
+
+@pytest.mark.parametrize("Omega_pd", [0.48920, 0.87183])
+def test_period_doubling_is_located_where_the_multiplier_crosses_minus_one(
+    symmetry_breaking_branch, Omega_pd
+):
+    # the asymmetric pair's period doublings (one on each mirror image), located on the
+    # branch: the orbits just below and above, shot independently from the branch's
+    # nearest point, have their real multiplier on either side of -1
+    b = symmetry_breaking_branch
+    pd = b.special.select("period_doubling")
+    near = np.abs(pd.Omega - Omega_pd) < 1e-4
+    assert near.sum() == 2 and np.all(pd.located[near])
+    assert np.ptp(pd.Omega[near]) <= 1e-9 * Omega_pd  # mirror images: the same point
+    assert np.all(np.abs(pd.mu[near] + 1.0) < 1e-8)
+    W, index = pd.Omega[near][0], pd.index[near][0]
+    crossing = []
+    for W_side in (W * (1 - 1e-7), W * (1 + 1e-7)):
+        r = periodic.solve(W_side, b.params, y0=b.y0[index])
+        assert r.status[0] == "ok"
+        mu = r.multipliers[0]
+        crossing.append(mu[np.argmin(np.abs(mu + 1.0))].real + 1.0)
+    assert crossing[0] * crossing[1] < 0.0
+
+
+def test_pitchforks_of_the_symmetric_branch_are_found_where_no_turn_shows_them():
+    # xi0 = 0.05: near 0.41299 the trace passes a pitchfork with a tangent that flips for
+    # one point (two "folds" before); near 0.743 it passes one without any turn, where only
+    # the stability changes (nothing reported before)
+    b = periodic.continuation(zener.Params(N=3, xi0=0.05, gamma=-0.1, X0=1.0), (0.2, 5))
+    assert b.status == "ok"
+    np.testing.assert_allclose(np.sort(b.folds.Omega), [0.41267707, 0.71121949], rtol=1e-7)
+    pf = b.special.select("pitchfork")
+    np.testing.assert_allclose(np.sort(pf.Omega), [0.41299391, 0.74303796], rtol=1e-7)
+    assert np.all(pf.located) and np.all(np.abs(pf.mu + 1.0) < 1e-6)
+    # stability changes at each special point and nowhere else
+    flips = np.nonzero(b.stable[1:] != b.stable[:-1])[0]
+    assert len(flips) == len(b.special.Omega)
 
 
 def test_jump_frequencies_of_fig18a_stay_folds(paper_branch):
@@ -335,3 +376,88 @@ def test_jump_frequencies_of_fig18a_stay_folds(paper_branch):
     folds = paper_branch.folds
     assert len(folds.Omega) == 2
     assert np.all(np.abs(folds.mu - 1.0) < 1e-6)
+
+
+def _special_index(b, kind, Omega):
+    return int(np.flatnonzero((b.special.kind == kind) & (np.abs(b.special.Omega - Omega) < 1e-4))[0])
+
+
+@pytest.fixture(scope="module")
+def asymmetric_pair(symmetry_breaking_branch):
+    b = symmetry_breaking_branch
+    return periodic.switch(b, _special_index(b, "pitchfork", 0.48846))
+
+
+def test_switch_at_a_pitchfork_follows_the_asymmetric_pair_to_the_other_pitchfork(
+    symmetry_breaking_branch, asymmetric_pair
+):
+    parent, a = symmetry_breaking_branch, asymmetric_pair
+    assert a.status == "ok" and a.settings["switched_at"] == "pitchfork"
+    assert a.settings["period"] == 1
+    # it ends at the other pitchfork, and meets the period doublings the parent met there
+    assert list(a.special.kind) == ["period_doubling", "period_doubling", "pitchfork"]
+    for kind, i in (("period_doubling", 0), ("period_doubling", 1), ("pitchfork", 2)):
+        W = a.special.Omega[i]
+        assert np.min(np.abs(parent.special.select(kind).Omega - W)) < 1e-9 * W
+    # its orbits are not symmetric: their half-period images are other orbits
+    m = periodic.mirror(a)
+    inner = slice(10, -10)
+    assert np.all(np.abs(m.y0[inner] - a.y0[inner]).max(axis=1) > 1e-3)
+    # ...that are periodic orbits too (re-converged with at most one Newton iteration),
+    # with the same peaks; and the image of the image is the orbit itself
+    for i in (20, len(a.Omega) // 2):
+        r = periodic.solve(a.Omega[i], a.params, y0=m.y0[i])
+        assert r.status[0] == "ok" and r.iterations[0] <= 2
+        np.testing.assert_allclose([r.X[0], r.Z[0]], [a.X[i], a.Z[i]], rtol=1e-7)
+    np.testing.assert_allclose(periodic.mirror(m).y0, a.y0, rtol=1e-6, atol=1e-7)
+    assert m.settings["side"] == -a.settings["side"]
+
+
+def test_switch_at_a_period_doubling_follows_the_period_2_branch(symmetry_breaking_branch):
+    parent = symmetry_breaking_branch
+    pd_low = _special_index(parent, "period_doubling", 0.48920)
+    halves = [periodic.switch(parent, pd_low, side=side) for side in (1, -1)]
+    for b in halves:
+        assert b.status == "ok" and b.settings["period"] == 2
+        # the period-2 branch joins the doublings at 0.48920 and 0.87183 and doubles
+        # again (period 4) on the way
+        assert b.special.kind[-1] == "period_doubling"
+        assert abs(b.special.Omega[-1] / 0.87183027 - 1) < 1e-7
+        assert abs(b.special.mu[-1] + 1) < 1e-8
+        np.testing.assert_allclose(
+            np.sort(b.special.Omega), [0.48935503, 0.86485695, 0.87183027], rtol=1e-7
+        )
+        # a period-2 orbit: shifted by one period it is another start, shifted twice itself
+        shifted = periodic.mirror(b)
+        inner = slice(10, -10)
+        assert np.all(np.abs(shifted.y0[inner] - b.y0[inner]).max(axis=1) > 1e-4)
+        np.testing.assert_allclose(periodic.mirror(shifted).y0, b.y0, rtol=1e-6, atol=1e-7)
+
+
+def test_switch_names_what_it_refuses(symmetry_breaking_branch, asymmetric_pair):
+    b = symmetry_breaking_branch
+    fold = int(np.flatnonzero(b.special.kind == "fold")[0])
+    with pytest.raises(ValueError, match="is a fold"):
+        periodic.switch(b, fold)
+    with pytest.raises(ValueError, match="special"):
+        periodic.switch(b, len(b.special.kind))
+    with pytest.raises(ValueError, match="side"):
+        periodic.switch(b, _special_index(b, "pitchfork", 0.48846), side=0)
+    with pytest.raises(ValueError, match="harmonic balance"):
+        periodic.switch(zener.hb.continuation(PAPER, (0.5, 1.0)), 0)
+    with pytest.raises(ValueError, match="switch"):
+        periodic.mirror(b)
+
+
+def test_balance_in_odd_harmonics_finds_the_pitchforks_shooting_finds(symmetry_breaking_branch):
+    # the odd basis holds only symmetric orbits and cannot see the symmetry-breaking mode
+    # in its Jacobian; its Floquet multiplier crossing +1 without a turn is the pitchfork
+    b = zener.hb.continuation(symmetry_breaking_branch.params, (0.2, 5), H=15)
+    pf = b.special.select("pitchfork")
+    assert len(pf.Omega) == 2 and np.all(pf.located)
+    np.testing.assert_allclose(np.abs(pf.mu + 1.0), 0.0, atol=1e-6)
+    shooting_pf = np.unique(np.round(symmetry_breaking_branch.special.select("pitchfork").Omega, 9))
+    np.testing.assert_allclose(np.sort(pf.Omega), shooting_pf, rtol=1e-8)
+    np.testing.assert_allclose(
+        np.sort(b.folds.Omega), np.sort(symmetry_breaking_branch.folds.Omega), rtol=1e-8
+    )

@@ -256,6 +256,115 @@ static void test_driver_finds_the_cusp_of_a_curve_in_two_parameters(void)
     CHECK(zener_trace(&r, &cs, outside, &b, NULL) == ZENER_BAD_INPUT);
 }
 
+/* ---- branch points, pitchforks and period doublings ----
+ *
+ * F(x, y, l) = (l x - x^3, y - l) with l = ln Omega: the trivial branch x = 0 and, for
+ * l > 0, the pair x = +-sqrt(l), mirror images under x -> -x, meet in a pitchfork at
+ * l = 0 (Omega = 1), where det dF/dv = l - 3 x^2 vanishes without a turn.  The
+ * "multipliers" are exp(l - 3 x^2) (+1 at the pitchfork; on the pair exp(-2 l)),
+ * -exp(l - PD_L) (through -1 at l = PD_L, on every branch) and 0.1.  The classify hook
+ * names a branch point on x = 0 a pitchfork and puts it where x = 0 meets the pair, as
+ * shooting's names and locates a symmetric orbit's. */
+#define PD_L 0.5
+typedef struct {
+    double u[3];
+} fork;
+
+static int fork_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                         long *steps)
+{
+    fork *c = state;
+    memcpy(c->u, u, sizeof c->u);
+    const double x = u[0], l = u[2];
+    F[0] = l * x - x * x * x;
+    F[1] = u[1] - l;
+    const double J_fork[6] = {l - 3.0 * x * x, 0.0, x, 0.0, 1.0, -1.0};
+    memcpy(J, J_fork, sizeof J_fork);
+    *norm = fmax(fabs(F[0]), fabs(F[1]));
+    (*steps)++;
+    return ZENER_OK;
+}
+
+static int fork_orbit(void *state, zener_orbit *out)
+{
+    const fork *c = state;
+    const double x = c->u[0], l = c->u[2];
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(l);
+    out->y0[0] = x;
+    out->X = out->Z = fabs(x);
+    out->z_mean = x;  /* the pair's mirror images have opposite signs */
+    out->mu_re[0] = exp(l - 3.0 * x * x);
+    out->mu_re[1] = -exp(l - PD_L);
+    out->mu_re[2] = 0.1;
+    out->stable = out->mu_re[0] < 1.0 && -out->mu_re[1] < 1.0;
+    return ZENER_OK;
+}
+
+static int fork_classify(void *state, double *u, zener_special_point *sp, long *steps)
+{
+    (void)state;
+    (void)steps;
+    if (sp->kind == ZENER_BRANCH_POINT && fabs(u[0]) < 1e-9) {
+        sp->kind = ZENER_PITCHFORK;  /* where x = 0 meets the pair, as shooting's hook does */
+        sp->mu_re = -1.0;
+        sp->Omega = 1.0;
+        u[1] = u[2] = 0.0;
+    }
+    return ZENER_OK;
+}
+
+static const zener_residual_type FORK = {"fork", fork_evaluate, fork_orbit, fork_classify};
+
+static void test_driver_locates_a_pitchfork_and_a_period_doubling_and_follows_both_branches(void)
+{
+    static fork c;
+    static zener_branch_point points[2000];
+    static zener_special_point special[8];
+    static double special_u[8 * 2];
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-1.0);
+    cs.Omega_max = exp(1.0);
+    zener_residual r = {&FORK, &c, 2, 1e-14, 20, .has_parameter = 0};
+    zener_branch b = {2000, points, 0, 8, special, 0, NULL, special_u, 0, 0, 0, 0};
+    const double u0[3] = {0.0, -1.0, -1.0};
+    CHECK(zener_trace(&r, &cs, u0, &b, NULL) == ZENER_OK);
+    /* the trivial branch through both, no fold: the pitchfork at l = 0, the doubling at PD_L */
+    CHECK(b.n_special == 2);
+    CHECK(special[0].kind == ZENER_PITCHFORK && special[0].located == 1);
+    CHECK(fabs(special[0].Omega - 1.0) < 1e-12 && special[0].mu_re == -1.0);
+    CHECK(special[1].kind == ZENER_PERIOD_DOUBLING && special[1].located == 1);
+    CHECK(fabs(special[1].Omega / exp(PD_L) - 1.0) < 1e-12);
+    CHECK(fabs(special[1].mu_re + 1.0) < 1e-12 && special[1].mu_im == 0.0);
+    int trivial = 1;
+    for (size_t k = 0; k < b.n_points; k++)
+        trivial &= (points[k].orbit.y0[0] == 0.0);
+    CHECK(trivial && fabs(points[b.n_points - 1].orbit.Omega / exp(1.0) - 1.0) < 1e-14);
+
+    /* the pair, from the pitchfork along +x: x = sqrt(l), its own period doubling met too */
+    const double v[3] = {1.0, 0.0, 0.0};
+    CHECK(zener_trace_from(&r, &cs, special_u, v, &b, NULL) == ZENER_OK);
+    int on_pair = 1;
+    for (size_t k = 0; k < b.n_points; k++) {
+        const double x = points[k].orbit.y0[0], l = log(points[k].orbit.Omega);
+        on_pair &= x > 0.0 && fabs(x * x - l) < 1e-12;
+    }
+    CHECK(b.n_points > 10 && on_pair);
+    CHECK(fabs(points[b.n_points - 1].orbit.Omega / exp(1.0) - 1.0) < 1e-14);
+    CHECK(b.n_special == 1 && special[0].kind == ZENER_PERIOD_DOUBLING);
+    CHECK(fabs(special[0].Omega / exp(PD_L) - 1.0) < 1e-12);
+
+    /* told to stop at a crossing, the pair's trace from l = 1 down ends at the pitchfork */
+    r.stop_at_crossing = 1;
+    cs.direction = -1;
+    const double u1[3] = {1.0, 1.0, 1.0};
+    CHECK(zener_trace(&r, &cs, u1, &b, NULL) == ZENER_OK);
+    CHECK(b.n_special == 2 && special[1].kind == ZENER_PITCHFORK);
+    CHECK(fabs(special[1].Omega - 1.0) < 1e-12);
+    CHECK(points[b.n_points - 1].orbit.Omega > exp(-1.0) * 1.01);
+}
+
 int main(void)
 {
     test_driver_traces_a_closed_form_s_curve(1, 1);
@@ -265,5 +374,6 @@ int main(void)
     test_owned_branch_memory_follows_the_points_traced();
     test_steps_beyond_the_limit_are_refused();
     test_driver_finds_the_cusp_of_a_curve_in_two_parameters();
+    test_driver_locates_a_pitchfork_and_a_period_doubling_and_follows_both_branches();
     return harness_report("continue");
 }

@@ -77,8 +77,8 @@ def orbit_arrays(rec):
     )
 
 
-#: Special points whose critical multiplier is +1 (a fold of the branch).
-FOLD_KINDS = ("fold", "turn", "cusp")
+#: Special points whose critical multiplier is +1 (a fold of the branch, or a branch point).
+FOLD_KINDS = ("fold", "turn", "cusp", "branch_point")
 
 
 def mu_distance(kind, mu) -> np.ndarray:

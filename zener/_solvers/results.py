@@ -155,18 +155,23 @@ class SpecialPoints:
     kind : ndarray of str
         ``"fold"`` (``dOmega/ds = 0``, a multiplier at +1), ``"period_doubling"``
         (a real multiplier crossing -1), ``"neimark_sacker"`` (a complex pair
-        crossing ``|mu| = 1``), ``"pitchfork"`` (shooting: a symmetric orbit's
-        half-period map has an eigenvalue -1, its monodromy a multiplier +1 that is not a
-        fold: the symmetry (z, tau) -> (-z, tau + T/2) breaks; ``mu`` is the half-period
-        map's, at -1); on a fold curve (:func:`zener.design.fold_curve`)
-        also ``"turn"`` (its second parameter turns) and ``"cusp"`` (a turn where
-        Omega stops too).
+        crossing ``|mu| = 1``), ``"pitchfork"`` (a symmetric orbit's half-period map has
+        an eigenvalue -1, its monodromy a multiplier +1 that is not a fold: the symmetry
+        (z, tau) -> (-z, tau + T/2) breaks; ``mu`` is the half-period map's, at -1; met
+        where the trace passes the symmetric branch's pitchfork, or walks from it onto
+        the asymmetric pair, or from one mirror image of the pair to the other),
+        ``"branch_point"`` (the residual's Jacobian singular without a turn, not shown to
+        be a pitchfork: branches cross); on a fold curve
+        (:func:`zener.design.fold_curve`) also ``"turn"`` (its second parameter turns)
+        and ``"cusp"`` (a turn where Omega stops too).
     index : ndarray of int
         Lies between branch points ``index`` and ``index + 1``.
     located : ndarray of bool
-        Refined until the tangent's Omega component vanishes (folds), or the half-period
-        map's eigenvalue is -1 (pitchforks); otherwise
-        linearly interpolated between the two branch points.
+        Refined to the zero of the kind's test function: the tangent's Omega component
+        (folds), det(M_h + I) by Newton on the half-period map (pitchforks), the
+        multipliers' det(M + I) (period doublings) or ``|mu| - 1`` (Neimark-Sacker),
+        det dF/dv (branch points), each along the branch between its two points;
+        otherwise (the refinement failed) linearly interpolated between them.
     s, Omega, X, Z : ndarray
         Arclength, frequency and peak amplitudes (units of X0) there.
     mu : ndarray of complex

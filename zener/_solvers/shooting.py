@@ -14,7 +14,9 @@ traces a whole response curve through its folds, where a multiplier crosses
 
 :func:`solve` starts each frequency from the single-harmonic balance solution
 (eqs. 21-22, :func:`zener.hbm.response`) of the branch asked for, or from a
-state the caller gives; :func:`continuation` traces the curve.
+state the caller gives; :func:`continuation` traces the curve; :func:`switch` traces the
+branch that leaves one of its pitchforks (the asymmetric pair) or period doublings (the
+period-2 branch), and :func:`mirror` maps such a branch onto its other half.
 
 References
 ----------
@@ -24,6 +26,7 @@ of the source paper.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -54,6 +57,8 @@ from .results import (
 __all__ = [
     "solve",
     "continuation",
+    "switch",
+    "mirror",
     "PeriodicResult",
     "Branch",
     "SpecialPoints",
@@ -271,9 +276,12 @@ def continuation(
     along the unit tangent, a Newton corrector on the period map with the
     arclength condition, ``dphi_T/dOmega`` from the variational equations.
     Folds (``dOmega/ds = 0``, a multiplier at +1) are located by refining the
-    sign change of the tangent's Omega component; period doubling (a real
-    multiplier through -1) and Neimark-Sacker (a complex pair through
-    ``|mu| = 1``) are flagged between branch points.
+    sign change of the tangent's Omega component (where ``det dF/dv`` changes sign too);
+    symmetry-breaking pitchforks where the orbit's symmetry changes or ``det dF/dv``
+    changes sign without a turn (then by Newton on the half-period map); period doubling
+    (a real multiplier through -1) and Neimark-Sacker (a complex pair through
+    ``|mu| = 1``) at the zero of their test function along the branch (see
+    ``SpecialPoints``).
 
     Parameters
     ----------
@@ -350,3 +358,183 @@ def continuation(
     return Branch(
         **fields, special=SpecialPoints(**specials), params=p, settings=settings, wall_time=wall
     )
+
+
+#: Special-point kinds :func:`switch` leaves from.
+SWITCH_KINDS = ("pitchfork", "period_doubling")
+
+
+def _switched(b, name: str) -> str:
+    """The kind ``b`` was switched at (a Branch of :func:`switch`), else a ValueError."""
+    if not isinstance(b, Branch) or b.settings.get("switched_at") not in SWITCH_KINDS:
+        raise ValueError(f"{name} must be a Branch returned by zener.periodic.switch")
+    return b.settings["switched_at"]
+
+
+def switch(
+    branch: Branch,
+    special: int,
+    side: int = 1,
+    Omega_range=None,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    progress: bool = False,
+    cancel=None,
+) -> Branch:
+    """Trace the branch that leaves a pitchfork or a period doubling of ``branch``.
+
+    At a pitchfork (``"pitchfork"``) the symmetric orbit loses its symmetry
+    ``(z, tau) -> (-z, tau + T/2)`` and an asymmetric pair of orbits, mirror images of
+    each other, branches off; at a period doubling (``"period_doubling"``) a branch of
+    period-2 orbits (period ``2 T``) does.  The critical orbit is found again (Newton on
+    the half-period or the period map with the multiplier condition, from the nearer
+    branch point), then the new branch is traced from it along the critical eigenvector
+    (the half-period map's for -1, the monodromy's for -1) in the direction ``side``,
+    until it meets another branch (its last special point: a pitchfork, or the period
+    doubling where a period-2 branch ends) or leaves the range.  Each half of the new
+    branch is the other's image under the symmetry: :func:`mirror`.
+
+    Parameters
+    ----------
+    branch : Branch
+        From :func:`continuation` (or :func:`switch`: a period-2 branch's own points are
+        not switched from, its special points are the period-1 branch's).
+    special : int
+        Index into ``branch.special`` of a ``"pitchfork"`` or ``"period_doubling"``.
+    side : {1, -1}, optional
+        Which half: along the eigenvector or against it.
+    Omega_range : (float, float), optional
+        Default: ``branch``'s.
+    max_points, max_special, progress, cancel
+        As in :func:`continuation`; the integration and continuation settings are
+        ``branch``'s.
+
+    Returns
+    -------
+    Branch
+        Its ``settings`` say where it came from: ``switched_at`` (the kind),
+        ``switched_Omega``, ``side``, and ``period`` (1 for the asymmetric pair, 2 for a
+        period-2 branch: its ``X``, ``Z`` are the peaks over ``2 T``, ``multipliers``
+        those of ``phi_T`` twice, ``X_h``/``Z_h`` the harmonics of Omega, ``y0`` its
+        start).
+
+    Raises
+    ------
+    ValueError
+        For a branch not from shooting's continuation, an index out of range or of
+        another kind, or a bad side, range or bound.
+    """
+    if not isinstance(branch, Branch) or branch.coefficients is not None:
+        raise ValueError(
+            "branch must be a Branch of zener.periodic.continuation (harmonic balance "
+            "does not switch branches)"
+        )
+    if branch.settings.get("period", 1) != 1:
+        raise ValueError("branch is a period-2 branch; switch from the period-1 branch")
+    sp = branch.special
+    n = len(sp.kind)
+    special = checks.integer("special", special, 0, max(n - 1, 0))
+    if n == 0:
+        raise ValueError("special: the branch has no special points")
+    kind = str(sp.kind[special])
+    if kind not in SWITCH_KINDS:
+        raise ValueError(
+            f"special point {special} is a {kind}; switch leaves from a pitchfork or a "
+            f"period doubling"
+        )
+    if side not in (1, -1):
+        raise ValueError(f"side must be 1 or -1, got {checks.show(side)}")
+    st = branch.settings
+    if Omega_range is None:
+        Omega_range = st["Omega_range"]
+    progress = checks.progress(progress)
+    cont, c_cont = binding.continuation_settings(
+        Omega_range, "up", st["ds"], st["ds_min"], st["ds_max"], st["max_turn"]
+    )
+    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    settings, c_settings = binding.periodic_settings(
+        st["method"],
+        st["rtol"],
+        st["atol"],
+        st["tol"],
+        st["max_iter"],
+        st["steps_per_period"],
+        st["escape_factor"],
+        st["coordinates"],
+    )
+    W = float(sp.Omega[special])
+    lo, hi = cont["Omega_range"]
+    if not lo <= W <= hi:
+        raise ValueError(f"the {kind} at Omega = {W!r} lies outside Omega_range {(lo, hi)!r}")
+    # the nearer branch point's orbit is the critical orbit's Newton start
+    i = int(sp.index[special])
+    i += int(i + 1 < len(branch.Omega) and abs(branch.Omega[i + 1] - W) < abs(branch.Omega[i] - W))
+    settings.update(
+        cont, switched_at=kind, switched_Omega=W, side=side, period=2 if kind != "pitchfork" else 1
+    )
+
+    c_branch = binding.new_branch(max_points, max_special)
+    c_params = binding.c_params(branch.params)
+    c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(branch.y0[i], dtype=float))
+    c_kind = SPECIAL_KINDS.index(kind)
+    start_time = time.perf_counter()
+    rc = binding.run(
+        lambda ctl: lib.zener_continue_switch(
+            c_params, c_settings, c_cont, c_kind, W, c_y0, side, c_branch, ctl
+        ),
+        max_points,
+        progress,
+        cancel,
+        "switch",
+    )
+    wall = time.perf_counter() - start_time
+    fields, specials = orbits.branch_arrays(c_branch, rc)
+    return Branch(
+        **fields,
+        special=SpecialPoints(**specials),
+        params=branch.params,
+        settings=settings,
+        wall_time=wall,
+    )
+
+
+def mirror(branch: Branch) -> Branch:
+    """The other half of a branch from :func:`switch`: each orbit's image under the symmetry.
+
+    For the asymmetric pair of a pitchfork, the mirror image ``(z, tau) -> (-z, tau + T/2)``
+    (the start ``-phi_{T/2}(y0)``); for a period-2 branch, the shift by one period (the
+    start ``phi_T(y0)``).  Frequencies, peaks, harmonics' amplitudes, multipliers,
+    stability and special points are the same; ``y0`` is mapped (one half or whole period
+    integrated per point) and ``settings["side"]`` flipped.
+    """
+    kind = _switched(branch, "branch")
+    st = branch.settings
+    settings, c_settings = binding.periodic_settings(
+        st["method"],
+        st["rtol"],
+        st["atol"],
+        st["tol"],
+        st["max_iter"],
+        st["steps_per_period"],
+        st["escape_factor"],
+        st["coordinates"],
+    )
+    n = len(branch.Omega)
+    W = np.ascontiguousarray(branch.Omega, dtype=float)
+    y0 = np.ascontiguousarray(branch.y0, dtype=float)
+    out = np.full((n, 3), np.nan)
+    rc = lib.zener_orbit_image(
+        binding.c_params(branch.params),
+        c_settings,
+        SPECIAL_KINDS.index(kind),
+        n,
+        ffi.from_buffer("double[]", W),
+        ffi.from_buffer("double[]", y0),
+        ffi.from_buffer("double[]", out),
+    )
+    if rc != 0 and np.any(np.isfinite(y0).all(axis=1) & ~np.isfinite(out).all(axis=1)):
+        raise RuntimeError(
+            f"mirror: a point's image could not be integrated ({binding.status_names(rc)})"
+        )
+    return dataclasses.replace(branch, y0=out, settings={**st, "side": -st["side"]})
