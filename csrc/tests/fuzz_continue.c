@@ -34,6 +34,44 @@ zener_continuation_settings random_continuation(rng *r)
     return cs;
 }
 
+/* Branch switching from the trace b (or from a random place): the kinds and sides it
+ * takes, its output as every trace's. */
+static void fuzz_switch(rng *r, const zener_params *p, const zener_periodic_settings *s,
+                        const zener_continuation_settings *cs, const zener_branch *b,
+                        zener_progress *progress)
+{
+    const int family = F_CONTINUE;
+    int kind = chance(r, 0.5) ? ZENER_PITCHFORK : ZENER_PERIOD_DOUBLING;
+    double W = b->points[0].orbit.Omega;
+    const double *y0 = b->points[0].orbit.y0;
+    for (size_t i = 0; i < b->n_special; i++)
+        if (b->special[i].kind == ZENER_PITCHFORK || b->special[i].kind == ZENER_PERIOD_DOUBLING) {
+            kind = b->special[i].kind;
+            W = b->special[i].Omega;
+            y0 = b->points[b->special[i].index].orbit.y0;
+            break;
+        }
+    const int bad_kind = chance(r, 0.05), bad_side = chance(r, 0.05);
+    if (bad_kind)
+        kind = chance(r, 0.5) ? ZENER_FOLD : any_int(r);
+    const int side = bad_side ? (chance(r, 0.5) ? 0 : any_int(r)) : (chance(r, 0.5) ? 1 : -1);
+    if ((bad_side && (side == 1 || side == -1)) ||
+        (bad_kind && (kind == ZENER_PITCHFORK || kind == ZENER_PERIOD_DOUBLING)))
+        return;
+    zener_branch_point points[BRANCH_POINTS];
+    zener_special_point special[BRANCH_SPECIAL];
+    zener_branch out = {(size_t)below(r, BRANCH_POINTS) + 1, points, 99,
+                        (size_t)below(r, BRANCH_SPECIAL + 1), special, 99, NULL, NULL,
+                        0, 0, 0, 0};
+    const int rc = zener_continue_switch(p, s, cs, kind, W, y0, side, &out, progress);
+    H.rc = rc;
+    expect_branch(family, rc, &out);
+    if (bad_kind || bad_side)
+        EXPECT(rc == ZENER_BAD_INPUT);
+    for (size_t i = 0; i < out.n_points; i++)
+        EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
+}
+
 void fuzz_continue(rng *r)
 {
     const int family = F_CONTINUE;
@@ -111,9 +149,14 @@ void fuzz_continue(rng *r)
     }
     for (size_t i = 0; i < b.n_special; i++) {
         const zener_special_point *sp = &special_out[i];
-        EXPECT(sp->kind >= ZENER_FOLD && sp->kind <= ZENER_NEIMARK_SACKER);
+        EXPECT(sp->kind == ZENER_FOLD || sp->kind == ZENER_PERIOD_DOUBLING ||
+               sp->kind == ZENER_NEIMARK_SACKER || sp->kind == ZENER_PITCHFORK ||
+               sp->kind == ZENER_BRANCH_POINT);  /* never a fold curve's turn or cusp */
         EXPECT(sp->index >= 0 && sp->index + 1 < (long)b.n_points);
         EXPECT(sp->located == 0 || sp->located == 1);
+        EXPECT(!isnan(sp->Omega) && !isnan(sp->mu_re));
     }
+    if (rc != ZENER_BAD_INPUT && b.n_points > 0 && chance(r, 0.25))
+        fuzz_switch(r, &p, &s, &cs, &b, progress);
     zener_branch_free(owned);
 }
