@@ -365,6 +365,55 @@ static void test_driver_locates_a_pitchfork_and_a_period_doubling_and_follows_bo
     CHECK(points[b.n_points - 1].orbit.Omega > exp(-1.0) * 1.01);
 }
 
+/* A line F = v - l whose complex pair of "multipliers" exp(l - NS_L) e^(+-i) crosses the
+ * unit circle at l = NS_L: a Neimark-Sacker point, located on the test |mu| - 1. */
+#define NS_L 0.3
+static int line_evaluate(void *state, const double *u, double *F, double *J, double *norm,
+                         long *steps)
+{
+    memcpy(state, u, 2 * sizeof u[0]);
+    F[0] = u[0] - u[1];
+    J[0] = 1.0;
+    J[1] = -1.0;
+    *norm = fabs(F[0]);
+    (*steps)++;
+    return ZENER_OK;
+}
+
+static int line_orbit(void *state, zener_orbit *out)
+{
+    const double *u = state, r = exp(u[1] - NS_L);
+    memset(out, 0, sizeof *out);
+    out->Omega = exp(u[1]);
+    out->X = out->Z = fabs(u[0]);
+    out->mu_re[0] = out->mu_re[1] = r * cos(1.0);
+    out->mu_im[0] = r * sin(1.0);
+    out->mu_im[1] = -out->mu_im[0];
+    out->mu_re[2] = 0.5;
+    out->stable = r < 1.0;
+    return ZENER_OK;
+}
+
+static const zener_residual_type LINE = {"line", line_evaluate, line_orbit, NULL};
+
+static void test_driver_locates_a_neimark_sacker_point(void)
+{
+    static double u_last[2];
+    static zener_branch_point points[500];
+    static zener_special_point special[4];
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = exp(-1.0);
+    cs.Omega_max = exp(1.0);
+    const zener_residual r = {&LINE, u_last, 1, 1e-14, 20, .has_parameter = 0};
+    zener_branch b = {500, points, 0, 4, special, 0, NULL, NULL, 0, 0, 0, 0};
+    const double u0[2] = {-1.0, -1.0};
+    CHECK(zener_trace(&r, &cs, u0, &b, NULL) == ZENER_OK);
+    CHECK(b.n_special == 1 && special[0].kind == ZENER_NEIMARK_SACKER && special[0].located);
+    CHECK(fabs(special[0].Omega / exp(NS_L) - 1.0) < 1e-12);
+    CHECK(fabs(hypot(special[0].mu_re, special[0].mu_im) - 1.0) < 1e-12);
+}
+
 int main(void)
 {
     test_driver_traces_a_closed_form_s_curve(1, 1);
@@ -375,5 +424,6 @@ int main(void)
     test_steps_beyond_the_limit_are_refused();
     test_driver_finds_the_cusp_of_a_curve_in_two_parameters();
     test_driver_locates_a_pitchfork_and_a_period_doubling_and_follows_both_branches();
+    test_driver_locates_a_neimark_sacker_point();
     return harness_report("continue");
 }
