@@ -15,7 +15,7 @@ find_package(Threads REQUIRED)
 # its fold curves, the continuation driver, and our own step types.  The Python
 # binding, the C tests, the fuzz harness and bench's C programs all link zener_core.
 set(ZENER_SOURCES csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
-    csrc/hb.c csrc/fold.c csrc/continue.c csrc/kernel.c csrc/rosenbrock.c)
+    csrc/multishoot.c csrc/hb.c csrc/fold.c csrc/continue.c csrc/kernel.c csrc/rosenbrock.c)
 # The core's identity (zener_version): a hash of ZENER_SOURCES and every header of csrc/,
 # made again at build time whenever one of them changes (a grid store records it).
 file(GLOB ZENER_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS csrc/*.h)

@@ -282,6 +282,7 @@ static int point_fill(tracer *tr, const branch_node *node, int iterations, long 
     out->orbit.status = rc;
     out->s = node->s;
     out->dOmega_ds = exp(tr->u[tr->n - 1]) * node->t[tr->n - 1];
+    out->segments = 1;
     if (rc == ZENER_OK && br->unknowns != NULL)
         memcpy(&br->unknowns[k * tr->r->dim], tr->u, tr->r->dim * sizeof tr->u[0]);
     return rc;
@@ -624,6 +625,9 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             return ZENER_GSL_FAILED;
         if (tr->no_memory)
             return ZENER_NO_MEMORY;
+        if (!at_end && tr->r->stop != NULL &&
+            tr->r->stop(tr->r->stop_data, next.u, &br->points[br->n_points - 1].orbit))
+            return ZENER_TRACE_STOPPED;
         if (at_end) {
             progress_set(progress, br->n_points);
             return ZENER_OK;
@@ -661,4 +665,33 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
     const int status = trace(tr, u0, branch, progress);
     free(tr);
     return status;
+}
+
+int zener_branch_append(zener_branch *dst, size_t dim, const zener_branch *src, size_t src_dim)
+{
+    const size_t offset = (dst->n_points > 0) ? dst->n_points - 1 : 0;
+    const double s0 = (dst->n_points > 0) ? dst->points[offset].s : 0.0;
+    for (size_t i = (dst->n_points > 0) ? 1 : 0; i < src->n_points; i++) {
+        const int rc = point_room(dst, dim);
+        if (rc != ZENER_OK)
+            return rc;
+        const size_t k = dst->n_points++;
+        dst->points[k] = src->points[i];
+        dst->points[k].s += s0;
+        if (dst->unknowns != NULL && src->unknowns != NULL)
+            memcpy(&dst->unknowns[k * dim], &src->unknowns[i * src_dim], dim * sizeof(double));
+    }
+    for (size_t i = 0; i < src->n_special; i++) {
+        const int rc = special_room(dst, dim);
+        if (rc != ZENER_OK)
+            return rc;
+        const size_t k = dst->n_special++;
+        dst->special[k] = src->special[i];
+        dst->special[k].s += s0;
+        dst->special[k].index += (long)offset;
+        if (dst->special_unknowns != NULL && src->special_unknowns != NULL)
+            memcpy(&dst->special_unknowns[k * dim], &src->special_unknowns[i * src_dim],
+                   dim * sizeof(double));
+    }
+    return ZENER_OK;
 }

@@ -52,7 +52,16 @@ typedef struct {
     int has_parameter;
     size_t parameter;
     double lower, upper;
+    /* Optional (NULL: never): called with each branch point the trace accepts after the
+     * first (its unknowns u, dim + 1, and its orbit); non-zero ends the trace there, with
+     * ZENER_TRACE_STOPPED, so that the caller goes on from it with another residual
+     * (zener_continue: more shooting segments). */
+    int (*stop)(void *data, const double *u, const zener_orbit *orbit);
+    void *stop_data;
 } zener_residual;
+
+/* zener_trace's return when r->stop ended it (internal: never a zener_status). */
+#define ZENER_TRACE_STOPPED (-1)
 
 /* The start of every trace: empties branch (no points, no special points; branch may
  * be NULL) and returns ZENER_OK if the settings and the branch's buffers are valid,
@@ -64,5 +73,13 @@ int zener_branch_open(const zener_continuation_settings *cs, zener_branch *branc
  * describes: the same statuses, the same output. */
 int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, const double *u0,
                 zener_branch *branch, zener_progress *progress);
+
+/* Append src's points from index 1 on (its point 0 being dst's last point; all of them to
+ * an empty dst) and its special
+ * points to dst, their arclength s and indices moved to follow dst's, growing dst's
+ * buffers if the core owns them; the first dim of each src row of src_dim unknowns go to
+ * dst's rows (dim), if dst keeps them.  Returns ZENER_OK, FULL (what fits is appended) or
+ * NO_MEMORY. */
+int zener_branch_append(zener_branch *dst, size_t dim, const zener_branch *src, size_t src_dim);
 
 #endif

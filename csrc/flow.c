@@ -180,9 +180,9 @@ static int flow_step_done(const zener_flow_model *fm, double T, double t0, const
 }
 
 /* One span through GSL's evolve and control (every method but dop853): y from
- * its start at t = 0 to t = t_end (a period T, or half of one). */
+ * its start at t = t0 to t = t_end (a period T, or a fraction of one). */
 static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
-                           double T, double t_end, double y[], zener_period_map *pm)
+                           double T, double t0, double t_end, double y[], zener_period_map *pm)
 {
     const zener_model *m = &fm->m;
     zener_workspace *ws = f->ws;
@@ -190,7 +190,7 @@ static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_peri
     gsl_odeiv2_system sys = {rhs_variational, NULL, fm->dim, fm};
     gsl_odeiv2_step_reset(ws->step);
     gsl_odeiv2_evolve_reset(ws->evolve);
-    double t = 0.0, h = h_max, y_prev[3];
+    double t = t0, h = h_max, y_prev[3];
     while (t < t_end) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
@@ -269,19 +269,19 @@ flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, doub
     return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
 }
 
-/* One span by the native DOP853 loop: y from its start at t = 0 to t = t_end (a period
- * T, or half of one), f0 left at f(t_end, y).  The PI controller of the native kernel
+/* One span by the native DOP853 loop: y from its start at t = t0 to t = t_end (a period
+ * T, or a fraction of one), f0 left at f(t_end, y).  The PI controller of the native kernel
  * (zener_kernel_factor), steps of at most T / steps_per_period, the last one stretched
  * by up to 1 % to end exactly at t_end (no sliver, as in dop853.f); first same as last:
  * f at an accepted step's end is the next step's f0.  The checks of every step as in flow_period_gsl. */
 static inline __attribute__((always_inline)) int
 flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
-                   const zener_periodic_settings *s, double T, double t_end, double y[],
-                   double f0[], zener_period_map *pm)
+                   const zener_periodic_settings *s, double T, double t0, double t_end,
+                   double y[], double f0[], zener_period_map *pm)
 {
     const zener_model *m = &fm->m;
     const double h_max = T / s->steps_per_period;
-    double t = 0.0, h = h_max, memory = zener_kernel_memory(1.0), y1[MAX_DIM];
+    double t = t0, h = h_max, memory = zener_kernel_memory(1.0), y1[MAX_DIM];
     int rejected = 0;
     flow_rhs(fm, dim, t, y, f0);
     while (t < t_end) {
@@ -323,53 +323,69 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
 
 /* The native loop with its dimension a constant: one copy per flow dimension. */
 static int flow_period_dop853_14(zener_flow *f, const zener_flow_model *fm,
-                                 const zener_periodic_settings *s, double T, double t_end,
-                                 double y[], double f0[], zener_period_map *pm)
+                                 const zener_periodic_settings *s, double T, double t0,
+                                 double t_end, double y[], double f0[], zener_period_map *pm)
 {
-    return flow_period_dop853(f, fm, ZENER_DIM_MONODROMY, s, T, t_end, y, f0, pm);
+    return flow_period_dop853(f, fm, ZENER_DIM_MONODROMY, s, T, t0, t_end, y, f0, pm);
 }
 
 static int flow_period_dop853_17(zener_flow *f, const zener_flow_model *fm,
-                                 const zener_periodic_settings *s, double T, double t_end,
-                                 double y[], double f0[], zener_period_map *pm)
+                                 const zener_periodic_settings *s, double T, double t0,
+                                 double t_end, double y[], double f0[], zener_period_map *pm)
 {
-    return flow_period_dop853(f, fm, ZENER_DIM_SENSITIVITY, s, T, t_end, y, f0, pm);
+    return flow_period_dop853(f, fm, ZENER_DIM_SENSITIVITY, s, T, t0, t_end, y, f0, pm);
 }
 
 int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
                       const double y0[3], zener_period_map *pm)
 {
-    return zener_flow_span(f, fm, s, 0, y0, pm);
+    return zener_flow_span(f, fm, s, 0, 1, y0, pm);
 }
 
-int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
-                    int half, const double y0[3], zener_period_map *pm)
+int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s, int k,
+                    int K, const double y0[3], zener_period_map *pm)
 {
     pm->steps = 0;
     if (flow_set_control(f, fm) != ZENER_OK)
         return ZENER_NO_MEMORY;
-    const double W = fm->m.Omega, T = 2.0 * M_PI / W, t_end = half ? 0.5 * T : T;
-    double y[MAX_DIM] = {0.0}, dy[MAX_DIM];
+    /* the span [t0, t_end] = [k, k + 1] T / K in the forcing's own time: eq. 18 is not
+     * autonomous, and the forcing (and dy/dOmega's t-terms) start at phase k / K */
+    const double W = fm->m.Omega, T = 2.0 * M_PI / W, t_end = (k + 1) * T / K;
+    const double t0 = (k == 0) ? 0.0 : k * T / K;  /* 0, not NaN, where T overflows */
+    double y[MAX_DIM] = {0.0}, dy[MAX_DIM], f_start[MAX_DIM];
     memcpy(y, y0, 3 * sizeof y[0]);
-    y[3] = y[7] = y[11] = 1.0;  /* Phi(0) = I; v(0) = 0 */
-    y[fm->dim - 2] = 1.0;       /* forcing (cos, sin)(0) */
+    y[3] = y[7] = y[11] = 1.0;  /* Phi(t0) = I; v(t0) = 0 */
+    if (k == 0) {
+        y[fm->dim - 2] = 1.0;   /* forcing (cos, sin)(0) */
+    } else {
+        y[fm->dim - 2] = cos(2.0 * M_PI * k / K);
+        y[fm->dim - 1] = sin(2.0 * M_PI * k / K);
+        if (fm->dim == ZENER_DIM_SENSITIVITY)
+            rhs_variational(t0, y, f_start, fm);  /* for t0's own dependence on Omega */
+    }
     memset(&pm->stats, 0, sizeof pm->stats);
     int status;
     if (!f->native)
-        status = flow_period_gsl(f, fm, s, T, t_end, y, pm);
+        status = flow_period_gsl(f, fm, s, T, t0, t_end, y, pm);
     else if (fm->dim == ZENER_DIM_SENSITIVITY)
-        status = flow_period_dop853_17(f, fm, s, T, t_end, y, dy, pm);
+        status = flow_period_dop853_17(f, fm, s, T, t0, t_end, y, dy, pm);
     else
-        status = flow_period_dop853_14(f, fm, s, T, t_end, y, dy, pm);
+        status = flow_period_dop853_14(f, fm, s, T, t0, t_end, y, dy, pm);
     if (status != ZENER_OK)
         return status;
     memcpy(pm->y, y, sizeof pm->y);
     memcpy(pm->M, y + 3, sizeof pm->M);
     if (fm->dim == ZENER_DIM_SENSITIVITY) {
-        if (!f->native)  /* the native loop left f(T, y) in dy */
+        if (!f->native)  /* the native loop left f(t_end, y) in dy */
             rhs_variational(t_end, y, dy, fm);
-        for (int i = 0; i < 3; i++)  /* d/dOmega of y(t_end(Omega); Omega), t_end ~ 1 / Omega */
+        /* d/dOmega of y(t_end(Omega); t0(Omega), y0, Omega), t_end and t0 ~ 1 / Omega:
+         * dy/dt_end = f(t_end), dy/dt0 = -M f(t0, y0) */
+        for (int i = 0; i < 3; i++) {
             pm->dW[i] = y[12 + i] - (t_end / W) * dy[i];
+            if (k != 0)
+                for (int j = 0; j < 3; j++)
+                    pm->dW[i] += (t0 / W) * pm->M[3 * i + j] * f_start[j];
+        }
     }
     return ZENER_OK;
 }
@@ -378,7 +394,7 @@ int zener_flow_half_map(zener_flow *f, zener_flow_model *fm, const zener_periodi
                         const double y[3], zener_period_map *pm, double *residual, double M_h[9],
                         double re[3], double im[3])
 {
-    const int rc = zener_flow_span(f, fm, s, 1, y, pm);
+    const int rc = zener_flow_span(f, fm, s, 0, 2, y, pm);
     if (rc != ZENER_OK)
         return rc;
     double r[3];

@@ -55,10 +55,13 @@ void zener_flow_free(zener_flow *f);
 int zener_flow_period(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
                       const double y0[3], zener_period_map *pm);
 
-/* Half a period (half != 0) or a whole one (half == 0) from y0, as zener_flow_period:
- * pm then holds phi_{T/2}(y0), dphi_{T/2}/dy0 and dphi_{T/2}/dOmega (stats over the span). */
-int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s,
-                    int half, const double y0[3], zener_period_map *pm);
+/* Span k of K (0 <= k < K) of a period from y0, the state at tau = k T / K, as
+ * zener_flow_period: pm then holds the map to tau = (k + 1) T / K, its Jacobian dy/dy0 and
+ * d/dOmega with y0 held at phase k / K (stats over the span, harmonics' sums in the
+ * forcing's time, so that the K spans' sums add to the period's).  (0, 1) is the period
+ * map, (0, 2) the half-period one; the same arithmetic as theirs, bit for bit. */
+int zener_flow_span(zener_flow *f, zener_flow_model *fm, const zener_periodic_settings *s, int k,
+                    int K, const double y0[3], zener_period_map *pm);
 
 /* The symmetry's half-period map G(y) = -phi_{T/2}(y) at y (integrator coordinates):
  * pm its span (zener_flow_span), *residual = zener_flow_residual of phi_{T/2}(y) + y (0 on

@@ -153,6 +153,11 @@ int zener_newton_max_iter(void)
     return NEWTON_MAX_ITER;
 }
 
+int zener_segments_max(void)
+{
+    return ZENER_SEGMENTS_MAX;
+}
+
 int zener_newton_budget_check(double tol, int max_iter)
 {
     return isfinite(tol) && tol >= NEWTON_TOL_MIN && max_iter >= 1 &&
@@ -206,6 +211,7 @@ void zener_periodic_settings_default(zener_periodic_settings *s)
     s->max_steps = 1000000;
     s->escape_factor = 2.0;
     s->coordinates = ZENER_ABSOLUTE;
+    s->segments = 0;
 }
 
 int zener_periodic_settings_check(const zener_periodic_settings *s)
@@ -215,7 +221,8 @@ int zener_periodic_settings_check(const zener_periodic_settings *s)
     if (!integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !zener_method_explicit(s->method) ||  /* the variational flow has no Jacobian */
         !zener_newton_budget_check(s->tol, s->max_iter) || s->max_halvings < 0 ||
-        s->steps_per_period < 8 || s->max_steps <= 0)
+        s->steps_per_period < 8 || s->max_steps <= 0 || s->segments < 0 ||
+        s->segments > zener_segments_max())
         return ZENER_BAD_INPUT;
     return ZENER_OK;
 }

@@ -206,6 +206,8 @@ void zener_workspaces_free(zener_workspaces *set);
 
 /* Largest system zener_linear_solve takes (continuation: its unknowns plus ln Omega). */
 #define ZENER_LINEAR_MAX 65
+/* Most multiple-shooting segments: 3 unknowns each, and ln Omega, in a bordered system. */
+#define ZENER_SEGMENTS_MAX ((ZENER_LINEAR_MAX - 1) / 3)
 /* Solve the n x n system A x = b (row-major, both overwritten; x in b), n <= ZENER_LINEAR_MAX.
  * Returns ZENER_OK, or ZENER_GSL_FAILED if A is singular or x not finite. */
 int zener_linear_solve(size_t n, double *A, double *b);

@@ -5,6 +5,7 @@
 
 #include "continue.h"
 #include "flow.h"
+#include "multishoot.h"
 
 static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_settings *s,
                  double Omega, const double *y0, zener_orbit *out)
@@ -363,7 +364,7 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
     u0[1] /= Omega;
     u0[2] /= Omega * Omega;
     u0[3] = log(Omega);
-    const int status = zener_trace(&r, cs, u0, branch, progress);
+    const int status = zener_multishoot_continue(f, &r, p, s, cs, u0, branch, progress);
     zener_flow_free(f);
     return status;
 }

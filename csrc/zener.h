@@ -200,6 +200,8 @@ double zener_newton_tol_min(void);
  * lowest residual has not decreased over 16 iterations in a row (shooting: accepted
  * steps) stops early, NOT_CONVERGED. */
 int zener_newton_max_iter(void);
+/* Most segments of zener_continue's multiple shooting (zener_periodic_settings.segments). */
+int zener_segments_max(void);
 /* 1 if tol (>= zener_newton_tol_min()) and max_iter (1 .. zener_newton_max_iter()) are
  * a Newton budget the periodic solvers take. */
 int zener_newton_budget_check(double tol, int max_iter);
@@ -291,6 +293,10 @@ typedef struct {
     long max_steps;        /* step budget per period (> 0); exhausting it is ZENER_MAX_STEPS */
     double escape_factor;  /* as in zener_settings (> 1) */
     int coordinates;       /* enum zener_coordinates */
+    int segments;          /* zener_continue's multiple shooting: K segments of T / K
+                              (1 .. zener_segments_max(); 1 is single shooting), or 0
+                              (default): chosen along the branch from the multipliers,
+                              1 while the orbit is mildly unstable (zener_shoot: 1) */
 } zener_periodic_settings;
 
 /* One periodic orbit. */
@@ -329,6 +335,8 @@ typedef struct {
     zener_orbit orbit;
     double s;             /* pseudo-arclength from the start */
     double dOmega_ds;     /* Omega component of the unit tangent: changes sign at a fold */
+    int segments;         /* zener_continue: the shooting segments its orbit was found with
+                             (1 for the other traces) */
 } zener_branch_point;
 
 typedef struct {
