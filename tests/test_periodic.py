@@ -183,6 +183,11 @@ def test_solve_bad_input_raises(kwargs, name):
     (dict(ds=1.0, ds_max=0.1), "ds"),
     (dict(max_points=1), "max_points"),
     (dict(branch="middle"), "branch"),
+    (dict(segments=0), "segments"),
+    (dict(segments=22), "segments"),
+    (dict(segments="many"), "segments"),
+    (dict(segments=2.0), "segments"),
+    (dict(segments=True), "segments"),
 ])
 def test_continuation_bad_input_raises(kwargs, name):
     args = dict(p=PAPER, Omega_range=(0.5, 2.0))
@@ -335,3 +340,39 @@ def test_jump_frequencies_of_fig18a_stay_folds(paper_branch):
     folds = paper_branch.folds
     assert len(folds.Omega) == 2
     assert np.all(np.abs(folds.mu - 1.0) < 1e-6)
+
+
+# N = 3, xi0 = 0.02: the middle branch's largest multiplier reaches ~1e7 a period.
+VERY_UNSTABLE = zener.Params(N=3.0, xi0=0.02, gamma=-0.1, X0=1.0)
+
+
+def test_multiple_shooting_traces_a_branch_whose_multiplier_is_1e7_through_its_folds():
+    """Single shooting stalled at Omega = 0.325 (not_converged, |mu| 1.7e5) on the middle
+    branch; multiple shooting ("auto") completes it through the fold near 0.25, and both
+    folds agree with harmonic balance at H = 31 (which puts them to ~1e-12 there, the
+    issue's independent code; 1e-9 leaves room for shooting's rtol = 1e-10)."""
+    b = periodic.continuation(VERY_UNSTABLE, (0.2, 1.0))
+    assert b.status == "ok"
+    assert b.Omega[-1] == 1.0
+    assert np.nanmax(np.abs(b.multipliers[:, 0])) > 1e6
+    assert b.segments[0] == 1 and b.segments.max() > 1
+    assert np.all(np.diff(b.segments) >= 0)
+    hb = zener.hb.continuation(VERY_UNSTABLE, (0.2, 1.0), H=31)
+    assert len(b.folds.Omega) == 2 and len(hb.folds.Omega) == 2
+    assert np.allclose(b.folds.Omega, hb.folds.Omega, rtol=1e-9, atol=0)
+    assert np.all(b.folds.mu_distance < 1e-3)
+
+
+def test_automatic_segments_keep_single_shooting_where_the_orbit_is_mildly_unstable():
+    """Fig. 18 (a) (|mu| <= 4.4): "auto" is single shooting, the same numbers bit for bit
+    (within one run), and fixed segments find the same curve (folds to 1e-9)."""
+    auto = periodic.continuation(PAPER, (0.3, 1.0))
+    single = periodic.continuation(PAPER, (0.3, 1.0), segments=1)
+    assert np.all(auto.segments == 1)
+    assert np.array_equal(auto.X, single.X) and np.array_equal(auto.s, single.s)
+    assert np.array_equal(auto.multipliers, single.multipliers)
+    three = periodic.continuation(PAPER, (0.3, 1.0), segments=3)
+    assert three.status == "ok" and np.all(three.segments == 3)
+    assert np.allclose(three.folds.Omega, single.folds.Omega, rtol=1e-9, atol=0)
+    assert abs(three.X[-1] - single.X[-1]) < 1e-8 * single.X[-1]
+    assert "segments" in three.to_pandas().columns

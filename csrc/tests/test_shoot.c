@@ -15,6 +15,9 @@ static void test_periodic_inputs_are_checked(void)
     REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, tol, 0.0);
     REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, steps_per_period, 4);
     REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, max_halvings, -1);
+    REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, segments, -1);
+    REJECTED(zener_periodic_settings, zener_periodic_settings_check, ps, segments,
+             zener_segments_max() + 1);
     zener_continuation_settings cs;
     zener_continuation_settings_default(&cs);
     CHECK(zener_continuation_settings_check(&cs) == ZENER_OK && cs.direction == 1);
@@ -240,6 +243,53 @@ static void test_native_dop853_period_overflowing_to_infinity_is_escaped(void)
     CHECK(zener_shoot(&PAPER, &ps, DBL_MIN, guess, &orbit) == ZENER_ESCAPED);
 }
 
+/* Fig. 18 (a)'s curve over (0.3, 1) with segments of the period (rtol = atol = 1e-12,
+ * tol = 1e-12); *out owns its buffers. */
+static int paper_curve(int segments, zener_branch **out)
+{
+    zener_periodic_settings ps;
+    zener_periodic_settings_default(&ps);
+    ps.rtol = ps.atol = ps.tol = 1e-12;
+    ps.segments = segments;
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = 0.3;
+    cs.Omega_max = 1.0;
+    *out = zener_branch_alloc(100000, 64, 0);
+    const double y0[3] = {0.1, 0.0, 0.0};
+    return (*out == NULL) ? ZENER_NO_MEMORY
+                          : zener_continue(&PAPER, &ps, &cs, 0.3, y0, *out, NULL);
+}
+
+static void test_multiple_shooting_finds_single_shootings_orbits_folds_and_multipliers(void)
+{
+    /* the same branch as K = 4 segments of T / 4 and as one period: the folds' Omega and
+     * multiplier, the end point's orbit (on the bound Omega = 1) and its multipliers (the
+     * product of the segments' monodromies) agree to 1e-9 */
+    zener_branch *one, *four;
+    CHECK(paper_curve(1, &one) == ZENER_OK);
+    CHECK(paper_curve(4, &four) == ZENER_OK);
+    CHECK(one->n_special == 2 && four->n_special == 2);
+    for (size_t i = 0; i < one->n_special && i < four->n_special; i++) {
+        const zener_special_point *a = &one->special[i], *b = &four->special[i];
+        CHECK(a->kind == ZENER_FOLD && b->kind == ZENER_FOLD && a->located && b->located);
+        CHECK(fabs(a->Omega - b->Omega) <= 1e-9 && fabs(a->mu_re - b->mu_re) <= 1e-9);
+    }
+    const zener_orbit *a = &one->points[one->n_points - 1].orbit,
+                      *b = &four->points[four->n_points - 1].orbit;
+    CHECK(one->points[0].segments == 1 && four->points[four->n_points - 1].segments == 4);
+    CHECK(a->Omega == 1.0 && b->Omega == 1.0);
+    CHECK(fabs(a->X - b->X) <= 1e-9 * a->X && fabs(a->Z - b->Z) <= 1e-9 * a->Z);
+    for (int i = 0; i < 3; i++) {
+        CHECK(fabs(a->y0[i] - b->y0[i]) <= 1e-9);
+        CHECK(hypot(a->mu_re[i] - b->mu_re[i], a->mu_im[i] - b->mu_im[i]) <= 1e-9);
+    }
+    for (int k = 0; k < 5; k++)
+        CHECK(fabs(a->X_h[k] - b->X_h[k]) <= 1e-9 && fabs(a->Z_h[k] - b->Z_h[k]) <= 1e-9);
+    zener_branch_free(one);
+    zener_branch_free(four);
+}
+
 int main(void)
 {
     test_periodic_inputs_are_checked();
@@ -251,5 +301,6 @@ int main(void)
     test_native_dop853_period_map_is_rk8pds();
     test_symmetric_orbit_half_period_map_squares_to_the_monodromy();
     test_native_dop853_period_overflowing_to_infinity_is_escaped();
+    test_multiple_shooting_finds_single_shootings_orbits_folds_and_multipliers();
     return harness_report("shoot");
 }

@@ -49,6 +49,7 @@ __all__ = [
     "C_SIZE_MAX",
     "NEWTON_TOL_MIN",
     "NEWTON_MAX_ITER",
+    "SEGMENTS_MAX",
     "STEPS_PER_PERIOD_MAX",
     "dtype",
     "records",
@@ -167,6 +168,8 @@ NEWTON_TOL_MIN = float(lib.zener_newton_tol_min())
 #: Largest Newton max_iter (zener_newton_max_iter(): a converging Newton needs tens; a
 #: Newton whose residual stops decreasing stops early anyway, "not_converged").
 NEWTON_MAX_ITER = int(lib.zener_newton_max_iter())
+#: Most multiple-shooting segments of a continuation (zener_segments_max()).
+SEGMENTS_MAX = int(lib.zener_segments_max())
 #: Largest steps_per_period of shooting: its per-period step budget (more steps than
 #: that cannot fit in a period).
 STEPS_PER_PERIOD_MAX = int(PERIODIC_DEFAULTS.max_steps)
@@ -417,6 +420,15 @@ def periodic_settings(
     c = _periodic_default()
     _fill(c, settings, settings)
     return settings, c
+
+
+def segments(value) -> int:
+    """Continuation's multiple-shooting segments checked: ``"auto"`` (0 to the core) or an
+    integer in ``[1, SEGMENTS_MAX]``."""
+    if isinstance(value, str):
+        checks.choice("segments", value, ("auto",))
+        return 0
+    return checks.integer("segments", value, 1, SEGMENTS_MAX)
 
 
 def _hb_default():

@@ -135,9 +135,10 @@ def _records(array, dt, count):
     return np.frombuffer(binding.ffi.buffer(array, count * dt.itemsize), dtype=dt).copy()
 
 
-def branch_arrays(c_branch, rc) -> tuple[dict, dict]:
+def branch_arrays(c_branch, rc, segments: bool = False) -> tuple[dict, dict]:
     """(fields of :class:`zener.periodic.Branch` but ``special``, fields of its
-    ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``."""
+    ``SpecialPoints``) from a traced zener_branch and the trace's status ``rc``;
+    ``segments``: with each point's shooting segments too."""
     pts = _records(c_branch.points, binding.BRANCH_POINT, c_branch.n_points)
     sp = _records(c_branch.special, binding.SPECIAL_POINT, c_branch.n_special)
     fields = dict(
@@ -146,4 +147,6 @@ def branch_arrays(c_branch, rc) -> tuple[dict, dict]:
         dOmega_ds=pts["dOmega_ds"].copy(),
         status=str(binding.status_names(rc)),
     )
+    if segments:
+        fields["segments"] = pts["segments"].astype(np.int64)
     return fields, special_arrays(sp)

@@ -223,6 +223,9 @@ class Branch(_Orbits):
     coefficients : ndarray or None
         Harmonic balance (:func:`zener.hb.continuation`) only: each point's
         Fourier coefficients, as in :class:`zener.hb.HBResult`.
+    segments : ndarray or None
+        Shooting (:func:`zener.periodic.continuation`) only: the segments of the
+        multiple shooting each point was found with (1: single shooting).
     """
 
     s: np.ndarray
@@ -233,12 +236,14 @@ class Branch(_Orbits):
     settings: dict = field(repr=False)
     wall_time: float = 0.0
     coefficients: np.ndarray | None = field(default=None, repr=False)
+    segments: np.ndarray | None = field(default=None, repr=False)
 
     def to_csv(self, path) -> None:
         """Write one row per branch point, the special points and settings as ``#`` comments.
 
         Columns: Omega, X, Z, X_h1 (first harmonic of x/X0), stable (1/0), mu_abs,
-        mu_re, mu_im (the largest multiplier), s, dOmega_ds, iterations, residual.
+        mu_re, mu_im (the largest multiplier), s, dOmega_ds, iterations, residual, and
+        segments for shooting's branches.
         Written atomically, as :meth:`zener.SweepResult.to_csv`.
         """
         write_table(path, *self._table())
@@ -268,6 +273,8 @@ class Branch(_Orbits):
             "iterations": self.iterations,
             "residual": self.residual,
         }
+        if self.segments is not None:
+            columns["segments"] = self.segments
         return comments, columns
 
     _kind = "branch"  # the CSV's first word after "zener"
@@ -285,6 +292,8 @@ class Branch(_Orbits):
             name: getattr(self, name)
             for name in ("Omega", "X", "Z", "stable", "s", "dOmega_ds", "iterations", "residual")
         }
+        if self.segments is not None:
+            columns["segments"] = self.segments
         return (
             "point",
             np.arange(len(self.Omega)),

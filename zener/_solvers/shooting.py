@@ -261,6 +261,7 @@ def continuation(
     steps_per_period: int = STEPS_PER_PERIOD,
     escape_factor: float = ESCAPE_FACTOR,
     coordinates: str = "absolute",
+    segments="auto",
     progress: bool = False,
     cancel=None,
 ) -> Branch:
@@ -299,8 +300,16 @@ def continuation(
         follows the points traced, not these bounds).
     method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
         As in :func:`solve`.
-    progress : bool, optional
-        Show a tqdm bar counting branch points (the total is not known).
+    segments : "auto" or int, optional
+        Multiple shooting: each orbit as K segments of ``T/K``, each from its own start,
+        matched end to start (``csrc/multishoot.c``); 1 is single shooting.  Where the
+        largest multiplier is huge (1e7 a period on the middle branch at ``xi0 = 0.02``)
+        single shooting's Newton stalls.  ``"auto"`` starts with single shooting (the
+        same orbits as ever while the orbit is mildly unstable) and, once
+        ``|mu|^(1/K)`` passes 30, goes on from that point with K chosen so that each
+        segment grows by at most 5 (``Branch.segments`` says which per point); an
+        integer in ``[1, 21]`` fixes K.  The multipliers are the eigenvalues of the
+        product of the segments' monodromies.
     cancel : threading.Event, optional
 
     Returns
@@ -328,6 +337,8 @@ def continuation(
     settings, c_settings = binding.periodic_settings(
         method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
     )
+    c_settings.segments = binding.segments(segments)
+    settings.update(segments=segments if c_settings.segments == 0 else c_settings.segments)
     guess, branch_used = _guesses(np.array([W0]), p, branch, y0)
     if not np.all(np.isfinite(guess)):
         raise ValueError(f"branch {branch!r} does not exist at Omega_start = {W0!r}")
@@ -346,7 +357,7 @@ def continuation(
     )
     wall = time.perf_counter() - start_time
 
-    fields, specials = orbits.branch_arrays(c_branch, rc)
+    fields, specials = orbits.branch_arrays(c_branch, rc, segments=True)
     return Branch(
         **fields, special=SpecialPoints(**specials), params=p, settings=settings, wall_time=wall
     )
