@@ -110,6 +110,7 @@ bench: setup
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq valgrind; }
 	$(BIN)/python bench/bench_sweep.py
 	$(BIN)/python bench/bench_periodic.py
+	$(BIN)/python bench/bench_multishoot.py
 	$(BIN)/python bench/bench_hbm.py
 	$(BIN)/python bench/bench_hb.py
 	$(BIN)/python bench/bench_design.py
