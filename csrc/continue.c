@@ -605,7 +605,7 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
     double ds = cs->ds;
     const double min_turn_cos = cos(cs->max_turn);
     for (;;) {
-        progress_set(progress, br->n_points);
+        progress_set(progress, tr->r->points_before + br->n_points);
         if (zener_cancelled(progress))
             return ZENER_CANCELLED;
         rc = point_room(br, tr->r->dim);
@@ -629,7 +629,7 @@ static int trace(tracer *tr, const double *u0, zener_branch *br, zener_progress 
             tr->r->stop(tr->r->stop_data, next.u, &br->points[br->n_points - 1].orbit))
             return ZENER_TRACE_STOPPED;
         if (at_end) {
-            progress_set(progress, br->n_points);
+            progress_set(progress, tr->r->points_before + br->n_points);
             return ZENER_OK;
         }
         node = next;

@@ -58,6 +58,7 @@ typedef struct {
      * (zener_continue: more shooting segments). */
     int (*stop)(void *data, const double *u, const zener_orbit *orbit);
     void *stop_data;
+    size_t points_before;  /* progress->done counts these more: a trace going on from another */
 } zener_residual;
 
 /* zener_trace's return when r->stop ended it (internal: never a zener_status). */

@@ -35,11 +35,15 @@ _Static_assert(3 * ZENER_SEGMENTS_MAX <= ZENER_CONTINUE_MAX_DIM,
                "the segments' unknowns fit the driver");
 
 /* A trace stops for more segments where |mu|^(1/K) > GROWTH_MAX and goes on with K the
- * smallest with |mu|^(1/K) <= GROWTH_START.  Single shooting converges (4 corrector
- * iterations) at growth 1e2-3e2 (xi0 = 0.05, |mu| <= 272) but its steps stay short
- * there; see bench/bench_periodic.py for the choice. */
-#define GROWTH_MAX 30.0
-#define GROWTH_START 5.0
+ * smallest with |mu|^(1/K) <= GROWTH_START.  Single shooting still converges at a growth
+ * of 1e3 (it stalls past 1e5: xi0 = 0.02, Omega = 0.325, |mu| = 1.7e5), and every curve
+ * it traced whole keeps its numbers below it (Fig. 18 (a): 4.4; xi0 = 0.05: 272; X0 =
+ * 1.5: 76; N = 1, gamma = -0.3: 333).  Below 1e3 it would be faster (xi0 = 0.05 at 30:
+ * 6x less CPU) but multiple shooting passes a symmetric pitchfork along the symmetric
+ * branch, where single shooting turns onto the asymmetric one (the turn classify calls a
+ * pitchfork): the pitchforks and period doublings of those curves would go unseen. */
+#define GROWTH_MAX 1e3
+#define GROWTH_START 10.0
 
 typedef struct {
     zener_flow *flow;
@@ -202,6 +206,7 @@ static int trace_piece(multishoot *ms, zener_residual *r, const zener_continuati
                                              branch->unknowns != NULL);
     if (piece == NULL)
         return ZENER_NO_MEMORY;
+    r->points_before = kept;
     int rc = zener_trace(r, cs, u, piece, progress);
     for (size_t i = 0; i < piece->n_points; i++) {
         piece->points[i].segments = ms->K;

@@ -90,6 +90,11 @@ void fuzz_continue(rng *r)
     canceller_join(&c);
     H.rc = rc;
     expect_branch(family, rc, out);
+    for (size_t i = 0; i < out->n_points; i++) {  /* fixed segments, or chosen: never fewer */
+        const int k = out->points[i].segments;
+        EXPECT(k >= 1 && k <= zener_segments_max() && (s.segments == 0 || k == s.segments));
+        EXPECT(i == 0 || k >= out->points[i - 1].segments);
+    }
     if (owned != NULL) {
         EXPECT(owned->capacity >= owned->n_points && owned->capacity <= owned->max_points);
         EXPECT(owned->special_capacity >= owned->n_special);

@@ -94,9 +94,9 @@ void describe_periodic(const zener_params *p, const zener_periodic_settings *s, 
     const size_t n = strlen(H.inputs);
     snprintf(H.inputs + n, sizeof H.inputs - n,
              "; method %d rtol %a atol %a tol %a max_iter %d halvings %d steps_per_period %d "
-             "max_steps %ld escape %a coordinates %d",
+             "max_steps %ld escape %a coordinates %d segments %d",
              s->method, s->rtol, s->atol, s->tol, s->max_iter, s->max_halvings,
-             s->steps_per_period, s->max_steps, s->escape_factor, s->coordinates);
+             s->steps_per_period, s->max_steps, s->escape_factor, s->coordinates, s->segments);
 }
 
 zener_params random_params(rng *r)
@@ -186,6 +186,9 @@ zener_periodic_settings random_periodic(rng *r, long steps)
     if (s.max_steps > steps)
         s.max_steps = steps;
     s.escape_factor = mostly(r, 2.0, 0.05);
+    /* continuation's segments: chosen (0) or fixed, across their bound */
+    s.segments = valid_choice(r, 0.95) ? (chance(r, 0.5) ? 0 : below(r, zener_segments_max() + 1))
+                                       : any_int(r);
     return s;
 }
 

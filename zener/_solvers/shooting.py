@@ -306,8 +306,8 @@ def continuation(
         largest multiplier is huge (1e7 a period on the middle branch at ``xi0 = 0.02``)
         single shooting's Newton stalls.  ``"auto"`` starts with single shooting (the
         same orbits as ever while the orbit is mildly unstable) and, once
-        ``|mu|^(1/K)`` passes 30, goes on from that point with K chosen so that each
-        segment grows by at most 5 (``Branch.segments`` says which per point); an
+        ``|mu|^(1/K)`` passes 1e3, goes on from that point with K chosen so that each
+        segment grows by at most 10 (``Branch.segments`` says which per point); an
         integer in ``[1, 21]`` fixes K.  The multipliers are the eigenvalues of the
         product of the segments' monodromies.
     cancel : threading.Event, optional
