@@ -669,6 +669,8 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
 
 int zener_branch_append(zener_branch *dst, size_t dim, const zener_branch *src, size_t src_dim)
 {
+    if (unknowns_resize(dst, dim) != ZENER_OK)  /* a dst no trace has filled has no rows yet */
+        return ZENER_NO_MEMORY;
     const size_t offset = (dst->n_points > 0) ? dst->n_points - 1 : 0;
     const double s0 = (dst->n_points > 0) ? dst->points[offset].s : 0.0;
     for (size_t i = (dst->n_points > 0) ? 1 : 0; i < src->n_points; i++) {

@@ -203,7 +203,8 @@ static int trace_piece(multishoot *ms, zener_residual *r, const zener_continuati
     const size_t kept = (branch->n_points > 0) ? branch->n_points - 1 : 0;
     zener_branch *piece = zener_branch_alloc(branch->max_points - kept,
                                              branch->max_special - branch->n_special,
-                                             branch->unknowns != NULL);
+                                             branch->unknowns != NULL ||
+                                                 (branch->owned && branch->keep_unknowns));
     if (piece == NULL)
         return ZENER_NO_MEMORY;
     r->points_before = kept;

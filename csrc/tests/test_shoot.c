@@ -255,7 +255,7 @@ static int paper_curve(int segments, zener_branch **out)
     zener_continuation_settings_default(&cs);
     cs.Omega_min = 0.3;
     cs.Omega_max = 1.0;
-    *out = zener_branch_alloc(100000, 64, 0);
+    *out = zener_branch_alloc(100000, 64, 1);
     const double y0[3] = {0.1, 0.0, 0.0};
     return (*out == NULL) ? ZENER_NO_MEMORY
                           : zener_continue(&PAPER, &ps, &cs, 0.3, y0, *out, NULL);
@@ -286,6 +286,12 @@ static void test_multiple_shooting_finds_single_shootings_orbits_folds_and_multi
     }
     for (int k = 0; k < 5; k++)
         CHECK(fabs(a->X_h[k] - b->X_h[k]) <= 1e-9 && fabs(a->Z_h[k] - b->Z_h[k]) <= 1e-9);
+    /* the unknowns kept are single shooting's (3 a row: the start, scaled), for K = 4 too */
+    CHECK(one->unknowns != NULL && four->unknowns != NULL);
+    if (one->unknowns != NULL && four->unknowns != NULL)
+        for (int j = 0; j < 3; j++)
+            CHECK(fabs(one->unknowns[3 * (one->n_points - 1) + j] -
+                       four->unknowns[3 * (four->n_points - 1) + j]) <= 1e-9);
     zener_branch_free(one);
     zener_branch_free(four);
 }
