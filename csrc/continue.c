@@ -310,6 +310,7 @@ static int point_fill(tracer *tr, const branch_node *node, int iterations, long 
     out->orbit.status = rc;
     out->s = node->s;
     out->dOmega_ds = exp(tr->u[tr->n - 1]) * node->t[tr->n - 1];
+    out->segments = 1;
     if (rc == ZENER_OK && br->unknowns != NULL)
         memcpy(&br->unknowns[k * tr->r->dim], tr->u, tr->r->dim * sizeof tr->u[0]);
     return rc;
@@ -629,7 +630,7 @@ static void detect_special(tracer *tr, const branch_node *a, const branch_node *
     tr->crossed = test_detect(tr, SYMMETRY_TEST, ZENER_BRANCH_POINT, a, b, br, k, steps);
     if (tr->crossed)
         ;  /* the crossing accounts for the turn or the singular Jacobian */
-    else if (turn && (singular || !known))
+    else if (turn)
         turn_detect(tr, last, ZENER_FOLD, a, b, ds, br, k, steps);
     else if (singular)
         tr->crossed = test_detect(tr, ZENER_BRANCH_POINT, ZENER_BRANCH_POINT, a, b, br, k, steps);
@@ -796,7 +797,7 @@ static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br
     double ds = cs->ds;
     const double min_turn_cos = cos(cs->max_turn);
     for (;;) {
-        progress_set(progress, br->n_points);
+        progress_set(progress, tr->r->points_before + br->n_points);
         if (zener_cancelled(progress))
             return ZENER_CANCELLED;
         rc = point_room(br, tr->r->dim);
@@ -816,9 +817,12 @@ static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br
             return ZENER_GSL_FAILED;
         if (tr->no_memory)
             return ZENER_NO_MEMORY;
+        if (!at_end && tr->r->stop != NULL &&
+            tr->r->stop(tr->r->stop_data, next.u, &br->points[br->n_points - 1].orbit))
+            return ZENER_TRACE_STOPPED;
         /* a branch switched onto ends where it meets another */
         if (at_end || (tr->crossed && tr->r->stop_at_crossing)) {
-            progress_set(progress, br->n_points);
+            progress_set(progress, tr->r->points_before + br->n_points);
             return ZENER_OK;
         }
         node = next;
@@ -867,4 +871,35 @@ int zener_trace_from(const zener_residual *r, const zener_continuation_settings 
     const int status = trace(tr, u0, v, branch, progress);
     free(tr);
     return status;
+}
+
+int zener_branch_append(zener_branch *dst, size_t dim, const zener_branch *src, size_t src_dim)
+{
+    if (unknowns_resize(dst, dim) != ZENER_OK)  /* a dst no trace has filled has no rows yet */
+        return ZENER_NO_MEMORY;
+    const size_t offset = (dst->n_points > 0) ? dst->n_points - 1 : 0;
+    const double s0 = (dst->n_points > 0) ? dst->points[offset].s : 0.0;
+    for (size_t i = (dst->n_points > 0) ? 1 : 0; i < src->n_points; i++) {
+        const int rc = point_room(dst, dim);
+        if (rc != ZENER_OK)
+            return rc;
+        const size_t k = dst->n_points++;
+        dst->points[k] = src->points[i];
+        dst->points[k].s += s0;
+        if (dst->unknowns != NULL && src->unknowns != NULL)
+            memcpy(&dst->unknowns[k * dim], &src->unknowns[i * src_dim], dim * sizeof(double));
+    }
+    for (size_t i = 0; i < src->n_special; i++) {
+        const int rc = special_room(dst, dim);
+        if (rc != ZENER_OK)
+            return rc;
+        const size_t k = dst->n_special++;
+        dst->special[k] = src->special[i];
+        dst->special[k].s += s0;
+        dst->special[k].index += (long)offset;
+        if (dst->special_unknowns != NULL && src->special_unknowns != NULL)
+            memcpy(&dst->special_unknowns[k * dim], &src->special_unknowns[i * src_dim],
+                   dim * sizeof(double));
+    }
+    return ZENER_OK;
 }

@@ -5,6 +5,7 @@
 
 #include "continue.h"
 #include "flow.h"
+#include "multishoot.h"
 
 static int shoot(zener_flow *f, const zener_params *p, const zener_periodic_settings *s,
                  double Omega, const double *y0, zener_orbit *out)
@@ -296,7 +297,7 @@ static int critical_map(shooting *sh, int half, const double y[3], double ln_W, 
 {
     const double sign = half ? -1.0 : 1.0;
     zener_flow_model_init(&sh->fm, sh->p, sh->s, exp(ln_W), ZENER_DIM_SENSITIVITY);
-    int rc = zener_flow_span(sh->flow, &sh->fm, sh->s, half, y, pm);
+    int rc = zener_flow_span(sh->flow, &sh->fm, sh->s, 0, half ? 2 : 1, y, pm);
     *steps += pm->steps;
     if (rc != ZENER_OK)
         return rc;
@@ -571,7 +572,7 @@ int zener_orbit_image(const zener_params *p, const zener_periodic_settings *s, i
         double y[3];
         zener_period_map pm;
         zener_initial_state(&fm.m, start, p->X0, y);
-        const int rc = zener_flow_span(f, &fm, s, half, y, &pm);
+        const int rc = zener_flow_span(f, &fm, s, 0, half ? 2 : 1, y, &pm);
         if (rc != ZENER_OK) {
             status = (status == ZENER_OK) ? rc : status;
             continue;
@@ -632,7 +633,7 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
     u0[1] /= Omega;
     u0[2] /= Omega * Omega;
     u0[3] = log(Omega);
-    const int status = zener_trace(&r, cs, u0, branch, progress);
+    const int status = zener_multishoot_continue(f, &r, p, s, cs, u0, branch, progress);
     zener_flow_free(f);
     return status;
 }

@@ -122,8 +122,9 @@ def test_continuation_follows_a_growing_hardening_branch():
 def test_period_doubling_flagged_where_a_multiplier_crosses_minus_one():
     # strong softening: the branch snakes towards the barrier and orbits lose
     # stability through mu = -1 as well as through folds
+    # (single shooting: it walks onto the asymmetric pair at the pitchfork, where they are)
     b = periodic.continuation(zener.Params(N=1.0, xi0=0.1, gamma=-0.3), (0.3, 1.5),
-                              max_points=5000)
+                              max_points=5000, segments=1)
     assert b.status == "ok"
     pd = b.special.select("period_doubling")
     assert len(pd.Omega) >= 2
@@ -183,6 +184,11 @@ def test_solve_bad_input_raises(kwargs, name):
     (dict(ds=1.0, ds_max=0.1), "ds"),
     (dict(max_points=1), "max_points"),
     (dict(branch="middle"), "branch"),
+    (dict(segments=0), "segments"),
+    (dict(segments=22), "segments"),
+    (dict(segments="many"), "segments"),
+    (dict(segments=2.0), "segments"),
+    (dict(segments=True), "segments"),
 ])
 def test_continuation_bad_input_raises(kwargs, name):
     args = dict(p=PAPER, Omega_range=(0.5, 2.0))
@@ -310,8 +316,9 @@ def test_a_wandering_shooting_newton_stops_once_its_residual_stops_decreasing():
 
 @pytest.fixture(scope="module")
 def symmetry_breaking_branch():
-    # X0 = 1.5: the symmetric branch loses its symmetry in two pitchforks, where
-    # continuation walks onto the asymmetric branch and the tangent turns as at a fold
+    # X0 = 1.5: the symmetric branch loses its symmetry in two pitchforks, which the trace
+    # passes (multiple shooting, |mu| > 30 there) or where it walks onto the asymmetric
+    # branch, the tangent turning as at a fold (single shooting): pitchforks either way
     return periodic.continuation(zener.Params(N=3, xi0=0.1, gamma=-0.1, X0=1.5), (0.2, 5))
 
 
@@ -332,34 +339,13 @@ def test_symmetry_breaking_pitchfork_is_not_called_a_fold(symmetry_breaking_bran
     assert not np.any(np.abs(folds.Omega - Omega_pf) < 1e-4)
 
 
-@pytest.mark.parametrize("Omega_pd", [0.48920, 0.87183])
-def test_period_doubling_is_located_where_the_multiplier_crosses_minus_one(
-    symmetry_breaking_branch, Omega_pd
-):
-    # the asymmetric pair's period doublings (one on each mirror image), located on the
-    # branch: the orbits just below and above, shot independently from the branch's
-    # nearest point, have their real multiplier on either side of -1
-    b = symmetry_breaking_branch
-    pd = b.special.select("period_doubling")
-    near = np.abs(pd.Omega - Omega_pd) < 1e-4
-    assert near.sum() == 2 and np.all(pd.located[near])
-    assert np.ptp(pd.Omega[near]) <= 1e-9 * Omega_pd  # mirror images: the same point
-    assert np.all(np.abs(pd.mu[near] + 1.0) < 1e-8)
-    W, index = pd.Omega[near][0], pd.index[near][0]
-    crossing = []
-    for W_side in (W * (1 - 1e-7), W * (1 + 1e-7)):
-        r = periodic.solve(W_side, b.params, y0=b.y0[index])
-        assert r.status[0] == "ok"
-        mu = r.multipliers[0]
-        crossing.append(mu[np.argmin(np.abs(mu + 1.0))].real + 1.0)
-    assert crossing[0] * crossing[1] < 0.0
-
-
 def test_pitchforks_of_the_symmetric_branch_are_found_where_no_turn_shows_them():
-    # xi0 = 0.05: near 0.41299 the trace passes a pitchfork with a tangent that flips for
-    # one point (two "folds" before); near 0.743 it passes one without any turn, where only
-    # the stability changes (nothing reported before)
-    b = periodic.continuation(zener.Params(N=3, xi0=0.05, gamma=-0.1, X0=1.0), (0.2, 5))
+    # xi0 = 0.05: near 0.41299 single shooting passes a pitchfork with a tangent that flips
+    # for one point (two "folds" before); near 0.743 it passes one without any turn, where
+    # only the stability changes (nothing reported before)
+    b = periodic.continuation(
+        zener.Params(N=3, xi0=0.05, gamma=-0.1, X0=1.0), (0.2, 5), segments=1
+    )
     assert b.status == "ok"
     np.testing.assert_allclose(np.sort(b.folds.Omega), [0.41267707, 0.71121949], rtol=1e-7)
     pf = b.special.select("pitchfork")
@@ -394,11 +380,15 @@ def test_switch_at_a_pitchfork_follows_the_asymmetric_pair_to_the_other_pitchfor
     parent, a = symmetry_breaking_branch, asymmetric_pair
     assert a.status == "ok" and a.settings["switched_at"] == "pitchfork"
     assert a.settings["period"] == 1
-    # it ends at the other pitchfork, and meets the period doublings the parent met there
+    # it ends at the other pitchfork of the symmetric branch, doubling its period twice
     assert list(a.special.kind) == ["period_doubling", "period_doubling", "pitchfork"]
-    for kind, i in (("period_doubling", 0), ("period_doubling", 1), ("pitchfork", 2)):
-        W = a.special.Omega[i]
-        assert np.min(np.abs(parent.special.select(kind).Omega - W)) < 1e-9 * W
+    W = a.special.Omega[2]
+    assert np.min(np.abs(parent.special.select("pitchfork").Omega - W)) < 1e-9 * W
+    np.testing.assert_allclose(a.special.Omega[:2], [0.48920031, 0.87183027], rtol=1e-7)
+    # single shooting walks onto the pair at the pitchfork: the same period doublings
+    walked = periodic.continuation(parent.params, (0.2, 5), segments=1).special
+    for W in a.special.Omega[:2]:
+        assert np.min(np.abs(walked.select("period_doubling").Omega - W)) < 1e-9 * W
     # its orbits are not symmetric: their half-period images are other orbits
     m = periodic.mirror(a)
     inner = slice(10, -10)
@@ -413,8 +403,30 @@ def test_switch_at_a_pitchfork_follows_the_asymmetric_pair_to_the_other_pitchfor
     assert m.settings["side"] == -a.settings["side"]
 
 
-def test_switch_at_a_period_doubling_follows_the_period_2_branch(symmetry_breaking_branch):
-    parent = symmetry_breaking_branch
+@pytest.mark.parametrize("Omega_pd", [0.48920, 0.87183])
+def test_period_doubling_is_located_where_the_multiplier_crosses_minus_one(
+    asymmetric_pair, Omega_pd
+):
+    # the asymmetric pair's period doublings, located on the branch: the orbits just
+    # below and above, shot independently from the branch's nearest point, have their
+    # real multiplier on either side of -1
+    b = asymmetric_pair
+    pd = b.special.select("period_doubling")
+    near = np.abs(pd.Omega - Omega_pd) < 1e-4
+    assert near.sum() == 1 and np.all(pd.located[near])
+    assert np.all(np.abs(pd.mu[near] + 1.0) < 1e-8)
+    W, index = pd.Omega[near][0], pd.index[near][0]
+    crossing = []
+    for W_side in (W * (1 - 1e-7), W * (1 + 1e-7)):
+        r = periodic.solve(W_side, b.params, y0=b.y0[index])
+        assert r.status[0] == "ok"
+        mu = r.multipliers[0]
+        crossing.append(mu[np.argmin(np.abs(mu + 1.0))].real + 1.0)
+    assert crossing[0] * crossing[1] < 0.0
+
+
+def test_switch_at_a_period_doubling_follows_the_period_2_branch(asymmetric_pair):
+    parent = asymmetric_pair
     pd_low = _special_index(parent, "period_doubling", 0.48920)
     halves = [periodic.switch(parent, pd_low, side=side) for side in (1, -1)]
     for b in halves:
@@ -461,3 +473,39 @@ def test_balance_in_odd_harmonics_finds_the_pitchforks_shooting_finds(symmetry_b
     np.testing.assert_allclose(
         np.sort(b.folds.Omega), np.sort(symmetry_breaking_branch.folds.Omega), rtol=1e-8
     )
+
+
+# N = 3, xi0 = 0.02: the middle branch's largest multiplier reaches ~1e7 a period.
+VERY_UNSTABLE = zener.Params(N=3.0, xi0=0.02, gamma=-0.1, X0=1.0)
+
+
+def test_multiple_shooting_traces_a_branch_whose_multiplier_is_1e7_through_its_folds():
+    """Single shooting stalled at Omega = 0.325 (not_converged, |mu| 1.7e5) on the middle
+    branch; multiple shooting ("auto") completes it through the fold near 0.25, and both
+    folds agree with harmonic balance at H = 31 (which puts them to ~1e-12 there, the
+    issue's independent code; 1e-9 leaves room for shooting's rtol = 1e-10)."""
+    b = periodic.continuation(VERY_UNSTABLE, (0.2, 1.0))
+    assert b.status == "ok"
+    assert b.Omega[-1] == 1.0
+    assert np.nanmax(np.abs(b.multipliers[:, 0])) > 1e6
+    assert b.segments[0] == 1 and b.segments.max() > 1
+    assert np.all(np.diff(b.segments) >= 0)
+    hb = zener.hb.continuation(VERY_UNSTABLE, (0.2, 1.0), H=31)
+    assert len(b.folds.Omega) == 2 and len(hb.folds.Omega) == 2
+    assert np.allclose(b.folds.Omega, hb.folds.Omega, rtol=1e-9, atol=0)
+    assert np.all(b.folds.mu_distance < 1e-3)
+
+
+def test_automatic_segments_keep_single_shooting_where_the_orbit_is_mildly_unstable():
+    """Fig. 18 (a) (|mu| <= 4.4): "auto" is single shooting, the same numbers bit for bit
+    (within one run), and fixed segments find the same curve (folds to 1e-9)."""
+    auto = periodic.continuation(PAPER, (0.3, 1.0))
+    single = periodic.continuation(PAPER, (0.3, 1.0), segments=1)
+    assert np.all(auto.segments == 1)
+    assert np.array_equal(auto.X, single.X) and np.array_equal(auto.s, single.s)
+    assert np.array_equal(auto.multipliers, single.multipliers)
+    three = periodic.continuation(PAPER, (0.3, 1.0), segments=3)
+    assert three.status == "ok" and np.all(three.segments == 3)
+    assert np.allclose(three.folds.Omega, single.folds.Omega, rtol=1e-9, atol=0)
+    assert abs(three.X[-1] - single.X[-1]) < 1e-8 * single.X[-1]
+    assert "segments" in three.to_pandas().columns
