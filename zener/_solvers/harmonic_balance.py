@@ -44,8 +44,9 @@ import numpy as np
 
 from .._base import checks, params
 from .._base.params import Params
-from . import binding, orbits
+from . import binding, branch_set, orbits
 from .binding import ffi, lib
+from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, BranchSet
 from .results import (
     BRANCHES,
     DS,
@@ -65,6 +66,8 @@ from .results import (
 __all__ = [
     "solve",
     "continuation",
+    "branches",
+    "BranchSet",
     "HBResult",
     "H",
     "H_AUTO",
@@ -489,6 +492,96 @@ def continuation(
     )
     _warn_suspect(result)
     return result
+
+
+def branches(
+    p: Params,
+    Omega_range=(0.1, 100.0),
+    H: int = H,
+    starts=N_STARTS,
+    sweeps: bool = True,
+    max_branches: int = MAX_BRANCHES,
+    match_tol: float = MATCH_TOL,
+    ds: float = DS,
+    ds_min: float = DS_MIN,
+    ds_max: float = DS_MAX,
+    max_turn: float = MAX_TURN,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    full_basis: bool = False,
+    samples=None,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    progress: bool = False,
+    cancel=None,
+) -> BranchSet:
+    """Every harmonic-balance branch of eq. 18 in a frequency range, without a start.
+
+    As :func:`zener.periodic.branches` (the starts: the single-harmonic cubic's roots,
+    eqs. 21-24, and the sweeps; each solved by :func:`solve`, deduplicated, traced by
+    :func:`continuation` in both directions), with ``H`` harmonics (an integer:
+    ``"auto"`` chooses ``H`` per curve, and the branches of a set share one basis) and
+    the balance's options as in :func:`solve`.
+
+    Returns
+    -------
+    zener.periodic.BranchSet
+
+    Raises
+    ------
+    ValueError
+        For any bad argument, naming it and its value.
+
+    References
+    ----------
+    Eqs. 18 and 19-29 of the source paper.
+    """
+    if isinstance(H, str):
+        raise ValueError(f"H must be an integer for branches (the set shares one basis), got {H!r}")
+    p = params.check(p)
+    cont, _ = binding.continuation_settings(Omega_range, "up", ds, ds_min, ds_max, max_turn)
+    checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    settings, _, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
+    cancel = checks.event("cancel", cancel)
+    opts = dict(H=H, full_basis=full_basis, samples=samples, tol=tol, max_iter=max_iter)
+
+    def solve_starts(W, Z, psi):
+        g = np.zeros((len(W), dim))
+        j = _a1_index(settings["full_basis"])
+        g[:, j], g[:, j + 1] = Z / p.X0 * np.cos(psi), -Z / p.X0 * np.sin(psi)
+        return solve(W, p, guess=g, cancel=cancel, **opts)
+
+    def trace(W0, guess, direction):
+        return continuation(
+            p,
+            cont["Omega_range"],
+            Omega_start=W0,
+            guess=guess,
+            direction=direction,
+            ds=ds,
+            ds_min=ds_min,
+            ds_max=ds_max,
+            max_turn=max_turn,
+            max_points=max_points,
+            max_special=max_special,
+            cancel=cancel,
+            **opts,
+        )
+
+    settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="hb")
+    return branch_set.find(
+        branch_set.Solver(solve_starts, lambda r, i: r.coefficients[i], trace),
+        p,
+        cont["Omega_range"],
+        starts,
+        sweeps,
+        max_branches,
+        match_tol,
+        progress,
+        cancel,
+        settings,
+    )
 
 
 #: The start of the warning of a curve with suspect folds (filtered inside H="auto").

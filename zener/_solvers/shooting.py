@@ -30,8 +30,9 @@ import numpy as np
 
 from .._base import checks, params
 from .._base.params import Params
-from . import binding, orbits
+from . import binding, branch_set, orbits
 from .binding import ffi, lib
+from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, BranchSet
 from .results import (
     BRANCHES,
     DS,
@@ -54,6 +55,8 @@ from .results import (
 __all__ = [
     "solve",
     "continuation",
+    "branches",
+    "BranchSet",
     "PeriodicResult",
     "Branch",
     "SpecialPoints",
@@ -349,4 +352,128 @@ def continuation(
     fields, specials = orbits.branch_arrays(c_branch, rc)
     return Branch(
         **fields, special=SpecialPoints(**specials), params=p, settings=settings, wall_time=wall
+    )
+
+
+def branches(
+    p: Params,
+    Omega_range=(0.1, 100.0),
+    starts=N_STARTS,
+    sweeps: bool = True,
+    max_branches: int = MAX_BRANCHES,
+    match_tol: float = MATCH_TOL,
+    ds: float = DS,
+    ds_min: float = DS_MIN,
+    ds_max: float = DS_MAX,
+    max_turn: float = MAX_TURN,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    method: str = "rk8pd",
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    steps_per_period: int = STEPS_PER_PERIOD,
+    escape_factor: float = ESCAPE_FACTOR,
+    coordinates: str = "absolute",
+    progress: bool = False,
+    cancel=None,
+) -> BranchSet:
+    """Every branch of periodic orbits of eq. 18 in a frequency range, without a start.
+
+    Starts from every real root of the single-harmonic cubic (eqs. 21-24) at ``starts``
+    log-spaced frequencies, and (``sweeps``) from a sweep from rest and the slow up and
+    down sweeps (:func:`zener.sweep`, ``method="auto"``) on the same grid.  Each start is
+    solved (:func:`solve`), tested against the branches already traced (interpolated at
+    its Omega on each sheet between folds: ``Z`` and the scaled ``y0`` to ``match_tol``)
+    and, if it lies on none, traced in both directions by :func:`continuation`.  An
+    isolated branch (a detached resonance, as for hardening at ``N = 3``, ``xi0 = 0.1``,
+    ``gamma = 0.05``) is found so, its folds with it.
+
+    Parameters
+    ----------
+    p : Params
+    Omega_range : (float, float), optional
+        Range of the branches and of the starts.
+    starts : int or array_like, optional
+        Number of grid frequencies (at least 2; both ends included), or the frequencies.
+    sweeps : bool, optional
+        Also start from the sweep from rest and the two hysteresis sweeps.
+    max_branches : int, optional
+        Most branches traced (status ``"max_branches"`` when reached with starts left).
+    match_tol : float, optional
+        Relative tolerance of "on a branch already traced" (below 1).
+    ds, ds_min, ds_max, max_turn, max_points, max_special
+        Each branch's continuation, as in :func:`continuation`.
+    method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
+        As in :func:`solve`.
+    progress : bool, optional
+        Show a tqdm bar counting the starts tested.
+    cancel : threading.Event, optional
+        Setting it stops (status ``"cancelled"``, the branches traced so far kept);
+        Ctrl-C stops too (KeyboardInterrupt).
+
+    Returns
+    -------
+    BranchSet
+
+    Raises
+    ------
+    ValueError
+        For any bad argument, naming it and its value.
+
+    References
+    ----------
+    Eqs. 18, 21-24 (the starts) and 30-38 (stability, here exact) of the source paper.
+    """
+    p = params.check(p)
+    cont, _ = binding.continuation_settings(Omega_range, "up", ds, ds_min, ds_max, max_turn)
+    checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    opts = dict(
+        method=method,
+        rtol=rtol,
+        atol=atol,
+        tol=tol,
+        max_iter=max_iter,
+        steps_per_period=steps_per_period,
+        escape_factor=escape_factor,
+        coordinates=coordinates,
+    )
+    settings, _ = binding.periodic_settings(*opts.values())
+    cancel = checks.event("cancel", cancel)
+
+    def solve_starts(W, Z, psi):
+        y0 = np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
+        return solve(W, p, y0=y0, cancel=cancel, **opts)
+
+    def trace(W0, y0, direction):
+        return continuation(
+            p,
+            cont["Omega_range"],
+            Omega_start=W0,
+            y0=y0,
+            direction=direction,
+            ds=ds,
+            ds_min=ds_min,
+            ds_max=ds_max,
+            max_turn=max_turn,
+            max_points=max_points,
+            max_special=max_special,
+            cancel=cancel,
+            **opts,
+        )
+
+    settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="shooting")
+    return branch_set.find(
+        branch_set.Solver(solve_starts, lambda r, i: r.y0[i], trace),
+        p,
+        cont["Omega_range"],
+        starts,
+        sweeps,
+        max_branches,
+        match_tol,
+        progress,
+        cancel,
+        settings,
     )
