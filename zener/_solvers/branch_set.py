@@ -20,8 +20,8 @@ Eqs. 18, 21-24 (the cubic's roots, the starts) and 30-38 (stability) of the sour
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -532,9 +532,8 @@ class BranchSet(Tables):
                 + ("iterations", "residual")
             },
         }
-        arrays = {}
-        if bs:
-            arrays = {n: np.concatenate([a[n] for a in (b._arrays() for b in bs)]) for n in bs[0]._arrays()}
+        parts = [b._arrays() for b in bs]
+        arrays = {n: np.concatenate([a[n] for a in parts]) for n in (parts[0] if parts else {})}
         return (
             "point",
             np.arange(len(columns["branch"])),
