@@ -286,7 +286,7 @@ def test_hb_writes_the_curve_with_its_folds(tmp_path, capsys):
     """zener hb: the curve of zener.hb.continuation, row for row, the folds in comments."""
     from zener import hb
     out = tmp_path / "curve.csv"
-    assert cli.main(HB + ["--omega", "0.5:1", "--H", "9", "--out", str(out)]) == 0
+    assert cli.main(HB + ["--omega", "0.5:1", "--H", "9", "--one-branch", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     b = hb.continuation(zener.Params(N=3, xi0=0.1, gamma=-0.1), (0.5, 1.0), H=9)
     text = out.read_text()
@@ -298,6 +298,18 @@ def test_hb_writes_the_curve_with_its_folds(tmp_path, capsys):
     np.testing.assert_array_equal(data["X"], b.X)
     np.testing.assert_array_equal(data["stable"], b.stable.astype(int))
     np.testing.assert_array_equal(data["mu_abs"], np.abs(b.multipliers[:, 0]))
+
+
+def test_hb_writes_every_branch_of_a_detached_response_by_default(tmp_path, capsys):
+    """zener hb without --one-branch: the isolated hardening branch too, a branch column."""
+    out = tmp_path / "branches.csv"
+    args = ["hb", "--N", "3", "--xi0", "0.1", "--gamma", "0.05", "--no-progress"]
+    assert cli.main(args + ["--omega", "0.2:20", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "2 branch(es)" in printed and re.search(r"^branch 1: fold at Omega = 1\.39", printed,
+                                                   flags=re.M)
+    rows = [line.split(",") for line in out.read_text().splitlines() if not line.startswith("#")]
+    assert rows[0][:2] == ["branch", "Omega"] and {r[0] for r in rows[1:]} == {"0", "1"}
 
 
 def test_hb_auto_says_which_H_it_chose(tmp_path, capsys):

@@ -278,12 +278,18 @@ def run_sweep(args) -> int:
 # ---------------------------------------------------------------- zener hb
 
 HB_EPILOG = """\
-Output columns: Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced orbit over
+By default every branch in the range (zener.hb.branches: started from each root
+of the single-harmonic cubic and from the sweeps, deduplicated), one row per
+point with the branch id in a first column, branch; --one-branch (implied by
+--branch and by --H auto) traces the one curve from the low end instead
+(zener.hb.continuation), without that column.
+Output columns: [branch;] Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced orbit over
 a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when every Floquet
 multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest multiplier; s =
 arclength along the curve; dOmega_ds = its slope (changes sign at each fold);
 iterations, residual = the corrector's.  The folds (jump frequencies) are '#'
-comment lines before the header, and are printed; a fold whose multiplier is
+comment lines before the header ('# branch K: fold at ...' for a set, with each
+branch's origin and the special points two branches share), and are printed; a fold whose multiplier is
 far from +1 (more than 1e-3) is marked suspect: too few harmonics there, raise
 --H.  A curve that stopped before the end of the range prints its status and
 what it means, and the command exits 1.
@@ -337,10 +343,16 @@ def add_hb_parser(sub) -> None:
         help="the constant and every harmonic (default: the odd ones)",
     )
     g.add_argument(
+        "--one-branch",
+        action="store_true",
+        help="trace one curve from the low end (default: every branch in the range)",
+    )
+    g.add_argument(
         "--branch",
         choices=("lower", "middle", "upper"),
-        default="lower",
-        help="single-harmonic branch to start from at the low end (default %(default)s)",
+        default=None,
+        help="single-harmonic branch to start the one curve from at the low end "
+        "(implies --one-branch; default lower)",
     )
     g.add_argument(
         "--out",
@@ -364,6 +376,8 @@ def run_hb(args) -> int:
     if len(Omega_range) != 2:
         raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
     out = files.check_file("--out", args.out)
+    if not (args.one_branch or args.branch is not None or args.H == "auto"):
+        return _run_hb_branches(args, p, Omega_range, out)
     start = time.perf_counter()
     with warnings.catch_warnings():  # the suspect folds are marked below
         warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
@@ -371,7 +385,7 @@ def run_hb(args) -> int:
             p,
             Omega_range,
             H=args.H,
-            branch=args.branch,
+            branch=args.branch or "lower",
             full_basis=args.full_basis,
             progress=not args.no_progress,
         )
@@ -391,6 +405,33 @@ def run_hb(args) -> int:
         print("no folds: the response does not jump")
     print(f"wrote {args.out}")
     return 0 if b.status == "ok" else 1
+
+
+def _run_hb_branches(args, p, Omega_range, out) -> int:
+    """``zener hb`` without --one-branch: every branch (zener.hb.branches) to one CSV."""
+    from ._solvers import branch_set, harmonic_balance
+
+    with warnings.catch_warnings():  # the suspect folds are marked below
+        warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
+        bs = harmonic_balance.branches(
+            p, Omega_range, H=args.H, full_basis=args.full_basis, progress=not args.no_progress
+        )
+    bs.to_csv(out)
+    wrote(args, out)
+    print(bs.summary())
+    f = bs.folds
+    for k, w, x, mu, bad in zip(f.branch, f.Omega, f.X, f.mu, f.suspect):
+        note = "  (suspect: mu far from +1, raise --H)" if bad else ""
+        print(f"branch {k}: fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}{note}")
+    failed = [b.status for b in bs if b.status != "ok"]
+    for status in sorted(set(failed)):
+        print(f"{status}: {engine.STATUS_MESSAGES[status]}")
+    if bs.status != "ok":
+        print(f"{bs.status}: {branch_set.SET_STATUS_MESSAGES[bs.status]}")
+    if not len(f.Omega):
+        print("no folds: the response does not jump")
+    print(f"wrote {args.out}")
+    return 0 if bs.status == "ok" and not failed else 1
 
 
 # ---------------------------------------------------------------- zener design

@@ -48,6 +48,7 @@ __all__ = [
     "DUPLICATE_FRACTION",
     "CONNECT_TOL",
     "MAX_BRANCHES",
+    "SET_STATUS_MESSAGES",
 ]
 
 #: Where a branch's start came from (:attr:`Origin.source`); ``"switch"`` is for branches
@@ -69,6 +70,12 @@ DUPLICATE_FRACTION = 0.9
 CONNECT_TOL = 1e-3
 #: Default bound on the number of branches traced.
 MAX_BRANCHES = 16
+#: What a set's own statuses (:attr:`BranchSet.status`) mean and what to try.
+SET_STATUS_MESSAGES = {
+    "ok": "every start was tested",
+    "max_branches": "max_branches was reached with starts left untested: raise max_branches",
+    "cancelled": "stopped on request; the branches traced so far are kept",
+}
 
 
 @dataclass(frozen=True)
