@@ -283,19 +283,22 @@ of the single-harmonic cubic and from the sweeps, deduplicated), one row per
 point with the branch id in a first column, branch; --one-branch (implied by
 --branch and by --H auto) traces the one curve from the low end instead
 (zener.hb.continuation), without that column.
-Output columns: [branch;] Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced orbit over
-a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when every Floquet
-multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest multiplier; s =
-arclength along the curve; dOmega_ds = its slope (changes sign at each fold);
-iterations, residual = the corrector's.  The folds (jump frequencies) are '#'
-comment lines before the header ('# branch K: fold at ...' for a set, with each
-branch's origin and the special points two branches share), and are printed; a fold whose multiplier is
-far from +1 (more than 1e-3) is marked suspect: too few harmonics there, raise
---H.  A curve that stopped before the end of the range prints its status and
-what it means, and the command exits 1.
+Output columns: [branch;] Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced
+orbit over a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when
+every Floquet multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest
+multiplier; s = arclength along the curve; dOmega_ds = its slope (changes sign
+at each fold); iterations, residual = the corrector's.  The folds (jump
+frequencies) are '#' comment lines before the header ('# branch K: fold at ...'
+for a set, with each branch's origin and the special points two branches share),
+and are printed; a fold whose multiplier is far from +1 (more than 1e-3) is
+marked suspect: too few harmonics there, raise --H.  A curve that stopped before
+the end of the range (or a set that reached its bound on branches) prints its
+status and what it means, and the command exits 1.
 
-Example (the paper's Fig. 18a, both folds, nine harmonics):
+Examples (the paper's Fig. 18a, one branch with both folds, nine harmonics; a
+hardening isolator whose low orbit above Omega = 1.4 is a detached branch):
   zener hb --N 3 --xi0 0.1 --gamma -0.1 --omega 0.1:100 --H 9 --out curve.csv
+  zener hb --N 3 --xi0 0.1 --gamma 0.05 --omega 0.2:20 --out branches.csv
 """
 
 
@@ -314,11 +317,11 @@ def add_hb_parser(sub) -> None:
 
     s = sub.add_parser(
         "hb",
-        help="trace the response curve by multi-harmonic balance, write a CSV",
-        description="Trace the periodic response curve of eq. 18 by "
-        "multi-harmonic balance (zener.hb.continuation) through "
-        "its folds, with the Floquet multipliers of every point, "
-        "and write it as CSV.",
+        help="trace every branch of the response by multi-harmonic balance, write a CSV",
+        description="Trace every branch of periodic orbits of eq. 18 in the range by "
+        "multi-harmonic balance (zener.hb.branches; or one curve, zener.hb.continuation) "
+        "through its folds, with the Floquet multipliers of every point, "
+        "and write them as CSV.",
         epilog=HB_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
