@@ -146,3 +146,15 @@ def test_branches_bad_input_raises(solver, kwargs, name):
 def test_hb_branches_need_one_basis():
     with pytest.raises(ValueError, match="H"):
         hb.branches(DETACHED, DETACHED_RANGE, H="auto")
+
+
+@pytest.mark.parametrize("solver", sorted(SOLVERS))
+def test_the_branch_through_the_low_end_is_continuations_own(solver):
+    """The set adds branches; it does not change the one continuation traces (same run:
+    bitwise)."""
+    module = {"periodic": periodic, "hb": hb}[solver]
+    one = module.continuation(FIG18A, (0.1, 100.0))
+    first = SOLVERS[solver](FIG18A, (0.1, 100.0), sweeps=False)[0]
+    np.testing.assert_array_equal(first.Omega, one.Omega)
+    np.testing.assert_array_equal(first.y0, one.y0)
+    np.testing.assert_array_equal(first.folds.Omega, one.folds.Omega)

@@ -49,6 +49,7 @@ __all__ = [
     "CONNECT_TOL",
     "MAX_BRANCHES",
     "SET_STATUS_MESSAGES",
+    "SWEEP_SETTLE",
 ]
 
 #: Where a branch's start came from (:attr:`Origin.source`); ``"switch"`` is for branches
@@ -68,6 +69,9 @@ DUPLICATE_FRACTION = 0.9
 #: relative (located points agree to 1e-10; interpolated ones, as period doublings, to
 #: about 1e-4).
 CONNECT_TOL = 1e-3
+#: The sweeps' ``settle`` (:func:`zener.sweep`): a start needs only to lie in an orbit's
+#: basin (it is solved by Newton next), not the paper's 600 time units.
+SWEEP_SETTLE = 1e-6
 #: Default bound on the number of branches traced.
 MAX_BRANCHES = 16
 #: What a set's own statuses (:attr:`BranchSet.status`) mean and what to try.
@@ -143,14 +147,15 @@ class SetSpecialPoints(SpecialPoints):
 class Solver:
     """What :func:`find` needs of a solver.
 
-    ``solve(W, Z, psi)``: a PeriodicResult at each ``W`` from the single-harmonic start
-    ``z = Z cos(Omega tau + psi)`` (``Z`` in length units); ``start(result, i)``: the start
-    vector of ``trace`` of the solved orbit ``i``; ``trace(W0, start, direction)``: a
-    :class:`Branch` from it.
+    ``guess(W, Z, psi)``: the solver's Newton starts (one row per ``W``) from the
+    single-harmonic orbit ``z = Z cos(Omega tau + psi)`` (``Z`` in length units);
+    ``solve(W, guesses)``: a PeriodicResult from them; ``trace(W0, guess, direction)``: a
+    :class:`Branch` from one (the raw start, as ``continuation`` takes its own: the branch
+    through the low end is then that of ``continuation(p, Omega_range)``).
     """
 
+    guess: Callable
     solve: Callable
-    start: Callable
     trace: Callable
 
 
@@ -283,7 +288,9 @@ def _starts(p, W, sweeps, cancel):
         for source, direction in (("rest_sweep", None), ("sweep_up", "up"), ("sweep_down", "down")):
             if cancel is not None and cancel.is_set():
                 break
-            s = engine.sweep(W, p, method="auto", direction=direction, cancel=cancel)
+            s = engine.sweep(
+                W, p, method="auto", direction=direction, settle=SWEEP_SETTLE, cancel=cancel
+            )
             w, Z, psi = _sweep_starts(s, p)
             Ws.append(w)
             Zs.append(Z)
@@ -340,7 +347,8 @@ def find(
 
     t0 = time.perf_counter()
     Ws, Zs, psis, origins = _starts(p, W, sweeps, cancel)
-    solved = solver.solve(Ws, Zs, psis)
+    guesses = solver.guess(Ws, Zs, psis)
+    solved = solver.solve(Ws, guesses)
     ok = np.flatnonzero(solved.ok)
     branches: list[Branch] = []
     kept: list[Origin] = []
@@ -365,7 +373,7 @@ def find(
             if len(branches) == max_branches:
                 status = "max_branches"
                 break
-            b = _trace_both(solver, float(Ws[i]), solver.start(solved, i), lo, hi)
+            b = _trace_both(solver, float(Ws[i]), guesses[i], lo, hi)
             if b.status == "cancelled":
                 status = "cancelled"
                 break

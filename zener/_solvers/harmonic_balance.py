@@ -546,10 +546,13 @@ def branches(
     cancel = checks.event("cancel", cancel)
     opts = dict(H=H, full_basis=full_basis, samples=samples, tol=tol, max_iter=max_iter)
 
-    def solve_starts(W, Z, psi):
+    def start(W, Z, psi):
         g = np.zeros((len(W), dim))
         j = _a1_index(settings["full_basis"])
         g[:, j], g[:, j + 1] = Z / p.X0 * np.cos(psi), -Z / p.X0 * np.sin(psi)
+        return g
+
+    def solve_starts(W, g):
         return solve(W, p, guess=g, cancel=cancel, **opts)
 
     def trace(W0, guess, direction):
@@ -571,7 +574,7 @@ def branches(
 
     settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="hb")
     return branch_set.find(
-        branch_set.Solver(solve_starts, lambda r, i: r.coefficients[i], trace),
+        branch_set.Solver(start, solve_starts, trace),
         p,
         cont["Omega_range"],
         starts,

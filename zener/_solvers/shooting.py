@@ -98,10 +98,14 @@ STEPS_PER_PERIOD_MAX = binding.STEPS_PER_PERIOD_MAX
 ESCAPE_FACTOR = binding.PERIODIC_DEFAULTS.escape_factor
 
 
+def _harmonic_state(W, Z, psi):
+    """``(z, z', z'')`` at ``tau = 0`` of ``z = Z cos(Omega tau + psi)``."""
+    return np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
+
+
 def _harmonic_guess(W, p, branch):
     """``(z, z', z'')`` at ``tau = 0`` (length units) of the HBM solution, NaN where absent."""
-    Z, psi = orbits.harmonic_start(W, p, branch)
-    return np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
+    return _harmonic_state(W, *orbits.harmonic_start(W, p, branch))
 
 
 def _guesses(W, p, branch, y0):
@@ -443,8 +447,7 @@ def branches(
     settings, _ = binding.periodic_settings(*opts.values())
     cancel = checks.event("cancel", cancel)
 
-    def solve_starts(W, Z, psi):
-        y0 = np.stack([Z * np.cos(psi), -Z * W * np.sin(psi), -Z * W**2 * np.cos(psi)], axis=-1)
+    def solve_starts(W, y0):
         return solve(W, p, y0=y0, cancel=cancel, **opts)
 
     def trace(W0, y0, direction):
@@ -466,7 +469,7 @@ def branches(
 
     settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="shooting")
     return branch_set.find(
-        branch_set.Solver(solve_starts, lambda r, i: r.y0[i], trace),
+        branch_set.Solver(_harmonic_state, solve_starts, trace),
         p,
         cont["Omega_range"],
         starts,
