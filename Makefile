@@ -112,6 +112,7 @@ bench: setup
 	$(BIN)/python bench/bench_periodic.py
 	$(BIN)/python bench/bench_hbm.py
 	$(BIN)/python bench/bench_hb.py
+	$(BIN)/python bench/bench_branches.py
 	$(BIN)/python bench/bench_design.py
 	$(BIN)/python bench/bench_steppers.py --callgrind
 	$(BIN)/python bench/bench_steppers.py

@@ -67,7 +67,6 @@ __all__ = [
     "solve",
     "continuation",
     "branches",
-    "BranchSet",
     "HBResult",
     "H",
     "H_AUTO",
