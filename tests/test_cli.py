@@ -306,7 +306,7 @@ def test_hb_writes_every_branch_of_a_detached_response_by_default(tmp_path, caps
     args = ["hb", "--N", "3", "--xi0", "0.1", "--gamma", "0.05", "--no-progress"]
     assert cli.main(args + ["--omega", "0.2:20", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "2 branch(es)" in printed and re.search(r"^branch 1: fold at Omega = 1\.39", printed,
+    assert "2 branch(es)" in printed and re.search(r"^fold at Omega = 1\.39.*\(branch 1\)", printed,
                                                    flags=re.M)
     rows = [line.split(",") for line in out.read_text().splitlines() if not line.startswith("#")]
     assert rows[0][:2] == ["branch", "Omega"] and {r[0] for r in rows[1:]} == {"0", "1"}

@@ -163,16 +163,23 @@ def test_auto_records_that_no_guess_was_given():
     assert hb.solve(0.5, PAPER, guess=r.coefficients[0]).settings["guess_given"] is True
 
 
-def test_cli_failed_curve_does_not_claim_no_folds(tmp_path):
+@pytest.mark.parametrize("one_branch", [True, False])
+def test_cli_failed_curve_does_not_claim_no_folds(tmp_path, one_branch):
+    """One curve (--one-branch) or every branch (the default): where nothing converges the
+    command exits 1 with the reason's sentence and claims nothing about folds."""
     out = tmp_path / "curve.csv"
     run = subprocess.run(
         [sys.executable, "-m", "zener.cli", "hb", "--N", "3", "--xi0", "1e-12", "--gamma", "-0.1",
-         "--omega", "0.1:1", "--out", str(out), "--no-progress"],
+         "--omega", "0.1:1", "--out", str(out), "--no-progress"]
+        + (["--one-branch"] if one_branch else []),
         capture_output=True, text=True,
     )
     assert run.returncode == 1
     assert "no folds" not in run.stdout
-    assert zener.STATUS_MESSAGES["failed"] in run.stdout
+    if one_branch:
+        assert zener.STATUS_MESSAGES["failed"] in run.stdout
+    else:
+        assert zener.STATUS_MESSAGES["max_steps"] in run.stdout and "no_orbit: " in run.stdout
 
 
 def test_cli_marks_a_suspect_fold(tmp_path):

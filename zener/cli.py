@@ -425,13 +425,15 @@ def _run_hb_branches(args, p, Omega_range, out) -> int:
     f = bs.folds
     for k, w, x, mu, bad in zip(f.branch, f.Omega, f.X, f.mu, f.suspect):
         note = "  (suspect: mu far from +1, raise --H)" if bad else ""
-        print(f"branch {k}: fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}{note}")
-    failed = [b.status for b in bs if b.status != "ok"]
-    for status in sorted(set(failed)):
+        print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}  (branch {k}){note}")
+    failed = {b.status for b in bs if b.status != "ok"}
+    if not len(bs):  # why no start converged
+        failed |= set(bs.settings["start_statuses"]) - {"ok", "no_branch"}
+    for status in sorted(failed):
         print(f"{status}: {engine.STATUS_MESSAGES[status]}")
     if bs.status != "ok":
         print(f"{bs.status}: {branch_set.SET_STATUS_MESSAGES[bs.status]}")
-    if not len(f.Omega):
+    elif not failed and not len(f.Omega):
         print("no folds: the response does not jump")
     print(f"wrote {args.out}")
     return 0 if bs.status == "ok" and not failed else 1

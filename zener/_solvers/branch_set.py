@@ -50,6 +50,7 @@ __all__ = [
     "MAX_BRANCHES",
     "SET_STATUS_MESSAGES",
     "SWEEP_SETTLE",
+    "GIVE_UP",
 ]
 
 #: Where a branch's start came from (:attr:`Origin.source`); ``"switch"`` is for branches
@@ -79,7 +80,13 @@ SET_STATUS_MESSAGES = {
     "ok": "every start was tested",
     "max_branches": "max_branches was reached with starts left untested: raise max_branches",
     "cancelled": "stopped on request; the branches traced so far are kept",
+    "no_orbit": "no start converged to an orbit (settings['start_statuses'] counts why; "
+    "the solver gives up after GIVE_UP frequencies without one)",
 }
+#: Frequencies of starts tried, from the low end, before a set with no orbit at all gives
+#: up (status ``"no_orbit"``): a solver that fails there (say ``max_steps`` at an extreme
+#: stiffness) would fail slowly at every other start too.
+GIVE_UP = 3
 
 
 @dataclass(frozen=True)
@@ -348,45 +355,60 @@ def find(
     t0 = time.perf_counter()
     Ws, Zs, psis, origins = _starts(p, W, sweeps, cancel)
     guesses = solver.guess(Ws, Zs, psis)
-    solved = solver.solve(Ws, guesses)
-    ok = np.flatnonzero(solved.ok)
     branches: list[Branch] = []
     kept: list[Origin] = []
     confirmed: list[int] = []
+    counts: dict[str, int] = {}
     status = "ok"
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(ok), desc="branches", unit="start", leave=False)
+        bar = tqdm(total=len(Ws), desc="branches", unit="start", leave=False)
     try:
-        for i in ok:
-            if cancel is not None and cancel.is_set():
-                status = "cancelled"
+        # one frequency's starts at a time, low to high: a solver that fails on the first
+        # GIVE_UP frequencies is not asked about the rest (each failure can cost a second)
+        for n_done, w in enumerate(np.unique(Ws)):
+            if status != "ok":
                 break
-            if bar is not None:
-                bar.update(1)
-            k = on_branches(solved.Omega[i], solved.Z[i], solved.y0[i], branches, match_tol)[0]
-            if k >= 0:
-                confirmed[k] += 1
-                continue
-            if len(branches) == max_branches:
-                status = "max_branches"
+            if not branches and not counts.get("ok") and n_done == GIVE_UP:
+                status = "no_orbit"
                 break
-            b = _trace_both(solver, float(Ws[i]), guesses[i], lo, hi)
-            if b.status == "cancelled":
-                status = "cancelled"
-                break
-            if branches and len(b.Omega):
-                on = on_branches(b.Omega, b.Z, b.y0, branches, match_tol)
-                if np.mean(on >= 0) >= DUPLICATE_FRACTION:
-                    continue  # a sheet already traced, its start missed by the test
-            branches.append(b)
-            kept.append(origins[i])
-            confirmed.append(1)
+            group = np.flatnonzero(Ws == w)
+            solved = solver.solve(Ws[group], guesses[group])
+            for name in solved.status:
+                counts[str(name)] = counts.get(str(name), 0) + 1
+            for j, i in enumerate(group):
+                if bar is not None:
+                    bar.update(1)
+                if cancel is not None and cancel.is_set():
+                    status = "cancelled"
+                    break
+                if not solved.ok[j]:
+                    continue
+                k = on_branches(w, solved.Z[j], solved.y0[j], branches, match_tol)[0]
+                if k >= 0:
+                    confirmed[k] += 1
+                    continue
+                if len(branches) == max_branches:
+                    status = "max_branches"
+                    break
+                b = _trace_both(solver, float(w), guesses[i], lo, hi)
+                if b.status == "cancelled":
+                    status = "cancelled"
+                    break
+                if branches and len(b.Omega):
+                    on = on_branches(b.Omega, b.Z, b.y0, branches, match_tol)
+                    if np.mean(on >= 0) >= DUPLICATE_FRACTION:
+                        continue  # a sheet already traced, its start missed by the test
+                branches.append(b)
+                kept.append(origins[i])
+                confirmed.append(1)
     finally:
         if bar is not None:
             bar.close()
+    if status == "ok" and not branches:
+        status = "no_orbit"
     settings = dict(settings or {})
     settings.update(
         Omega_range=(lo, hi),
@@ -395,7 +417,7 @@ def find(
         max_branches=max_branches,
         match_tol=match_tol,
         n_starts_tried=len(Ws),
-        n_starts_solved=len(ok),
+        start_statuses=counts,
     )
     return BranchSet(
         branches=tuple(branches),
@@ -428,10 +450,12 @@ class BranchSet(Tables):
         grid of starts reached it once only (a finer ``starts`` is a check).
     status : str
         ``"ok"``; ``"max_branches"`` (the bound was reached with starts left untested);
-        ``"cancelled"``.
+        ``"cancelled"``; ``"no_orbit"`` (no start converged: ``settings["start_statuses"]``
+        counts why) (:data:`SET_STATUS_MESSAGES`).
     params : Params
     settings : dict
-        The options, and ``n_starts_tried`` / ``n_starts_solved``.
+        The options, ``n_starts_tried`` and ``start_statuses`` (the solved starts'
+        statuses, counted).
     wall_time : float
         Seconds, the sweeps and the starts included.
     """
@@ -483,8 +507,8 @@ class BranchSet(Tables):
         lines = [
             f"{len(self.branches)} branch(es) in Omega {self.settings['Omega_range']} "
             f"(N={p.N:g} xi0={p.xi0:g} gamma={p.gamma:g} X0={p.X0:g}), status {self.status}; "
-            f"{self.settings['n_starts_solved']} of {self.settings['n_starts_tried']} starts "
-            f"solved, {self.wall_time:.3g} s"
+            f"starts {self.settings['start_statuses']} of {self.settings['n_starts_tried']}, "
+            f"{self.wall_time:.3g} s"
         ]
         for k, (b, o) in enumerate(zip(self.branches, self.origins)):
             kinds, counts = np.unique(b.special.kind, return_counts=True)
