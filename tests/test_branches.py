@@ -123,6 +123,15 @@ def test_branch_set_writes_every_branch_with_its_id(detached, tmp_path):
     assert len(detached.special.branch) == len(detached.special.kind) == 1
 
 
+def test_branch_set_tables_hold_every_point_with_its_branch(detached):
+    pytest.importorskip("xarray")
+    ds = detached.to_xarray()
+    n = sum(len(b.Omega) for b in detached)
+    assert ds.sizes["point"] == n and set(np.unique(ds["branch"].values)) == {0, 1}
+    np.testing.assert_array_equal(ds["Z"].values[ds["branch"].values == 1], detached[1].Z)
+    assert detached.to_pandas().shape[0] == n
+
+
 @pytest.mark.parametrize(
     "kwargs, name",
     [
