@@ -60,7 +60,9 @@ def markdown(result: dict) -> str:
         "# Every branch in a range against one branch",
         "",
         machine_sentence("bench_branches.py", result["machine"])
-        + f"medians of {result['repeats']} runs, one thread.",
+        + "medians of "
+        + ", ".join(f"{n} runs ({k})" for k, n in result["repeats"].items())
+        + ", one thread.",
         "",
         "| case | solver | one branch (s) | all branches (s) | ratio | without sweeps (s) | "
         "ratio | branches | folds |",
