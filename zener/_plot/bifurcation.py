@@ -59,9 +59,12 @@ def draw(bs, ax=None, y: str = "Z"):
             )
     ax.plot([], [], color="0.3", ls="--", lw=1.2, label="dashed: unstable (Floquet)")
     loglog_labels(ax, ylabel=f"${y}/X_0$")
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.ticker import FuncFormatter, LogLocator
 
-    ax.xaxis.set_minor_formatter(NullFormatter())  # a short log range labels its minor ticks
+    # a range of a decade or two: plain labels at 1, 2, 5 of each decade, not 10^k
+    ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
     p = bs.params
     ax.set_title(
         f"{len(bs.branches)} branch(es): N = {p.N:g}, ξ0 = {p.xi0:g}, γ = {p.gamma:g}, "
