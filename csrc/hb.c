@@ -22,8 +22,8 @@
 #define STABILITY_STEPS_MIN 8
 /* Their tolerance (rtol and atol of the scaled control): the multipliers then agree
  * with Hill's method to 1e-8 and their product with Liouville's exp(-alpha T) to 1e-7
- * (tests/test_hb.py; at 1e-8 the product misses), with 3/4 of the steps at 1e-10. */
-#define STABILITY_TOL 1e-9
+ * (tests/test_hb.py; at 1e-9 the product misses at Omega = 5, by 2e-7). */
+#define STABILITY_TOL 5e-10
 /* The monodromy (9 components) and the forcing's oscillator (2). */
 #define VARIATIONAL_DIM 11
 
@@ -300,41 +300,43 @@ static double series_peak(const zener_hb *h, const double *c, const double *s,
     return peak;
 }
 
-/* z/X0 (f[0]) and dz/dtheta (f[1]) of the balanced orbit at the angle whose cosine
- * and sine are c1, s1, summed over its unknowns only (every other harmonic in the
- * odd basis, by rotation). */
-static void orbit_z(const zener_hb *h, double c1, double s1, double f[2])
+/* z/X0 of the balanced orbit at the angle whose cosine and sine are c1, s1, summed over
+ * its unknowns only (every other harmonic in the odd basis, by rotation). */
+static double orbit_z(const zener_hb *h, double c1, double s1)
 {
     const int step = h->full_basis ? 1 : 2;
     const double cs = step == 1 ? c1 : c1 * c1 - s1 * s1, ss = step == 1 ? s1 : 2.0 * s1 * c1;
     double ck = c1, sk = s1;  /* harmonic 1 */
-    f[0] = h->full_basis ? h->zc[0] : 0.0;
-    f[1] = 0.0;
+    double z = h->full_basis ? h->zc[0] : 0.0;
     for (int k = 1; k <= h->H; k += step) {
-        f[0] += h->zc[k] * ck + h->zs[k] * sk;
-        f[1] += k * (h->zs[k] * ck - h->zc[k] * sk);
+        z += h->zc[k] * ck + h->zs[k] * sk;
         const double c_next = ck * cs - sk * ss;
         sk = sk * cs + ck * ss;
         ck = c_next;
     }
+    return z;
 }
 
 /* The variational equations of eq. 18 along the balanced orbit, Phi' = A(tau) Phi with
- * Phi row-major in y[0..8] and A's rows (0 1 0), (0 0 1), (j0 j1 j2) at the orbit's
- * z, z'.  y[9], y[10] carry (cos, sin)(Omega tau) as the oscillator c' = -Omega s,
- * s' = Omega c, so that no stage needs a sincos (as in flow.c). */
+ * Phi row-major in y[0..8], in the state (z, z', u), u = z'' + z + g z^3 - Omega^2 cos:
+ * eq. 18 is (d/dtau + alpha) u + N z' = 0, so A's rows are (0 1 0), (b 0 1),
+ * (0 -N -alpha) with b = -(1 + 3 g z^2) the only entry that varies (in (z, z', z'') the
+ * last row varies, with alpha g z^2 and g z z' in it: rk8pd then takes 69 steps at 1e-9 where
+ * it takes 53 here at 5e-10, mean over Fig. 18 (a) at H = 9).  The map from (z, z', z'') is the
+ * same at tau = 0 and P (z^2 is P-periodic): the same multipliers.  y[9], y[10] carry
+ * (cos, sin)(Omega tau) as the oscillator c' = -Omega s, s' = Omega c, so that no stage
+ * needs a sincos (as in flow.c). */
 static int rhs_variational(double t, const double y[], double f[], void *data)
 {
     const zener_hb *h = data;
     const double W = h->m.Omega;
-    double zf[2], j[3];
+    const double z = orbit_z(h, y[9], y[10]);
+    const double b = -(1.0 + 3.0 * h->m.g * z * z), N = h->m.N, a = h->m.alpha;
     (void)t;
-    orbit_z(h, y[9], y[10], zf);
-    zener_jerk_gradient(&h->m, zf[0], W * zf[1], j);
     for (int k = 0; k < 3; k++) {
         f[k] = y[3 + k];
-        f[3 + k] = y[6 + k];
-        f[6 + k] = j[0] * y[k] + j[1] * y[3 + k] + j[2] * y[6 + k];
+        f[3 + k] = b * y[k] + y[6 + k];
+        f[6 + k] = -N * y[3 + k] - a * y[6 + k];
     }
     f[9] = -W * y[10];
     f[10] = W * y[9];
