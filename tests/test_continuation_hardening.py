@@ -60,12 +60,14 @@ def test_under_resolved_balance_flags_its_fold_whose_multiplier_is_not_one():
 
 
 def test_enough_harmonics_make_the_same_fold_trustworthy():
+    # the jump-down fold's multiplier: 1.0 from +1 at H = 9, 0.11 at 15, 1e-5 at 23 (not
+    # converged for hb.BALANCE_FOLD_MU_TOL = 1e-6), 1e-8 at 31
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no suspect fold, no warning
-        b = hb.continuation(UNDER_RESOLVED, H=23)
+        b = hb.continuation(UNDER_RESOLVED, H=31)
     assert len(b.folds.Omega) == 2
     assert not np.any(b.folds.suspect)
-    assert np.all(b.folds.mu_distance < hb.FOLD_MU_TOL)
+    assert np.all(b.folds.mu_distance < hb.BALANCE_FOLD_MU_TOL)
 
 
 def test_resolved_balance_folds_have_multiplier_one_and_no_warning():

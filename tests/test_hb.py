@@ -1,4 +1,6 @@
 """Multi-harmonic balance (zener.hb) against the closed form, the linear model and shooting."""
+import warnings
+
 import numpy as np
 import pytest
 
@@ -103,6 +105,69 @@ def test_nine_harmonics_match_shooting_in_the_jump_region(branch):
     np.testing.assert_array_equal(s.stable, branch != "middle")
     np.testing.assert_allclose(np.abs(r.multipliers[:, 0]), np.abs(s.multipliers[:, 0]),
                                rtol=1e-5)
+
+
+def _set_distance(a, b):
+    """Per row, the largest distance of a multiplier of a from the nearest of b, relative
+    to max(1, |mu|) (as sets: a complex pair's order is a convention)."""
+    return np.array([max(np.min(np.abs(rb - m)) / max(1.0, abs(m)) for m in ra)
+                     for ra, rb in zip(a, b)])
+
+
+@pytest.mark.parametrize("X0", [1.0, 1.5])
+@pytest.mark.parametrize("branch", ["lower", "middle", "upper"])
+def test_balance_multipliers_are_shootings_on_fig18a_and_where_the_orbit_is_unstable(X0, branch):
+    """At H = 15 the balanced orbit is within 1e-10 of the exact one, so its Floquet
+    multipliers are the exact orbit's (shooting from its start): Fig. 18 (a), and X0 = 1.5,
+    where the symmetric orbits are unstable (real multipliers up to 47, past the pitchforks
+    where the half-period map's real eigenvalue reaches -1).  Worst seen: 1.3e-9 relative
+    (X0 = 1.5 at 0.49, |mu| = 3.6); 1e-8 leaves room for either integration's error."""
+    p = PAPER.replace(X0=X0)
+    W = np.array([0.45, 0.49, 0.55, 0.63, 0.66, 0.7, 0.8, 0.9])
+    r = hb.solve(W, p, H=15, branch=branch)
+    assert np.count_nonzero(r.ok) >= 3
+    s = periodic.solve(W[r.ok], p, y0=r.y0[r.ok])
+    assert np.all(s.ok)
+    assert np.all(_set_distance(r.multipliers[r.ok], s.multipliers) <= 1e-8)
+    np.testing.assert_array_equal(r.stable[r.ok], s.stable)
+
+
+#: Params(3, 0.02, -0.1): the jump-down fold near 0.2505, reached from the upper branch.
+LOW_DAMPING = PAPER.replace(xi0=0.02)
+NEAR_JUMP_DOWN = dict(Omega_range=(0.24, 0.3), Omega_start=0.3, branch="upper",
+                      direction="down")
+
+
+def test_a_balance_fold_whose_multiplier_misses_plus_one_by_1e_minus_6_is_not_converged():
+    """At a fold of the exact orbit a multiplier is +1.  At xi0 = 0.02 the balance's
+    jump-down fold is right to 1e-9 in Omega at H = 31 but its multiplier is 3e-5 to 1e-4
+    from +1 (FOLD_MU_TOL = 1e-3 let it pass): the result says the balance is not converged
+    there.  Fig. 18 (a) at H = 9 (4.9e-7 and 6e-11 from +1) is not flagged."""
+    with pytest.warns(RuntimeWarning, match="not converged there at H = 31"):
+        b = hb.continuation(LOW_DAMPING, H=31, **NEAR_JUMP_DOWN)
+    f = b.folds
+    assert len(f.Omega) == 1 and f.Omega[0] == pytest.approx(0.2504924, rel=1e-6)
+    assert hb.BALANCE_FOLD_MU_TOL < f.mu_distance[0] < hb.FOLD_MU_TOL and f.suspect[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ok = hb.continuation(PAPER, (0.5, 1.0), H=9)
+    assert len(ok.folds.Omega) == 2 and not np.any(ok.folds.suspect)
+    assert np.all(ok.folds.mu_distance < hb.BALANCE_FOLD_MU_TOL)
+
+
+def test_auto_raises_H_while_a_fold_is_not_converged_and_says_when_it_cannot():
+    """H="auto" does not stop while a fold's multiplier is off +1 by more than 1e-6.  At
+    xi0 = 0.02 no H up to 63 gets it there (the multiplier is +1 only within a sliver of
+    the fold, the neighbouring orbits' are 1e4 and 1e-5, and the single-segment monodromy
+    resolves it to 1e-5 only): it ends at H = 63, not converged, and says so."""
+    with pytest.warns(RuntimeWarning) as caught:
+        b = hb.continuation(LOW_DAMPING, H="auto", **NEAR_JUMP_DOWN)
+    said = " ".join(str(w.message) for w in caught)
+    assert "stopped at H = 63" in said and "not converged there at H = 63" in said
+    auto = b.settings["auto"]
+    assert not auto["converged"] and auto["H_tried"][-1] == 63 == b.settings["H"]
+    assert b.folds.suspect.tolist() == [True]
+    assert b.folds.Omega[0] == pytest.approx(0.2504924, rel=1e-6)
 
 
 def hill_multipliers(r, p, K=16):

@@ -284,8 +284,8 @@ multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest multiplier; s =
 arclength along the curve; dOmega_ds = its slope (changes sign at each fold);
 iterations, residual = the corrector's.  The folds (jump frequencies) are '#'
 comment lines before the header, and are printed; a fold whose multiplier is
-far from +1 (more than 1e-3) is marked suspect: too few harmonics there, raise
---H.  A curve that stopped before the end of the range prints its status and
+far from +1 (more than 1e-6) is marked suspect: the balance is not converged
+there, raise --H.  A curve that stopped before the end of the range prints its status and
 what it means, and the command exits 1.
 
 Example (the paper's Fig. 18a, both folds, nine harmonics):

@@ -12,9 +12,11 @@ pseudo-arclength driver as shooting (:func:`zener.periodic.continuation`).
 Stability comes from the Floquet multipliers of the balanced orbit: the
 variational equations of eq. 18 are integrated along the series itself (GSL
 rk8pd, over half a period in the odd basis, whose orbits have
-``z(tau + T/2) = -z(tau)``) and the monodromy's eigenvalues taken; the tests check
-them against Hill's method (the eigenvalues of the Fourier matrix of the same
-equations) and Liouville's identity.  At a fold of the balance a multiplier is
+``z(tau + T/2) = -z(tau)``, in the state ``(z, z', u)``, ``u = z'' + z + g z^3 -
+Omega^2 cos``, where their Jacobian varies in one entry) and the monodromy's
+eigenvalues taken; the tests check them against Hill's method (the eigenvalues of
+the Fourier matrix of the same equations), Liouville's identity, and shooting's
+(:mod:`zener.periodic`) at ``H = 15`` to 1e-8.  At a fold of the balance a multiplier is
 then +1 up to the truncation (5e-7 at ``H = 9`` on Fig. 18 (a)).  At low ``H``
 these are the multipliers of a poor orbit: along a one-harmonic orbit they are far
 off and do not reach +1 at its folds (Fig. 18 (a): 0.957 and 0.004); the paper's
@@ -51,7 +53,7 @@ from .results import (
     DS,
     DS_MAX,
     DS_MIN,
-    FOLD_MU_TOL,
+    FOLD_MU_TOL,  # noqa: F401 (zener.hb re-exports it; shooting's fold test)
     MAX_CAPACITY,
     MAX_POINTS,
     MAX_SPECIAL,
@@ -74,6 +76,7 @@ __all__ = [
     "TOL_MIN",
     "MAX_ITER_MAX",
     "STATUSES",
+    "BALANCE_FOLD_MU_TOL",
 ]
 
 #: Default highest harmonic.
@@ -90,6 +93,13 @@ MAX_ITER = binding.HB_DEFAULTS.max_iter
 TOL_MIN = binding.NEWTON_TOL_MIN
 #: Largest ``max_iter`` (a converging Newton needs tens of iterations).
 MAX_ITER_MAX = binding.NEWTON_MAX_ITER
+#: A fold of the balance is ``suspect`` (not converged in the harmonics there) when its
+#: critical multiplier is further than this from +1 (the balance's own test, tighter than
+#: :data:`FOLD_MU_TOL`): at a fold of the exact orbit a multiplier is +1, and a balance
+#: whose fold is right to 1e-9 gets it to 5e-7 or better (Fig. 18 (a), H = 9: 4.9e-7 and
+#: 6e-11), while ``Params(3, 0.02, -0.1)``'s jump-down fold near 0.2505 is 1.0 off at
+#: H = 9, 0.81 at H = 21 and 3e-5 at H = 31.
+BALANCE_FOLD_MU_TOL = 1e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -220,8 +230,11 @@ def _solve_estimate(previous, result):
 
 def _branch_estimate(previous, result):
     """Largest of the highest harmonic along the curve and the change of its folds
-    (Omega and X) and of its peak X (inf if a fold appears or vanishes)."""
+    (Omega and X) and of its peak X (inf if a fold appears or vanishes, or is suspect:
+    its multiplier further than BALANCE_FOLD_MU_TOL from +1)."""
     if result.status != "ok" or len(result.folds.Omega) != len(previous.folds.Omega):
+        return np.inf
+    if np.any(result.folds.suspect):
         return np.inf
     changes = [
         _relative_change(previous.folds.Omega, result.folds.Omega),
@@ -407,11 +420,12 @@ def continuation(
     arclength in the coefficients of ``z/X0`` and ``ln Omega``, and
     ``Branch.coefficients`` holds each point's.  ``H="auto"`` traces the curve at
     each ``H`` of :data:`H_AUTO` until the highest harmonic along it and the change
-    of its folds (Omega and X) and of its peak X are at most ``auto_tol``
-    (``settings["auto"]`` as in :func:`solve`).  A fold whose multiplier is further
-    than :data:`FOLD_MU_TOL` from +1 is ``suspect`` (``Branch.folds.suspect``): the
-    ``H`` harmonics do not resolve the orbit there, and a RuntimeWarning says to raise
-    ``H``.
+    of its folds (Omega and X) and of its peak X are at most ``auto_tol`` and no fold
+    is suspect (``settings["auto"]`` as in :func:`solve`).  A fold whose multiplier is
+    further than :data:`BALANCE_FOLD_MU_TOL` (1e-6) from +1 is ``suspect``
+    (``Branch.folds.suspect``): the balance is not converged there (the ``H``
+    harmonics do not resolve the orbit, so its place and the multipliers near it are
+    not to be trusted), and a RuntimeWarning says to raise ``H``.
 
     Returns
     -------
@@ -479,6 +493,9 @@ def continuation(
     )
     wall = time.perf_counter() - start
     fields, specials = orbits.branch_arrays(c_branch, rc)
+    specials["suspect"] = np.isin(specials["kind"], orbits.FOLD_KINDS) & ~(
+        specials["mu_distance"] <= BALANCE_FOLD_MU_TOL
+    )
     result = Branch(
         **fields,
         special=SpecialPoints(**specials),
@@ -506,8 +523,9 @@ def _warn_suspect(b: Branch) -> None:
     )
     warnings.warn(
         f"{SUSPECT_WARNING} {np.count_nonzero(bad)} fold(s) is far from +1 "
-        f"(more than FOLD_MU_TOL = {FOLD_MU_TOL:g}) at {where}: H = {b.settings['H']} "
-        f'harmonics do not resolve the orbit there; raise H (or H="auto")',
+        f"(more than BALANCE_FOLD_MU_TOL = {BALANCE_FOLD_MU_TOL:g}) at {where}: the balance "
+        f"is not converged there at H = {b.settings['H']} harmonics; raise H "
+        f'(or H="auto")',
         RuntimeWarning,
         stacklevel=3,
     )
