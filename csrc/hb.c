@@ -172,13 +172,18 @@ static void project_cubic(zener_hb *h, const double *v, int want_dQ)
         h->Q[j] = c * q;
         if (!want_dQ)
             continue;
-        for (size_t l = 0; l < dim; l++) {
+        for (size_t l = j; l < dim; l++) {  /* B' diag(d) B is symmetric: half of it */
             double s = 0.0;
             for (size_t m = 0; m < M; m++)
                 s += h->B[m * dim + j] * h->d[m] * h->B[m * dim + l];
             h->dQ[j * dim + l] = c * s;
         }
     }
+    if (want_dQ)  /* the lower half, each row with its own harmonic's factor c */
+        for (size_t j = 1; j < dim; j++)
+            for (size_t l = 0; l < j; l++)
+                h->dQ[j * dim + l] = h->dQ[l * dim + j] * ((h->k[j] == 0 ? 1.0 : 2.0) /
+                                                           (h->k[l] == 0 ? 1.0 : 2.0));
 }
 
 /* max(norm, |f|), NaN once either is: fmax would drop a NaN component and call an
