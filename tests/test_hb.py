@@ -53,9 +53,12 @@ def test_even_coefficients_vanish_in_the_full_basis():
     np.testing.assert_allclose(r.Z, odd.Z, rtol=1e-12)
 
 
-def test_analytic_jacobian_is_a_finite_difference_of_the_residual():
+@pytest.mark.parametrize("full_basis", [0, 1])
+def test_analytic_jacobian_is_a_finite_difference_of_the_residual(full_basis):
+    """In either basis (the constant's projection factor is half the harmonics')."""
     s = ffi.new("zener_hb_settings *")
     lib.zener_hb_settings_default(s)
+    s.full_basis = full_basis
     dim = lib.zener_hb_dim(s)
     c_p = ffi.new("zener_params *", {"N": 3.0, "xi0": 0.1, "gamma": -0.1, "X0": 1.0})
     v = 0.6 * np.cos(np.arange(dim) + 0.3) / (1.0 + np.arange(dim))
