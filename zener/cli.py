@@ -290,10 +290,10 @@ multiplier; s = arclength along the curve; dOmega_ds = its slope (changes sign
 at each fold); iterations, residual = the corrector's.  The folds (jump
 frequencies) are '#' comment lines before the header ('# branch K: fold at ...'
 for a set, with each branch's origin and the special points two branches share),
-and are printed; a fold whose multiplier is far from +1 (more than 1e-3) is
-marked suspect: too few harmonics there, raise --H.  A curve that stopped before
-the end of the range (or a set that reached its bound on branches) prints its
-status and what it means, and the command exits 1.
+and are printed; a fold whose multiplier is far from +1 (more than 1e-6) is
+marked suspect: the balance is not converged there, raise --H.  A curve that
+stopped before the end of the range (or a set that reached its bound on
+branches) prints its status and what it means, and the command exits 1.
 
 Examples (the paper's Fig. 18a, one branch with both folds, nine harmonics; a
 hardening isolator whose low orbit above Omega = 1.4 is a detached branch):
