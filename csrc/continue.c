@@ -37,6 +37,10 @@
 #define FOLD_ITER 60
 #define FOLD_TANGENT_TOL 1e-11
 #define LOCATE_TOL 1e-12
+/* A trace ends where a step passes within CLOSED_NEAR step lengths of its first point,
+ * CLOSED_STEPS step lengths or more of arclength after it: the branch has closed. */
+#define CLOSED_NEAR 0.25
+#define CLOSED_STEPS 10.0
 /* Two pitchforks met one interval apart within this (relative, in Omega) are one. */
 #define PITCHFORK_SAME 1e-9
 /* A located turn is a cusp when the tangent's ln Omega component is below this too
@@ -786,6 +790,30 @@ static double step_control(const zener_continuation_settings *cs, double ds, int
 }
 
 
+/* Whether the step from node a to node b passes through `first` (the trace's first
+ * point) after the trace has gone CLOSED_STEPS such steps: the branch is a closed loop
+ * (an isola, or an asymmetric pair and its mirror image joined at their pitchforks).
+ * A trace that goes on from another (zener_continue with more segments) closes at its
+ * own first point, once round from there. */
+static int closes(const tracer *tr, const branch_node *first, const branch_node *a,
+                  const branch_node *b)
+{
+    double ab = 0.0, af = 0.0;
+    for (size_t i = 0; i < tr->n; i++) {
+        ab += (b->u[i] - a->u[i]) * (b->u[i] - a->u[i]);
+        af += (first->u[i] - a->u[i]) * (b->u[i] - a->u[i]);
+    }
+    if (!(ab > 0.0) || b->s - first->s < CLOSED_STEPS * sqrt(ab))
+        return 0;
+    const double f = fmin(fmax(af / ab, 0.0), 1.0);
+    double d = 0.0;
+    for (size_t i = 0; i < tr->n; i++) {
+        const double e = a->u[i] + f * (b->u[i] - a->u[i]) - first->u[i];
+        d += e * e;
+    }
+    return d <= CLOSED_NEAR * CLOSED_NEAR * ab;
+}
+
 static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br,
                  zener_progress *progress)
 {
@@ -794,6 +822,7 @@ static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br
     int rc = trace_start(tr, u0, v, br, &node);
     if (rc != ZENER_OK)
         return rc;
+    const branch_node first = node;
     double ds = cs->ds;
     const double min_turn_cos = cos(cs->max_turn);
     for (;;) {
@@ -820,8 +849,9 @@ static int trace(tracer *tr, const double *u0, const double *v, zener_branch *br
         if (!at_end && tr->r->stop != NULL &&
             tr->r->stop(tr->r->stop_data, next.u, &br->points[br->n_points - 1].orbit))
             return ZENER_TRACE_STOPPED;
-        /* a branch switched onto ends where it meets another */
-        if (at_end || (tr->crossed && tr->r->stop_at_crossing)) {
+        /* a branch switched onto ends where it meets another; a loop where it closes */
+        if (at_end || (tr->crossed && tr->r->stop_at_crossing) ||
+            closes(tr, &first, &node, &next)) {
             progress_set(progress, tr->r->points_before + br->n_points);
             return ZENER_OK;
         }

@@ -167,3 +167,61 @@ def test_the_branch_through_the_low_end_is_continuations_own(solver):
     np.testing.assert_array_equal(first.Omega, one.Omega)
     np.testing.assert_array_equal(first.y0, one.y0)
     np.testing.assert_array_equal(first.folds.Omega, one.folds.Omega)
+
+
+SOFTER = zener.Params(N=3, xi0=0.1, gamma=-0.1, X0=1.5)
+
+
+@pytest.fixture(scope="module")
+def softer_set():
+    return periodic.branches(SOFTER, (0.2, 5))
+
+
+def test_branches_switch_onto_the_asymmetric_pair_and_list_its_mirror(softer_set):
+    s = softer_set
+    assert s.status == "ok"
+    # the symmetric branch, the pair born at its pitchfork, and the pair's mirror image
+    assert [o.source for o in s.origins] == ["cubic", "switch", "mirror"]
+    sym, pair, image = s.branches
+    i_pf = s.origins[1].parent[1]
+    assert s.origins[1].parent[0] == 0 and sym.special.kind[i_pf] == "pitchfork"
+    assert s.origins[2].parent == (1, -1) and s.origins[1].depth == s.origins[2].depth == 1
+    np.testing.assert_allclose(np.sort(sym.special.select("pitchfork").Omega),
+                               [0.48846203, 0.92637452], rtol=1e-7)
+    np.testing.assert_allclose(pair.special.select("period_doubling").Omega,
+                               [0.48920031, 0.87183027], rtol=1e-7)
+    np.testing.assert_array_equal(image.Z, pair.Z)
+    assert np.abs(image.y0 - pair.y0).max() > 1e-3
+    # the pair meets the symmetric branch at the far pitchfork, and its mirror image at
+    # each period doubling and that pitchfork; each meeting listed once
+    met = {(c.branch, c.other, c.kind, round(c.Omega, 6)) for c in s.connections}
+    assert (0, 1, "pitchfork", 0.926375) in met and (1, 2, "period_doubling", 0.4892) in met
+    assert len(met) == len(s.connections)
+
+
+def test_a_start_on_the_asymmetric_pair_is_not_traced_again(softer_set):
+    # a start at 0.898 lands on the pair: it confirms the switched branch (before, traced
+    # anew from it, the pair and its mirror image went round their loop to max_points)
+    assert softer_set.confirmed[1] >= 1 and len(softer_set.branches) == 3
+    alone = periodic.branches(SOFTER, (0.2, 5), switch_depth=0)
+    assert [o.source for o in alone.origins] == ["cubic", "cubic"]
+    loop = alone.branches[1]
+    # closed on itself: the pair and its mirror image, each with its two period
+    # doublings, joined at the two pitchforks, once round from where the trace last
+    # changed its shooting segments (a little more than once round from its start)
+    assert loop.status == "ok" and len(loop.Omega) < 2000
+    kinds = list(loop.special.kind)
+    assert 4 <= kinds.count("period_doubling") <= 6 and 2 <= kinds.count("pitchfork") <= 3
+
+
+def test_switch_depth_two_adds_the_period_2_branch():
+    s = periodic.branches(SOFTER, (0.4, 1.0), sweeps=False, starts=4, switch_depth=2)
+    period = [b.settings.get("period", 1) for b in s.branches]
+    assert period.count(2) == 1
+    k = period.index(2)
+    assert s.origins[k].depth == 2 and s.branches[k].special.kind[-1] == "period_doubling"
+
+
+def test_switch_depth_is_checked():
+    with pytest.raises(ValueError, match="switch_depth"):
+        periodic.branches(SOFTER, (0.2, 5), switch_depth=-1)

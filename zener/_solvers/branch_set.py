@@ -51,11 +51,21 @@ __all__ = [
     "SET_STATUS_MESSAGES",
     "SWEEP_SETTLE",
     "GIVE_UP",
+    "SWITCH_KINDS",
+    "SWITCH_DEPTH",
 ]
 
 #: Where a branch's start came from (:attr:`Origin.source`); ``"switch"`` is for branches
-#: switched onto at a special point of another (:attr:`Origin.parent`).
-SOURCES = ("cubic", "rest_sweep", "sweep_up", "sweep_down", "switch")
+#: switched onto at a special point of another (:attr:`Origin.parent`), ``"mirror"`` for
+#: the mirror image of a switched asymmetric branch.
+SOURCES = ("cubic", "rest_sweep", "sweep_up", "sweep_down", "switch", "mirror")
+#: Special-point kinds branches are switched at (:attr:`Solver.switch`).
+SWITCH_KINDS = ("pitchfork", "period_doubling")
+#: Default depth of the tree of switched branches: the asymmetric pairs of the branches
+#: found from starts (1); 2 adds the period-2 branches of those pairs, at some 4x the
+#: cost of the rest on the X0 = 1.5 case (its corrector takes 4-5 iterations a point,
+#: the step stays near 0.005), so it is asked for.
+SWITCH_DEPTH = 1
 #: Grid frequencies (log-spaced, both ends included) of the cubic's roots and the sweeps.
 N_STARTS = 16
 #: A solved start is on a branch when its ``Z`` and its scaled ``y0`` (``(z, z'/Omega,
@@ -98,21 +108,26 @@ class Origin:
     source : str
         One of :data:`SOURCES`: ``"cubic"`` (a root of the single-harmonic cubic),
         ``"rest_sweep"`` (the sweep from rest), ``"sweep_up"``, ``"sweep_down"`` (the
-        slow hysteresis sweeps), ``"switch"`` (switched onto at ``parent``).
+        slow hysteresis sweeps), ``"switch"`` (switched onto at ``parent``), ``"mirror"``
+        (the mirror image of the asymmetric branch ``parent[0]``).
     Omega : float
         Frequency of the start.
     root : str or None
         The cubic's root (``"lower"``, ``"middle"``, ``"upper"``), for ``"cubic"``.
     parent : (int, int) or None
         ``(branch id, index into that branch's special points)`` of the pitchfork or
-        period doubling a switched branch leaves from; None for a branch found from a
-        start (every branch :func:`find` traces).
+        period doubling a switched branch leaves from (``(branch id, -1)`` for a mirror
+        image: the branch it is the image of); None for a branch found from a start.
+    depth : int
+        0 for a branch found from a start, its parent's depth + 1 for a switched one (a
+        mirror image has its image's).
     """
 
     source: str
     Omega: float
     root: str | None = None
     parent: tuple[int, int] | None = None
+    depth: int = 0
 
     def __str__(self) -> str:
         what = {
@@ -121,6 +136,7 @@ class Origin:
             "sweep_up": "sweep up",
             "sweep_down": "sweep down",
             "switch": f"switch at special point {self.parent}",
+            "mirror": f"mirror image of branch {self.parent[0] if self.parent else None}",
         }[self.source]
         return f"{what} at Omega={self.Omega:.6g}"
 
@@ -158,12 +174,16 @@ class Solver:
     single-harmonic orbit ``z = Z cos(Omega tau + psi)`` (``Z`` in length units);
     ``solve(W, guesses)``: a PeriodicResult from them; ``trace(W0, guess, direction)``: a
     :class:`Branch` from one (the raw start, as ``continuation`` takes its own: the branch
-    through the low end is then that of ``continuation(p, Omega_range)``).
+    through the low end is then that of ``continuation(p, Omega_range)``).  Optional:
+    ``switch(branch, i)``, the Branch leaving its special point ``i`` (a pitchfork or a
+    period doubling), and ``mirror(branch)``, a switched asymmetric branch's mirror image.
     """
 
     guess: Callable
     solve: Callable
     trace: Callable
+    switch: Callable | None = None
+    mirror: Callable | None = None
 
 
 def _scaled_y0(Omega, y0):
@@ -258,18 +278,23 @@ def join(down: Branch, up: Branch) -> Branch:
 def connections(branches, tol: float = CONNECT_TOL) -> tuple[Connection, ...]:
     """Pairs of branches with a special point of one kind in common (Omega and Z to
     ``tol``, relative)."""
-    out = []
+    out: list[Connection] = []
     for i, a in enumerate(branches):
         for j in range(i + 1, len(branches)):
             b = branches[j].special
             for ia in range(len(a.special.kind)):
                 w, z, kind = a.special.Omega[ia], a.special.Z[ia], a.special.kind[ia]
+                if any(  # a branch passing the point twice meets the other there once
+                    (c.branch, c.other, c.kind) == (i, j, kind) and abs(c.Omega - w) <= tol * w
+                    for c in out
+                ):
+                    continue
                 near = (
                     (b.kind == kind)
                     & (np.abs(b.Omega - w) <= tol * w)
                     & (np.abs(b.Z - z) <= tol * np.maximum(np.abs(z), np.abs(b.Z)))
                 )
-                for ib in np.flatnonzero(near):
+                for ib in np.flatnonzero(near)[:1]:
                     out.append(Connection(i, ia, j, int(ib), str(kind), float(w)))
     return tuple(out)
 
@@ -312,12 +337,96 @@ def _starts(p, W, sweeps, cancel):
 
 
 def _trace_both(solver, W0, start, lo, hi):
-    """The whole branch through a start: both directions, joined (one where W0 is an end)."""
+    """The whole branch through a start: both directions, joined (one where W0 is an end,
+    or where the first closed on itself)."""
     if W0 <= lo:
         return solver.trace(W0, start, "up")
     if W0 >= hi:
         return solver.trace(W0, start, "down")
-    return join(solver.trace(W0, start, "down"), solver.trace(W0, start, "up"))
+    down = solver.trace(W0, start, "down")
+    if down.status == "ok" and lo * (1 + 1e-9) < down.Omega[-1] < hi * (1 - 1e-9):
+        return down  # ended inside the range: closed on itself, the whole branch
+    return join(down, solver.trace(W0, start, "up"))
+
+
+class _Switcher:
+    """Switching at every pitchfork and period doubling of a set's branches, as they are
+    found (so that a later start on a switched branch counts as confirming it).  Each
+    special point once: the kind and Omega (to 1e-8) of those done, and of those a
+    switched branch ends at (it has reached them), are skipped.  A period-2 branch is
+    not switched from; an asymmetric pair's mirror image is listed and not switched from
+    (its special points are the pair's, mirrored).  A switched branch lying on the
+    branches already traced (a start found it first) is not kept."""
+
+    def __init__(self, solver, depth_max, match_tol, cancel):
+        self.solver, self.depth_max, self.match_tol, self.cancel = (
+            solver,
+            depth_max,
+            match_tol,
+            cancel,
+        )
+        self.done: list[tuple[str, float]] = []
+        self.next = 0  # the first branch not yet switched from
+
+    def _seen(self, kind, W):
+        return any(k == kind and abs(w - W) <= 1e-8 * W for k, w in self.done)
+
+    def _add(self, branches, origins, confirmed, b, origin, max_branches):
+        if len(branches) >= max_branches:
+            return "max_branches"
+        branches.append(b)
+        origins.append(origin)
+        confirmed.append(0)
+        return "ok"
+
+    def run(self, branches, origins, confirmed, max_branches) -> str:
+        """Switch from the branches not yet switched from (and from what that finds);
+        the set's status."""
+        if self.solver.switch is None or self.depth_max == 0:
+            return "ok"
+        while self.next < len(branches):
+            k = self.next
+            self.next += 1
+            b, depth = branches[k], origins[k].depth
+            if (
+                depth >= self.depth_max
+                or origins[k].source == "mirror"
+                or b.settings.get("period", 1) != 1
+            ):
+                continue
+            for i, (kind, W) in enumerate(zip(b.special.kind, b.special.Omega)):
+                if kind not in SWITCH_KINDS or self._seen(kind, W):
+                    continue
+                if self.cancel is not None and self.cancel.is_set():
+                    return "cancelled"
+                self.done.append((str(kind), float(W)))
+                child = self.solver.switch(b, i)
+                if child.status == "cancelled":
+                    return "cancelled"
+                self.done.extend(
+                    (str(c), float(w))
+                    for c, w in zip(child.special.kind, child.special.Omega)
+                    if c == kind
+                )
+                if len(child.Omega) < 2 or (
+                    np.mean(
+                        on_branches(child.Omega, child.Z, child.y0, branches, self.match_tol) >= 0
+                    )
+                    >= DUPLICATE_FRACTION
+                ):
+                    continue
+                origin = Origin("switch", float(W), parent=(k, i), depth=depth + 1)
+                status = self._add(branches, origins, confirmed, child, origin, max_branches)
+                if status == "ok" and kind == "pitchfork" and self.solver.mirror is not None:
+                    image = Origin(
+                        "mirror", float(W), parent=(len(branches) - 1, -1), depth=depth + 1
+                    )
+                    status = self._add(
+                        branches, origins, confirmed, self.solver.mirror(child), image, max_branches
+                    )
+                if status != "ok":
+                    return status
+        return "ok"
 
 
 def find(
@@ -331,8 +440,11 @@ def find(
     progress: bool = False,
     cancel=None,
     settings: dict | None = None,
+    switch_depth: int = 0,
 ) -> BranchSet:
-    """Every branch in ``Omega_range`` that a start reaches (see the module's docstring).
+    """Every branch in ``Omega_range`` that a start reaches (see the module's docstring),
+    and (``switch_depth`` > 0, a solver that switches) those born at their pitchforks and
+    period doublings, to that depth.
 
     ``Omega_range`` is checked by the caller; ``starts`` is a number of grid frequencies
     (log-spaced over the range, both ends included) or the frequencies themselves.
@@ -347,6 +459,7 @@ def find(
         if W.min() < lo or W.max() > hi:
             raise ValueError(f"starts must lie in Omega_range {Omega_range!r}, got {starts!r}")
     max_branches = checks.integer("max_branches", max_branches, 1, 10_000)
+    switch_depth = checks.integer("switch_depth", switch_depth, 0, 100)
     match_tol = checks.positive("match_tol", match_tol)
     if not match_tol < 1:
         raise ValueError(f"match_tol must be below 1, got {match_tol!r}")
@@ -356,6 +469,7 @@ def find(
         raise ValueError(f"sweeps must be True or False, got {sweeps!r}")
 
     t0 = time.perf_counter()
+    switcher = _Switcher(solver, switch_depth, match_tol, cancel)
     Ws, Zs, psis, origins = _starts(p, W, sweeps, cancel)
     guesses = solver.guess(Ws, Zs, psis)
     branches: list[Branch] = []
@@ -407,6 +521,9 @@ def find(
                 branches.append(b)
                 kept.append(origins[i])
                 confirmed.append(1)
+                status = switcher.run(branches, kept, confirmed, max_branches)
+                if status != "ok":
+                    break
     finally:
         if bar is not None:
             bar.close()
@@ -419,6 +536,7 @@ def find(
         sweeps=bool(sweeps),
         max_branches=max_branches,
         match_tol=match_tol,
+        switch_depth=switch_depth,
         n_starts_tried=len(Ws),
         start_statuses=counts,
     )
@@ -450,7 +568,8 @@ class BranchSet(Tables):
         Branches that share a special point (Omega and Z to :data:`CONNECT_TOL`).
     confirmed : ndarray of int
         How many of the solved starts lie on each branch (its own included): 1 says the
-        grid of starts reached it once only (a finer ``starts`` is a check).
+        grid of starts reached it once only (a finer ``starts`` is a check); 0 for a
+        switched branch.
     status : str
         ``"ok"``; ``"max_branches"`` (the bound was reached with starts left untested);
         ``"cancelled"``; ``"no_orbit"`` (no start converged: ``settings["start_statuses"]``

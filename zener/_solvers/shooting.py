@@ -35,7 +35,7 @@ from .._base import checks, params
 from .._base.params import Params
 from . import binding, branch_set, orbits
 from .binding import ffi, lib
-from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, BranchSet
+from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, SWITCH_DEPTH, BranchSet
 from .results import (
     BRANCHES,
     DS,
@@ -565,6 +565,7 @@ def branches(
     sweeps: bool = True,
     max_branches: int = MAX_BRANCHES,
     match_tol: float = MATCH_TOL,
+    switch_depth: int = SWITCH_DEPTH,
     ds: float = DS,
     ds_min: float = DS_MIN,
     ds_max: float = DS_MAX,
@@ -591,7 +592,12 @@ def branches(
     its Omega on each sheet between folds: ``Z`` and the scaled ``y0`` to ``match_tol``)
     and, if it lies on none, traced in both directions by :func:`continuation`.  An
     isolated branch (a detached resonance, as for hardening at ``N = 3``, ``xi0 = 0.1``,
-    ``gamma = 0.05``) is found so, its folds with it.
+    ``gamma = 0.05``) is found so, its folds with it.  Then, to ``switch_depth``, the
+    branches born at their pitchforks and period doublings (:func:`switch`, each special
+    point once, each branch as it is found): the asymmetric pairs (each with its
+    :func:`mirror` image) and, on those, the period-2 branches.  A branch that closes on
+    itself (an asymmetric pair and its mirror image joined at their pitchforks, as a start
+    on one finds them) is traced once round.
 
     Parameters
     ----------
@@ -606,6 +612,10 @@ def branches(
         Most branches traced (status ``"max_branches"`` when reached with starts left).
     match_tol : float, optional
         Relative tolerance of "on a branch already traced" (below 1).
+    switch_depth : int, optional
+        Depth of the tree of switched branches (``origins[k].depth``): 0 none, 1
+        (default) the asymmetric pairs, 2 their period-2 branches too (on the X0 = 1.5
+        case 4.7 s of CPU against 1.1 s for depth 1).
     ds, ds_min, ds_max, max_turn, max_points, max_special
         Each branch's continuation, as in :func:`continuation`.
     method, rtol, atol, tol, max_iter, steps_per_period, escape_factor, coordinates
@@ -666,9 +676,12 @@ def branches(
             **opts,
         )
 
+    def switch_at(b, i):
+        return switch(b, i, max_points=max_points, max_special=max_special, cancel=cancel)
+
     settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="shooting")
     return branch_set.find(
-        branch_set.Solver(_harmonic_state, solve_starts, trace),
+        branch_set.Solver(_harmonic_state, solve_starts, trace, switch_at, mirror),
         p,
         cont["Omega_range"],
         starts,
@@ -678,4 +691,5 @@ def branches(
         progress,
         cancel,
         settings,
+        switch_depth,
     )
