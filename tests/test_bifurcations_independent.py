@@ -102,7 +102,8 @@ def test_symmetry_breaking_pitchfork_at_X0_15_is_where_the_independent_half_map_
 def test_period_doubling_of_the_asymmetric_pair_at_X0_15_is_where_the_independent_map_says(
     x0_15_branch,
 ):
-    ind = _check(x0_15_branch, "period_doubling", 0.48920, cb.Model(**X0_15))
+    pair = periodic.switch(x0_15_branch, _first(x0_15_branch, "pitchfork", 0.48846))
+    ind = _check(pair, "period_doubling", 0.48920, cb.Model(**X0_15))
     # an asymmetric orbit: its half-period image is another orbit
     Gy, _ = cb.point_map(ind.y0, ind.Omega, cb.Model(**X0_15), "half")
     assert np.max(np.abs(Gy - ind.y0)) > 1e-2

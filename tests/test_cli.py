@@ -54,11 +54,11 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     assert not (tmp_path / "x.csv").exists()
 
 
-SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "design"]
+SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "periodic", "design"]
 
 
 def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):
-    """`zener --help` names the six subcommands of the package (benchmarks live in the
+    """`zener --help` names the seven subcommands of the package (benchmarks live in the
     checkout, `make bench`), and each one's --help works, wherever the package is installed."""
     monkeypatch.setenv("COLUMNS", "120")  # argparse wraps to the terminal: one entry per line
     with pytest.raises(SystemExit) as e:
@@ -310,6 +310,30 @@ def test_hb_writes_every_branch_of_a_detached_response_by_default(tmp_path, caps
                                                    flags=re.M)
     rows = [line.split(",") for line in out.read_text().splitlines() if not line.startswith("#")]
     assert rows[0][:2] == ["branch", "Omega"] and {r[0] for r in rows[1:]} == {"0", "1"}
+
+
+def test_periodic_writes_the_asymmetric_pair_born_at_each_pitchfork(tmp_path, capsys):
+    """zener periodic: every branch by shooting, the pair switched onto at the pitchfork
+    and its mirror image, every special point printed and in the CSV's comments."""
+    out = tmp_path / "branches.csv"
+    args = ["periodic", "--N", "3", "--xi0", "0.1", "--gamma", "-0.1", "--X0", "1.5"]
+    assert cli.main(args + ["--omega", "0.2:5", "--no-progress", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "3 branch(es)" in printed and "from mirror image of branch 1" in printed
+    assert re.search(r"^pitchfork at Omega = 0\.488462.*\(branch 0\)", printed, flags=re.M)
+    assert re.search(r"^period_doubling at Omega = 0\.8718302.*\(branch 1\)", printed,
+                     flags=re.M)
+    text = out.read_text()
+    assert "# connection: branches 0 and 1 at the pitchfork at Omega=0.92637" in text
+    rows = [line.split(",") for line in text.splitlines() if not line.startswith("#")]
+    assert rows[0][:2] == ["branch", "Omega"] and {r[0] for r in rows[1:]} == {"0", "1", "2"}
+
+
+def test_periodic_refuses_a_bad_switch_depth(tmp_path):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["periodic", "--N", "3", "--xi0", "0.1", "--switch-depth", "-1",
+                  "--out", str(tmp_path / "x.csv")])
+    assert e.value.code == 2
 
 
 def test_hb_auto_says_which_H_it_chose(tmp_path, capsys):

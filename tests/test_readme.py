@@ -24,6 +24,7 @@ QUOTED = [
     ("hb = zener.hbm.response(", "(200, 3), up to 3 branches", "[*hb.X.shape, hb.X.shape[1]]", 0),
     ("jumps, _ = zener.hbm.folds(p)", "0.5890, 0.7227", "jumps", 5e-5),
     ("branch.folds.Omega", "0.7239, 0.6115", "branch.folds.Omega", 5e-5),
+    ("tree = zener.periodic.branches(", "3 here", "[len(tree.branches)]", 0),
     ("band.exact.q, band.single_harmonic.q",
      "[0.16461, 3.79957]; single-harmonic: [0.16803, 3.76835]",
      "np.r_[band.exact.q, band.single_harmonic.q]", 5e-6),

@@ -332,16 +332,24 @@ def all_rows(progress=None):
     rows = []
     for case, kw in CASES.items():
         p, m = zener.Params(**kw), Model(**kw)
-        b = periodic.continuation(p, RANGE)
+        # single shooting: its points are denser near the sharp fold of xi0 = 0.05 (0.41268),
+        # whose independent Newton converges only from within ~1e-9 in Omega
+        b = periodic.continuation(p, RANGE, segments=1)
         hb = zener.hb.continuation(p, RANGE, H=HB_H)
         rows += check_branch(case, b, m, hb)
         if progress:
             progress(case)
         if case == "X0=1.5":
+            # the asymmetric pair, switched onto at the pitchfork near 0.48846, and the
+            # period-2 branch switched onto at its period doubling near 0.48920
             sp = b.special
+            pf = np.flatnonzero((sp.kind == "pitchfork") & (np.abs(sp.Omega - 0.48846) < NEAR))
+            pair = periodic.switch(b, int(pf[0]))
+            rows += check_branch(case, pair, m)
+            sp = pair.special
             pd = sp.kind == "period_doubling"
             first = np.flatnonzero(pd & (np.abs(sp.Omega - 0.48920) < NEAR))
-            b2 = periodic.switch(b, int(first[0]))
+            b2 = periodic.switch(pair, int(first[0]))
             rows += check_branch(case, b2, m, periods=2, joins=sp.Omega[pd])
             if progress:
                 progress(case + " period-2")
@@ -439,10 +447,11 @@ The last column repeats it from a start off zener's Ω (towards the branch point
 {OFFSETS[0]:g}, or where Newton fails from there by {", ".join(f"{o:g}" for o in OFFSETS[1:])}
 in turn, so that the root is the independent code's own and not zener's Ω accepted.
 
-zener's numbers: `zener.periodic.continuation(p, (0.2, 5))` (the symmetric branch and the
-asymmetric pair it walks onto at the pitchforks; a point passed several times is shown once,
-with the spread of its passes), `zener.periodic.switch` at the period doubling near 0.48920
-(the period-2 branch; its end near 0.87183 is where it meets its parent, a period doubling
+zener's numbers: `zener.periodic.continuation(p, (0.2, 5), segments=1)` (the symmetric
+branch, and at X0 = 1.5 the asymmetric pair it walks onto at the pitchforks; a
+point passed several times is shown once, with the spread of its passes),
+`zener.periodic.switch` at its pitchfork near 0.48846 (the asymmetric pair) and at the
+pair's period doubling near 0.48920 (the period-2 branch; its end near 0.87183 is where it meets its parent, a period doubling
 of the period-1 orbit, checked on φ_T), and the odd-harmonic balance
 `zener.hb.continuation(p, (0.2, 5), H={HB_H})` (folds and pitchforks of the symmetric
 branch). The branch column is what the independent root is: symmetric if |G(y) - y| <

@@ -236,6 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_figure_parsers(sub)
     add_grid_parser(sub)
     add_hb_parser(sub)
+    add_periodic_parser(sub)
     add_design_parser(sub)
     return parser
 
@@ -371,13 +372,7 @@ def run_hb(args) -> int:
     from ._solvers import harmonic_balance
 
     p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
-    parts = args.omega.split(":")
-    try:
-        Omega_range = tuple(float(v) for v in parts)
-    except ValueError:
-        Omega_range = ()
-    if len(Omega_range) != 2:
-        raise ValueError(f"--omega must be LOW:HIGH, got {args.omega!r}")
+    Omega_range = parse_bounds(args.omega)
     out = files.check_file("--out", args.out)
     if not (args.one_branch or args.branch is not None or args.H == "auto"):
         return _run_hb_branches(args, p, Omega_range, out)
@@ -410,22 +405,41 @@ def run_hb(args) -> int:
     return 0 if b.status == "ok" else 1
 
 
+def parse_bounds(text: str) -> tuple:
+    """``--omega LOW:HIGH`` as two floats (checked further by the solver)."""
+    try:
+        Omega_range = tuple(float(v) for v in text.split(":"))
+    except ValueError:
+        Omega_range = ()
+    if len(Omega_range) != 2:
+        raise ValueError(f"--omega must be LOW:HIGH, got {text!r}")
+    return Omega_range
+
+
 def _run_hb_branches(args, p, Omega_range, out) -> int:
     """``zener hb`` without --one-branch: every branch (zener.hb.branches) to one CSV."""
-    from ._solvers import branch_set, harmonic_balance
+    from ._solvers import harmonic_balance
 
     with warnings.catch_warnings():  # the suspect folds are marked below
         warnings.filterwarnings("ignore", message=harmonic_balance.SUSPECT_WARNING)
         bs = harmonic_balance.branches(
             p, Omega_range, H=args.H, full_basis=args.full_basis, progress=not args.no_progress
         )
+    return _report_branch_set(args, bs, out, "raise --H")
+
+
+def _report_branch_set(args, bs, out, remedy: str) -> int:
+    """Write a BranchSet, print its summary and every special point; the exit code."""
+    from ._solvers import branch_set
+
     bs.to_csv(out)
     wrote(args, out)
     print(bs.summary())
+    sp = bs.special
+    for kind, k, w, x, mu, bad in zip(sp.kind, sp.branch, sp.Omega, sp.X, sp.mu, sp.suspect):
+        note = f"  (suspect: mu far from +1, {remedy})" if bad else ""
+        print(f"{kind} at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}  (branch {k}){note}")
     f = bs.folds
-    for k, w, x, mu, bad in zip(f.branch, f.Omega, f.X, f.mu, f.suspect):
-        note = "  (suspect: mu far from +1, raise --H)" if bad else ""
-        print(f"fold at Omega = {w:.8f}  X = {x:.6f}  mu = {mu.real:.6f}  (branch {k}){note}")
     failed = {b.status for b in bs if b.status != "ok"}
     if not len(bs):  # why no start converged
         failed |= set(bs.settings["start_statuses"]) - {"ok", "no_branch"}
@@ -437,6 +451,81 @@ def _run_hb_branches(args, p, Omega_range, out) -> int:
         print("no folds: the response does not jump")
     print(f"wrote {args.out}")
     return 0 if bs.status == "ok" and not failed else 1
+
+
+# ---------------------------------------------------------------- zener periodic
+
+PERIODIC_EPILOG = """\
+Every branch of periodic orbits in the range by shooting (zener.periodic.branches:
+started from each root of the single-harmonic cubic and from the sweeps,
+deduplicated), and to --switch-depth the branches born at their special points
+(zener.periodic.switch): at a symmetry-breaking pitchfork the asymmetric pair and
+its mirror image (depth 1, the default), at their period doublings the period-2
+branches (depth 2; their X, Z are the peaks over two periods).  One row per point
+with its branch id; the columns as zener hb's, and segments (the shooting
+segments of the point).  Each branch's origin, every special point (fold,
+pitchfork, period_doubling, neimark_sacker, branch_point: its Omega, peaks and
+critical multiplier) and where two branches meet are '#' comment lines before
+the header, and the special points are printed.  A branch that stopped before
+the end of the range, or a set that reached its bound on branches, prints its
+status and what it means, and the command exits 1.
+
+Example (X0 = 1.5: the symmetric branch, its two pitchforks, the asymmetric pair
+between them and its period doublings, and the period-2 branch):
+  zener periodic --N 3 --xi0 0.1 --gamma -0.1 --X0 1.5 --omega 0.2:5 \\
+      --switch-depth 2 --out branches.csv
+"""
+
+
+def add_periodic_parser(sub) -> None:
+    from ._solvers import branch_set
+
+    s = sub.add_parser(
+        "periodic",
+        help="every branch of periodic orbits by shooting, with the branches born at "
+        "pitchforks and period doublings, as CSV",
+        description="Trace every branch of periodic orbits of eq. 18 in the range by "
+        "shooting (zener.periodic.branches), through folds, pitchforks and period "
+        "doublings, switching onto the branches born there, with the Floquet "
+        "multipliers of every point, and write them as CSV.",
+        epilog=PERIODIC_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_isolator_options(s)
+    g = s.add_argument_group("branches and output")
+    g.add_argument(
+        "--omega",
+        default="0.1:100",
+        metavar="LOW:HIGH",
+        help="frequency range (default %(default)s)",
+    )
+    g.add_argument(
+        "--switch-depth",
+        type=int,
+        default=branch_set.SWITCH_DEPTH,
+        help="depth of the tree of switched branches: 0 none, 1 the asymmetric pairs, "
+        "2 their period-2 branches too (default %(default)s)",
+    )
+    g.add_argument(
+        "--out",
+        required=True,
+        help="CSV file to write; checked before the work, written only once "
+        "complete (its directory must exist)",
+    )
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_periodic)
+
+
+def run_periodic(args) -> int:
+    from ._solvers import shooting
+
+    p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
+    Omega_range = parse_bounds(args.omega)
+    out = files.check_file("--out", args.out)
+    bs = shooting.branches(
+        p, Omega_range, switch_depth=args.switch_depth, progress=not args.no_progress
+    )
+    return _report_branch_set(args, bs, out, "integrate more tightly")
 
 
 # ---------------------------------------------------------------- zener design

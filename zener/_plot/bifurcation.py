@@ -39,10 +39,17 @@ def draw(bs, ax=None, y: str = "Z"):
     if ax is None:
         ax = plt.subplots(figsize=(7.5, 5.2))[1]
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    # a mirror image has its image's peaks: named in its image's entry, not drawn over it
+    images = {o.parent[0]: k for k, o in enumerate(bs.origins) if o.source == "mirror"}
     for k, (b, o) in enumerate(zip(bs.branches, bs.origins)):
-        plot_stability(
-            ax, b.Omega, getattr(b, y), b.stable, colors[k % len(colors)], f"branch {k}: {o}"
-        )
+        if o.source == "mirror":
+            continue
+        label = f"branch {k}: {o}"
+        if k in images:
+            label += f" (and branch {images[k]}, its mirror image)"
+        if b.settings.get("period", 1) == 2:
+            label += ", period 2T"
+        plot_stability(ax, b.Omega, getattr(b, y), b.stable, colors[k % len(colors)], label)
     sp = bs.special
     for kind, (marker, color) in SPECIAL_MARKERS.items():
         m = sp.kind == kind
@@ -78,7 +85,9 @@ def draw(bs, ax=None, y: str = "Z"):
 def figbifurcation(
     Omega_range=(0.2, 5.0), p: Params = FIGBIFURCATION_PARAMS, solver: str = "periodic", bs=None
 ):
-    """The bifurcation diagram of every branch in ``Omega_range`` (Z/X0 and X/X0).
+    """The bifurcation diagram of every branch in ``Omega_range``: Z/X0, and on the right
+    the branches switched onto at pitchforks and period doublings close up (X/X0 where
+    there are none).
 
     Parameters
     ----------
@@ -88,7 +97,8 @@ def figbifurcation(
         The isolator; default :data:`FIGBIFURCATION_PARAMS` (N = 3, xi0 = 0.1,
         gamma = -0.1, X0 = 1.5).
     solver : {"periodic", "hb"}
-        Shooting (:func:`zener.periodic.branches`) or harmonic balance
+        Shooting (:func:`zener.periodic.branches`, ``switch_depth=2``: the asymmetric
+        pairs and their period-2 branches too) or harmonic balance
         (:func:`zener.hb.branches`, H = 9).
     bs : BranchSet, optional
         Precomputed; then ``Omega_range``, ``p`` and ``solver`` are not used.
@@ -104,11 +114,35 @@ def figbifurcation(
     if bs is None:
         if solver not in ("periodic", "hb"):
             raise ValueError(f"solver must be 'periodic' or 'hb', got {solver!r}")
-        find = shooting.branches if solver == "periodic" else harmonic_balance.branches
-        bs = find(check(p), Omega_range)
+        if solver == "periodic":  # the period-2 branches too
+            bs = shooting.branches(check(p), Omega_range, switch_depth=2)
+        else:
+            bs = harmonic_balance.branches(check(p), Omega_range)
     plt = pyplot()
-    fig, (az, ax) = plt.subplots(1, 2, figsize=(12.5, 5.2))
+    fig, (az, ax) = plt.subplots(1, 2, figsize=(12.5, 6.4))
     draw(bs, az, "Z")
-    draw(bs, ax, "X")
-    fig.tight_layout()
+    switched = [
+        b
+        for b, o in zip(bs.branches, bs.origins)
+        if o.source != "cubic" and o.source not in ("rest_sweep", "sweep_up", "sweep_down")
+    ]
+    if switched:  # the right panel: where the switched branches live, close up
+        draw(bs, ax, "Z")
+        W = np.concatenate([b.Omega for b in switched])
+        Z = np.concatenate([b.Z for b in switched])
+        ax.set_xlim(W.min() / 1.05, W.max() * 1.05)
+        ax.set_ylim(Z.min() / 1.1, Z.max() * 1.05)
+        ax.set_title("the branches born at pitchforks and period doublings, close up", fontsize=10)
+        from matplotlib.ticker import FuncFormatter
+
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    else:
+        draw(bs, ax, "X")
+    # one legend for both, below them (the branches' origins are long)
+    handles, labels = az.get_legend_handles_labels()
+    for a in (az, ax):
+        a.get_legend().remove()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
     return fig

@@ -121,6 +121,8 @@ class Origin:
     depth : int
         0 for a branch found from a start, its parent's depth + 1 for a switched one (a
         mirror image has its image's).
+    kind : str or None
+        The kind of the special point a switched branch (or its mirror image) was born at.
     """
 
     source: str
@@ -128,6 +130,7 @@ class Origin:
     root: str | None = None
     parent: tuple[int, int] | None = None
     depth: int = 0
+    kind: str | None = None
 
     def __str__(self) -> str:
         what = {
@@ -135,7 +138,9 @@ class Origin:
             "rest_sweep": "sweep from rest",
             "sweep_up": "sweep up",
             "sweep_down": "sweep down",
-            "switch": f"switch at special point {self.parent}",
+            "switch": f"born at the {(self.kind or '').replace('_', ' ')} "
+            f"(special point {self.parent[1] if self.parent else None}) of branch "
+            f"{self.parent[0] if self.parent else None}",
             "mirror": f"mirror image of branch {self.parent[0] if self.parent else None}",
         }[self.source]
         return f"{what} at Omega={self.Omega:.6g}"
@@ -415,11 +420,15 @@ class _Switcher:
                     >= DUPLICATE_FRACTION
                 ):
                     continue
-                origin = Origin("switch", float(W), parent=(k, i), depth=depth + 1)
+                origin = Origin("switch", float(W), parent=(k, i), depth=depth + 1, kind=str(kind))
                 status = self._add(branches, origins, confirmed, child, origin, max_branches)
                 if status == "ok" and kind == "pitchfork" and self.solver.mirror is not None:
                     image = Origin(
-                        "mirror", float(W), parent=(len(branches) - 1, -1), depth=depth + 1
+                        "mirror",
+                        float(W),
+                        parent=(len(branches) - 1, -1),
+                        depth=depth + 1,
+                        kind=str(kind),
                     )
                     status = self._add(
                         branches, origins, confirmed, self.solver.mirror(child), image, max_branches

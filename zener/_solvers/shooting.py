@@ -507,7 +507,7 @@ def switch(
         "switch",
     )
     wall = time.perf_counter() - start_time
-    fields, specials = orbits.branch_arrays(c_branch, rc)
+    fields, specials = orbits.branch_arrays(c_branch, rc, segments=True)
     return Branch(
         **fields,
         special=SpecialPoints(**specials),
