@@ -234,7 +234,7 @@ static void set_segments(multishoot *ms, zener_residual *r, int K)
 int zener_multishoot_continue(zener_flow *f, const zener_residual *single, const zener_params *p,
                               const zener_periodic_settings *s,
                               const zener_continuation_settings *cs, const double u0[4],
-                              zener_branch *branch, zener_progress *progress)
+                              const double *v, zener_branch *branch, zener_progress *progress)
 {
     const int choose = (s->segments == 0);
     regrid g = {.K = 1};
@@ -243,8 +243,8 @@ int zener_multishoot_continue(zener_flow *f, const zener_residual *single, const
         r1.stop = regrid_stop;
         r1.stop_data = &g;
     }
-    if (s->segments <= 1) {
-        const int rc = zener_trace(&r1, cs, u0, branch, progress);
+    if (s->segments <= 1 || v != NULL) {
+        const int rc = zener_trace_from(&r1, cs, u0, v, branch, progress);
         if (rc != ZENER_TRACE_STOPPED)
             return rc;
     }
@@ -252,7 +252,8 @@ int zener_multishoot_continue(zener_flow *f, const zener_residual *single, const
     if (ms == NULL)
         return ZENER_NO_MEMORY;
     *ms = (multishoot){.flow = f, .p = p, .s = s, .single = single};
-    zener_residual r = {&multishoot_type, ms, 3, s->tol, s->max_iter, .has_parameter = 0};
+    zener_residual r = {&multishoot_type, ms, 3, s->tol, s->max_iter, .has_parameter = 0,
+                        .stop_at_crossing = single->stop_at_crossing};
     if (choose) {
         r.stop = regrid_stop;
         r.stop_data = &g;

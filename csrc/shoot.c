@@ -539,7 +539,10 @@ int zener_continue_switch(const zener_params *p, const zener_periodic_settings *
         zener_continuation_settings first = *cs;  /* a short first step: see SWITCH_DS */
         first.ds = fmin(cs->ds, SWITCH_DS);
         first.ds_min = fmin(cs->ds_min, first.ds);
-        status = zener_trace_from(&r, &first, u0, v, branch, progress);
+        /* the pair as zener_continue's branches, by multiple shooting where |mu| is large;
+         * the period-2 branch by single shooting over 2T */
+        status = half ? zener_multishoot_continue(f, &r, p, s, &first, u0, v, branch, progress)
+                      : zener_trace_from(&r, &first, u0, v, branch, progress);
     }
     zener_flow_free(f);
     return status;
@@ -633,7 +636,7 @@ int zener_continue(const zener_params *p, const zener_periodic_settings *s,
     u0[1] /= Omega;
     u0[2] /= Omega * Omega;
     u0[3] = log(Omega);
-    const int status = zener_multishoot_continue(f, &r, p, s, cs, u0, branch, progress);
+    const int status = zener_multishoot_continue(f, &r, p, s, cs, u0, NULL, branch, progress);
     zener_flow_free(f);
     return status;
 }
