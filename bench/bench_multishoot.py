@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from _common import RESULTS_DIR, cpu_model, median_time, versions, write_results
+from _common import RESULTS_DIR, describe_machine, machine_sentence, median_time, write_results
 from zener import Params, periodic
 
 CASES = (0.05, 0.02)
@@ -28,6 +28,7 @@ REPEATS = 3
 def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     repeats = 1 if "--quick" in argv else REPEATS
+    machine = describe_machine()
     rows = []
     for xi0 in CASES:
         p = Params(N=3.0, xi0=xi0, gamma=-0.1, X0=1.0)
@@ -42,14 +43,19 @@ def main(argv=None) -> None:
                 folds=[float(w) for w in b.folds.Omega],
             ))
             print(rows[-1])
-    md = ["| xi0 | segments | wall (s) | CPU (s) | status | points | last Omega | K used | folds |",
+    md = ["# Multiple shooting: the low-damping curves, single shooting against segments=\"auto\"",
+          "",
+          machine_sentence("bench_multishoot.py", machine)
+          + f"medians of {repeats} runs, one thread; N = 3, gamma = -0.1, X0 = 1, Omega 0.2-1.",
+          "",
+          "| xi0 | segments | wall (s) | CPU (s) | status | points | last Omega | K used | folds |",
           "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['xi0']} | {r['segments']} | {r['wall_s']:.2f} | {r['cpu_s']:.2f} | "
                   f"{r['status']} | {r['points']} | {r['last_Omega']:.4f} | "
                   f"{r['segments_used']} | {', '.join(f'{w:.6f}' for w in r['folds'])} |")
     write_results(RESULTS_DIR, "multishoot",
-                  dict(cpu=cpu_model(), versions=versions(), repeats=repeats, rows=rows),
+                  dict(machine=machine, repeats=repeats, rows=rows),
                   "\n".join(md) + "\n")
 
 
