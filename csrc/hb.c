@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 
 #include "hb.h"
 
@@ -112,6 +113,7 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
     zener_periodic_settings ps;  /* shooting's integrator */
     zener_periodic_settings_default(&ps);
     h->max_steps = max_steps;
+    h->tol = 1e-12;  /* the settings' default; the traces set theirs */
     zener_model_init(&h->m, p, 1.0, ZENER_RELATIVE, ps.escape_factor);
     h->k = malloc(dim * sizeof *h->k);
     h->is_sin = malloc(dim * sizeof *h->is_sin);
@@ -350,10 +352,13 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
 
 /* Floquet multipliers of the orbit in h->zc, h->zs at h->m.Omega.  Odd harmonics
  * only make z(tau + T/2) = -z(tau), so A has period T/2 and the monodromy is
- * Phi(T/2)^2: half a period is integrated and its multipliers squared. */
-static int hb_multipliers(zener_hb *h, zener_orbit *out)
+ * Phi(T/2)^2: half a period is integrated and its multipliers squared.  half != 0 (a
+ * symmetric orbit in the full basis): Phi(T/2)'s own eigenvalues, not squared. */
+static int hb_multipliers(zener_hb *h, int half, zener_orbit *out)
 {
-    const double W = h->m.Omega, T = 2.0 * M_PI / W, P = h->full_basis ? T : 0.5 * T;
+    const double W = h->m.Omega, T = 2.0 * M_PI / W;
+    const double P = (h->full_basis && !half) ? T : 0.5 * T;
+    const int square = !h->full_basis;
     const double base = fmax(1.0, W);  /* entry ij of Phi scales as base^(i - j) */
     double scale[VARIATIONAL_DIM] = {[9] = 1.0, [10] = 1.0};
     double y[VARIATIONAL_DIM] = {[0] = 1.0, [4] = 1.0, [8] = 1.0, [9] = 1.0};
@@ -385,8 +390,8 @@ static int hb_multipliers(zener_hb *h, zener_orbit *out)
     if (zener_multipliers(h->eigen, y, re, im) != ZENER_OK)
         return ZENER_GSL_FAILED;
     for (int i = 0; i < 3; i++) {  /* mu = nu^2 over half a period; the order is kept */
-        out->mu_re[i] = h->full_basis ? re[i] : re[i] * re[i] - im[i] * im[i];
-        out->mu_im[i] = h->full_basis ? im[i] : 2.0 * re[i] * im[i];
+        out->mu_re[i] = square ? re[i] * re[i] - im[i] * im[i] : re[i];
+        out->mu_im[i] = square ? 2.0 * re[i] * im[i] : im[i];
         if (!(isfinite(out->mu_re[i]) && isfinite(out->mu_im[i])))
             return ZENER_GSL_FAILED;  /* beyond double (nu^2 can overflow): no stability */
     }
@@ -394,12 +399,9 @@ static int hb_multipliers(zener_hb *h, zener_orbit *out)
     return ZENER_OK;
 }
 
-int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
+/* The coefficients v by harmonic into h->zc, h->zs. */
+static void harmonics_set(zener_hb *h, const double *v)
 {
-    zener_orbit_clear(out, W, ZENER_OK);
-    h->m.Omega = W;
-    const double X0 = h->p->X0;
-    double xc[ZENER_HB_MAX_HARMONIC + 1], xs[ZENER_HB_MAX_HARMONIC + 1];
     memset(h->zc, 0, sizeof h->zc);
     memset(h->zs, 0, sizeof h->zs);
     for (size_t j = 0; j < h->dim; j++) {
@@ -408,13 +410,22 @@ int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
         else
             h->zc[h->k[j]] = v[j];
     }
+}
+
+int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
+{
+    zener_orbit_clear(out, W, ZENER_OK);
+    h->m.Omega = W;
+    const double X0 = h->p->X0;
+    double xc[ZENER_HB_MAX_HARMONIC + 1], xs[ZENER_HB_MAX_HARMONIC + 1];
+    harmonics_set(h, v);
     memcpy(xc, h->zc, sizeof xc);
     memcpy(xs, h->zs, sizeof xs);
     xc[1] += 1.0;  /* x = z + x0, x0 = cos(Omega tau) in units of X0 */
     double f[3];
     series(h->zc, h->zs, h->H, 0.0, f);
     const double y0[3] = {X0 * f[0], X0 * W * f[1], X0 * W * W * f[2]};
-    const int rc = hb_multipliers(h, out);
+    const int rc = hb_multipliers(h, 0, out);
     if (rc != ZENER_OK)
         return rc;
     /* z/X0 on the peak grid from the basis table; x/X0 = z/X0 + cos(theta) */
@@ -606,8 +617,234 @@ static int hb_residual_orbit(void *state, zener_orbit *out)
     return zener_hb_orbit(h, h->m.Omega, h->v, out);
 }
 
+/* ---- symmetry-breaking pitchforks in the full basis ----
+ *
+ * At a symmetric orbit (even coefficients zero) dF/dv splits into an odd and an even
+ * block (3 g z^2 then holds even harmonics only: it maps odd to odd, even to even).  A
+ * fold of the symmetric branch makes the odd block singular, a pitchfork the even one:
+ * det dF/dv changes sign there without a turn (the driver's branch point) and the
+ * asymmetric pair leaves along the even block's null vector.  The pitchfork is located
+ * by Newton on (F_odd = 0, g = 0) in (odd coefficients, ln Omega), the even ones held at
+ * zero, g the bordered test of the even block (J_ee b; c^T 0) (phi; g) = (0; 1), the
+ * borders J_ee's singular vectors of its smallest singular value at the start: regular at
+ * the pitchfork, where Newton in all coefficients is not (J is singular there), and the
+ * balance's own pitchfork, not an interpolation.  g's derivatives by forward differences
+ * of the analytic Jacobian (they only slow Newton: F and g themselves are exact). */
+#define PITCHFORK_NEAR 0.2        /* even part / largest coefficient: one step off, as shooting's */
+#define PITCHFORK_LN_OMEGA 0.05   /* the pitchfork found this near in ln Omega, or not at all */
+#define PITCHFORK_ITER 30
+#define PITCHFORK_TOL 1e-13       /* Newton's last step in ln Omega */
+#define PITCHFORK_FD 1e-7
+/* The switched branch's first step at most this (arclength), as shooting's SWITCH_DS. */
+#define SWITCH_DS 1e-3
+
+#define MAX_DIM ZENER_CONTINUE_MAX_DIM
+#define JAC_SIZE (MAX_DIM * (MAX_DIM + 1))
+
+typedef struct {
+    size_t n_odd, n_even;                 /* unknowns of odd and even harmonic (c_0 even) */
+    size_t odd[MAX_DIM], even[MAX_DIM];   /* their indices */
+    double b[MAX_DIM], c[MAX_DIM];        /* borders of the even block's test */
+} pitchfork_problem;
+
+static void parity_split(const zener_hb *h, pitchfork_problem *pf)
+{
+    pf->n_odd = pf->n_even = 0;
+    for (size_t j = 0; j < h->dim; j++) {
+        if (h->k[j] % 2)
+            pf->odd[pf->n_odd++] = j;
+        else
+            pf->even[pf->n_even++] = j;
+    }
+}
+
+/* The rows and columns idx (n of them) of J (dim x (dim + 1)) into A (n x n). */
+static void block(const zener_hb *h, const double *J, const size_t *idx, size_t n, double *A)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t l = 0; l < n; l++)
+            A[i * n + l] = J[idx[i] * (h->dim + 1) + idx[l]];
+}
+
+/* The smallest singular value of the n x n matrix A (overwritten) and, if not NULL, its
+ * left (b) and right (c) singular vectors (unit). */
+static int smallest_singular(size_t n, double *A, double *sigma, double *b, double *c)
+{
+    double V[MAX_DIM * MAX_DIM], S[MAX_DIM], work[MAX_DIM];
+    gsl_matrix_view Av = gsl_matrix_view_array(A, n, n), Vv = gsl_matrix_view_array(V, n, n);
+    gsl_vector_view Sv = gsl_vector_view_array(S, n), wv = gsl_vector_view_array(work, n);
+    if (gsl_linalg_SV_decomp(&Av.matrix, &Vv.matrix, &Sv.vector, &wv.vector) != GSL_SUCCESS)
+        return ZENER_GSL_FAILED;
+    *sigma = S[n - 1];
+    for (size_t i = 0; i < n; i++) {
+        if (b != NULL)
+            b[i] = A[i * n + n - 1];
+        if (c != NULL)
+            c[i] = V[i * n + n - 1];
+    }
+    return isfinite(*sigma) ? ZENER_OK : ZENER_GSL_FAILED;
+}
+
+/* The even block's bordered test g at the Jacobian J. */
+static int pitchfork_test(const zener_hb *h, const pitchfork_problem *pf, const double *J,
+                          double *g)
+{
+    const size_t n = pf->n_even, m = n + 1, cols = h->dim + 1;
+    double A[(MAX_DIM + 1) * (MAX_DIM + 1)], x[MAX_DIM + 1];
+    for (size_t i = 0; i < n; i++) {
+        for (size_t l = 0; l < n; l++)
+            A[i * m + l] = J[pf->even[i] * cols + pf->even[l]];
+        A[i * m + n] = pf->b[i];
+        A[n * m + i] = pf->c[i];
+        x[i] = 0.0;
+    }
+    A[n * m + n] = 0.0;
+    x[n] = 1.0;
+    if (zener_linear_solve(m, A, x) != ZENER_OK || !isfinite(x[n]))
+        return ZENER_GSL_FAILED;
+    *g = x[n];
+    return ZENER_OK;
+}
+
+/* The pitchfork from the coefficients v (full basis) at ln Omega *w, both in place (the
+ * even coefficients set to zero): Newton on (F_odd, g) = 0.  ZENER_OK when converged
+ * (|F| <= tol, the last step in ln Omega <= PITCHFORK_TOL); NOT_CONVERGED also when it
+ * wanders more than PITCHFORK_LN_OMEGA from the start. */
+static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, double *v, double *w)
+{
+    const size_t n = pf->n_odd, m = n + 1, dim = h->dim, cols = dim + 1;
+    const double w_start = *w;
+    double F[MAX_DIM], J[JAC_SIZE], F_h[MAX_DIM], J_h[JAC_SIZE], A[MAX_DIM * MAX_DIM], sigma;
+    for (size_t i = 0; i < pf->n_even; i++)
+        v[pf->even[i]] = 0.0;
+    if (!isfinite(zener_hb_evaluate(h, exp(*w), v, F, J)))
+        return ZENER_GSL_FAILED;
+    block(h, J, pf->even, pf->n_even, A);
+    int rc = smallest_singular(pf->n_even, A, &sigma, pf->b, pf->c);
+    for (int it = 0; rc == ZENER_OK; it++) {
+        double g, N[(MAX_DIM + 1) * (MAX_DIM + 1)], d[MAX_DIM + 1];
+        if (zener_cancelled(h->progress))
+            return ZENER_CANCELLED;
+        if (it == PITCHFORK_ITER || fabs(*w - w_start) > PITCHFORK_LN_OMEGA)
+            return ZENER_NOT_CONVERGED;
+        if ((rc = pitchfork_test(h, pf, J, &g)) != ZENER_OK)
+            return rc;
+        for (size_t i = 0; i < n; i++) {
+            for (size_t l = 0; l < n; l++)
+                N[i * m + l] = J[pf->odd[i] * cols + pf->odd[l]];
+            N[i * m + n] = J[pf->odd[i] * cols + dim];
+            d[i] = -F[pf->odd[i]];
+        }
+        d[n] = -g;
+        for (size_t l = 0; l <= n; l++) {  /* the g row: each unknown moved in turn */
+            double v_h[MAX_DIM], w_h = *w, step = PITCHFORK_FD, g_h;
+            memcpy(v_h, v, dim * sizeof v[0]);
+            if (l < n) {
+                step *= 1.0 + fabs(v[pf->odd[l]]);
+                v_h[pf->odd[l]] += step;
+            } else {
+                w_h += step;
+            }
+            if (!isfinite(zener_hb_evaluate(h, exp(w_h), v_h, F_h, J_h)) ||
+                pitchfork_test(h, pf, J_h, &g_h) != ZENER_OK)
+                return ZENER_GSL_FAILED;
+            N[n * m + l] = (g_h - g) / step;
+        }
+        if (zener_linear_solve(m, N, d) != ZENER_OK)
+            return ZENER_GSL_FAILED;
+        for (size_t i = 0; i < n; i++)
+            v[pf->odd[i]] += d[i];
+        *w += d[n];
+        const double norm = zener_hb_evaluate(h, exp(*w), v, F, J);
+        if (!isfinite(norm))
+            return ZENER_GSL_FAILED;
+        if (fabs(d[n]) <= PITCHFORK_TOL && norm <= tol)
+            return ZENER_OK;
+    }
+    return rc;
+}
+
+/* The hook, in the full basis: a branch point (or fold) at an orbit within
+ * PITCHFORK_NEAR of symmetric, where the even block is nearer singular than the odd one
+ * (not a fold of the symmetric branch), is a pitchfork: located, its multiplier the
+ * half-period map's nearest -1. */
+static int hb_classify_at(zener_hb *h, double *u, zener_special_point *sp, long *steps)
+{
+    const size_t dim = h->dim;
+    pitchfork_problem pf;
+    parity_split(h, &pf);
+    double largest = 0.0, even = 0.0;
+    for (size_t j = 0; j < dim; j++) {
+        largest = fmax(largest, fabs(u[j]));
+        if (h->k[j] % 2 == 0)
+            even = fmax(even, fabs(u[j]));
+    }
+    if (!(even <= PITCHFORK_NEAR * largest))
+        return ZENER_OK;  /* an asymmetric orbit: as found */
+    double v[MAX_DIM], w = u[dim], F[MAX_DIM], J[JAC_SIZE], A[MAX_DIM * MAX_DIM];
+    double sigma_odd, sigma_even;
+    memcpy(v, u, dim * sizeof v[0]);
+    for (size_t i = 0; i < pf.n_even; i++)
+        v[pf.even[i]] = 0.0;
+    if (!isfinite(zener_hb_evaluate(h, exp(w), v, F, J)))
+        return ZENER_GSL_FAILED;
+    block(h, J, pf.odd, pf.n_odd, A);
+    int rc = smallest_singular(pf.n_odd, A, &sigma_odd, NULL, NULL);
+    block(h, J, pf.even, pf.n_even, A);
+    if (rc == ZENER_OK)
+        rc = smallest_singular(pf.n_even, A, &sigma_even, NULL, NULL);
+    if (rc != ZENER_OK)
+        return rc;
+    if (!(sigma_even < sigma_odd))
+        return ZENER_OK;  /* a fold of the symmetric branch */
+    if ((rc = pitchfork_locate(h, &pf, h->tol, v, &w)) != ZENER_OK)
+        return rc;
+    const double W = exp(w);
+    zener_orbit o, half;
+    rc = zener_hb_orbit(h, W, v, &o);
+    *steps += o.steps;
+    if (rc != ZENER_OK)
+        return rc;
+    zener_orbit_clear(&half, W, ZENER_OK);
+    rc = hb_multipliers(h, 1, &half);  /* Phi(T/2) along the orbit zener_hb_orbit set */
+    *steps += half.steps;
+    if (rc != ZENER_OK)
+        return rc;
+    /* the half-period map is -Phi(T/2) (the symmetry flips z, z' and u): its eigenvalue
+     * nearest -1 is -(Phi(T/2)'s nearest +1) */
+    int k = 0;
+    for (int i = 1; i < 3; i++)
+        if (hypot(half.mu_re[i] - 1.0, half.mu_im[i]) < hypot(half.mu_re[k] - 1.0, half.mu_im[k]))
+            k = i;
+    sp->kind = ZENER_PITCHFORK;
+    sp->located = 1;
+    sp->Omega = W;
+    sp->X = o.X;
+    sp->Z = o.Z;
+    sp->mu_re = -half.mu_re[k];
+    sp->mu_im = -half.mu_im[k];
+    memcpy(u, v, dim * sizeof v[0]);
+    u[dim] = w;
+    return ZENER_OK;
+}
+
+/* The hook: the last evaluated point is kept (the driver's next orbit() reads it). */
+static int hb_classify(void *state, double *u, zener_special_point *sp, long *steps)
+{
+    zener_hb *h = state;
+    if (!h->full_basis || !(sp->kind == ZENER_BRANCH_POINT || sp->kind == ZENER_FOLD))
+        return ZENER_OK;
+    double v_last[MAX_DIM];
+    const double W_last = h->m.Omega;
+    memcpy(v_last, h->v, h->dim * sizeof v_last[0]);
+    const int rc = hb_classify_at(h, u, sp, steps);
+    memcpy(h->v, v_last, h->dim * sizeof v_last[0]);
+    h->m.Omega = W_last;
+    return rc;
+}
+
 static const zener_residual_type hb_type = {"harmonic_balance", hb_residual_evaluate,
-                                            hb_residual_orbit, NULL};
+                                            hb_residual_orbit, hb_classify};
 
 int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
                       const zener_continuation_settings *cs, double W, const double *guess,
@@ -621,12 +858,78 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
     if (h == NULL)
         return ZENER_NO_MEMORY;
     h->progress = progress;
+    h->tol = s->tol;
     const zener_residual r = {&hb_type, h, h->dim, s->tol, s->max_iter, .has_parameter = 0,
                               .symmetric = !s->full_basis};
     double u0[ZENER_CONTINUE_MAX_DIM + 1];
     memcpy(u0, guess, h->dim * sizeof *u0);
     u0[h->dim] = log(W);
     const int status = zener_trace(&r, cs, u0, branch, progress);
+    zener_hb_free(h);
+    return status;
+}
+
+int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
+                             const zener_continuation_settings *cs, double W,
+                             const double *coefficients, int side, zener_branch *branch,
+                             zener_progress *progress)
+{
+    if (zener_branch_open(cs, branch) != ZENER_OK ||
+        inputs_check(p, s, W, coefficients) != ZENER_OK || !(side == 1 || side == -1) ||
+        !(W >= cs->Omega_min && W <= cs->Omega_max) || dim_of(s->H, 1) > MAX_DIM)
+        return ZENER_BAD_INPUT;
+    zener_gsl_handler_off();
+    zener_hb *h = zener_hb_alloc(p, s->H, 1, zener_hb_samples(s), s->max_steps);
+    if (h == NULL)
+        return ZENER_NO_MEMORY;
+    h->progress = progress;
+    h->tol = s->tol;
+    const size_t dim = h->dim;
+    double v[MAX_DIM] = {0.0}, w = log(W), F[MAX_DIM], J[JAC_SIZE], A[MAX_DIM * MAX_DIM];
+    if (s->full_basis) {
+        memcpy(v, coefficients, dim * sizeof v[0]);
+    } else {  /* the odd basis's a_k, b_k (k = 1, 3, ...) to their places after c_0 */
+        for (size_t i = 0; i < dim_of(s->H, 0); i++)
+            v[1 + 2 * (2 * (i / 2)) + i % 2] = coefficients[i];
+    }
+    pitchfork_problem pf;
+    parity_split(h, &pf);
+    /* the critical orbit, then the null vector of dF/dv there (even: the mode the
+     * symmetric orbit loses) along which the asymmetric pair leaves it */
+    int status = pitchfork_locate(h, &pf, s->tol, v, &w);
+    if (status == ZENER_OK && !(w >= log(cs->Omega_min) && w <= log(cs->Omega_max)))
+        status = ZENER_NOT_CONVERGED;
+    double phi[MAX_DIM + 1] = {0.0}, sigma;
+    if (status == ZENER_OK)
+        status = isfinite(zener_hb_evaluate(h, exp(w), v, F, J)) ? ZENER_OK : ZENER_GSL_FAILED;
+    if (status == ZENER_OK) {
+        size_t idx[MAX_DIM];
+        for (size_t j = 0; j < dim; j++)
+            idx[j] = j;
+        block(h, J, idx, dim, A);
+        status = smallest_singular(dim, A, &sigma, NULL, phi);
+    }
+    if (status == ZENER_OK) {
+        /* side 1: the half whose mean of z grows (phi's c_0 > 0; its largest entry if 0) */
+        size_t lead = 0;
+        for (size_t j = 1; j < dim && phi[0] == 0.0; j++)
+            if (fabs(phi[j]) > fabs(phi[lead]))
+                lead = j;
+        const double sign = (phi[lead] < 0.0) ? -side : side;
+        double u0[MAX_DIM + 1];
+        for (size_t j = 0; j < dim; j++) {
+            u0[j] = v[j];
+            phi[j] *= sign;
+        }
+        u0[dim] = w;
+        phi[dim] = 0.0;  /* the pair leaves the pitchfork at constant Omega */
+        const zener_residual r = {&hb_type, h, dim, s->tol, s->max_iter, .has_parameter = 0,
+                                  .symmetric = 0, .stop_at_crossing = 1};
+        zener_continuation_settings first = *cs;  /* a short first step: see SWITCH_DS */
+        first.ds = fmin(cs->ds, SWITCH_DS);
+        first.ds_min = fmin(cs->ds_min, first.ds);
+        status = zener_trace_from(&r, &first, u0, phi, branch, progress);
+    }
     zener_hb_free(h);
     return status;
 }

@@ -31,6 +31,7 @@ typedef struct {
     zener_workspace *ws;    /* the variational equations */
     gsl_eigen_nonsymm_workspace *eigen;
     long max_steps;         /* their step budget */
+    double tol;             /* Newton's (the settings'): a pitchfork's location converged */
     const zener_progress *progress;  /* the caller's cancel flag (NULL: none) */
 } zener_hb;
 

@@ -538,6 +538,25 @@ int zener_hb_continue(const zener_params *params, const zener_hb_settings *setti
                       const double *coefficients_guess, zener_branch *branch,
                       zener_progress *progress);
 
+/* Branch switching of the balance at a symmetry-breaking pitchfork of a symmetric branch
+ * (zener_hb_continue's, either basis: a ZENER_PITCHFORK special point), onto one of the
+ * asymmetric pair (the mirror image is the other: even harmonics k negated, c_0 included,
+ * odd ones kept), in the full basis (zener_hb_dim of settings with full_basis = 1
+ * unknowns per row, whatever settings->full_basis says).  coefficients: the orbit at or
+ * near the pitchfork at about Omega (zener_hb_dim(settings) of them: odd-basis ones are
+ * embedded in the full basis; the even ones are set to zero).  The pitchfork is found
+ * again (Newton on the odd balance with the bordered singularity of dF/dv's even block,
+ * in (coefficients, ln Omega)), then the branch leaves it along side (+1 or -1: side 1 is
+ * the half whose mean of z grows) times the null vector of dF/dv there (even harmonics
+ * only) and is traced as zener_hb_continue does, ending one step past the first pitchfork
+ * or branch point it meets (another branch: for the pair, the symmetric one at its other
+ * pitchfork, located), else at the range's end.  Returns zener_hb_continue's statuses;
+ * NOT_CONVERGED also when the pitchfork is not found within 0.05 of Omega in ln Omega. */
+int zener_hb_continue_switch(const zener_params *params, const zener_hb_settings *settings,
+                             const zener_continuation_settings *continuation, double Omega,
+                             const double *coefficients, int side, zener_branch *branch,
+                             zener_progress *progress);
+
 /* ---- Fold curves: the folds of the balance in two parameters ----
  *
  * A fold (jump frequency) of the balance at one parameter set is continued in

@@ -151,6 +151,78 @@ static void test_hb_solve_many_is_each_point_solved_alone_and_cancels(void)
     CHECK(zener_hb_settings_check(&s) == ZENER_BAD_INPUT);
 }
 
+/* X0 = 1.5 (issue 22): the symmetric branch's pitchforks near 0.48846 and 0.92637
+ * (shooting: 0.48846202525, 0.92637452039); between them the asymmetric pair. */
+static const zener_params PAIR = {3.0, 0.1, -0.1, 1.5};
+
+/* The last special point of b of kind, or NULL. */
+static const zener_special_point *last_of(const zener_branch *b, int kind)
+{
+    const zener_special_point *found = NULL;
+    for (size_t i = 0; i < b->n_special; i++)
+        if (b->special[i].kind == kind)
+            found = &b->special[i];
+    return found;
+}
+
+static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pair(void)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    s.H = 15;
+    zener_continuation_settings cs;
+    zener_continuation_settings_default(&cs);
+    cs.Omega_min = 0.2;
+    cs.Omega_max = 5.0;
+    zener_branch *sym = zener_branch_alloc(4000, 64, 1);
+    double v[ZENER_CONTINUE_MAX_DIM] = {0.0};
+    v[0] = 0.05;
+    CHECK(sym != NULL && zener_hb_continue(&PAIR, &s, &cs, 0.2, v, sym, NULL) == ZENER_OK);
+    const zener_special_point *pf = NULL;
+    for (size_t i = 0; i < sym->n_special && pf == NULL; i++)
+        if (sym->special[i].kind == ZENER_PITCHFORK)
+            pf = &sym->special[i];
+    CHECK(pf != NULL && fabs(pf->Omega - 0.48846202525) < 1e-8);
+    if (pf == NULL) {
+        zener_branch_free(sym);
+        return;
+    }
+    const double *start = &sym->special_unknowns[(size_t)(pf - sym->special) * zener_hb_dim(&s)];
+    double c0_sign[2] = {0.0, 0.0};
+    for (int side = -1; side <= 1; side += 2) {
+        zener_branch *pair = zener_branch_alloc(4000, 64, 1);
+        CHECK(pair != NULL &&
+              zener_hb_continue_switch(&PAIR, &s, &cs, pf->Omega, start, side, pair, NULL) ==
+                  ZENER_OK);
+        const zener_special_point *end = last_of(pair, ZENER_PITCHFORK);
+        /* it ends at the other pitchfork, located, its half-period multiplier -1 */
+        CHECK(end != NULL && end->located && fabs(end->Omega - 0.92637452039) < 1e-8 &&
+              fabs(end->mu_re + 1.0) < 1e-6);
+        CHECK(last_of(pair, ZENER_PERIOD_DOUBLING) != NULL);
+        /* asymmetric on the way: the mean of z (c_0) nonzero, of the side's sign */
+        const zener_orbit *mid = &pair->points[pair->n_points / 2].orbit;
+        CHECK(fabs(mid->z_mean) > 1e-3);
+        c0_sign[(side + 1) / 2] = mid->z_mean;
+        zener_branch_free(pair);
+    }
+    CHECK(c0_sign[0] * c0_sign[1] < 0.0 && c0_sign[1] > 0.0);  /* mirror images */
+    zener_branch b = {0};
+    zener_branch *out = zener_branch_alloc(16, 4, 0);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, pf->Omega, start, 0, out, NULL) ==
+          ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, pf->Omega, NULL, 1, out, NULL) ==
+          ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, 10.0, start, 1, out, NULL) ==
+          ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, pf->Omega, start, 1, &b, NULL) ==
+          ZENER_BAD_INPUT);
+    /* far from either pitchfork (Omega = 2): none found within 0.05 in ln Omega */
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, 2.0, &sym->unknowns[0], 1, out, NULL) ==
+          ZENER_NOT_CONVERGED);
+    zener_branch_free(out);
+    zener_branch_free(sym);
+}
+
 int main(void)
 {
     test_hb_jacobian_is_the_derivative_of_the_residual(0);
@@ -158,5 +230,6 @@ int main(void)
     test_hb_projection_is_exact_from_4H_plus_1_samples();
     test_hb_inputs_are_checked();
     test_hb_solve_many_is_each_point_solved_alone_and_cancels();
+    test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pair();
     return harness_report("hb");
 }

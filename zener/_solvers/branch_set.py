@@ -31,7 +31,7 @@ from .._base.params import Params
 from .._output.files import write_table
 from .._output.tables import Tables
 from . import engine, orbits
-from .results import Branch, SpecialPoints
+from .results import Branch, SpecialPoints, full_basis_coefficients
 
 __all__ = [
     "BranchSet",
@@ -181,7 +181,9 @@ class Solver:
     :class:`Branch` from one (the raw start, as ``continuation`` takes its own: the branch
     through the low end is then that of ``continuation(p, Omega_range)``).  Optional:
     ``switch(branch, i)``, the Branch leaving its special point ``i`` (a pitchfork or a
-    period doubling), and ``mirror(branch)``, a switched asymmetric branch's mirror image.
+    period doubling), and ``mirror(branch)``, a switched asymmetric branch's mirror image;
+    ``switch_kinds``, the special-point kinds ``switch`` leaves from (harmonic balance:
+    pitchforks only).
     """
 
     guess: Callable
@@ -189,6 +191,7 @@ class Solver:
     trace: Callable
     switch: Callable | None = None
     mirror: Callable | None = None
+    switch_kinds: tuple = SWITCH_KINDS
 
 
 def _scaled_y0(Omega, y0):
@@ -400,7 +403,7 @@ class _Switcher:
             ):
                 continue
             for i, (kind, W) in enumerate(zip(b.special.kind, b.special.Omega)):
-                if kind not in SWITCH_KINDS or self._seen(kind, W):
+                if kind not in self.solver.switch_kinds or self._seen(kind, W):
                     continue
                 if self.cancel is not None and self.cancel.is_set():
                     return "cancelled"
@@ -703,6 +706,10 @@ class BranchSet(Tables):
             },
         }
         parts = [b._arrays() for b in bs]
+        if len({a["coefficients"].shape[1] for a in parts if "coefficients" in a}) > 1:
+            # a balance's switched branches are full basis, the others odd: one layout
+            for a, b in zip(parts, bs):
+                a["coefficients"] = full_basis_coefficients(a["coefficients"], b.settings)
         arrays = {n: np.concatenate([a[n] for a in parts]) for n in (parts[0] if parts else {})}
         return (
             "point",

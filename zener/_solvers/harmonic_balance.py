@@ -48,7 +48,7 @@ from .._base import checks, params
 from .._base.params import Params
 from . import binding, branch_set, orbits
 from .binding import ffi, lib
-from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, BranchSet
+from .branch_set import MATCH_TOL, MAX_BRANCHES, N_STARTS, SWITCH_DEPTH, BranchSet
 from .results import (
     BRANCHES,
     DS,
@@ -69,6 +69,8 @@ __all__ = [
     "solve",
     "continuation",
     "branches",
+    "switch",
+    "mirror",
     "HBResult",
     "H",
     "H_AUTO",
@@ -528,6 +530,7 @@ def branches(
     samples=None,
     tol: float = TOL,
     max_iter: int = MAX_ITER,
+    switch_depth: int = SWITCH_DEPTH,
     progress: bool = False,
     cancel=None,
 ) -> BranchSet:
@@ -536,8 +539,12 @@ def branches(
     As :func:`zener.periodic.branches` (the starts: the single-harmonic cubic's roots,
     eqs. 21-24, and the sweeps; each solved by :func:`solve`, deduplicated, traced by
     :func:`continuation` in both directions), with ``H`` harmonics (an integer:
-    ``"auto"`` chooses ``H`` per curve, and the branches of a set share one basis) and
-    the balance's options as in :func:`solve`.
+    ``"auto"`` chooses ``H`` per curve) and the balance's options as in :func:`solve`.
+    With ``switch_depth = 1`` (default) the asymmetric pair born at each pitchfork of a
+    symmetric branch is traced too (:func:`switch`, full basis) and listed with its
+    :func:`mirror` image; the others share the basis of ``full_basis``.  ``switch_depth``
+    is 0 (none) or 1: the balance does not switch at period doublings (no period-2
+    basis), so depth 2 is :func:`zener.periodic.branches`' alone.
 
     Returns
     -------
@@ -559,6 +566,7 @@ def branches(
     checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings, _, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
+    switch_depth = checks.integer("switch_depth", switch_depth, 0, 1)
     cancel = checks.event("cancel", cancel)
     opts = dict(H=H, full_basis=full_basis, samples=samples, tol=tol, max_iter=max_iter)
 
@@ -588,9 +596,12 @@ def branches(
             **opts,
         )
 
+    def switch_at(b, i):
+        return switch(b, i, max_points=max_points, max_special=max_special, cancel=cancel)
+
     settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="hb")
     return branch_set.find(
-        branch_set.Solver(start, solve_starts, trace),
+        branch_set.Solver(start, solve_starts, trace, switch_at, mirror, switch_kinds=SWITCH_KINDS),
         p,
         cont["Omega_range"],
         starts,
@@ -600,7 +611,183 @@ def branches(
         progress,
         cancel,
         settings,
+        switch_depth,
     )
+
+
+#: Special-point kinds :func:`switch` leaves from (the balance has no period-2 basis).
+SWITCH_KINDS = ("pitchfork",)
+
+
+def _series_start(coefficients: np.ndarray, W: np.ndarray, X0: float) -> np.ndarray:
+    """The orbit start y0 = X0 (z, z', z'') at tau = 0 (length units, as zener_orbit's) of
+    full-basis coefficients (rows) at the frequencies W: z' = Omega dz/dtheta."""
+    H = (coefficients.shape[1] - 1) // 2
+    k = np.arange(1, H + 1)
+    a, b = coefficients[:, 1::2], coefficients[:, 2::2]
+    z = coefficients[:, 0] + a.sum(axis=1)
+    dz = (k * b).sum(axis=1)
+    d2z = -(k**2 * a).sum(axis=1)
+    return X0 * np.stack([z, W * dz, W**2 * d2z], axis=1)
+
+
+def _mirror_signs(dim: int) -> np.ndarray:
+    """Per full-basis coefficient, the factor -(-1)^k of z -> -z(tau + T/2): harmonic k's
+    cos and sin pick up (-1)^k under the half-period shift (c_0 is k = 0)."""
+    k = np.concatenate([[0], np.repeat(np.arange(1, (dim - 1) // 2 + 1), 2)])
+    return -((-1.0) ** k)
+
+
+def switch(
+    branch: Branch,
+    special: int,
+    side: int = 1,
+    Omega_range=None,
+    max_points: int = MAX_POINTS,
+    max_special: int = MAX_SPECIAL,
+    progress: bool = False,
+    cancel=None,
+) -> Branch:
+    """Trace the asymmetric branch that leaves a pitchfork of a balance ``branch``.
+
+    At a symmetry-breaking pitchfork the symmetric orbit (odd harmonics only) loses its
+    symmetry ``(z, tau) -> (-z, tau + T/2)`` and a pair of asymmetric orbits, mirror
+    images of each other, branches off; their even harmonics (``c_0`` included) grow from
+    zero, so the new branch is traced in the full basis whatever ``branch``'s.  The
+    pitchfork is found again (Newton on the odd balance with the bordered singularity of
+    the Jacobian's even block, in (coefficients, ln Omega), from the nearer branch point),
+    then the branch is traced from it along ``side`` times the null vector of the full
+    Jacobian (even harmonics only) until it meets another branch (its last special point:
+    the pitchfork where it rejoins the symmetric branch) or leaves the range.  The other
+    half is :func:`mirror`.  As :func:`zener.periodic.switch`, whose asymmetric pair it
+    matches (at ``H = 15`` on ``Params(3, 0.1, -0.1, 1.5)``: its period doublings and
+    pitchforks to 1e-10 relative in Omega).
+
+    Parameters
+    ----------
+    branch : Branch
+        From :func:`continuation` (either basis) or :func:`switch`.
+    special : int
+        Index into ``branch.special`` of a ``"pitchfork"``.
+    side : {1, -1}, optional
+        Which half: 1 the one whose mean of ``z`` grows from the pitchfork.
+    Omega_range : (float, float), optional
+        Default: ``branch``'s.
+    max_points, max_special, progress, cancel
+        As in :func:`continuation`; ``H``, ``samples``, ``tol``, ``max_iter`` and the
+        continuation's steps are ``branch``'s.
+
+    Returns
+    -------
+    Branch
+        Full-basis ``coefficients``; ``settings`` say where it came from:
+        ``switched_at`` (``"pitchfork"``), ``switched_Omega``, ``side`` and ``period``
+        (1).
+
+    Raises
+    ------
+    ValueError
+        For a branch not from harmonic balance, an index out of range or of another
+        kind, or a bad side, range or bound.
+
+    References
+    ----------
+    Eq. 18 of the source paper, and its symmetry under ``x0 = X0 cos(Omega tau)``.
+    """
+    if not isinstance(branch, Branch) or branch.coefficients is None:
+        raise ValueError(
+            "branch must be a Branch of zener.hb.continuation (shooting's branches: "
+            "zener.periodic.switch)"
+        )
+    sp = branch.special
+    n = len(sp.kind)
+    special = checks.integer("special", special, 0, max(n - 1, 0))
+    if n == 0:
+        raise ValueError("special: the branch has no special points")
+    kind = str(sp.kind[special])
+    if kind not in SWITCH_KINDS:
+        raise ValueError(
+            f"special point {special} is a {kind}; the balance switches at a pitchfork "
+            f"only (a period-2 branch: zener.periodic.switch)"
+        )
+    if side not in (1, -1):
+        raise ValueError(f"side must be 1 or -1, got {checks.show(side)}")
+    st = branch.settings
+    if Omega_range is None:
+        Omega_range = st["Omega_range"]
+    progress = checks.progress(progress)
+    cancel = checks.event("cancel", cancel)
+    cont, c_cont = binding.continuation_settings(
+        Omega_range, "up", st["ds"], st["ds_min"], st["ds_max"], st["max_turn"]
+    )
+    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    _, c_settings, _ = binding.hb_settings(
+        st["H"], st["full_basis"], st["samples"], st["tol"], st["max_iter"]
+    )
+    settings, _, dim = binding.hb_settings(st["H"], True, st["samples"], st["tol"], st["max_iter"])
+    W = float(sp.Omega[special])
+    lo, hi = cont["Omega_range"]
+    if not lo <= W <= hi:
+        raise ValueError(f"the {kind} at Omega = {W!r} lies outside Omega_range {(lo, hi)!r}")
+    # the nearer branch point's coefficients are the pitchfork's Newton start
+    i = int(sp.index[special])
+    i += int(i + 1 < len(branch.Omega) and abs(branch.Omega[i + 1] - W) < abs(branch.Omega[i] - W))
+    settings.update(cont, switched_at=kind, switched_Omega=W, side=side, period=1)
+    c_branch = binding.new_branch(max_points, max_special, keep_unknowns=True)
+    c_params = binding.c_params(branch.params)
+    c_start = ffi.from_buffer("double[]", np.ascontiguousarray(branch.coefficients[i], dtype=float))
+    start_time = time.perf_counter()
+    rc = binding.run(
+        lambda ctl: lib.zener_hb_continue_switch(
+            c_params, c_settings, c_cont, W, c_start, side, c_branch, ctl
+        ),
+        max_points,
+        progress,
+        cancel,
+        "hb switch",
+    )
+    wall = time.perf_counter() - start_time
+    fields, specials = orbits.branch_arrays(c_branch, rc)
+    specials["suspect"] = np.isin(specials["kind"], orbits.FOLD_KINDS) & ~(
+        specials["mu_distance"] <= BALANCE_FOLD_MU_TOL
+    )
+    result = Branch(
+        **fields,
+        special=SpecialPoints(**specials),
+        params=branch.params,
+        settings=settings,
+        wall_time=wall,
+        coefficients=binding.branch_unknowns(c_branch, dim),
+    )
+    _warn_suspect(result)
+    return result
+
+
+def mirror(branch: Branch) -> Branch:
+    """The other half of an asymmetric pair from :func:`switch`: its mirror image.
+
+    Each orbit's image under the symmetry ``(z, tau) -> (-z, tau + T/2)``: harmonic ``k``
+    of ``z`` times ``-(-1)^k`` (the even ones, ``c_0`` included, negated; the odd ones
+    the same), ``y0`` that series' start.  Frequencies, peaks, harmonics' amplitudes,
+    multipliers, stability and special points are the same (no balance is solved);
+    ``settings["side"]`` is flipped.
+
+    Raises
+    ------
+    ValueError
+        For a branch not returned by :func:`switch`.
+    """
+    if (
+        not isinstance(branch, Branch)
+        or branch.coefficients is None
+        or branch.settings.get("switched_at") not in SWITCH_KINDS
+    ):
+        raise ValueError("branch must be a Branch returned by zener.hb.switch")
+    c = branch.coefficients * _mirror_signs(branch.coefficients.shape[1])
+    y0 = _series_start(c, np.asarray(branch.Omega, float), branch.params.X0)
+    settings = {**branch.settings, "side": -branch.settings["side"]}
+    return dataclasses.replace(branch, coefficients=c, y0=y0, settings=settings)
 
 
 #: The start of the warning of a curve with suspect folds (filtered inside H="auto").

@@ -312,3 +312,16 @@ class Branch(_Orbits):
         """The fold points (jump frequencies), in order along the branch (a pitchfork,
         where the symmetric orbit loses its symmetry, is not one)."""
         return self.special.select("fold")
+
+
+def full_basis_coefficients(coefficients: np.ndarray, settings: dict) -> np.ndarray:
+    """Harmonic-balance coefficients (rows) in the full basis of ``settings["H"]``: ``c_0``,
+    then ``a_k, b_k`` for every ``k = 1 .. H``; odd-basis ones (``settings["full_basis"]``
+    false) are put in their places, the even harmonics zero."""
+    if settings.get("full_basis", True):
+        return coefficients
+    H = int(settings["H"])
+    out = np.zeros((coefficients.shape[0], 2 * H + 1))
+    for i in range(coefficients.shape[1]):
+        out[:, 1 + 4 * (i // 2) + i % 2] = coefficients[:, i]
+    return out
