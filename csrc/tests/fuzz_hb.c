@@ -158,6 +158,50 @@ static double random_hb_trace(rng *r, int H_cap, int iter_cap, zener_hb_settings
     return chance(r, 0.8) ? log_uniform(r, cs->Omega_min, cs->Omega_max) : random_omega(r);
 }
 
+/* Switching from the trace b at its first pitchfork (its unknowns, when kept), else from
+ * a random start (no pitchfork near: NOT_CONVERGED is an answer); a bad side refused;
+ * the output as every trace's, each point's row of full-basis coefficients filled. */
+static void fuzz_hb_switch(rng *r, const zener_params *p, const zener_hb_settings *s,
+                           const zener_continuation_settings *cs, const zener_branch *b,
+                           zener_progress *progress)
+{
+    const int family = F_HB_CONTINUE;
+    const size_t dim = zener_hb_dim(s);
+    double v[64], W = chance(r, 0.8) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
+    random_coefficients(r, 64, v);
+    for (size_t i = 0; i < b->n_special && b->unknowns != NULL && dim > 0; i++)
+        if (b->special[i].kind == ZENER_PITCHFORK && b->special[i].index < (long)b->n_points) {
+            W = b->special[i].Omega;
+            for (size_t j = 0; j < dim; j++)
+                v[j] = b->unknowns[(size_t)b->special[i].index * dim + j];
+            break;
+        }
+    const int bad_side = chance(r, 0.05);
+    const int side = bad_side ? (chance(r, 0.5) ? 0 : any_int(r)) : (chance(r, 0.5) ? 1 : -1);
+    zener_branch_point points[BRANCH_POINTS];
+    zener_special_point special[BRANCH_SPECIAL];
+    static double unknowns[BRANCH_POINTS * 64];
+    for (size_t i = 0; i < BRANCH_POINTS * 64; i++)
+        unknowns[i] = NAN;
+    zener_branch out = {(size_t)below(r, BRANCH_POINTS) + 1, points, 99,
+                        (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
+                        chance(r, 0.5) ? unknowns : NULL, NULL, 0, 0, 0, 0};
+    const int rc = zener_hb_continue_switch(p, s, cs, W, chance(r, 0.02) ? NULL : v, side, &out,
+                                            progress);
+    H.rc = rc;
+    expect_branch(family, rc, &out);
+    if (side != 1 && side != -1)
+        EXPECT(rc == ZENER_BAD_INPUT);
+    zener_hb_settings full = *s;
+    full.full_basis = 1;
+    const size_t full_dim = zener_hb_dim(&full);
+    for (size_t i = 0; i < out.n_points; i++) {
+        EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));
+        for (size_t j = 0; out.unknowns != NULL && j < full_dim; j++)
+            EXPECT(isfinite(unknowns[i * full_dim + j]));
+    }
+}
+
 void fuzz_hb_continue(rng *r)
 {
     const int family = F_HB_CONTINUE;
@@ -194,6 +238,8 @@ void fuzz_hb_continue(rng *r)
     }
     if (b.unknowns != NULL && dim > 0 && b.n_points < BRANCH_POINTS)  /* and no other */
         EXPECT(isnan(unknowns[b.n_points * dim]));
+    if (chance(r, 0.3))
+        fuzz_hb_switch(r, &p, &s, &cs, &b, progress);
 }
 
 /* Fold curves: from random starts, mostly near a fold of Fig. 18 (a) (the jump-up

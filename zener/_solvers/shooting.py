@@ -444,8 +444,8 @@ def switch(
     """
     if not isinstance(branch, Branch) or branch.coefficients is not None:
         raise ValueError(
-            "branch must be a Branch of zener.periodic.continuation (harmonic balance "
-            "does not switch branches)"
+            "branch must be a Branch of zener.periodic.continuation (a harmonic balance "
+            "branch switches by zener.hb.switch)"
         )
     if branch.settings.get("period", 1) != 1:
         raise ValueError("branch is a period-2 branch; switch from the period-1 branch")
