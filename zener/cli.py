@@ -280,10 +280,11 @@ def run_sweep(args) -> int:
 
 HB_EPILOG = """\
 By default every branch in the range (zener.hb.branches: started from each root
-of the single-harmonic cubic and from the sweeps, deduplicated), one row per
-point with the branch id in a first column, branch; --one-branch (implied by
---branch and by --H auto) traces the one curve from the low end instead
-(zener.hb.continuation), without that column.
+of the single-harmonic cubic and from the sweeps, deduplicated, and the
+asymmetric pair born at each pitchfork with its mirror image, in the full
+basis), one row per point with the branch id in a first column, branch;
+--one-branch (implied by --branch and by --H auto) traces the one curve from
+the low end instead (zener.hb.continuation), without that column.
 Output columns: [branch;] Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced
 orbit over a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when
 every Floquet multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest

@@ -23,6 +23,11 @@ off and do not reach +1 at its folds (Fig. 18 (a): 0.957 and 0.004); the paper's
 single-harmonic stability is eq. 38 (:mod:`zener.stability`).  Use ``H >= 7`` (or
 ``"auto"``) where stability matters.
 
+Odd harmonics hold only symmetric orbits, ``z(tau + T/2) = -z(tau)``; at a pitchfork,
+where such an orbit loses that symmetry, :func:`switch` traces the asymmetric pair born
+there in the full basis and :func:`mirror` gives its other half (the even harmonics
+negated).
+
 ``H="auto"`` raises ``H`` through :data:`H_AUTO` until the highest retained
 harmonic and the change of the result from the previous ``H`` are both below
 ``auto_tol``, and records the estimate it stopped at in ``settings["auto"]``.
