@@ -362,6 +362,31 @@ static int critical_locate(shooting *sh, int half, double y[3], double *ln_W,
     return rc;
 }
 
+/* The special point of kind at critical_locate's result (y, ln Omega w, pm, M_x's
+ * eigenvalues re, im): its place, peaks and critical multiplier (the eigenvalue nearest
+ * -1) to sp, its unknowns to u (located there). */
+static void critical_point(int kind, const double y[3], double w, const zener_period_map *pm,
+                           const double re[3], const double im[3], zener_special_point *sp,
+                           double *u)
+{
+    int k = 0;
+    for (int i = 1; i < 3; i++)
+        if (hypot(re[i] + 1.0, im[i]) < hypot(re[k] + 1.0, im[k]))
+            k = i;
+    const double W = exp(w);
+    sp->kind = kind;
+    sp->located = 1;
+    sp->Omega = W;
+    sp->X = pm->stats.X;
+    sp->Z = pm->stats.Z;
+    sp->mu_re = re[k];
+    sp->mu_im = im[k];
+    u[0] = y[0];
+    u[1] = y[1] / W;
+    u[2] = y[2] / (W * W);
+    u[3] = w;
+}
+
 static int shooting_classify_at(shooting *sh, double *u, zener_special_point *sp, long *steps);
 
 /* The hook: sh's last evaluated model is kept (the driver's next orbit() reads it). */
@@ -396,25 +421,9 @@ static int shooting_classify_at(shooting *sh, double *u, zener_special_point *sp
         return ZENER_OK;  /* as found */
     double w = u[3];
     rc = critical_locate(sh, 1, y, &w, &pm, re, im, steps);
-    if (rc != ZENER_OK)
-        return rc;
-    int k = 0;
-    for (int i = 1; i < 3; i++)
-        if (hypot(re[i] + 1.0, im[i]) < hypot(re[k] + 1.0, im[k]))
-            k = i;
-    const double W1 = exp(w);
-    sp->kind = ZENER_PITCHFORK;
-    sp->located = 1;
-    sp->Omega = W1;
-    sp->X = pm.stats.X;  /* over half the period: a symmetric orbit's peaks */
-    sp->Z = pm.stats.Z;
-    sp->mu_re = re[k];
-    sp->mu_im = im[k];
-    u[0] = y[0];
-    u[1] = y[1] / W1;
-    u[2] = y[2] / (W1 * W1);
-    u[3] = w;
-    return ZENER_OK;
+    if (rc == ZENER_OK)  /* the half period's peaks: a symmetric orbit's */
+        critical_point(ZENER_PITCHFORK, y, w, &pm, re, im, sp, u);
+    return rc;
 }
 
 static const zener_residual_type shooting_type = {"shooting", shooting_evaluate, shooting_orbit,
@@ -447,25 +456,9 @@ static int period2_classify(void *state, double *u, zener_special_point *sp, lon
     zener_period_map pm;
     const int rc = critical_locate(sh, 0, y, &w, &pm, re, im, steps);
     sh->fm = fm;
-    if (rc != ZENER_OK)
-        return rc;
-    int k = 0;
-    for (int i = 1; i < 3; i++)
-        if (hypot(re[i] + 1.0, im[i]) < hypot(re[k] + 1.0, im[k]))
-            k = i;
-    W = exp(w);
-    sp->kind = ZENER_PERIOD_DOUBLING;
-    sp->located = 1;
-    sp->Omega = W;
-    sp->X = pm.stats.X;
-    sp->Z = pm.stats.Z;
-    sp->mu_re = re[k];
-    sp->mu_im = im[k];
-    u[0] = y[0];
-    u[1] = y[1] / W;
-    u[2] = y[2] / (W * W);
-    u[3] = w;
-    return ZENER_OK;
+    if (rc == ZENER_OK)
+        critical_point(ZENER_PERIOD_DOUBLING, y, w, &pm, re, im, sp, u);
+    return rc;
 }
 
 static const zener_residual_type period2_type = {"shooting_2T", shooting_evaluate, shooting_orbit,
