@@ -7,11 +7,13 @@
  * residual's business (continue.h); here nothing depends on it.
  *
  * Special points, each refined to the zero of its test function between two branch points:
- * - a fold where the tangent's ln Omega component changes sign together with the sign of
- *   det dF/dv (the Jacobian without its ln Omega column; singular at every fold).  A sign
- *   change of the tangent alone is not a turn: near a branch point, where dF/du loses rank,
- *   the tangent is ill-determined and may flip for one point;
- * - a branch point where det dF/dv changes sign without a turn;
+ * - a pitchfork where the orbit's symmetry changes (the mean of z through 0, or from or to
+ *   0): first, since the trace may walk from one branch onto another there, the tangent
+ *   turning or not, and near it the tangent is ill-determined (dF/du loses rank) and may
+ *   flip for one point, which would look like a pair of folds;
+ * - a fold where the tangent's ln Omega component changes sign;
+ * - a branch point where det dF/dv (the Jacobian without its ln Omega column) changes sign
+ *   without a turn;
  * - a pitchfork where a multiplier crosses +1 and det dF/dv does not change sign (the
  *   residual does not see the mode: a balance in odd harmonics only, whose orbits are
  *   symmetric, at a symmetry-breaking pitchfork);
@@ -629,8 +631,8 @@ static void detect_special(tracer *tr, const branch_node *a, const branch_node *
 {
     const size_t last = tr->n - 1;
     const int turn = (a->t[last] < 0.0) != (b->t[last] < 0.0);
-    const int known = (a->singular_sign != 0 && b->singular_sign != 0);
-    const int singular = known && (a->singular_sign != b->singular_sign);
+    const int singular = (a->singular_sign != 0 && b->singular_sign != 0 &&
+                          a->singular_sign != b->singular_sign);
     tr->crossed = test_detect(tr, SYMMETRY_TEST, ZENER_BRANCH_POINT, a, b, br, k, steps);
     if (tr->crossed)
         ;  /* the crossing accounts for the turn or the singular Jacobian */
@@ -638,7 +640,7 @@ static void detect_special(tracer *tr, const branch_node *a, const branch_node *
         turn_detect(tr, last, ZENER_FOLD, a, b, ds, br, k, steps);
     else if (singular)
         tr->crossed = test_detect(tr, ZENER_BRANCH_POINT, ZENER_BRANCH_POINT, a, b, br, k, steps);
-    else if (!turn && tr->r->symmetric)
+    else if (tr->r->symmetric)
         test_detect(tr, ZENER_PITCHFORK, ZENER_PITCHFORK, a, b, br, k, steps);
     if (tr->r->has_parameter)
         turn_detect(tr, tr->r->parameter, ZENER_TURN, a, b, ds, br, k, steps);

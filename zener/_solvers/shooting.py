@@ -284,7 +284,7 @@ def continuation(
     along the unit tangent, a Newton corrector on the period map with the
     arclength condition, ``dphi_T/dOmega`` from the variational equations.
     Folds (``dOmega/ds = 0``, a multiplier at +1) are located by refining the
-    sign change of the tangent's Omega component (where ``det dF/dv`` changes sign too);
+    sign change of the tangent's Omega component (where the orbit's symmetry does not change);
     symmetry-breaking pitchforks where the orbit's symmetry changes or ``det dF/dv``
     changes sign without a turn (then by Newton on the half-period map); period doubling
     (a real multiplier through -1) and Neimark-Sacker (a complex pair through
