@@ -685,14 +685,14 @@ static int trace_start(tracer *tr, const double *u0, const double *v, zener_bran
         fix[last] = 1.0;
         t_dir[last] = (tr->cs->direction > 0) ? 1.0 : -1.0;
         memcpy(u_p, u0, n * sizeof u0[0]);
-    } else {  /* a step ds from u0 along v, normal to it, the tangent along v */
+    } else {  /* the step v from u0, corrected normal to it, the tangent along v */
         double norm = 0.0;
         for (size_t i = 0; i < n; i++)
             norm += v[i] * v[i];
         norm = sqrt(norm);
         for (size_t i = 0; i < n; i++) {
             fix[i] = t_dir[i] = v[i] / norm;
-            u_p[i] = u0[i] + tr->cs->ds * fix[i];
+            u_p[i] = u0[i] + v[i];
         }
     }
     int iterations;

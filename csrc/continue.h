@@ -84,9 +84,10 @@ int zener_trace(const zener_residual *r, const zener_continuation_settings *cs, 
                 zener_branch *branch, zener_progress *progress);
 
 /* Trace the branch of r that leaves u0 (dim + 1 components: a point where branches cross,
- * as a branch point, a pitchfork or a period doubling of another branch) in the direction
- * v (dim + 1, any nonzero length): its first point is corrected from u0 + cs->ds v/|v| on
- * the hyperplane normal to v, its tangent along v; then as zener_trace. */
+ * as a branch point, a pitchfork or a period doubling of another branch) by the step v
+ * (dim + 1, nonzero; its length the first step's, which may be shorter than cs->ds): its
+ * first point is corrected from u0 + v on the hyperplane normal to v, its tangent along
+ * v; then as zener_trace, from step cs->ds on. */
 int zener_trace_from(const zener_residual *r, const zener_continuation_settings *cs,
                      const double *u0, const double *v, zener_branch *branch,
                      zener_progress *progress);

@@ -915,7 +915,7 @@ int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
         for (size_t j = 1; j < dim && phi[0] == 0.0; j++)
             if (fabs(phi[j]) > fabs(phi[lead]))
                 lead = j;
-        const double sign = (phi[lead] < 0.0) ? -side : side;
+        const double sign = ((phi[lead] < 0.0) ? -side : side) * fmin(cs->ds, SWITCH_DS);
         double u0[MAX_DIM + 1];
         for (size_t j = 0; j < dim; j++) {
             u0[j] = v[j];
@@ -925,10 +925,8 @@ int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
         phi[dim] = 0.0;  /* the pair leaves the pitchfork at constant Omega */
         const zener_residual r = {&hb_type, h, dim, s->tol, s->max_iter, .has_parameter = 0,
                                   .symmetric = 0, .stop_at_crossing = 1};
-        zener_continuation_settings first = *cs;  /* a short first step: see SWITCH_DS */
-        first.ds = fmin(cs->ds, SWITCH_DS);
-        first.ds_min = fmin(cs->ds_min, first.ds);
-        status = zener_trace_from(&r, &first, u0, phi, branch, progress);
+        /* phi (a unit vector) times sign: a short first step, see SWITCH_DS */
+        status = zener_trace_from(&r, cs, u0, phi, branch, progress);
     }
     zener_hb_free(h);
     return status;

@@ -437,10 +437,10 @@ static const zener_residual_type shooting_type = {"shooting", shooting_evaluate,
  * period-1 orbits are solutions too.  Either is traced from the critical orbit along
  * that vector (zener_trace_from) until it meets another branch. */
 
-/* The first step from the critical orbit at most this (arclength): the new branch bends
- * away from the critical eigenvector within a few 1e-3 (X0 = 1.5's period doubling at
- * 0.48920, where the period-2 branch doubles again 1.5e-4 further on); a longer first
- * step landed off it, and the two halves then differed. */
+/* The first step from the critical orbit at most this (arclength; the trace's own ds
+ * after it): the new branch bends away from the critical eigenvector within a few 1e-3
+ * (X0 = 1.5's period doubling at 0.48920, where the period-2 branch doubles again 1.5e-4
+ * further on); a longer first step landed off it, and the two halves then differed. */
 #define SWITCH_DS 1e-3
 
 /* The hook of period-2 shooting: where the branch meets period-1 orbits (the mean of z
@@ -525,17 +525,17 @@ int zener_continue_switch(const zener_params *p, const zener_periodic_settings *
     if (status == ZENER_OK) {
         const double W = exp(w);
         const double u0[4] = {y[0], y[1] / W, y[2] / (W * W), w};
-        const double v[4] = {side * phi[0], side * phi[1] / W, side * phi[2] / (W * W), 0.0};
+        double v[4] = {phi[0], phi[1] / W, phi[2] / (W * W), 0.0};
+        const double step = side * fmin(cs->ds, SWITCH_DS) / sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        for (int i = 0; i < 3; i++)  /* a short first step: see SWITCH_DS */
+            v[i] *= step;
         sh.periods = half ? 1 : 2;
         const zener_residual r = {half ? &shooting_type : &period2_type, &sh, 3, s->tol,
                                   s->max_iter, .has_parameter = 0, .stop_at_crossing = 1};
-        zener_continuation_settings first = *cs;  /* a short first step: see SWITCH_DS */
-        first.ds = fmin(cs->ds, SWITCH_DS);
-        first.ds_min = fmin(cs->ds_min, first.ds);
         /* the pair as zener_continue's branches, by multiple shooting where |mu| is large;
          * the period-2 branch by single shooting over 2T */
-        status = half ? zener_multishoot_continue(f, &r, p, s, &first, u0, v, branch, progress)
-                      : zener_trace_from(&r, &first, u0, v, branch, progress);
+        status = half ? zener_multishoot_continue(f, &r, p, s, cs, u0, v, branch, progress)
+                      : zener_trace_from(&r, cs, u0, v, branch, progress);
     }
     zener_flow_free(f);
     return status;

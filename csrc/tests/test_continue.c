@@ -343,7 +343,7 @@ static void test_driver_locates_a_pitchfork_and_a_period_doubling_and_follows_bo
     CHECK(trivial && fabs(points[b.n_points - 1].orbit.Omega / exp(1.0) - 1.0) < 1e-14);
 
     /* the pair, from the pitchfork along +x: x = sqrt(l), its own period doubling met too */
-    const double v[3] = {1.0, 0.0, 0.0};
+    const double v[3] = {0.01, 0.0, 0.0};
     CHECK(zener_trace_from(&r, &cs, special_u, v, &b, NULL) == ZENER_OK);
     int on_pair = 1;
     for (size_t k = 0; k < b.n_points; k++) {
