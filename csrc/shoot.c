@@ -526,7 +526,8 @@ int zener_continue_switch(const zener_params *p, const zener_periodic_settings *
         const double W = exp(w);
         const double u0[4] = {y[0], y[1] / W, y[2] / (W * W), w};
         double v[4] = {phi[0], phi[1] / W, phi[2] / (W * W), 0.0};
-        const double step = side * fmin(cs->ds, SWITCH_DS) / sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        const double step =
+            side * fmin(cs->ds, SWITCH_DS) / sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         for (int i = 0; i < 3; i++)  /* a short first step: see SWITCH_DS */
             v[i] *= step;
         sh.periods = half ? 1 : 2;
