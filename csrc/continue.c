@@ -521,9 +521,10 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
 }
 
 /* The zero of a test function (special_test's test: ga at a, gb at b; ref as it takes
- * it) between nodes a and b, a special point of kind: Illinois on sigma along the chord from a to b, each point
- * corrected on the hyperplane normal to the chord (the tangent is not trusted: near a
- * branch point it is ill-determined).  Returns ZENER_OK if located (and adds it to br). */
+ * it) between nodes a and b, a special point of kind: Illinois on sigma along the chord
+ * from a to b, each point corrected on the hyperplane normal to the chord (the tangent is
+ * not trusted: near a branch point it is ill-determined).  Returns ZENER_OK if located
+ * (and adds it to br). */
 static int test_locate(tracer *tr, int test, int kind, const branch_node *a,
                        const branch_node *b, double ga, double gb, double ref, long index,
                        zener_branch *br, long *steps)
