@@ -409,8 +409,10 @@ def switch(
     branch point), then the new branch is traced from it along the critical eigenvector
     (the half-period map's for -1, the monodromy's for -1) in the direction ``side``,
     until it meets another branch (its last special point: a pitchfork, or the period
-    doubling where a period-2 branch ends) or leaves the range.  Each half of the new
-    branch is the other's image under the symmetry: :func:`mirror`.
+    doubling where a period-2 branch ends) or leaves the range: the asymmetric pair as
+    :func:`continuation` traces (by multiple shooting where its multiplier is large), the
+    period-2 branch by single shooting over ``2 T``.  Each half of the new branch is the
+    other's image under the symmetry: :func:`mirror`.
 
     Parameters
     ----------
