@@ -68,6 +68,7 @@ from .results import (
     Branch,
     PeriodicResult,
     SpecialPoints,
+    switch_start,
 )
 
 __all__ = [
@@ -704,50 +705,37 @@ def switch(
             "branch must be a Branch of zener.hb.continuation (shooting's branches: "
             "zener.periodic.switch)"
         )
-    sp = branch.special
-    n = len(sp.kind)
-    special = checks.integer("special", special, 0, max(n - 1, 0))
-    if n == 0:
-        raise ValueError("special: the branch has no special points")
-    kind = str(sp.kind[special])
-    if kind not in SWITCH_KINDS:
-        raise ValueError(
-            f"special point {special} is a {kind}; the balance switches at a pitchfork "
-            f"only (a period-2 branch: zener.periodic.switch)"
-        )
-    if side not in (1, -1):
-        raise ValueError(f"side must be 1 or -1, got {checks.show(side)}")
-    st = branch.settings
-    if Omega_range is None:
-        Omega_range = st["Omega_range"]
+    at = switch_start(
+        branch,
+        special,
+        side,
+        Omega_range,
+        max_points,
+        max_special,
+        SWITCH_KINDS,
+        "the balance switches at a pitchfork only (a period-2 branch: zener.periodic.switch)",
+    )
     progress = checks.progress(progress)
     cancel = checks.event("cancel", cancel)
-    cont, c_cont = binding.continuation_settings(
-        Omega_range, "up", st["ds"], st["ds_min"], st["ds_max"], st["max_turn"]
-    )
-    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
-    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    st = branch.settings
     _, c_settings, _ = binding.hb_settings(
         st["H"], st["full_basis"], st["samples"], st["tol"], st["max_iter"]
     )
     settings, _, dim = binding.hb_settings(st["H"], True, st["samples"], st["tol"], st["max_iter"])
-    W = float(sp.Omega[special])
-    lo, hi = cont["Omega_range"]
-    if not lo <= W <= hi:
-        raise ValueError(f"the {kind} at Omega = {W!r} lies outside Omega_range {(lo, hi)!r}")
-    # the nearer branch point's coefficients are the pitchfork's Newton start
-    i = int(sp.index[special])
-    i += int(i + 1 < len(branch.Omega) and abs(branch.Omega[i + 1] - W) < abs(branch.Omega[i] - W))
-    settings.update(cont, switched_at=kind, switched_Omega=W, side=side, period=1)
-    c_branch = binding.new_branch(max_points, max_special, keep_unknowns=True)
+    settings.update(
+        at.continuation, switched_at=at.kind, switched_Omega=at.Omega, side=side, period=1
+    )
+    c_branch = binding.new_branch(at.max_points, at.max_special, keep_unknowns=True)
     c_params = binding.c_params(branch.params)
-    c_start = ffi.from_buffer("double[]", np.ascontiguousarray(branch.coefficients[i], dtype=float))
+    c_start = ffi.from_buffer(
+        "double[]", np.ascontiguousarray(branch.coefficients[at.index], dtype=float)
+    )
     start_time = time.perf_counter()
     rc = binding.run(
         lambda ctl: lib.zener_hb_continue_switch(
-            c_params, c_settings, c_cont, W, c_start, side, c_branch, ctl
+            c_params, c_settings, at.c_continuation, at.Omega, c_start, side, c_branch, ctl
         ),
-        max_points,
+        at.max_points,
         progress,
         cancel,
         "hb switch",

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._base import checks
 from .._base.params import Params
 from .._output.files import write_table
 from .._output.tables import Tables
@@ -38,6 +39,8 @@ __all__ = [
     "MAX_CAPACITY",
     "DS_LIMIT",
     "FOLD_MU_TOL",
+    "SwitchStart",
+    "switch_start",
 ]
 
 #: Branches of the harmonic-balance solution a guess can be taken from (``Z`` ascending).
@@ -325,3 +328,54 @@ def full_basis_coefficients(coefficients: np.ndarray, settings: dict) -> np.ndar
     for i in range(coefficients.shape[1]):
         out[:, 1 + 4 * (i // 2) + i % 2] = coefficients[:, i]
     return out
+
+
+@dataclass(frozen=True)
+class SwitchStart:
+    """The checked arguments of a branch switch (:func:`switch_start`)."""
+
+    kind: str  # of the special point switched at
+    Omega: float  # its frequency
+    index: int  # the branch point nearer it: the critical orbit's Newton start
+    continuation: dict  # the continuation settings, for the result's settings
+    c_continuation: object  # and as the C core takes them
+    max_points: int
+    max_special: int
+
+
+def switch_start(
+    branch: Branch, special, side, Omega_range, max_points, max_special, kinds, refusal: str
+) -> SwitchStart:
+    """What :func:`zener.periodic.switch` and :func:`zener.hb.switch` share, checked
+    (a ValueError names the bad one): ``special`` indexes ``branch.special``, whose kind
+    is one of ``kinds`` (else ``refusal`` ends the message: what the solver switches at);
+    ``side`` is 1 or -1; ``Omega_range`` (``branch``'s if None) holds the special point;
+    the continuation's steps are ``branch``'s."""
+    sp = branch.special
+    n = len(sp.kind)
+    special = checks.integer("special", special, 0, max(n - 1, 0))
+    if n == 0:
+        raise ValueError("special: the branch has no special points")
+    kind = str(sp.kind[special])
+    if kind not in kinds:
+        raise ValueError(f"special point {special} is a {kind}; {refusal}")
+    if side not in (1, -1):
+        raise ValueError(f"side must be 1 or -1, got {checks.show(side)}")
+    st = branch.settings
+    cont, c_cont = binding.continuation_settings(
+        st["Omega_range"] if Omega_range is None else Omega_range,
+        "up",
+        st["ds"],
+        st["ds_min"],
+        st["ds_max"],
+        st["max_turn"],
+    )
+    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
+    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
+    W = float(sp.Omega[special])
+    lo, hi = cont["Omega_range"]
+    if not lo <= W <= hi:
+        raise ValueError(f"the {kind} at Omega = {W!r} lies outside Omega_range {(lo, hi)!r}")
+    i = int(sp.index[special])
+    i += int(i + 1 < len(branch.Omega) and abs(branch.Omega[i + 1] - W) < abs(branch.Omega[i] - W))
+    return SwitchStart(kind, W, i, cont, c_cont, max_points, max_special)

@@ -53,6 +53,7 @@ from .results import (
     Branch,
     PeriodicResult,
     SpecialPoints,
+    switch_start,
 )
 
 __all__ = [
@@ -382,6 +383,21 @@ def continuation(
 SWITCH_KINDS = ("pitchfork", "period_doubling")
 
 
+def _settings_of(b: Branch):
+    """Checked shooting settings (dict, C struct) of the branch ``b`` was traced with."""
+    st = b.settings
+    return binding.periodic_settings(
+        st["method"],
+        st["rtol"],
+        st["atol"],
+        st["tol"],
+        st["max_iter"],
+        st["steps_per_period"],
+        st["escape_factor"],
+        st["coordinates"],
+    )
+
+
 def _switched(b, name: str) -> str:
     """The kind ``b`` was switched at (a Branch of :func:`switch`), else a ValueError."""
     if not isinstance(b, Branch) or b.settings.get("switched_at") not in SWITCH_KINDS:
@@ -451,59 +467,36 @@ def switch(
         )
     if branch.settings.get("period", 1) != 1:
         raise ValueError("branch is a period-2 branch; switch from the period-1 branch")
-    sp = branch.special
-    n = len(sp.kind)
-    special = checks.integer("special", special, 0, max(n - 1, 0))
-    if n == 0:
-        raise ValueError("special: the branch has no special points")
-    kind = str(sp.kind[special])
-    if kind not in SWITCH_KINDS:
-        raise ValueError(
-            f"special point {special} is a {kind}; switch leaves from a pitchfork or a "
-            f"period doubling"
-        )
-    if side not in (1, -1):
-        raise ValueError(f"side must be 1 or -1, got {checks.show(side)}")
-    st = branch.settings
-    if Omega_range is None:
-        Omega_range = st["Omega_range"]
+    at = switch_start(
+        branch,
+        special,
+        side,
+        Omega_range,
+        max_points,
+        max_special,
+        SWITCH_KINDS,
+        "switch leaves from a pitchfork or a period doubling",
+    )
     progress = checks.progress(progress)
-    cont, c_cont = binding.continuation_settings(
-        Omega_range, "up", st["ds"], st["ds_min"], st["ds_max"], st["max_turn"]
-    )
-    max_points = checks.integer("max_points", max_points, 2, MAX_CAPACITY)
-    max_special = checks.integer("max_special", max_special, 0, MAX_CAPACITY)
-    settings, c_settings = binding.periodic_settings(
-        st["method"],
-        st["rtol"],
-        st["atol"],
-        st["tol"],
-        st["max_iter"],
-        st["steps_per_period"],
-        st["escape_factor"],
-        st["coordinates"],
-    )
-    W = float(sp.Omega[special])
-    lo, hi = cont["Omega_range"]
-    if not lo <= W <= hi:
-        raise ValueError(f"the {kind} at Omega = {W!r} lies outside Omega_range {(lo, hi)!r}")
-    # the nearer branch point's orbit is the critical orbit's Newton start
-    i = int(sp.index[special])
-    i += int(i + 1 < len(branch.Omega) and abs(branch.Omega[i + 1] - W) < abs(branch.Omega[i] - W))
+    settings, c_settings = _settings_of(branch)
     settings.update(
-        cont, switched_at=kind, switched_Omega=W, side=side, period=2 if kind != "pitchfork" else 1
+        at.continuation,
+        switched_at=at.kind,
+        switched_Omega=at.Omega,
+        side=side,
+        period=1 if at.kind == "pitchfork" else 2,
     )
 
-    c_branch = binding.new_branch(max_points, max_special)
+    c_branch = binding.new_branch(at.max_points, at.max_special)
     c_params = binding.c_params(branch.params)
-    c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(branch.y0[i], dtype=float))
-    c_kind = SPECIAL_KINDS.index(kind)
+    c_y0 = ffi.from_buffer("double[]", np.ascontiguousarray(branch.y0[at.index], dtype=float))
+    c_kind = SPECIAL_KINDS.index(at.kind)
     start_time = time.perf_counter()
     rc = binding.run(
         lambda ctl: lib.zener_continue_switch(
-            c_params, c_settings, c_cont, c_kind, W, c_y0, side, c_branch, ctl
+            c_params, c_settings, at.c_continuation, c_kind, at.Omega, c_y0, side, c_branch, ctl
         ),
-        max_points,
+        at.max_points,
         progress,
         cancel,
         "switch",
@@ -530,16 +523,7 @@ def mirror(branch: Branch) -> Branch:
     """
     kind = _switched(branch, "branch")
     st = branch.settings
-    settings, c_settings = binding.periodic_settings(
-        st["method"],
-        st["rtol"],
-        st["atol"],
-        st["tol"],
-        st["max_iter"],
-        st["steps_per_period"],
-        st["escape_factor"],
-        st["coordinates"],
-    )
+    _, c_settings = _settings_of(branch)
     n = len(branch.Omega)
     W = np.ascontiguousarray(branch.Omega, dtype=float)
     y0 = np.ascontiguousarray(branch.y0, dtype=float)
