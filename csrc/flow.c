@@ -448,6 +448,35 @@ int zener_multipliers(gsl_eigen_nonsymm_workspace *eigen, const double M[9], dou
     return ZENER_OK;
 }
 
+void zener_period_map_append(zener_period_map *first, const zener_period_map *second)
+{
+    double M[9], dW[3];
+    for (int i = 0; i < 3; i++) {
+        dW[i] = second->dW[i];
+        for (int k = 0; k < 3; k++)
+            dW[i] += second->M[3 * i + k] * first->dW[k];
+        for (int j = 0; j < 3; j++)
+            M[3 * i + j] = second->M[3 * i] * first->M[j] +
+                           second->M[3 * i + 1] * first->M[3 + j] +
+                           second->M[3 * i + 2] * first->M[6 + j];
+    }
+    memcpy(first->y, second->y, sizeof first->y);
+    memcpy(first->M, M, sizeof M);
+    memcpy(first->dW, dW, sizeof dW);
+    first->steps += second->steps;
+    zener_orbit_stats *a = &first->stats;
+    const zener_orbit_stats *b = &second->stats;
+    a->X = fmax(a->X, b->X);
+    a->Z = fmax(a->Z, b->Z);
+    a->z_sum += b->z_sum;
+    for (int k = 0; k < ZENER_N_HARMONICS; k++) {
+        a->xa[k] += b->xa[k];
+        a->xb[k] += b->xb[k];
+        a->za[k] += b->za[k];
+        a->zb[k] += b->zb[k];
+    }
+}
+
 void zener_orbit_clear(zener_orbit *out, double Omega, int status)
 {
     out->Omega = Omega;

@@ -83,6 +83,12 @@ gsl_eigen_nonsymm_workspace *zener_multipliers_alloc(void);
 int zener_multipliers(gsl_eigen_nonsymm_workspace *eigen, const double M[9], double re[3],
                       double im[3]);
 
+/* first := second after first (second starting where first ends): the map's end y, its
+ * Jacobian M2 M1, dphi/dOmega M2 dW1 + dW2, the steps, the peaks over both and the sums
+ * of the stats added (harmonics' sums in the forcing's time: spans of one period add to
+ * the period's). */
+void zener_period_map_append(zener_period_map *first, const zener_period_map *second);
+
 /* An orbit with no results yet: NaN, no iterations or steps, the status given. */
 void zener_orbit_clear(zener_orbit *out, double Omega, int status);
 /* The orbit through y (integrator coordinates) from its period map: start, peaks,

@@ -99,26 +99,8 @@ static int multishoot_evaluate(void *state, const double *u, double *F, double *
 static void period_from_segments(const multishoot *ms, zener_period_map *pm)
 {
     *pm = ms->pm[0];
-    for (int k = 1; k < ms->K; k++) {
-        const zener_period_map *q = &ms->pm[k];
-        double M[9];
-        for (int i = 0; i < 3; i++)
-            for (int j = 0; j < 3; j++)
-                M[3 * i + j] = q->M[3 * i] * pm->M[j] + q->M[3 * i + 1] * pm->M[3 + j] +
-                               q->M[3 * i + 2] * pm->M[6 + j];
-        memcpy(pm->M, M, sizeof M);
-        memcpy(pm->y, q->y, sizeof pm->y);
-        pm->steps += q->steps;
-        pm->stats.X = fmax(pm->stats.X, q->stats.X);
-        pm->stats.Z = fmax(pm->stats.Z, q->stats.Z);
-        pm->stats.z_sum += q->stats.z_sum;
-        for (int h = 0; h < ZENER_N_HARMONICS; h++) {  /* sums in the forcing's time: they add */
-            pm->stats.xa[h] += q->stats.xa[h];
-            pm->stats.xb[h] += q->stats.xb[h];
-            pm->stats.za[h] += q->stats.za[h];
-            pm->stats.zb[h] += q->stats.zb[h];
-        }
-    }
+    for (int k = 1; k < ms->K; k++)
+        zener_period_map_append(pm, &ms->pm[k]);
 }
 
 static int multishoot_orbit(void *state, zener_orbit *out)

@@ -155,36 +155,22 @@ typedef struct {
     zener_period_map pm;   /* and its map over the periods */
 } shooting;
 
-/* first := second after first: the map over both periods (second starting where first
- * ends), its peaks over both, the harmonics of Omega their mean, and z_sum half the
- * difference of the two periods' (zener_orbit_fill's z_mean: 0 on an orbit of period T,
- * of opposite signs on a period-2 orbit and its shift by T). */
+/* first := second after first, the map over both periods (zener_period_map_append),
+ * with the harmonics of Omega the mean of the two periods' and z_sum half the difference
+ * of theirs (zener_orbit_fill's z_mean: 0 on an orbit of period T, of opposite signs on a
+ * period-2 orbit and its shift by T). */
 static void period_compose(zener_period_map *first, const zener_period_map *second)
 {
-    double M[9] = {0.0}, dW[3];
-    for (int i = 0; i < 3; i++) {
-        dW[i] = second->dW[i];
-        for (int k = 0; k < 3; k++) {
-            dW[i] += second->M[3 * i + k] * first->dW[k];
-            for (int j = 0; j < 3; j++)
-                M[3 * i + j] += second->M[3 * i + k] * first->M[3 * k + j];
-        }
-    }
-    memcpy(first->y, second->y, sizeof first->y);
-    memcpy(first->M, M, sizeof M);
-    memcpy(first->dW, dW, sizeof dW);
+    const double z_first = first->stats.z_sum;
+    zener_period_map_append(first, second);
     zener_orbit_stats *a = &first->stats;
-    const zener_orbit_stats *b = &second->stats;
-    a->X = fmax(a->X, b->X);
-    a->Z = fmax(a->Z, b->Z);
-    a->z_sum = 0.5 * (a->z_sum - b->z_sum);
+    a->z_sum = 0.5 * (z_first - second->stats.z_sum);
     for (int k = 0; k < ZENER_N_HARMONICS; k++) {
-        a->xa[k] = 0.5 * (a->xa[k] + b->xa[k]);
-        a->xb[k] = 0.5 * (a->xb[k] + b->xb[k]);
-        a->za[k] = 0.5 * (a->za[k] + b->za[k]);
-        a->zb[k] = 0.5 * (a->zb[k] + b->zb[k]);
+        a->xa[k] *= 0.5;
+        a->xb[k] *= 0.5;
+        a->za[k] *= 0.5;
+        a->zb[k] *= 0.5;
     }
-    first->steps += second->steps;
 }
 
 /* sh->pm: the map over sh's periods from y, at sh->fm. */
