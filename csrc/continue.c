@@ -476,6 +476,38 @@ static void special_interpolated(tracer *tr, int kind, long index, double ga, do
     special_add(tr, kind, index, 0, a->s + f * (b->s - a->s), &o, u, br, steps);
 }
 
+/* A sign change of a function of sigma, bracketed: f_lo at lo, f_hi at hi, and which
+ * end moved last (side), for the Illinois method (regula falsi, the end that stays put
+ * twice running halved in weight). */
+typedef struct {
+    double lo, f_lo, hi, f_hi;
+    int side;
+} bracket;
+
+/* The next sigma to try: the secant through the two ends. */
+static double illinois_next(const bracket *x)
+{
+    return (x->lo * x->f_hi - x->hi * x->f_lo) / (x->f_hi - x->f_lo);
+}
+
+/* The bracket narrowed by the value f at sigma. */
+static void illinois(bracket *x, double sigma, double f)
+{
+    if ((f < 0.0) == (x->f_hi < 0.0)) {
+        x->hi = sigma;
+        x->f_hi = f;
+        if (x->side == -1)
+            x->f_lo *= 0.5;
+        x->side = -1;
+    } else {
+        x->lo = sigma;
+        x->f_lo = f;
+        if (x->side == 1)
+            x->f_hi *= 0.5;
+        x->side = 1;
+    }
+}
+
 /* The zero of tangent component c between nodes a and b (b reached from a with step
  * ds), a special point of that kind: Illinois on sigma for t_c at the point corrected
  * from a + sigma t_a.  Returns ZENER_OK if located (and then adds it to br). */
@@ -484,17 +516,17 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
                        long *steps)
 {
     const size_t n = tr->n;
-    double lo = 0.0, f_lo = a->t[c], hi = ds, f_hi = b->t[c];
-    int side = 0, iterations;
+    bracket x = {0.0, a->t[c], ds, b->t[c], 0};
+    int iterations;
     double t[MAX_UNKNOWNS], u_p[MAX_UNKNOWNS];
     for (int it = 0; it < FOLD_ITER; it++) {
-        const double sigma = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        const double sigma = illinois_next(&x);
         for (size_t i = 0; i < n; i++)
             u_p[i] = a->u[i] + sigma * a->t[i];
         if (correct(tr, tr->cs->max_iter, u_p, a->t, &iterations, steps) != ZENER_OK ||
             tangent(tr, a->t, t) != ZENER_OK)
             return ZENER_GSL_FAILED;
-        if (fabs(t[c]) <= FOLD_TANGENT_TOL || hi - lo <= 1e-12 * ds) {
+        if (fabs(t[c]) <= FOLD_TANGENT_TOL || x.hi - x.lo <= 1e-12 * ds) {
             zener_orbit o;
             if (tr->r->type->orbit(tr->r->state, &o) != ZENER_OK)
                 return ZENER_GSL_FAILED;
@@ -503,19 +535,7 @@ static int turn_locate(tracer *tr, size_t c, int kind, const branch_node *a,
                         steps);
             return ZENER_OK;
         }
-        if ((t[c] < 0.0) == (f_hi < 0.0)) {
-            hi = sigma;
-            f_hi = t[c];
-            if (side == -1)
-                f_lo *= 0.5;
-            side = -1;
-        } else {
-            lo = sigma;
-            f_lo = t[c];
-            if (side == 1)
-                f_hi *= 0.5;
-            side = 1;
-        }
+        illinois(&x, sigma, t[c]);
     }
     return ZENER_NOT_CONVERGED;
 }
@@ -540,10 +560,11 @@ static int test_locate(tracer *tr, int test, int kind, const branch_node *a,
         return ZENER_NOT_CONVERGED;
     for (size_t i = 0; i < n; i++)
         d[i] /= length;
-    double lo = 0.0, f_lo = ga, hi = length, f_hi = gb, u_p[MAX_UNKNOWNS];
-    int side = 0, iterations;
+    bracket x = {0.0, ga, length, gb, 0};
+    double u_p[MAX_UNKNOWNS];
+    int iterations;
     for (int it = 0; it < FOLD_ITER; it++) {
-        const double sigma = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        const double sigma = illinois_next(&x);
         for (size_t i = 0; i < n; i++)
             u_p[i] = a->u[i] + sigma * d[i];
         zener_orbit o;
@@ -553,24 +574,12 @@ static int test_locate(tracer *tr, int test, int kind, const branch_node *a,
         const double g = special_test(tr, test, &o, ref);
         if (!isfinite(g))
             return ZENER_GSL_FAILED;
-        if (g == 0.0 || hi - lo <= LOCATE_TOL * length) {
+        if (g == 0.0 || x.hi - x.lo <= LOCATE_TOL * length) {
             special_add(tr, kind, index, 1, a->s + sigma / length * (b->s - a->s), &o, tr->u,
                         br, steps);
             return ZENER_OK;
         }
-        if ((g < 0.0) == (f_hi < 0.0)) {
-            hi = sigma;
-            f_hi = g;
-            if (side == -1)
-                f_lo *= 0.5;
-            side = -1;
-        } else {
-            lo = sigma;
-            f_lo = g;
-            if (side == 1)
-                f_hi *= 0.5;
-            side = 1;
-        }
+        illinois(&x, sigma, g);
     }
     return ZENER_NOT_CONVERGED;
 }
