@@ -502,20 +502,7 @@ def continuation(
         "hb continuation",
     )
     wall = time.perf_counter() - start
-    fields, specials = orbits.branch_arrays(c_branch, rc)
-    specials["suspect"] = np.isin(specials["kind"], orbits.FOLD_KINDS) & ~(
-        specials["mu_distance"] <= BALANCE_FOLD_MU_TOL
-    )
-    result = Branch(
-        **fields,
-        special=SpecialPoints(**specials),
-        params=p,
-        settings=settings,
-        wall_time=wall,
-        coefficients=binding.branch_unknowns(c_branch, dim),
-    )
-    _warn_suspect(result)
-    return result
+    return _balance_branch(c_branch, rc, dim, p, settings, wall)
 
 
 def branches(
@@ -741,20 +728,7 @@ def switch(
         "hb switch",
     )
     wall = time.perf_counter() - start_time
-    fields, specials = orbits.branch_arrays(c_branch, rc)
-    specials["suspect"] = np.isin(specials["kind"], orbits.FOLD_KINDS) & ~(
-        specials["mu_distance"] <= BALANCE_FOLD_MU_TOL
-    )
-    result = Branch(
-        **fields,
-        special=SpecialPoints(**specials),
-        params=branch.params,
-        settings=settings,
-        wall_time=wall,
-        coefficients=binding.branch_unknowns(c_branch, dim),
-    )
-    _warn_suspect(result)
-    return result
+    return _balance_branch(c_branch, rc, dim, branch.params, settings, wall)
 
 
 def mirror(branch: Branch) -> Branch:
@@ -787,8 +761,28 @@ def mirror(branch: Branch) -> Branch:
 SUSPECT_WARNING = "hb.continuation: the multiplier of"
 
 
-def _warn_suspect(b: Branch) -> None:
-    """A RuntimeWarning if a fold of ``b`` is suspect (its multiplier far from +1)."""
+def _balance_branch(c_branch, rc, dim, p, settings, wall) -> Branch:
+    """The Branch of a traced balance (its coefficients, dim per point), its folds judged
+    by BALANCE_FOLD_MU_TOL and warned of when suspect."""
+    fields, specials = orbits.branch_arrays(c_branch, rc)
+    specials["suspect"] = np.isin(specials["kind"], orbits.FOLD_KINDS) & ~(
+        specials["mu_distance"] <= BALANCE_FOLD_MU_TOL
+    )
+    result = Branch(
+        **fields,
+        special=SpecialPoints(**specials),
+        params=p,
+        settings=settings,
+        wall_time=wall,
+        coefficients=binding.branch_unknowns(c_branch, dim),
+    )
+    _warn_suspect(result, stacklevel=4)  # the caller of continuation or switch
+    return result
+
+
+def _warn_suspect(b: Branch, stacklevel: int = 3) -> None:
+    """A RuntimeWarning if a fold of ``b`` is suspect (its multiplier far from +1), at the
+    line ``stacklevel`` frames up (the public call's caller)."""
     sp = b.special
     if not np.any(sp.suspect):
         return
@@ -802,5 +796,5 @@ def _warn_suspect(b: Branch) -> None:
         f"is not converged there at H = {b.settings['H']} harmonics; raise H "
         f'(or H="auto")',
         RuntimeWarning,
-        stacklevel=3,
+        stacklevel=stacklevel,
     )
