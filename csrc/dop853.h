@@ -7,7 +7,15 @@
 #ifndef ZENER_DOP853_H
 #define ZENER_DOP853_H
 
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
 #define DOP853_STAGES 12
+/* The step's error estimate is of order 7: h scales by err^(-1/8), as in dop853.f. */
+#define DOP853_ERROR_ORDER 7
+/* The largest system dop853_attempt takes (the flow's with sensitivities). */
+#define DOP853_MAX_DIM 17
 
 static const double DOP853_C[DOP853_STAGES] = {0.0, 0.05260015195876773, 0.0789002279381516, 0.1183503419072274, 0.2816496580927726, 0.3333333333333333, 0.25, 0.3076923076923077, 0.6512820512820513, 0.6, 0.8571428571428571, 1.0};
 static const double DOP853_A[DOP853_STAGES][DOP853_STAGES] = {
@@ -27,5 +35,61 @@ static const double DOP853_A[DOP853_STAGES][DOP853_STAGES] = {
 static const double DOP853_B[DOP853_STAGES] = {0.054293734116568765, 0.0, 0.0, 0.0, 0.0, 4.450312892752409, 1.8915178993145003, -5.801203960010585, 0.3111643669578199, -0.1521609496625161, 0.20136540080403034, 0.04471061572777259};
 static const double DOP853_E3[DOP853_STAGES] = {-0.18980075407240762, 0.0, 0.0, 0.0, 0.0, 4.450312892752409, 1.8915178993145003, -5.801203960010585, -0.4226823213237919, -0.1521609496625161, 0.20136540080403034, 0.02265179219836082};
 static const double DOP853_E5[DOP853_STAGES] = {0.01312004499419488, 0.0, 0.0, 0.0, 0.0, -1.2251564463762044, -0.4957589496572502, 1.6643771824549864, -0.35032884874997366, 0.3341791187130175, 0.08192320648511571, -0.022355307863886294};
+
+/* f = the right-hand side at (t, y) of the system ctx. */
+typedef void dop853_rhs(const void *ctx, double t, const double y[], double f[]);
+
+/* One DOP853 attempt of step h from (t, y), f0 = f(t, y): y1, and the weighted error,
+ * accepted at <= 1 (NaN if a stage was not finite).  Hairer's estimate, the 5th-order
+ * one e5 damped by the 3rd-order e3 as the sweep kernel's (kernel.c):
+ * |h| n5^2 / sqrt(n5^2 + 0.01 n3^2) with n the weighted max norms, the weights
+ * w_i = atol scale_i + rtol max(|y_i|, |y1_i|) (zener_kernel_norm's, with a per-component
+ * scale as GSL's scaled control's).  Written once for any system; callers pass a constant rhs and dim, so
+ * that after inlining the loops unroll, the zero coefficients drop out and rhs is a
+ * direct call (as dop853.c's dop853_step). */
+static inline __attribute__((always_inline)) double
+dop853_attempt(dop853_rhs *rhs, const void *ctx, const size_t dim, double t, double h,
+               const double y[], const double f0[], const double scale[], double atol,
+               double rtol, double y1[])
+{
+    double k[DOP853_STAGES][DOP853_MAX_DIM], y_stage[DOP853_MAX_DIM];
+    memcpy(k[0], f0, dim * sizeof(double));
+#pragma GCC unroll 12
+    for (int s = 1; s < DOP853_STAGES; s++) {
+        for (size_t i = 0; i < dim; i++) {
+            double sum = 0.0;
+#pragma GCC unroll 12
+            for (int j = 0; j < s; j++)
+                if (DOP853_A[s][j] != 0.0)
+                    sum += DOP853_A[s][j] * k[j][i];
+            y_stage[i] = y[i] + h * sum;
+        }
+        rhs(ctx, t + DOP853_C[s] * h, y_stage, k[s]);
+    }
+    double n5 = 0.0, n3 = 0.0, sum = 0.0;  /* the weighted max norms, as the kernel's */
+    for (size_t i = 0; i < dim; i++) {
+        double dy = 0.0, e3 = 0.0, e5 = 0.0;
+#pragma GCC unroll 12
+        for (int j = 0; j < DOP853_STAGES; j++) {
+            if (DOP853_B[j] != 0.0)
+                dy += DOP853_B[j] * k[j][i];
+            if (DOP853_E3[j] != 0.0)
+                e3 += DOP853_E3[j] * k[j][i];
+            if (DOP853_E5[j] != 0.0)
+                e5 += DOP853_E5[j] * k[j][i];
+        }
+        y1[i] = y[i] + h * dy;
+        const double a0 = fabs(y[i]), a1 = fabs(y1[i]);  /* no fmax: a libm call here */
+        const double w = 1.0 / (atol * scale[i] + rtol * ((a0 > a1) ? a0 : a1));
+        e3 = fabs(e3 * w);
+        e5 = fabs(e5 * w);
+        n5 = (e5 > n5) ? e5 : n5;
+        n3 = (e3 > n3) ? e3 : n3;
+        sum += e3 + e5;  /* a NaN of a non-finite stage stays here */
+    }
+    /* Hairer's e5 damped by e3, as zener_dop853_attempt combines them */
+    const double denom = n5 * n5 + 0.01 * n3 * n3;
+    return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
+}
 
 #endif

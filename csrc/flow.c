@@ -20,6 +20,7 @@
 _Static_assert(sizeof(((zener_orbit *)0)->X_h) == ZENER_N_HARMONICS * sizeof(double),
                "zener_orbit holds ZENER_N_HARMONICS harmonics");
 #define MAX_DIM ZENER_DIM_SENSITIVITY
+_Static_assert(DOP853_MAX_DIM >= MAX_DIM, "dop853_attempt takes the flow's dimensions");
 
 void zener_flow_model_init(zener_flow_model *fm, const zener_params *p,
                            const zener_periodic_settings *s, double Omega, size_t dim)
@@ -213,61 +214,17 @@ static int flow_period_gsl(zener_flow *f, zener_flow_model *fm, const zener_peri
     return ZENER_OK;
 }
 
-/* The native DOP853 step's error estimate is of order 7: h scales by err^(-1/8), as in
- * dop853.f. */
-#define FLOW_DOP853_ERROR_ORDER 7
-
-/* One DOP853 attempt of a step h from (t, y), f0 = f(t, y): the new point y1 and the
- * weighted error, accepted at <= 1 (NaN if a stage is not finite).  Hairer's estimate,
- * the 5th-order one e5 damped by the 3rd-order e3 as the sweep kernel's (kernel.c):
- * |h| n5^2 / sqrt(n5^2 + 0.01 n3^2) with n the weighted max norms, the weights
- * w_i = atol scale_i + rtol max(|y_i|, |y1_i|) (zener_kernel_norm's, with GSL's scaled
- * control's per-component scale).  Written
- * once for any dim; flow_period_dop853 calls it with a constant dim, so that the loops
- * unroll and the zero coefficients drop out (as dop853.c's dop853_step). */
-static inline __attribute__((always_inline)) double
-flow_dop853_attempt(const zener_flow_model *fm, const size_t dim, double t, double h,
-                    const double y[], const double f0[], const double scale[], double atol,
-                    double rtol, double y1[])
+/* flow_rhs for dop853_attempt, one per flow dimension (a constant: the loops unroll). */
+static inline __attribute__((always_inline)) void flow_rhs_14(const void *ctx, double t,
+                                                              const double y[], double f[])
 {
-    double k[DOP853_STAGES][MAX_DIM], y_stage[MAX_DIM];
-    memcpy(k[0], f0, dim * sizeof(double));
-#pragma GCC unroll 12
-    for (int s = 1; s < DOP853_STAGES; s++) {
-        for (size_t i = 0; i < dim; i++) {
-            double sum = 0.0;
-#pragma GCC unroll 12
-            for (int j = 0; j < s; j++)
-                if (DOP853_A[s][j] != 0.0)
-                    sum += DOP853_A[s][j] * k[j][i];
-            y_stage[i] = y[i] + h * sum;
-        }
-        flow_rhs(fm, dim, t + DOP853_C[s] * h, y_stage, k[s]);
-    }
-    double n5 = 0.0, n3 = 0.0, sum = 0.0;  /* the weighted max norms, as the kernel's */
-    for (size_t i = 0; i < dim; i++) {
-        double dy = 0.0, e3 = 0.0, e5 = 0.0;
-#pragma GCC unroll 12
-        for (int j = 0; j < DOP853_STAGES; j++) {
-            if (DOP853_B[j] != 0.0)
-                dy += DOP853_B[j] * k[j][i];
-            if (DOP853_E3[j] != 0.0)
-                e3 += DOP853_E3[j] * k[j][i];
-            if (DOP853_E5[j] != 0.0)
-                e5 += DOP853_E5[j] * k[j][i];
-        }
-        y1[i] = y[i] + h * dy;
-        const double a0 = fabs(y[i]), a1 = fabs(y1[i]);  /* no fmax: a libm call here */
-        const double w = 1.0 / (atol * scale[i] + rtol * ((a0 > a1) ? a0 : a1));
-        e3 = fabs(e3 * w);
-        e5 = fabs(e5 * w);
-        n5 = (e5 > n5) ? e5 : n5;
-        n3 = (e3 > n3) ? e3 : n3;
-        sum += e3 + e5;  /* a NaN of a non-finite stage stays here */
-    }
-    /* Hairer's e5 damped by e3, as zener_dop853_attempt combines them */
-    const double denom = n5 * n5 + 0.01 * n3 * n3;
-    return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
+    flow_rhs(ctx, ZENER_DIM_MONODROMY, t, y, f);
+}
+
+static inline __attribute__((always_inline)) void flow_rhs_17(const void *ctx, double t,
+                                                              const double y[], double f[])
+{
+    flow_rhs(ctx, ZENER_DIM_SENSITIVITY, t, y, f);
 }
 
 /* One span by the native DOP853 loop: y from its start at t = t0 to t = t_end (a period
@@ -297,8 +254,9 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
             last = (t_end - t <= 1.01 * h);
             if (last)
                 h = t_end - t;
-            err = flow_dop853_attempt(fm, dim, t, h, y, f0, f->scale, s->atol, s->rtol, y1);
-            factor = zener_kernel_factor(err, memory, FLOW_DOP853_ERROR_ORDER, rejected, &next);
+            err = dop853_attempt(dim == ZENER_DIM_MONODROMY ? flow_rhs_14 : flow_rhs_17, fm, dim, t,
+                                 h, y, f0, f->scale, s->atol, s->rtol, y1);
+            factor = zener_kernel_factor(err, memory, DOP853_ERROR_ORDER, rejected, &next);
             if (err <= 1.0)
                 break;
             rejected = 1;

@@ -13,7 +13,9 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 
+#include "dop853.h"
 #include "hb.h"
+#include "kernel.h"
 
 /* Fine grid of the peak search, points per highest harmonic (then Newton on z' = 0). */
 #define PEAK_GRID_PER_HARMONIC 32
@@ -21,10 +23,12 @@
 #define PEAK_NEWTON 8
 /* The variational equations take at least this many steps (bounded work between cancel checks). */
 #define STABILITY_STEPS_MIN 8
-/* Their tolerance (rtol and atol of the scaled control): the multipliers then agree
- * with Hill's method to 1e-8 and their product with Liouville's exp(-alpha T) to 1e-7
- * (tests/test_hb.py; at 1e-9 the product misses at Omega = 5, by 2e-7). */
-#define STABILITY_TOL 5e-10
+/* Their tolerance (rtol and atol of DOP853's weights, dop853_attempt as the flow's):
+ * the multipliers then agree with Hill's method to 1e-8 and their product with
+ * Liouville's exp(-alpha T) to 1e-7 (tests/test_hb.py; at 5e-10 the product misses at
+ * Omega = 5, by 1.6e-7).  53 steps per orbit, mean over Fig. 18 (a) at H = 9, as many as
+ * GSL's rk8pd took at 5e-10, each cheaper (12 stages, no driver): the curve 15.0 -> 12.7 ms. */
+#define STABILITY_TOL 2e-10
 /* The monodromy (9 components) and the forcing's oscillator (2). */
 #define VARIATIONAL_DIM 11
 
@@ -79,7 +83,6 @@ void zener_hb_free(zener_hb *h)
     free(h->cos_grid);
     free(h->z_grid);
     free(h->x_grid);
-    zener_workspace_free(h->ws);
     gsl_eigen_nonsymm_free(h->eigen);
     free(h);
 }
@@ -129,10 +132,9 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
     h->cos_grid = malloc(n * sizeof *h->cos_grid);
     h->z_grid = malloc(n * sizeof *h->z_grid);
     h->x_grid = malloc(n * sizeof *h->x_grid);
-    h->ws = zener_workspace_alloc(ps.method, VARIATIONAL_DIM, STABILITY_TOL, STABILITY_TOL);
     h->eigen = zener_multipliers_alloc();
     if (!h->k || !h->is_sin || !h->B || !h->z || !h->d || !h->Q || !h->dQ || !h->B_grid ||
-        !h->cos_grid || !h->z_grid || !h->x_grid || !h->ws || !h->eigen) {
+        !h->cos_grid || !h->z_grid || !h->x_grid || !h->eigen) {
         zener_hb_free(h);
         return NULL;
     }
@@ -328,14 +330,15 @@ static double orbit_z(const zener_hb *h, double c1, double s1)
  * Phi row-major in y[0..8], in the state (z, z', u), u = z'' + z + g z^3 - Omega^2 cos:
  * eq. 18 is (d/dtau + alpha) u + N z' = 0, so A's rows are (0 1 0), (b 0 1),
  * (0 -N -alpha) with b = -(1 + 3 g z^2) the only entry that varies (in (z, z', z'') the
- * last row varies, with alpha g z^2 and g z z' in it: rk8pd then takes 69 steps at 1e-9 where
- * it takes 53 here at 5e-10, mean over Fig. 18 (a) at H = 9).  The map from (z, z', z'') is the
+ * last row varies, with alpha g z^2 and g z z' in it: GSL's rk8pd took 69 steps at 1e-9 there
+ * against 53 here at 5e-10, mean over Fig. 18 (a) at H = 9).  The map from (z, z', z'') is the
  * same at tau = 0 and P (z^2 is P-periodic): the same multipliers.  y[9], y[10] carry
  * (cos, sin)(Omega tau) as the oscillator c' = -Omega s, s' = Omega c, so that no stage
  * needs a sincos (as in flow.c). */
-static int rhs_variational(double t, const double y[], double f[], void *data)
+static inline __attribute__((always_inline)) void
+rhs_variational(const void *ctx, double t, const double y[], double f[])
 {
-    const zener_hb *h = data;
+    const zener_hb *h = ctx;
     const double W = h->m.Omega;
     const double z = orbit_z(h, y[9], y[10]);
     const double b = -(1.0 + 3.0 * h->m.g * z * z), N = h->m.N, a = h->m.alpha;
@@ -347,7 +350,6 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
     }
     f[9] = -W * y[10];
     f[10] = W * y[9];
-    return GSL_SUCCESS;
 }
 
 /* Floquet multipliers of the orbit in h->zc, h->zs at h->m.Omega.  Odd harmonics
@@ -360,31 +362,49 @@ static int hb_multipliers(zener_hb *h, int half, zener_orbit *out)
     const double P = (h->full_basis && !half) ? T : 0.5 * T;
     const int square = !h->full_basis;
     const double base = fmax(1.0, W);  /* entry ij of Phi scales as base^(i - j) */
+    const double powers[5] = {1.0 / (base * base), 1.0 / base, 1.0, base, base * base};
     double scale[VARIATIONAL_DIM] = {[9] = 1.0, [10] = 1.0};
     double y[VARIATIONAL_DIM] = {[0] = 1.0, [4] = 1.0, [8] = 1.0, [9] = 1.0};
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            scale[3 * i + j] = pow(base, i - j);
-    if (zener_workspace_scale(h->ws, scale) != ZENER_OK)
-        return ZENER_NO_MEMORY;
-    gsl_odeiv2_system sys = {rhs_variational, NULL, VARIATIONAL_DIM, h};
-    gsl_odeiv2_step_reset(h->ws->step);
-    gsl_odeiv2_evolve_reset(h->ws->evolve);
+            scale[3 * i + j] = powers[2 + i - j];
     const double h_max = P / STABILITY_STEPS_MIN;
-    double t = 0.0, dt = h_max;
+    double t = 0.0, dt = h_max, memory = zener_kernel_memory(1.0);
+    double f0[VARIATIONAL_DIM], y1[VARIATIONAL_DIM];
+    int rejected = 0;
+    rhs_variational(h, t, y, f0);
     while (t < P) {
         if (out->steps >= h->max_steps)
             return ZENER_MAX_STEPS;
         if (zener_cancelled(h->progress))
             return ZENER_CANCELLED;
         dt = fmin(dt, h_max);
-        if (gsl_odeiv2_evolve_apply(h->ws->evolve, h->ws->control, h->ws->step, &sys, &t, P,
-                                    &dt, y) != GSL_SUCCESS)
-            return ZENER_GSL_FAILED;
+        int last;
+        double err, factor, next;
+        for (;;) {
+            last = (P - t <= 1.01 * dt);
+            if (last)
+                dt = P - t;
+            err = dop853_attempt(rhs_variational, h, VARIATIONAL_DIM, t, dt, y, f0, scale,
+                                 STABILITY_TOL, STABILITY_TOL, y1);
+            factor = zener_kernel_factor(err, memory, DOP853_ERROR_ORDER, rejected, &next);
+            if (err <= 1.0)
+                break;
+            rejected = 1;
+            dt *= factor;
+            if (!(t + dt > t))
+                return ZENER_GSL_FAILED;
+        }
+        t = last ? P : t + dt;
+        memcpy(y, y1, sizeof y);
+        dt *= factor;
+        memory = next;
+        rejected = 0;
         out->steps++;
         for (int i = 0; i < VARIATIONAL_DIM; i++)
             if (!isfinite(y[i]))
                 return ZENER_GSL_FAILED;
+        rhs_variational(h, t, y, f0);
     }
     double re[3], im[3];
     if (zener_multipliers(h->eigen, y, re, im) != ZENER_OK)

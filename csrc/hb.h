@@ -28,7 +28,6 @@ typedef struct {
     double v[ZENER_CONTINUE_MAX_DIM];  /* the last evaluated point */
     /* The orbit's z/X0 by harmonic (cosine, sine), for the variational equations */
     double zc[ZENER_HB_MAX_HARMONIC + 1], zs[ZENER_HB_MAX_HARMONIC + 1];
-    zener_workspace *ws;    /* the variational equations */
     gsl_eigen_nonsymm_workspace *eigen;
     long max_steps;         /* their step budget */
     double tol;             /* Newton's (the settings'): a pitchfork's location converged */

@@ -507,7 +507,7 @@ int zener_hb_residual(const zener_params *params, const zener_hb_settings *setti
  * coefficients go to coefficients_out (zener_hb_dim of them; may be NULL), the orbit
  * to *out: y0, peaks X and Z of the series on a fine grid (refined by Newton), the
  * harmonics, and the Floquet multipliers: the eigenvalues of the monodromy of the
- * variational equations of eq. 18 along the series (GSL rk8pd, rtol = atol = 5e-10,
+ * variational equations of eq. 18 along the series (DOP853, rtol = atol = 2e-10,
  * the entries scaled as shooting's; over half a period in the odd basis, whose
  * orbits have z(tau + T/2) = -z(tau); out->steps counts those steps).
  * out->residual is max |F_i|.  Returns the orbit's status: ZENER_OK, NOT_CONVERGED,

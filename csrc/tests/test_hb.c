@@ -223,6 +223,24 @@ static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pai
     zener_branch_free(sym);
 }
 
+/* The variational equations' own stepper keeps their step budget: an orbit that needs
+ * more steps than max_steps ends MAX_STEPS with no amplitudes, having taken at most the
+ * budget; with the budget it needs, the same orbit is OK. */
+static void test_hb_multipliers_keep_their_step_budget(void)
+{
+    zener_hb_settings s;
+    zener_hb_settings_default(&s);
+    double v[10] = {-0.4}, out_v[10];
+    zener_orbit o;
+    CHECK(zener_hb_solve(&PAPER, &s, 0.5, v, out_v, &o) == ZENER_OK && o.steps > 8);
+    const long needed = o.steps;
+    s.max_steps = needed - 1;
+    CHECK(zener_hb_solve(&PAPER, &s, 0.5, v, out_v, &o) == ZENER_MAX_STEPS &&
+          o.status == ZENER_MAX_STEPS && isnan(o.X) && o.steps <= s.max_steps);
+    s.max_steps = needed;
+    CHECK(zener_hb_solve(&PAPER, &s, 0.5, v, out_v, &o) == ZENER_OK && o.steps == needed);
+}
+
 int main(void)
 {
     test_hb_jacobian_is_the_derivative_of_the_residual(0);
@@ -230,6 +248,7 @@ int main(void)
     test_hb_projection_is_exact_from_4H_plus_1_samples();
     test_hb_inputs_are_checked();
     test_hb_solve_many_is_each_point_solved_alone_and_cancels();
+    test_hb_multipliers_keep_their_step_budget();
     test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pair();
     return harness_report("hb");
 }

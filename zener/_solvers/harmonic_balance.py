@@ -10,8 +10,8 @@ projection of ``z^3`` on the harmonics is exact), solves by Newton with the
 analytic Jacobian, and continues the balance through its folds with the same
 pseudo-arclength driver as shooting (:func:`zener.periodic.continuation`).
 Stability comes from the Floquet multipliers of the balanced orbit: the
-variational equations of eq. 18 are integrated along the series itself (GSL
-rk8pd, over half a period in the odd basis, whose orbits have
+variational equations of eq. 18 are integrated along the series itself (DOP853,
+the engine's own, over half a period in the odd basis, whose orbits have
 ``z(tau + T/2) = -z(tau)``, in the state ``(z, z', u)``, ``u = z'' + z + g z^3 -
 Omega^2 cos``, where their Jacobian varies in one entry) and the monodromy's
 eigenvalues taken; the tests check them against Hill's method (the eigenvalues of
