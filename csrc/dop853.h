@@ -11,6 +11,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "kernel.h"
+
 #define DOP853_STAGES 12
 /* The step's error estimate is of order 7: h scales by err^(-1/8), as in dop853.f. */
 #define DOP853_ERROR_ORDER 7
@@ -90,6 +92,45 @@ dop853_attempt(dop853_rhs *rhs, const void *ctx, const size_t dim, double t, dou
     /* Hairer's e5 damped by e3, as zener_dop853_attempt combines them */
     const double denom = n5 * n5 + 0.01 * n3 * n3;
     return (sum == sum) ? fabs(h) * ((denom > 0.0) ? n5 * n5 / sqrt(denom) : 0.0) : NAN;
+}
+
+/* The step controller's state from step to step: the next step's size and the memory
+ * of the last accepted error (start: the largest step, zener_kernel_memory(1.0)). */
+typedef struct {
+    double h, memory;
+} dop853_control;
+
+/* One accepted step from (t, y), f0 = f(t, y), towards t_end, of at most h_max: attempts
+ * from c->h on, each rejected one shrunk by the native kernel's PI controller
+ * (zener_kernel_factor), the last one stretched by up to 1 % to end exactly at t_end (no
+ * sliver, as in dop853.f).  y1 and *t_new the new point, c the next step's.  Returns 0, or
+ * -1 when no step is left (the step underflowed or is not finite: y1 the last attempt's). */
+static inline __attribute__((always_inline)) int
+dop853_advance(dop853_rhs *rhs, const void *ctx, const size_t dim, double t, double t_end,
+               double h_max, const double y[], const double f0[], const double scale[],
+               double atol, double rtol, dop853_control *c, double y1[], double *t_new)
+{
+    double h = fmin(c->h, h_max);
+    int rejected = 0;
+    for (;;) {
+        const int last = (t_end - t <= 1.01 * h);
+        if (last)
+            h = t_end - t;
+        const double err = dop853_attempt(rhs, ctx, dim, t, h, y, f0, scale, atol, rtol, y1);
+        double next;
+        const double factor =
+            zener_kernel_factor(err, c->memory, DOP853_ERROR_ORDER, rejected, &next);
+        if (err <= 1.0) {
+            *t_new = last ? t_end : t + h;
+            c->h = h * factor;
+            c->memory = next;
+            return 0;
+        }
+        rejected = 1;
+        h *= factor;
+        if (!(t + h > t && h < INFINITY))
+            return -1;
+    }
 }
 
 #endif

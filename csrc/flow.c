@@ -239,38 +239,22 @@ flow_period_dop853(zener_flow *f, const zener_flow_model *fm, const size_t dim,
 {
     const zener_model *m = &fm->m;
     const double h_max = T / s->steps_per_period;
-    double t = t0, h = h_max, memory = zener_kernel_memory(1.0), y1[MAX_DIM];
-    int rejected = 0;
+    double t = t0, t_new, y1[MAX_DIM];
+    dop853_control c = {h_max, zener_kernel_memory(1.0)};
     flow_rhs(fm, dim, t, y, f0);
     while (t < t_end) {
         if (pm->steps >= s->max_steps)
             return ZENER_MAX_STEPS;
         if (zener_cancelled(f->progress))
             return ZENER_CANCELLED;
-        h = fmin(h, h_max);
-        int last;
-        double err, factor, next;
-        for (;;) {
-            last = (t_end - t <= 1.01 * h);
-            if (last)
-                h = t_end - t;
-            err = dop853_attempt(dim == ZENER_DIM_MONODROMY ? flow_rhs_14 : flow_rhs_17, fm, dim, t,
-                                 h, y, f0, f->scale, s->atol, s->rtol, y1);
-            factor = zener_kernel_factor(err, memory, DOP853_ERROR_ORDER, rejected, &next);
-            if (err <= 1.0)
-                break;
-            rejected = 1;
-            h *= factor;
-            if (!(t + h > t && h < INFINITY))  /* no step left (or T overflowed): the orbit
-                                                  blows up, or the tolerance is beyond reach */
-                return zener_escaped(m, y1[dim - 2], y1, dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
-        }
+        if (dop853_advance(dim == ZENER_DIM_MONODROMY ? flow_rhs_14 : flow_rhs_17, fm, dim, t,
+                           t_end, h_max, y, f0, f->scale, s->atol, s->rtol, &c, y1, &t_new))
+            /* no step left (or T overflowed): the orbit blows up, or the tolerance is
+               beyond reach */
+            return zener_escaped(m, y1[dim - 2], y1, dim) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
         const double t_prev = t, y_prev[3] = {y[0], y[1], y[2]};
-        t = last ? t_end : t + h;
+        t = t_new;
         memcpy(y, y1, dim * sizeof(double));
-        h *= factor;
-        memory = next;
-        rejected = 0;
         pm->steps++;
         const int status = flow_step_done(fm, T, t_prev, y_prev, t, y, &pm->stats);
         if (status != ZENER_OK)

@@ -369,37 +369,18 @@ static int hb_multipliers(zener_hb *h, int half, zener_orbit *out)
         for (int j = 0; j < 3; j++)
             scale[3 * i + j] = powers[2 + i - j];
     const double h_max = P / STABILITY_STEPS_MIN;
-    double t = 0.0, dt = h_max, memory = zener_kernel_memory(1.0);
-    double f0[VARIATIONAL_DIM], y1[VARIATIONAL_DIM];
-    int rejected = 0;
+    double t = 0.0, f0[VARIATIONAL_DIM], y1[VARIATIONAL_DIM];
+    dop853_control c = {h_max, zener_kernel_memory(1.0)};
     rhs_variational(h, t, y, f0);
     while (t < P) {
         if (out->steps >= h->max_steps)
             return ZENER_MAX_STEPS;
         if (zener_cancelled(h->progress))
             return ZENER_CANCELLED;
-        dt = fmin(dt, h_max);
-        int last;
-        double err, factor, next;
-        for (;;) {
-            last = (P - t <= 1.01 * dt);
-            if (last)
-                dt = P - t;
-            err = dop853_attempt(rhs_variational, h, VARIATIONAL_DIM, t, dt, y, f0, scale,
-                                 STABILITY_TOL, STABILITY_TOL, y1);
-            factor = zener_kernel_factor(err, memory, DOP853_ERROR_ORDER, rejected, &next);
-            if (err <= 1.0)
-                break;
-            rejected = 1;
-            dt *= factor;
-            if (!(t + dt > t))
-                return ZENER_GSL_FAILED;
-        }
-        t = last ? P : t + dt;
+        if (dop853_advance(rhs_variational, h, VARIATIONAL_DIM, t, P, h_max, y, f0, scale,
+                           STABILITY_TOL, STABILITY_TOL, &c, y1, &t))
+            return ZENER_GSL_FAILED;
         memcpy(y, y1, sizeof y);
-        dt *= factor;
-        memory = next;
-        rejected = 0;
         out->steps++;
         for (int i = 0; i < VARIATIONAL_DIM; i++)
             if (!isfinite(y[i]))
