@@ -215,7 +215,8 @@ int zener_hb_fold_continue(const zener_params *p, const zener_hb_settings *s,
                            zener_progress *progress)
 {
     if (zener_branch_open(cs, branch) != ZENER_OK || zener_params_check(p) != ZENER_OK ||
-        zener_hb_settings_check(s) != ZENER_OK || zener_parameter_name(parameter) == NULL ||
+        zener_hb_settings_check(s) != ZENER_OK || s->period != 1 ||
+        zener_parameter_name(parameter) == NULL ||
         !zener_omega_check(W) || !(W >= cs->Omega_min && W <= cs->Omega_max) || guess == NULL)
         return ZENER_BAD_INPUT;
     const size_t n = zener_hb_dim(s);

@@ -32,6 +32,7 @@ void zener_hb_settings_default(zener_hb_settings *s)
 {
     s->H = 9;
     s->full_basis = 0;
+    s->period = 1;
     s->samples = 0;
     s->tol = 1e-12;
     s->max_iter = 30;
@@ -52,6 +53,7 @@ int zener_hb_settings_check(const zener_hb_settings *s)
 {
     if (s == NULL || s->H < 1 || s->H > 2 * ZENER_CONTINUE_MAX_DIM ||
         (s->full_basis != 0 && s->full_basis != 1) ||
+        !(s->period == 1 || (s->period == 2 && s->full_basis)) ||
         dim_of(s->H, s->full_basis) > ZENER_CONTINUE_MAX_DIM ||
         !(s->samples == 0 || (s->samples >= 4 * s->H + 1 && s->samples <= ZENER_HB_MAX_SAMPLES)) ||
         !zener_newton_budget_check(s->tol, s->max_iter) || s->max_steps < 1)
@@ -108,6 +110,7 @@ zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int sampl
     h->p = p;
     h->H = H;
     h->full_basis = full_basis;
+    h->period = 1;
     h->M = samples;
     h->dim = dim;
     zener_periodic_settings ps;  /* shooting's integrator */
@@ -199,7 +202,7 @@ static double worse(double norm, double f)
 double zener_hb_evaluate(zener_hb *h, double W, const double *v, double *F, double *J)
 {
     const size_t dim = h->dim, cols = dim + 1;
-    const double a = h->m.alpha, N1 = h->m.N + 1.0, g = h->m.g;
+    const double a = h->m.alpha, N1 = h->m.N + 1.0, g = h->m.g, w = W / h->period;
     h->m.Omega = W;
     memcpy(h->v, v, dim * sizeof *v);
     project_cubic(h, v, J != NULL);
@@ -218,10 +221,11 @@ double zener_hb_evaluate(zener_hb *h, double W, const double *v, double *F, doub
     for (; j < dim; j += 2) {
         const size_t jc = j, js = j + 1;
         const int k = h->k[j];
-        const double kw = k * W, kw2 = kw * kw, kw3 = kw2 * kw;
+        const double kw = k * w, kw2 = kw * kw, kw3 = kw2 * kw;  /* the basis's w */
         /* L(i k Omega) = Lr + i Li, L(s) = s^3 + alpha s^2 + (N+1) s + alpha */
         const double Lr = a * (1.0 - kw2), Li = N1 * kw - kw3;
-        const double fc = (k == 1) ? a * W * W : 0.0, fs = (k == 1) ? -W * W * W : 0.0;
+        const int forced = (k == h->period);  /* the forcing's Omega */
+        const double fc = forced ? a * W * W : 0.0, fs = forced ? -W * W * W : 0.0;
         const double Qc = h->Q[jc], Qs = h->Q[js];
         const double Rc = Lr * v[jc] + Li * v[js] + g * (a * Qc + kw * Qs) - fc;
         const double Rs = Lr * v[js] - Li * v[jc] + g * (a * Qs - kw * Qc) - fs;
@@ -336,7 +340,7 @@ static double orbit_z(const zener_hb *h, double c1, double s1)
 static int rhs_variational(double t, const double y[], double f[], void *data)
 {
     const zener_hb *h = data;
-    const double W = h->m.Omega;
+    const double W = h->m.Omega / h->period;  /* the basis's frequency */
     const double z = orbit_z(h, y[9], y[10]);
     const double b = -(1.0 + 3.0 * h->m.g * z * z), N = h->m.N, a = h->m.alpha;
     (void)t;
@@ -356,7 +360,7 @@ static int rhs_variational(double t, const double y[], double f[], void *data)
  * symmetric orbit in the full basis): Phi(T/2)'s own eigenvalues, not squared. */
 static int hb_multipliers(zener_hb *h, int half, zener_orbit *out)
 {
-    const double W = h->m.Omega, T = 2.0 * M_PI / W;
+    const double W = h->m.Omega, T = 2.0 * M_PI * h->period / W;  /* the basis's period */
     const double P = (h->full_basis && !half) ? T : 0.5 * T;
     const int square = !h->full_basis;
     const double base = fmax(1.0, W);  /* entry ij of Phi scales as base^(i - j) */
@@ -416,15 +420,16 @@ int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
 {
     zener_orbit_clear(out, W, ZENER_OK);
     h->m.Omega = W;
-    const double X0 = h->p->X0;
+    const double X0 = h->p->X0, w = W / h->period;  /* w: the basis's frequency */
+    const int q = h->period;
     double xc[ZENER_HB_MAX_HARMONIC + 1], xs[ZENER_HB_MAX_HARMONIC + 1];
     harmonics_set(h, v);
     memcpy(xc, h->zc, sizeof xc);
     memcpy(xs, h->zs, sizeof xs);
-    xc[1] += 1.0;  /* x = z + x0, x0 = cos(Omega tau) in units of X0 */
+    xc[q] += 1.0;  /* x = z + x0, x0 = cos(Omega tau) in units of X0: harmonic q of w */
     double f[3];
     series(h->zc, h->zs, h->H, 0.0, f);
-    const double y0[3] = {X0 * f[0], X0 * W * f[1], X0 * W * W * f[2]};
+    const double y0[3] = {X0 * f[0], X0 * w * f[1], X0 * w * w * f[2]};
     const int rc = hb_multipliers(h, 0, out);
     if (rc != ZENER_OK)
         return rc;
@@ -436,17 +441,24 @@ int zener_hb_orbit(zener_hb *h, double W, const double *v, zener_orbit *out)
         for (size_t j = 0; j < dim; j++)
             z += b[j] * v[j];
         h->z_grid[i] = z;
-        h->x_grid[i] = z + h->cos_grid[i];
+        h->x_grid[i] = z + h->cos_grid[(q * i) % h->n_grid];
     }
     out->Z = series_peak(h, h->zc, h->zs, h->z_grid);
     out->X = series_peak(h, xc, xs, h->x_grid);
     if (!(isfinite(out->X) && isfinite(out->Z)))
         return ZENER_GSL_FAILED;
-    for (int k = 1; k <= ZENER_N_HARMONICS; k++) {
-        out->Z_h[k - 1] = (k <= h->H) ? hypot(h->zc[k], h->zs[k]) : 0.0;
-        out->X_h[k - 1] = (k <= h->H) ? hypot(xc[k], xs[k]) : (k == 1 ? 1.0 : 0.0);
+    for (int k = 1; k <= ZENER_N_HARMONICS; k++) {  /* harmonic k of Omega: q k of w */
+        const int j = q * k;
+        out->Z_h[k - 1] = (j <= h->H) ? hypot(h->zc[j], h->zs[j]) : 0.0;
+        out->X_h[k - 1] = (j <= h->H) ? hypot(xc[j], xs[j]) : (k == 1 ? 1.0 : 0.0);
     }
     out->z_mean = h->zc[0];  /* 0 in the odd basis */
+    if (q == 2) {  /* half the difference of the two periods' means, as shooting's: the odd
+                    * sines', 2 b_j / (pi j); 0 on an orbit of period T */
+        out->z_mean = 0.0;
+        for (int j = 1; j <= h->H; j += 2)
+            out->z_mean += 2.0 * h->zs[j] / (M_PI * j);
+    }
     memcpy(out->y0, y0, sizeof y0);
     return ZENER_OK;
 }
@@ -505,6 +517,15 @@ static int hb_newton(zener_hb *h, const zener_hb_settings *s, double W, double *
     return status;
 }
 
+/* The problem of valid settings s, in their basis. */
+static zener_hb *hb_from_settings(const zener_params *p, const zener_hb_settings *s)
+{
+    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
+    if (h != NULL)
+        h->period = s->period;
+    return h;
+}
+
 static int inputs_check(const zener_params *p, const zener_hb_settings *s, double W,
                         const double *v)
 {
@@ -523,7 +544,7 @@ int zener_hb_residual(const zener_params *p, const zener_hb_settings *s, double 
     if (inputs_check(p, s, W, v) != ZENER_OK || F == NULL)
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
+    zener_hb *h = hb_from_settings(p, s);
     if (h == NULL)
         return ZENER_NO_MEMORY;
     zener_hb_evaluate(h, W, v, F, J);
@@ -541,7 +562,7 @@ int zener_hb_solve(const zener_params *p, const zener_hb_settings *s, double W,
         return ZENER_BAD_INPUT;
     }
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
+    zener_hb *h = hb_from_settings(p, s);
     if (h == NULL) {
         zener_orbit_clear(out, W, ZENER_NO_MEMORY);
         return ZENER_NO_MEMORY;
@@ -567,7 +588,7 @@ int zener_hb_solve_many(const zener_params *p, const zener_hb_settings *s, size_
         status = ZENER_BAD_INPUT;
     zener_gsl_handler_off();
     zener_hb *h = (status == ZENER_OK)
-                      ? zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps)
+                      ? hb_from_settings(p, s)
                       : NULL;
     if (status == ZENER_OK && h == NULL)
         status = ZENER_NO_MEMORY;
@@ -617,21 +638,27 @@ static int hb_residual_orbit(void *state, zener_orbit *out)
     return zener_hb_orbit(h, h->m.Omega, h->v, out);
 }
 
-/* ---- symmetry-breaking pitchforks in the full basis ----
+/* ---- branch points of the full basis: pitchforks and period doublings ----
  *
- * At a symmetric orbit (even coefficients zero) dF/dv splits into an odd and an even
- * block (3 g z^2 then holds even harmonics only: it maps odd to odd, even to even).  A
- * fold of the symmetric branch makes the odd block singular, a pitchfork the even one:
- * det dF/dv changes sign there without a turn (the driver's branch point) and the
- * asymmetric pair leaves along the even block's null vector.  The pitchfork is located
- * by Newton on (F_odd = 0, g = 0) in (odd coefficients, ln Omega), the even ones held at
- * zero, g the bordered test of the even block (J_ee b; c^T 0) (phi; g) = (0; 1), the
- * borders J_ee's singular vectors of its smallest singular value at the start: regular at
- * the pitchfork, where Newton in all coefficients is not (J is singular there), and the
- * balance's own pitchfork, not an interpolation.  g's derivatives by forward differences
- * of the analytic Jacobian (they only slow Newton: F and g themselves are exact). */
-#define PITCHFORK_NEAR 0.2        /* even part / largest coefficient: one step off, as shooting's */
-#define PITCHFORK_LN_OMEGA 0.05   /* the pitchfork found this near in ln Omega, or not at all */
+ * An orbit lacking one parity of harmonics splits dF/dv into a block of the modes it
+ * keeps and one of those it lacks (3 g z^2 then holds even harmonics only: it maps odd
+ * to odd, even to even).  In harmonics of Omega a symmetric orbit keeps the odd ones
+ * (its symmetry (z, tau) -> (-z, tau + T/2) flips the even ones); in harmonics of
+ * Omega / 2 (period 2) an orbit of period T keeps the even ones (tau -> tau + T flips
+ * the odd ones).  A fold of that orbit makes the kept block singular; a pitchfork
+ * (period 1) or a period doubling (period 2) the lost one: det dF/dv changes sign there
+ * without a turn (the driver's branch point) and the new branch (the asymmetric pair, the
+ * period-2 orbit) leaves along the lost block's null vector.  The point is located by
+ * Newton on (F_kept = 0, g = 0) in (kept coefficients, ln Omega), the lost ones held at
+ * zero, g the bordered test of the lost block (J_ll b; c^T 0) (phi; g) = (0; 1), the
+ * borders J_ll's singular vectors of its smallest singular value at the start: regular
+ * there, where Newton in all coefficients is not (J is singular there), and the
+ * balance's own point, not an interpolation.  g's derivatives by forward differences
+ * of the analytic Jacobian (they only slow Newton: F and g themselves are exact).  A
+ * period-2 orbit is never symmetric under (z, tau) -> (-z, tau + T/2) (twice applied,
+ * it would have period T): its branch points are period doublings or branch points. */
+#define PITCHFORK_NEAR 0.2        /* lost part / largest coefficient: one step off, as shooting's */
+#define PITCHFORK_LN_OMEGA 0.05   /* the point found this near in ln Omega, or not at all */
 #define PITCHFORK_ITER 30
 #define PITCHFORK_TOL 1e-13       /* Newton's last step in ln Omega */
 #define PITCHFORK_FD 1e-7
@@ -642,19 +669,20 @@ static int hb_residual_orbit(void *state, zener_orbit *out)
 #define JAC_SIZE (MAX_DIM * (MAX_DIM + 1))
 
 typedef struct {
-    size_t n_odd, n_even;                 /* unknowns of odd and even harmonic (c_0 even) */
-    size_t odd[MAX_DIM], even[MAX_DIM];   /* their indices */
-    double b[MAX_DIM], c[MAX_DIM];        /* borders of the even block's test */
+    size_t n_kept, n_lost;                /* unknowns the orbit keeps and lacks */
+    size_t kept[MAX_DIM], lost[MAX_DIM];  /* their indices */
+    double b[MAX_DIM], c[MAX_DIM];        /* borders of the lost block's test */
 } pitchfork_problem;
 
+/* Kept: odd harmonics of Omega (period 1), even ones of Omega / 2 (period 2; c_0 even). */
 static void parity_split(const zener_hb *h, pitchfork_problem *pf)
 {
-    pf->n_odd = pf->n_even = 0;
+    pf->n_kept = pf->n_lost = 0;
     for (size_t j = 0; j < h->dim; j++) {
-        if (h->k[j] % 2)
-            pf->odd[pf->n_odd++] = j;
+        if (h->k[j] % 2 == h->period % 2)
+            pf->kept[pf->n_kept++] = j;
         else
-            pf->even[pf->n_even++] = j;
+            pf->lost[pf->n_lost++] = j;
     }
 }
 
@@ -685,15 +713,15 @@ static int smallest_singular(size_t n, double *A, double *sigma, double *b, doub
     return isfinite(*sigma) ? ZENER_OK : ZENER_GSL_FAILED;
 }
 
-/* The even block's bordered test g at the Jacobian J. */
+/* The lost block's bordered test g at the Jacobian J. */
 static int pitchfork_test(const zener_hb *h, const pitchfork_problem *pf, const double *J,
                           double *g)
 {
-    const size_t n = pf->n_even, m = n + 1, cols = h->dim + 1;
+    const size_t n = pf->n_lost, m = n + 1, cols = h->dim + 1;
     double A[(MAX_DIM + 1) * (MAX_DIM + 1)], x[MAX_DIM + 1];
     for (size_t i = 0; i < n; i++) {
         for (size_t l = 0; l < n; l++)
-            A[i * m + l] = J[pf->even[i] * cols + pf->even[l]];
+            A[i * m + l] = J[pf->lost[i] * cols + pf->lost[l]];
         A[i * m + n] = pf->b[i];
         A[n * m + i] = pf->c[i];
         x[i] = 0.0;
@@ -706,21 +734,21 @@ static int pitchfork_test(const zener_hb *h, const pitchfork_problem *pf, const 
     return ZENER_OK;
 }
 
-/* The pitchfork from the coefficients v (full basis) at ln Omega *w, both in place (the
- * even coefficients set to zero): Newton on (F_odd, g) = 0.  ZENER_OK when converged
+/* The pitchfork or period doubling from the coefficients v (full basis) at ln Omega *w,
+ * both in place (the lost coefficients set to zero): Newton on (F_kept, g) = 0.  ZENER_OK when converged
  * (|F| <= tol, the last step in ln Omega <= PITCHFORK_TOL); NOT_CONVERGED also when it
  * wanders more than PITCHFORK_LN_OMEGA from the start. */
 static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, double *v, double *w)
 {
-    const size_t n = pf->n_odd, m = n + 1, dim = h->dim, cols = dim + 1;
+    const size_t n = pf->n_kept, m = n + 1, dim = h->dim, cols = dim + 1;
     const double w_start = *w;
     double F[MAX_DIM], J[JAC_SIZE], F_h[MAX_DIM], J_h[JAC_SIZE], A[MAX_DIM * MAX_DIM], sigma;
-    for (size_t i = 0; i < pf->n_even; i++)
-        v[pf->even[i]] = 0.0;
+    for (size_t i = 0; i < pf->n_lost; i++)
+        v[pf->lost[i]] = 0.0;
     if (!isfinite(zener_hb_evaluate(h, exp(*w), v, F, J)))
         return ZENER_GSL_FAILED;
-    block(h, J, pf->even, pf->n_even, A);
-    int rc = smallest_singular(pf->n_even, A, &sigma, pf->b, pf->c);
+    block(h, J, pf->lost, pf->n_lost, A);
+    int rc = smallest_singular(pf->n_lost, A, &sigma, pf->b, pf->c);
     for (int it = 0; rc == ZENER_OK; it++) {
         double g, N[(MAX_DIM + 1) * (MAX_DIM + 1)], d[MAX_DIM + 1];
         if (zener_cancelled(h->progress))
@@ -731,17 +759,17 @@ static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, doub
             return rc;
         for (size_t i = 0; i < n; i++) {
             for (size_t l = 0; l < n; l++)
-                N[i * m + l] = J[pf->odd[i] * cols + pf->odd[l]];
-            N[i * m + n] = J[pf->odd[i] * cols + dim];
-            d[i] = -F[pf->odd[i]];
+                N[i * m + l] = J[pf->kept[i] * cols + pf->kept[l]];
+            N[i * m + n] = J[pf->kept[i] * cols + dim];
+            d[i] = -F[pf->kept[i]];
         }
         d[n] = -g;
         for (size_t l = 0; l <= n; l++) {  /* the g row: each unknown moved in turn */
             double v_h[MAX_DIM], w_h = *w, step = PITCHFORK_FD, g_h;
             memcpy(v_h, v, dim * sizeof v[0]);
             if (l < n) {
-                step *= 1.0 + fabs(v[pf->odd[l]]);
-                v_h[pf->odd[l]] += step;
+                step *= 1.0 + fabs(v[pf->kept[l]]);
+                v_h[pf->kept[l]] += step;
             } else {
                 w_h += step;
             }
@@ -753,7 +781,7 @@ static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, doub
         if (zener_linear_solve(m, N, d) != ZENER_OK)
             return ZENER_GSL_FAILED;
         for (size_t i = 0; i < n; i++)
-            v[pf->odd[i]] += d[i];
+            v[pf->kept[i]] += d[i];
         *w += d[n];
         const double norm = zener_hb_evaluate(h, exp(*w), v, F, J);
         if (!isfinite(norm))
@@ -765,38 +793,38 @@ static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, doub
 }
 
 /* The hook, in the full basis: a branch point (or fold) at an orbit within
- * PITCHFORK_NEAR of symmetric, where the even block is nearer singular than the odd one
- * (not a fold of the symmetric branch), is a pitchfork: located, its multiplier the
- * half-period map's nearest -1. */
+ * PITCHFORK_NEAR of lacking the lost modes (symmetric; of period T in the period-2
+ * basis), where the lost block is nearer singular than the kept one (not a fold of that
+ * orbit), is a pitchfork (period 1: its multiplier the half-period map's nearest -1) or
+ * a period doubling (period 2: the period map's nearest -1), located. */
 static int hb_classify_at(zener_hb *h, double *u, zener_special_point *sp, long *steps)
 {
     const size_t dim = h->dim;
     pitchfork_problem pf;
     parity_split(h, &pf);
-    double largest = 0.0, even = 0.0;
-    for (size_t j = 0; j < dim; j++) {
+    double largest = 0.0, lost = 0.0;
+    for (size_t j = 0; j < dim; j++)
         largest = fmax(largest, fabs(u[j]));
-        if (h->k[j] % 2 == 0)
-            even = fmax(even, fabs(u[j]));
-    }
-    if (!(even <= PITCHFORK_NEAR * largest))
-        return ZENER_OK;  /* an asymmetric orbit: as found */
+    for (size_t i = 0; i < pf.n_lost; i++)
+        lost = fmax(lost, fabs(u[pf.lost[i]]));
+    if (!(lost <= PITCHFORK_NEAR * largest))
+        return ZENER_OK;  /* an asymmetric (period-2) orbit: as found */
     double v[MAX_DIM], w = u[dim], F[MAX_DIM], J[JAC_SIZE], A[MAX_DIM * MAX_DIM];
-    double sigma_odd, sigma_even;
+    double sigma_kept, sigma_lost;
     memcpy(v, u, dim * sizeof v[0]);
-    for (size_t i = 0; i < pf.n_even; i++)
-        v[pf.even[i]] = 0.0;
+    for (size_t i = 0; i < pf.n_lost; i++)
+        v[pf.lost[i]] = 0.0;
     if (!isfinite(zener_hb_evaluate(h, exp(w), v, F, J)))
         return ZENER_GSL_FAILED;
-    block(h, J, pf.odd, pf.n_odd, A);
-    int rc = smallest_singular(pf.n_odd, A, &sigma_odd, NULL, NULL);
-    block(h, J, pf.even, pf.n_even, A);
+    block(h, J, pf.kept, pf.n_kept, A);
+    int rc = smallest_singular(pf.n_kept, A, &sigma_kept, NULL, NULL);
+    block(h, J, pf.lost, pf.n_lost, A);
     if (rc == ZENER_OK)
-        rc = smallest_singular(pf.n_even, A, &sigma_even, NULL, NULL);
+        rc = smallest_singular(pf.n_lost, A, &sigma_lost, NULL, NULL);
     if (rc != ZENER_OK)
         return rc;
-    if (!(sigma_even < sigma_odd))
-        return ZENER_OK;  /* a fold of the symmetric branch */
+    if (!(sigma_lost < sigma_kept))
+        return ZENER_OK;  /* a fold of the symmetric (period-1) branch */
     if ((rc = pitchfork_locate(h, &pf, h->tol, v, &w)) != ZENER_OK)
         return rc;
     const double W = exp(w);
@@ -806,23 +834,26 @@ static int hb_classify_at(zener_hb *h, double *u, zener_special_point *sp, long 
     if (rc != ZENER_OK)
         return rc;
     zener_orbit_clear(&half, W, ZENER_OK);
-    rc = hb_multipliers(h, 1, &half);  /* Phi(T/2) along the orbit zener_hb_orbit set */
+    /* Phi over half the basis's period along the orbit zener_hb_orbit set: T/2, or T */
+    rc = hb_multipliers(h, 1, &half);
     *steps += half.steps;
     if (rc != ZENER_OK)
         return rc;
-    /* the half-period map is -Phi(T/2) (the symmetry flips z, z' and u): its eigenvalue
-     * nearest -1 is -(Phi(T/2)'s nearest +1) */
+    /* period 1: the half-period map is -Phi(T/2) (the symmetry flips z, z' and u), its
+     * eigenvalue nearest -1 is -(Phi(T/2)'s nearest +1); period 2: Phi(T) is the map */
+    const double target = (h->period == 1) ? 1.0 : -1.0, sign = (h->period == 1) ? -1.0 : 1.0;
     int k = 0;
     for (int i = 1; i < 3; i++)
-        if (hypot(half.mu_re[i] - 1.0, half.mu_im[i]) < hypot(half.mu_re[k] - 1.0, half.mu_im[k]))
+        if (hypot(half.mu_re[i] - target, half.mu_im[i]) <
+            hypot(half.mu_re[k] - target, half.mu_im[k]))
             k = i;
-    sp->kind = ZENER_PITCHFORK;
+    sp->kind = (h->period == 1) ? ZENER_PITCHFORK : ZENER_PERIOD_DOUBLING;
     sp->located = 1;
     sp->Omega = W;
     sp->X = o.X;
     sp->Z = o.Z;
-    sp->mu_re = -half.mu_re[k];
-    sp->mu_im = -half.mu_im[k];
+    sp->mu_re = sign * half.mu_re[k];
+    sp->mu_im = sign * half.mu_im[k];
     memcpy(u, v, dim * sizeof v[0]);
     u[dim] = w;
     return ZENER_OK;
@@ -854,7 +885,7 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
         !(W >= cs->Omega_min && W <= cs->Omega_max))
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, s->full_basis, zener_hb_samples(s), s->max_steps);
+    zener_hb *h = hb_from_settings(p, s);
     if (h == NULL)
         return ZENER_NO_MEMORY;
     h->progress = progress;
@@ -869,33 +900,55 @@ int zener_hb_continue(const zener_params *p, const zener_hb_settings *s,
     return status;
 }
 
+/* Parent unknown i of basis full_basis: its harmonic *k and whether a sine (*is_sin). */
+static void basis_unknown(int full_basis, size_t i, int *k, int *is_sin)
+{
+    if (full_basis) {
+        *k = (int)((i + 1) / 2);
+        *is_sin = (i > 0 && i % 2 == 0);
+    } else {
+        *k = 2 * (int)(i / 2) + 1;
+        *is_sin = (int)(i % 2);
+    }
+}
+
 int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
-                             const zener_continuation_settings *cs, double W,
+                             const zener_continuation_settings *cs, int kind, double W,
                              const double *coefficients, int side, zener_branch *branch,
                              zener_progress *progress)
 {
+    /* the new basis: full, in harmonics of Omega / q, q H of them (the same resolution) */
     if (zener_branch_open(cs, branch) != ZENER_OK ||
-        inputs_check(p, s, W, coefficients) != ZENER_OK || !(side == 1 || side == -1) ||
-        !(W >= cs->Omega_min && W <= cs->Omega_max) || dim_of(s->H, 1) > MAX_DIM)
+        inputs_check(p, s, W, coefficients) != ZENER_OK ||
+        !(kind == ZENER_PITCHFORK || kind == ZENER_PERIOD_DOUBLING) || s->period != 1 ||
+        !(side == 1 || side == -1) || !(W >= cs->Omega_min && W <= cs->Omega_max))
+        return ZENER_BAD_INPUT;
+    const int q = (kind == ZENER_PERIOD_DOUBLING) ? 2 : 1;
+    zener_hb_settings t = *s;
+    t.full_basis = 1;
+    t.period = q;
+    t.H = q * s->H;
+    t.samples = q * s->samples;
+    if (zener_hb_settings_check(&t) != ZENER_OK)
         return ZENER_BAD_INPUT;
     zener_gsl_handler_off();
-    zener_hb *h = zener_hb_alloc(p, s->H, 1, zener_hb_samples(s), s->max_steps);
+    zener_hb *h = hb_from_settings(p, &t);
     if (h == NULL)
         return ZENER_NO_MEMORY;
     h->progress = progress;
     h->tol = s->tol;
     const size_t dim = h->dim;
     double v[MAX_DIM] = {0.0}, w = log(W), F[MAX_DIM], J[JAC_SIZE], A[MAX_DIM * MAX_DIM];
-    if (s->full_basis) {
-        memcpy(v, coefficients, dim * sizeof v[0]);
-    } else {  /* the odd basis's a_k, b_k (k = 1, 3, ...) to their places after c_0 */
-        for (size_t i = 0; i < dim_of(s->H, 0); i++)
-            v[1 + 2 * (2 * (i / 2)) + i % 2] = coefficients[i];
+    for (size_t i = 0; i < dim_of(s->H, s->full_basis); i++) {  /* harmonic k to q k */
+        int k, is_sin;
+        basis_unknown(s->full_basis, i, &k, &is_sin);
+        v[k == 0 ? 0 : 2 * (size_t)(q * k) - 1 + (size_t)is_sin] = coefficients[i];
     }
     pitchfork_problem pf;
     parity_split(h, &pf);
-    /* the critical orbit, then the null vector of dF/dv there (even: the mode the
-     * symmetric orbit loses) along which the asymmetric pair leaves it */
+    /* the critical orbit, then the null vector of dF/dv there (the lost modes: even
+     * harmonics at a pitchfork, odd ones of Omega / 2 at a period doubling) along which
+     * the new branch leaves it */
     int status = pitchfork_locate(h, &pf, s->tol, v, &w);
     if (status == ZENER_OK && !(w >= log(cs->Omega_min) && w <= log(cs->Omega_max)))
         status = ZENER_NOT_CONVERGED;
@@ -910,9 +963,11 @@ int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
         status = smallest_singular(dim, A, &sigma, NULL, phi);
     }
     if (status == ZENER_OK) {
-        /* side 1: the half whose mean of z grows (phi's c_0 > 0; its largest entry if 0) */
+        /* side 1: at a pitchfork the half whose mean of z grows (phi's c_0 > 0; its
+         * largest entry if 0), at a period doubling the half along phi's largest entry
+         * (its c_0 is rounding there) */
         size_t lead = 0;
-        for (size_t j = 1; j < dim && phi[0] == 0.0; j++)
+        for (size_t j = 1; j < dim && (q == 2 || phi[0] == 0.0); j++)
             if (fabs(phi[j]) > fabs(phi[lead]))
                 lead = j;
         const double sign = ((phi[lead] < 0.0) ? -side : side) * fmin(cs->ds, SWITCH_DS);
@@ -922,7 +977,7 @@ int zener_hb_continue_switch(const zener_params *p, const zener_hb_settings *s,
             phi[j] *= sign;
         }
         u0[dim] = w;
-        phi[dim] = 0.0;  /* the pair leaves the pitchfork at constant Omega */
+        phi[dim] = 0.0;  /* the new branch leaves at constant Omega */
         const zener_residual r = {&hb_type, h, dim, s->tol, s->max_iter, .has_parameter = 0,
                                   .symmetric = 0, .stop_at_crossing = 1};
         /* phi (a unit vector) times sign: a short first step, see SWITCH_DS */

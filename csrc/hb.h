@@ -15,6 +15,7 @@ typedef struct {
     zener_model m;          /* eq. 18's coefficients (m.Omega of the last evaluation) */
     const zener_params *p;
     int H, full_basis, M;   /* highest harmonic, basis, samples per period */
+    int period;             /* the basis's period over T: 1, or 2 (harmonics of Omega / 2) */
     size_t dim;             /* unknowns (Fourier coefficients of z/X0) */
     int *k;                 /* harmonic of each unknown (0: the constant) */
     int *is_sin;            /* 1: the unknown is a sine coefficient */
@@ -35,9 +36,10 @@ typedef struct {
     const zener_progress *progress;  /* the caller's cancel flag (NULL: none) */
 } zener_hb;
 
-/* samples: the AFT samples per period, >= 1 here (the public settings insist on
- * >= 4 H + 1, which this internal allocator does not, so that tests can show aliasing);
- * max_steps: the stability integration's step budget per period. */
+/* samples: the AFT samples per period of the basis, >= 1 here (the public settings insist
+ * on >= 4 H + 1, which this internal allocator does not, so that tests can show aliasing);
+ * max_steps: the stability integration's step budget per period.  The basis is of period
+ * 1 (harmonics of Omega): a caller of another sets h->period (2) after. */
 zener_hb *zener_hb_alloc(const zener_params *p, int H, int full_basis, int samples,
                          long max_steps);
 void zener_hb_free(zener_hb *h);

@@ -472,7 +472,7 @@ int zener_orbit_image(const zener_params *params, const zener_periodic_settings 
 /* ---- Multi-harmonic balance ----
  *
  * The periodic orbit of eq. 18 as a truncated Fourier series of z/X0 in
- *   z/X0 = c_0 + sum_k (a_k cos(k Omega tau) + b_k sin(k Omega tau)),
+ *   z/X0 = c_0 + sum_k (a_k cos(k w tau) + b_k sin(k w tau)),  w = Omega / period,
  * k = 1, 3, 5, ... <= H (the odd basis, default: the cubic term of eq. 18 maps
  * odd harmonics to odd ones) or, with full_basis, c_0 and every k = 1 .. H (the
  * even coefficients then come out zero).  H is the highest harmonic.  The
@@ -486,6 +486,10 @@ int zener_orbit_image(const zener_params *params, const zener_periodic_settings 
 typedef struct {
     int H;             /* highest harmonic (>= 1; the unknowns at most 64) */
     int full_basis;    /* 0: odd harmonics 1, 3, ... <= H; 1: constant and 1 .. H */
+    int period;        /* 1 (default): harmonics of Omega; 2: of Omega / 2, the orbits of
+                          period 2T (full basis only; the forcing is harmonic 2, the peaks
+                          and multipliers over 2T, X_h and Z_h those of Omega, z_mean half
+                          the difference of the two periods' means, as shooting's) */
     int samples;       /* AFT samples per period: 0 chooses 4 H + 1; else 4 H + 1 .. 4096 */
     double tol;        /* Newton converged once max_i |F_i| <= tol (>= zener_newton_tol_min()) */
     int max_iter;      /* Newton iterations (1 .. zener_newton_max_iter()) */
@@ -538,29 +542,36 @@ int zener_hb_continue(const zener_params *params, const zener_hb_settings *setti
                       const double *coefficients_guess, zener_branch *branch,
                       zener_progress *progress);
 
-/* Branch switching of the balance at a symmetry-breaking pitchfork of a symmetric branch
- * (zener_hb_continue's, either basis: a ZENER_PITCHFORK special point), onto one of the
- * asymmetric pair (the mirror image is the other: even harmonics k negated, c_0 included,
- * odd ones kept), in the full basis (zener_hb_dim of settings with full_basis = 1
- * unknowns per row, whatever settings->full_basis says).  coefficients: the orbit at or
- * near the pitchfork at about Omega (zener_hb_dim(settings) of them: odd-basis ones are
- * embedded in the full basis; the even ones are set to zero).  The pitchfork is found
- * again (Newton on the odd balance with the bordered singularity of dF/dv's even block,
- * in (coefficients, ln Omega)), then the branch leaves it along side (+1 or -1: side 1 is
- * the half whose mean of z grows) times the null vector of dF/dv there (even harmonics
- * only) and is traced as zener_hb_continue does, ending one step past the first pitchfork
- * or branch point it meets (another branch: for the pair, the symmetric one at its other
- * pitchfork, located), else at the range's end.  Returns zener_hb_continue's statuses;
- * NOT_CONVERGED also when the pitchfork is not found within 0.05 of Omega in ln Omega. */
+/* Branch switching of the balance (settings: the parent's, period 1), kind:
+ * ZENER_PITCHFORK, a symmetry-breaking pitchfork of a symmetric branch (zener_hb_continue's,
+ * either basis), onto one of the asymmetric pair (the mirror image is the other: even
+ * harmonics k negated, c_0 included, odd ones kept), in the full basis of H harmonics of
+ * Omega; or ZENER_PERIOD_DOUBLING, a period doubling of any branch, onto the period-2
+ * branch (its shift by T is the other half: harmonic k of Omega / 2 times (-1)^k), in the
+ * full basis of 2 H harmonics of Omega / 2 (period 2; samples doubled too, unless 0).  The
+ * rows hold zener_hb_dim of those settings.  coefficients: the orbit at or near the
+ * special point at about Omega (zener_hb_dim(settings) of them, embedded in the new
+ * basis: harmonic k to k, or to 2 k of Omega / 2; the modes the orbit lacks set to zero).
+ * The special point is found again (Newton on the balance of the modes the orbit keeps,
+ * odd harmonics or even ones of Omega / 2, with the bordered singularity of dF/dv's block
+ * of the others, in (coefficients, ln Omega)), then the branch leaves it along side (+1
+ * or -1: side 1 is the half whose mean of z grows at a pitchfork, the half along the null
+ * vector's largest component at a period doubling) times the null vector of dF/dv there
+ * (the lost modes only) and is traced as zener_hb_continue does, ending one step past the
+ * first pitchfork, period doubling back to period 1 or branch point it meets (another
+ * branch: for the pair, the symmetric one at its other pitchfork, located), else at the
+ * range's end.  Returns zener_hb_continue's statuses; BAD_INPUT also for a period-2
+ * basis beyond 64 unknowns (H > 15) or 4096 samples; NOT_CONVERGED also when the special
+ * point is not found within 0.05 of Omega in ln Omega. */
 int zener_hb_continue_switch(const zener_params *params, const zener_hb_settings *settings,
-                             const zener_continuation_settings *continuation, double Omega,
-                             const double *coefficients, int side, zener_branch *branch,
-                             zener_progress *progress);
+                             const zener_continuation_settings *continuation, int kind,
+                             double Omega, const double *coefficients, int side,
+                             zener_branch *branch, zener_progress *progress);
 
 /* ---- Fold curves: the folds of the balance in two parameters ----
  *
  * A fold (jump frequency) of the balance at one parameter set is continued in
- * (Omega, q), q one of the parameters, as the solutions of the balance F = 0 with
+ * (Omega, q), q one of the parameters (settings of period 1), as the solutions of the balance F = 0 with
  * the bordered fold condition g = 0: (J b; c^T 0) (phi; g) = (0; 1), J = dF/dv,
  * which vanishes exactly where J is singular (the borders b, c follow the left and
  * right null vectors from point to point).  The unknowns are the coefficients, then

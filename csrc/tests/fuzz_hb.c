@@ -12,6 +12,8 @@ static zener_hb_settings random_hb(rng *r)
     zener_hb_settings_default(&s);
     s.H = valid_choice(r, 0.95) ? (chance(r, 0.1) ? 63 : 1 + below(r, 40)) : any_int(r);
     s.full_basis = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
+    /* period 2 (harmonics of Omega / 2) takes the full basis only */
+    s.period = valid_choice(r, 0.95) ? 1 + (s.full_basis == 1 && chance(r, 0.2)) : any_int(r);
     s.samples = valid_choice(r, 0.9) ? (chance(r, 0.5) ? 0 : 4 * (s.H % 64) + 1 + below(r, 50))
                                       : any_int(r);
     /* Newton budgets: tol across the floor zener_newton_tol_min (below it BAD_INPUT),
@@ -37,8 +39,8 @@ static void random_coefficients(rng *r, size_t n, double *v)
 static void describe_hb(const zener_params *p, const zener_hb_settings *s, double W)
 {
     snprintf(H.inputs, sizeof H.inputs,
-             "params %a %a %a %a; hb H %d full %d samples %d tol %a iter %d steps %ld; W %a",
-             p->N, p->xi0, p->gamma, p->X0, s->H, s->full_basis, s->samples, s->tol,
+             "params %a %a %a %a; hb H %d full %d period %d samples %d tol %a iter %d steps %ld; W %a",
+             p->N, p->xi0, p->gamma, p->X0, s->H, s->full_basis, s->period, s->samples, s->tol,
              s->max_iter, s->max_steps, W);
 }
 
@@ -158,9 +160,10 @@ static double random_hb_trace(rng *r, int H_cap, int iter_cap, zener_hb_settings
     return chance(r, 0.8) ? log_uniform(r, cs->Omega_min, cs->Omega_max) : random_omega(r);
 }
 
-/* Switching from the trace b at its first pitchfork (its unknowns, when kept), else from
- * a random start (no pitchfork near: NOT_CONVERGED is an answer); a bad side refused;
- * the output as every trace's, each point's row of full-basis coefficients filled. */
+/* Switching from the trace b at its first pitchfork or period doubling (its unknowns,
+ * when kept), else from a random start and kind (no such point near: NOT_CONVERGED is an
+ * answer); a bad side or kind refused; the output as every trace's, each point's row of
+ * coefficients of the new basis (full; period 2 at a period doubling) filled. */
 static void fuzz_hb_switch(rng *r, const zener_params *p, const zener_hb_settings *s,
                            const zener_continuation_settings *cs, const zener_branch *b,
                            zener_progress *progress)
@@ -169,9 +172,14 @@ static void fuzz_hb_switch(rng *r, const zener_params *p, const zener_hb_setting
     const size_t dim = zener_hb_dim(s);
     double v[64], W = chance(r, 0.8) ? log_uniform(r, 0.05, 50.0) : random_omega(r);
     random_coefficients(r, 64, v);
+    int kind = valid_choice(r, 0.95) ? (chance(r, 0.5) ? ZENER_PITCHFORK : ZENER_PERIOD_DOUBLING)
+                                     : any_int(r);
     for (size_t i = 0; i < b->n_special && b->unknowns != NULL && dim > 0; i++)
-        if (b->special[i].kind == ZENER_PITCHFORK && b->special[i].index < (long)b->n_points) {
+        if ((b->special[i].kind == ZENER_PITCHFORK ||
+             b->special[i].kind == ZENER_PERIOD_DOUBLING) &&
+            b->special[i].index < (long)b->n_points) {
             W = b->special[i].Omega;
+            kind = b->special[i].kind;
             for (size_t j = 0; j < dim; j++)
                 v[j] = b->unknowns[(size_t)b->special[i].index * dim + j];
             break;
@@ -186,14 +194,18 @@ static void fuzz_hb_switch(rng *r, const zener_params *p, const zener_hb_setting
     zener_branch out = {(size_t)below(r, BRANCH_POINTS) + 1, points, 99,
                         (size_t)below(r, BRANCH_SPECIAL + 1), special, 99,
                         chance(r, 0.5) ? unknowns : NULL, NULL, 0, 0, 0, 0};
-    const int rc = zener_hb_continue_switch(p, s, cs, W, chance(r, 0.02) ? NULL : v, side, &out,
-                                            progress);
+    const int rc = zener_hb_continue_switch(p, s, cs, kind, W, chance(r, 0.02) ? NULL : v, side,
+                                            &out, progress);
     H.rc = rc;
     expect_branch(family, rc, &out);
-    if (side != 1 && side != -1)
+    const int doubled = (kind == ZENER_PERIOD_DOUBLING);
+    if ((side != 1 && side != -1) || s->period != 1 || (kind != ZENER_PITCHFORK && !doubled))
         EXPECT(rc == ZENER_BAD_INPUT);
     zener_hb_settings full = *s;
     full.full_basis = 1;
+    full.period = doubled ? 2 : 1;
+    full.H = (doubled && s->H < 1000) ? 2 * s->H : s->H;
+    full.samples = (doubled && s->samples < 5000) ? 2 * s->samples : s->samples;
     const size_t full_dim = zener_hb_dim(&full);
     for (size_t i = 0; i < out.n_points; i++) {
         EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));

@@ -436,13 +436,18 @@ def _hb_default():
 
 
 HB_DEFAULTS = _hb_default()
+#: The balance's bounds (csrc/continue.h's ZENER_CONTINUE_MAX_DIM unknowns, csrc/hb.h's
+#: ZENER_HB_MAX_SAMPLES samples per period), which zener_hb_settings_check enforces.
+HB_MAX_UNKNOWNS = 64
+HB_MAX_SAMPLES = 4096
 
 
-def hb_settings(H, full_basis, samples, tol, max_iter):
+def hb_settings(H, full_basis, samples, tol, max_iter, period=1):
     """Checked harmonic-balance settings as (dict for the result, filled zener_hb_settings, dim).
 
     The arguments are those of :func:`zener.hb.solve`; ``samples`` None chooses
-    ``4 H + 1``.
+    ``4 H + 1``; ``period`` 2: harmonics of Omega / 2 (a switched period-2 branch's, full
+    basis; the dict does not hold it: the switch's settings do).
     """
     H = c_int("H", H, 1)
     if not isinstance(full_basis, (bool, np.bool_)):
@@ -455,6 +460,7 @@ def hb_settings(H, full_basis, samples, tol, max_iter):
     )
     c = _hb_default()
     c.H, c.full_basis, c.samples = H, int(settings["full_basis"]), settings["samples"]
+    c.period = period
     c.tol, c.max_iter = settings["tol"], settings["max_iter"]
     dim = int(lib.zener_hb_dim(c))
     if dim == 0:

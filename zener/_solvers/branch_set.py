@@ -182,8 +182,8 @@ class Solver:
     through the low end is then that of ``continuation(p, Omega_range)``).  Optional:
     ``switch(branch, i)``, the Branch leaving its special point ``i`` (a pitchfork or a
     period doubling), and ``mirror(branch)``, a switched asymmetric branch's mirror image;
-    ``switch_kinds``, the special-point kinds ``switch`` leaves from (harmonic balance:
-    pitchforks only).
+    ``switch_kinds``, the special-point kinds ``switch`` leaves from (harmonic balance
+    above ``H = 15``: pitchforks only, its period-2 basis would not fit).
     """
 
     guess: Callable
@@ -706,18 +706,20 @@ class BranchSet(Tables):
             },
         }
         parts = [b._arrays() for b in bs]
+        attrs = {"status": self.status, "comments": "\n".join(self._comments()[2:])}
         if len({a["coefficients"].shape[1] for a in parts if "coefficients" in a}) > 1:
-            # a balance's switched branches are full basis, the others odd: one layout
+            # a balance's switched branches are full basis, the others odd, period-2 ones
+            # in harmonics of Omega / 2: one layout, the finest
+            period = max(int(b.settings.get("period", 1)) for b in bs)
             for a, b in zip(parts, bs):
-                a["coefficients"] = full_basis_coefficients(a["coefficients"], b.settings)
+                a["coefficients"] = full_basis_coefficients(a["coefficients"], b.settings, period)
+            if period == 2:
+                attrs["coefficients"] = (
+                    "harmonics of Omega/2 (c_0, then a_k, b_k): a period-1 branch's "
+                    "harmonic k of Omega at 2 k"
+                )
         arrays = {n: np.concatenate([a[n] for a in parts]) for n in (parts[0] if parts else {})}
-        return (
-            "point",
-            np.arange(len(columns["branch"])),
-            columns,
-            arrays,
-            {"status": self.status, "comments": "\n".join(self._comments()[2:])},
-        )
+        return "point", np.arange(len(columns["branch"])), columns, arrays, attrs
 
     def plot(self, ax=None, y: str = "Z"):
         """The bifurcation diagram on ``ax`` (a new figure if None): ``y`` (``"Z"`` or

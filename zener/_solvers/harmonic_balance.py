@@ -64,6 +64,7 @@ from .results import (
     MAX_POINTS,
     MAX_SPECIAL,
     MAX_TURN,
+    SPECIAL_KINDS,
     STATUSES,
     Branch,
     PeriodicResult,
@@ -533,11 +534,15 @@ def branches(
     eqs. 21-24, and the sweeps; each solved by :func:`solve`, deduplicated, traced by
     :func:`continuation` in both directions), with ``H`` harmonics (an integer:
     ``"auto"`` chooses ``H`` per curve) and the balance's options as in :func:`solve`.
-    With ``switch_depth = 1`` (default) the asymmetric pair born at each pitchfork of a
-    symmetric branch is traced too (:func:`switch`, full basis) and listed with its
-    :func:`mirror` image; the others share the basis of ``full_basis``.  ``switch_depth``
-    is 0 (none) or 1: the balance does not switch at period doublings (no period-2
-    basis), so depth 2 is :func:`zener.periodic.branches`' alone.
+    With ``switch_depth = 1`` (default) the branches born at the special points of those
+    found from starts are traced too (:func:`switch`, full basis): the asymmetric pair at
+    each pitchfork of a symmetric branch, listed with its :func:`mirror` image, and the
+    period-2 branch (harmonics of ``Omega / 2``, ``settings["period"]`` 2) at each period
+    doubling; ``switch_depth = 2`` adds those born on the switched ones (the period-2
+    branches of the pairs), as :func:`zener.periodic.branches` does (a period-2 branch is
+    not switched from; with ``H`` above 15, whose period-2 basis would exceed 64 unknowns,
+    the period doublings are not switched at).  The others share the basis of
+    ``full_basis``.
 
     Returns
     -------
@@ -559,7 +564,7 @@ def branches(
     checks.integer("max_points", max_points, 2, MAX_CAPACITY)
     checks.integer("max_special", max_special, 0, MAX_CAPACITY)
     settings, _, dim = binding.hb_settings(H, full_basis, samples, tol, max_iter)
-    switch_depth = checks.integer("switch_depth", switch_depth, 0, 1)
+    switch_depth = checks.integer("switch_depth", switch_depth, 0, 100)
     cancel = checks.event("cancel", cancel)
     opts = dict(H=H, full_basis=full_basis, samples=samples, tol=tol, max_iter=max_iter)
 
@@ -593,8 +598,10 @@ def branches(
         return switch(b, i, max_points=max_points, max_special=max_special, cancel=cancel)
 
     settings.update({k: v for k, v in cont.items() if k != "direction"}, solver="hb")
+    # a period-2 basis of 2 H harmonics must fit: above H = 15 the pitchforks alone
+    kinds = SWITCH_KINDS if 4 * H + 1 <= binding.HB_MAX_UNKNOWNS else ("pitchfork",)
     return branch_set.find(
-        branch_set.Solver(start, solve_starts, trace, switch_at, mirror, switch_kinds=SWITCH_KINDS),
+        branch_set.Solver(start, solve_starts, trace, switch_at, mirror, switch_kinds=kinds),
         p,
         cont["Omega_range"],
         starts,
@@ -608,27 +615,34 @@ def branches(
     )
 
 
-#: Special-point kinds :func:`switch` leaves from (the balance has no period-2 basis).
-SWITCH_KINDS = ("pitchfork",)
+#: Special-point kinds :func:`switch` leaves from: the asymmetric pair at a pitchfork, the
+#: period-2 branch (harmonics of Omega / 2) at a period doubling.
+SWITCH_KINDS = ("pitchfork", "period_doubling")
 
 
-def _series_start(coefficients: np.ndarray, W: np.ndarray, X0: float) -> np.ndarray:
+def _series_start(
+    coefficients: np.ndarray, W: np.ndarray, X0: float, period: int = 1
+) -> np.ndarray:
     """The orbit start y0 = X0 (z, z', z'') at tau = 0 (length units, as zener_orbit's) of
-    full-basis coefficients (rows) at the frequencies W: z' = Omega dz/dtheta."""
+    full-basis coefficients (rows) in harmonics of W / period at the frequencies W:
+    z' = (Omega / period) dz/dtheta."""
     H = (coefficients.shape[1] - 1) // 2
     k = np.arange(1, H + 1)
     a, b = coefficients[:, 1::2], coefficients[:, 2::2]
+    w = W / period
     z = coefficients[:, 0] + a.sum(axis=1)
     dz = (k * b).sum(axis=1)
     d2z = -(k**2 * a).sum(axis=1)
-    return X0 * np.stack([z, W * dz, W**2 * d2z], axis=1)
+    return X0 * np.stack([z, w * dz, w**2 * d2z], axis=1)
 
 
-def _mirror_signs(dim: int) -> np.ndarray:
-    """Per full-basis coefficient, the factor -(-1)^k of z -> -z(tau + T/2): harmonic k's
-    cos and sin pick up (-1)^k under the half-period shift (c_0 is k = 0)."""
+def _mirror_signs(dim: int, period: int = 1) -> np.ndarray:
+    """Per full-basis coefficient, the factor of the map onto the other half: -(-1)^k for
+    z -> -z(tau + T/2) (period 1: harmonic k's cos and sin pick up (-1)^k under the
+    half-period shift; c_0 is k = 0), (-1)^k for tau -> tau + T (period 2: harmonic k of
+    Omega / 2 shifted by half its period)."""
     k = np.concatenate([[0], np.repeat(np.arange(1, (dim - 1) // 2 + 1), 2)])
-    return -((-1.0) ** k)
+    return (-((-1.0) ** k)) if period == 1 else (-1.0) ** k
 
 
 def switch(
@@ -641,47 +655,63 @@ def switch(
     progress: bool = False,
     cancel=None,
 ) -> Branch:
-    """Trace the asymmetric branch that leaves a pitchfork of a balance ``branch``.
+    """Trace the branch that leaves a pitchfork or a period doubling of a balance ``branch``.
 
     At a symmetry-breaking pitchfork the symmetric orbit (odd harmonics only) loses its
     symmetry ``(z, tau) -> (-z, tau + T/2)`` and a pair of asymmetric orbits, mirror
     images of each other, branches off; their even harmonics (``c_0`` included) grow from
-    zero, so the new branch is traced in the full basis whatever ``branch``'s.  The
-    pitchfork is found again (Newton on the odd balance with the bordered singularity of
-    the Jacobian's even block, in (coefficients, ln Omega), from the nearer branch point),
-    then the branch is traced from it along ``side`` times the null vector of the full
-    Jacobian (even harmonics only) until it meets another branch (its last special point:
-    the pitchfork where it rejoins the symmetric branch) or leaves the range.  The other
-    half is :func:`mirror`.  As :func:`zener.periodic.switch`, whose asymmetric pair it
-    matches (at ``H = 15`` on ``Params(3, 0.1, -0.1, 1.5)``: its period doublings and
-    pitchforks to 1e-10 relative in Omega).
+    zero, so the new branch is traced in the full basis whatever ``branch``'s.  At a
+    period doubling (a multiplier -1) an orbit of period ``2 T`` branches off; in
+    harmonics of ``Omega / 2`` (``2 H`` of them, the full basis: the same resolution in
+    time) the parent orbit has the even ones only, harmonic ``k`` of Omega being ``2 k``
+    of ``Omega / 2``, and the period-2 orbit grows odd ones.  The special point is found
+    again (Newton on the balance of the modes the orbit keeps with the bordered
+    singularity of the Jacobian's block of those it lacks, in (coefficients, ln Omega),
+    from the nearer branch point), then the branch is traced from it along ``side`` times
+    the null vector of the full Jacobian (the lost modes only) until it meets another
+    branch (its last special point: the pitchfork where the pair rejoins the symmetric
+    branch, the period doubling where the period-2 branch rejoins a period-1 one) or
+    leaves the range.  The other half is :func:`mirror`.  As :func:`zener.periodic.switch`,
+    whose branches it matches (at ``H = 15`` on ``Params(3, 0.1, -0.1, 1.5)``: the pair's
+    period doublings and pitchforks to 1e-10 relative in Omega, the period-2 branch's
+    peaks to 1e-6).  A period-2 branch's own special points (folds, period doublings to
+    period 4) are listed; it is not switched from.
 
     Parameters
     ----------
     branch : Branch
-        From :func:`continuation` (either basis) or :func:`switch`.
+        From :func:`continuation` (either basis) or :func:`switch` (period 1).
     special : int
-        Index into ``branch.special`` of a ``"pitchfork"``.
+        Index into ``branch.special`` of a ``"pitchfork"`` or a ``"period_doubling"``.
     side : {1, -1}, optional
-        Which half: 1 the one whose mean of ``z`` grows from the pitchfork.
+        Which half: at a pitchfork 1 is the one whose mean of ``z`` grows; at a period
+        doubling the two are shifts of each other by ``T``, 1 the one along the null
+        vector's largest component.
     Omega_range : (float, float), optional
         Default: ``branch``'s.
     max_points, max_special, progress, cancel
         As in :func:`continuation`; ``H``, ``samples``, ``tol``, ``max_iter`` and the
-        continuation's steps are ``branch``'s.
+        continuation's steps are ``branch``'s (doubled ``H`` and ``samples`` for a
+        period-2 branch).
 
     Returns
     -------
     Branch
-        Full-basis ``coefficients``; ``settings`` say where it came from:
-        ``switched_at`` (``"pitchfork"``), ``switched_Omega``, ``side`` and ``period``
-        (1).
+        Full-basis ``coefficients`` (in harmonics of ``Omega / 2`` for a period-2 branch:
+        ``c_0``, then ``a_k, b_k`` of ``cos(k Omega tau / 2)``, ``sin(k Omega tau / 2)``,
+        ``k = 1 .. 2 H``); ``settings`` say where it came from: ``switched_at`` (the
+        kind), ``switched_Omega``, ``side`` and ``period`` (1 for the asymmetric pair, 2
+        for a period-2 branch: ``settings["H"]`` is then ``2 H``, its ``X``, ``Z`` the
+        peaks over ``2 T``, ``multipliers`` those of the monodromy over ``2 T``,
+        ``X_h``/``Z_h`` the harmonics of Omega, ``y0`` its start, as shooting's).
 
     Raises
     ------
     ValueError
-        For a branch not from harmonic balance, an index out of range or of another
-        kind, or a bad side, range or bound.
+        For a branch not from harmonic balance or of period 2, an index out of range or
+        of another kind, a bad side, range or bound, or (at a period doubling) an ``H``
+        whose period-2 basis exceeds 64 unknowns (``H > 15``) or ``samples`` doubled
+        beyond 4096.
 
     References
     ----------
@@ -692,6 +722,8 @@ def switch(
             "branch must be a Branch of zener.hb.continuation (shooting's branches: "
             "zener.periodic.switch)"
         )
+    if branch.settings.get("period", 1) != 1:
+        raise ValueError("branch is a period-2 branch; switch from the period-1 branch")
     at = switch_start(
         branch,
         special,
@@ -700,7 +732,7 @@ def switch(
         max_points,
         max_special,
         SWITCH_KINDS,
-        "the balance switches at a pitchfork only (a period-2 branch: zener.periodic.switch)",
+        "the balance switches at a pitchfork or a period doubling",
     )
     progress = checks.progress(progress)
     cancel = checks.event("cancel", cancel)
@@ -708,19 +740,37 @@ def switch(
     _, c_settings, _ = binding.hb_settings(
         st["H"], st["full_basis"], st["samples"], st["tol"], st["max_iter"]
     )
-    settings, _, dim = binding.hb_settings(st["H"], True, st["samples"], st["tol"], st["max_iter"])
+    period = 2 if at.kind == "period_doubling" else 1
+    if period == 2:
+        most = binding.HB_MAX_UNKNOWNS
+        if 4 * st["H"] + 1 > most:
+            raise ValueError(
+                f"H = {st['H']} is too many harmonics to switch at a period doubling: the "
+                f"period-2 branch takes 2 H = {2 * st['H']} harmonics of Omega/2, "
+                f"{4 * st['H'] + 1} unknowns, beyond the {most} the balance takes "
+                f"(H <= {(most - 1) // 4})"
+            )
+        if 2 * st["samples"] > binding.HB_MAX_SAMPLES:
+            raise ValueError(
+                f"samples = {st['samples']} doubled for the period-2 branch exceeds "
+                f"{binding.HB_MAX_SAMPLES}"
+            )
+    settings, _, dim = binding.hb_settings(
+        period * st["H"], True, period * st["samples"], st["tol"], st["max_iter"], period
+    )
     settings.update(
-        at.continuation, switched_at=at.kind, switched_Omega=at.Omega, side=side, period=1
+        at.continuation, switched_at=at.kind, switched_Omega=at.Omega, side=side, period=period
     )
     c_branch = binding.new_branch(at.max_points, at.max_special, keep_unknowns=True)
     c_params = binding.c_params(branch.params)
     c_start = ffi.from_buffer(
         "double[]", np.ascontiguousarray(branch.coefficients[at.index], dtype=float)
     )
+    c_kind = SPECIAL_KINDS.index(at.kind)
     start_time = time.perf_counter()
     rc = binding.run(
         lambda ctl: lib.zener_hb_continue_switch(
-            c_params, c_settings, at.c_continuation, at.Omega, c_start, side, c_branch, ctl
+            c_params, c_settings, at.c_continuation, c_kind, at.Omega, c_start, side, c_branch, ctl
         ),
         at.max_points,
         progress,
@@ -732,13 +782,15 @@ def switch(
 
 
 def mirror(branch: Branch) -> Branch:
-    """The other half of an asymmetric pair from :func:`switch`: its mirror image.
+    """The other half of a branch from :func:`switch`: each orbit's image under the symmetry.
 
-    Each orbit's image under the symmetry ``(z, tau) -> (-z, tau + T/2)``: harmonic ``k``
-    of ``z`` times ``-(-1)^k`` (the even ones, ``c_0`` included, negated; the odd ones
-    the same), ``y0`` that series' start.  Frequencies, peaks, harmonics' amplitudes,
-    multipliers, stability and special points are the same (no balance is solved);
-    ``settings["side"]`` is flipped.
+    For the asymmetric pair of a pitchfork, the mirror image ``(z, tau) -> (-z, tau +
+    T/2)``: harmonic ``k`` of ``z`` times ``-(-1)^k`` (the even ones, ``c_0`` included,
+    negated; the odd ones the same); for a period-2 branch, the shift by one period ``tau
+    -> tau + T``: harmonic ``k`` of ``Omega / 2`` times ``(-1)^k`` (the odd ones negated),
+    as :func:`zener.periodic.mirror`.  ``y0`` is that series' start.  Frequencies, peaks,
+    harmonics' amplitudes, multipliers, stability and special points are the same (no
+    balance is solved); ``settings["side"]`` is flipped.
 
     Raises
     ------
@@ -751,8 +803,9 @@ def mirror(branch: Branch) -> Branch:
         or branch.settings.get("switched_at") not in SWITCH_KINDS
     ):
         raise ValueError("branch must be a Branch returned by zener.hb.switch")
-    c = branch.coefficients * _mirror_signs(branch.coefficients.shape[1])
-    y0 = _series_start(c, np.asarray(branch.Omega, float), branch.params.X0)
+    period = branch.settings["period"]
+    c = branch.coefficients * _mirror_signs(branch.coefficients.shape[1], period)
+    y0 = _series_start(c, np.asarray(branch.Omega, float), branch.params.X0, period)
     settings = {**branch.settings, "side": -branch.settings["side"]}
     return dataclasses.replace(branch, coefficients=c, y0=y0, settings=settings)
 

@@ -317,16 +317,25 @@ class Branch(_Orbits):
         return self.special.select("fold")
 
 
-def full_basis_coefficients(coefficients: np.ndarray, settings: dict) -> np.ndarray:
-    """Harmonic-balance coefficients (rows) in the full basis of ``settings["H"]``: ``c_0``,
-    then ``a_k, b_k`` for every ``k = 1 .. H``; odd-basis ones (``settings["full_basis"]``
-    false) are put in their places, the even harmonics zero."""
-    if settings.get("full_basis", True):
+def full_basis_coefficients(
+    coefficients: np.ndarray, settings: dict, period: int = 1
+) -> np.ndarray:
+    """Harmonic-balance coefficients (rows) in the full basis of harmonics of
+    ``Omega / period`` as far as ``settings["H"]`` reaches: ``c_0``, then ``a_k, b_k`` for
+    every ``k``; odd-basis ones (``settings["full_basis"]`` false) are put in their places,
+    the even harmonics zero, and a branch of period 1 in a basis of period 2 has its
+    harmonic ``k`` of Omega at ``2 k`` (the odd ones zero)."""
+    own = int(settings.get("period", 1))
+    if settings.get("full_basis", True) and own == period:
         return coefficients
-    H = int(settings["H"])
+    step, H = period // own, int(settings["H"]) * period // own
     out = np.zeros((coefficients.shape[0], 2 * H + 1))
     for i in range(coefficients.shape[1]):
-        out[:, 1 + 4 * (i // 2) + i % 2] = coefficients[:, i]
+        if settings.get("full_basis", True):
+            k, is_sin = (i + 1) // 2, int(i > 0 and i % 2 == 0)
+        else:
+            k, is_sin = 2 * (i // 2) + 1, i % 2
+        out[:, 0 if k == 0 else 2 * step * k - 1 + is_sin] = coefficients[:, i]
     return out
 
 
