@@ -7,8 +7,8 @@ systems (map(y) - y, det(dmap/dy -/+ I)) by Newton; zener supplies only the star
 Tolerance: the located Omega agree to OMEGA_RTOL = 1e-10 relative. What limits the
 independent root is DOP853's error in the test function det (|det| ~1e-14..1e-10 at the
 roots); a tenfold looser rtol moves Omega by < 1e-11 (tested below). Over all the points of
-docs/validation_bifurcations.md the gap to zener is at most ~5e-13, so 1e-10 (zener's own
-location target, issue 22) leaves a margin of 100 for other CPUs' libm and step sequences
+docs/validation_bifurcations.md the gap to zener is at most ~3e-12, so 1e-10 (zener's own
+location target, issue 22) leaves a margin of 30 for other CPUs' libm and step sequences
 and still fails at the 1e-5..1e-7 errors of an interpolated (unrefined) point.
 """
 

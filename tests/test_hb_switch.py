@@ -168,10 +168,8 @@ def test_switch_depth_zero_keeps_the_symmetric_branch_alone():
 
 def test_hb_switch_names_what_it_refuses(balance, pair, shooting):
     fold = int(np.flatnonzero(balance.special.kind == "fold")[0])
-    with pytest.raises(ValueError, match="is a fold"):
+    with pytest.raises(ValueError, match="is a fold; the balance switches at a pitchfork or a"):
         hb.switch(balance, fold)
-    with pytest.raises(ValueError, match="period_doubling.*pitchfork only"):
-        hb.switch(pair, 0)
     with pytest.raises(ValueError, match="special"):
         hb.switch(balance, len(balance.special.kind))
     with pytest.raises(ValueError, match="side"):
@@ -185,4 +183,4 @@ def test_hb_switch_names_what_it_refuses(balance, pair, shooting):
     with pytest.raises(ValueError, match="zener.hb.switch"):
         hb.mirror(shooting[1])
     with pytest.raises(ValueError, match="switch_depth"):
-        hb.branches(SOFTER, RANGE, H=H, switch_depth=2)
+        hb.branches(SOFTER, RANGE, H=H, switch_depth=-1)

@@ -288,6 +288,12 @@ def _hb_match(hb, kind, W):
     return float(near[0]) if len(near) else np.nan
 
 
+def _index_near(b, kind, W):
+    """The index of b's special point of kind within NEAR of W."""
+    sp = b.special
+    return int(np.flatnonzero((sp.kind == kind) & (np.abs(sp.Omega - W) < NEAR))[0])
+
+
 def orbit_kind(ind: Located, m: Model, periods: int) -> str:
     """What the independent root is: a symmetric orbit (its own half-period image), an
     asymmetric period-1 orbit, or a period-2 orbit (a fixed point of phi_2T only)."""
@@ -345,12 +351,16 @@ def all_rows(progress=None):
             sp = b.special
             pf = np.flatnonzero((sp.kind == "pitchfork") & (np.abs(sp.Omega - 0.48846) < NEAR))
             pair = periodic.switch(b, int(pf[0]))
-            rows += check_branch(case, pair, m)
+            # the balance's, switched at the same points (full basis; the period-2 branch
+            # in 2 H harmonics of Omega/2)
+            hb_pair = zener.hb.switch(hb, _index_near(hb, "pitchfork", 0.48846))
+            hb_b2 = zener.hb.switch(hb_pair, _index_near(hb_pair, "period_doubling", 0.48920))
+            rows += check_branch(case, pair, m, hb_pair)
             sp = pair.special
             pd = sp.kind == "period_doubling"
             first = np.flatnonzero(pd & (np.abs(sp.Omega - 0.48920) < NEAR))
             b2 = periodic.switch(pair, int(first[0]))
-            rows += check_branch(case, b2, m, periods=2, joins=sp.Omega[pd])
+            rows += check_branch(case, b2, m, hb_b2, periods=2, joins=sp.Omega[pd])
             if progress:
                 progress(case + " period-2")
     return rows
@@ -454,7 +464,9 @@ point passed several times is shown once, with the spread of its passes),
 pair's period doubling near 0.48920 (the period-2 branch; its end near 0.87183 is where it meets its parent, a period doubling
 of the period-1 orbit, checked on φ_T), and the odd-harmonic balance
 `zener.hb.continuation(p, (0.2, 5), H={HB_H})` (folds and pitchforks of the symmetric
-branch). The branch column is what the independent root is: symmetric if |G(y) - y| <
+branch) with `zener.hb.switch` at the same two points (the pair in the full basis, the
+period-2 branch in {2 * HB_H} harmonics of Ω/2).
+The branch column is what the independent root is: symmetric if |G(y) - y| <
 {SYMMETRIC_TOL:g}. μ is the critical eigenvalue at the independent root (dG/dy's for
 pitchforks, at -1: the monodromy's is its square, +1); "residual" is max |map(y) - y|.
 

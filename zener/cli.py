@@ -282,11 +282,13 @@ HB_EPILOG = """\
 By default every branch in the range (zener.hb.branches: started from each root
 of the single-harmonic cubic and from the sweeps, deduplicated, and the
 asymmetric pair born at each pitchfork with its mirror image, in the full
-basis), one row per point with the branch id in a first column, branch;
---one-branch (implied by --branch and by --H auto) traces the one curve from
-the low end instead (zener.hb.continuation), without that column.
+basis, and the period-2 branch born at each period doubling, in harmonics of
+Omega/2 if --H <= 15), one row per point with the branch id in a first column,
+branch; --one-branch (implied by --branch and by --H auto) traces the one curve
+from the low end instead (zener.hb.continuation), without that column.
 Output columns: [branch;] Omega; X, Z = peak |x|/X0 and |z|/X0 of the balanced
-orbit over a period; X_h1 = first-harmonic amplitude of x/X0; stable = 1 when
+orbit over a period (two on a period-2 branch); X_h1 = first-harmonic
+amplitude of x/X0; stable = 1 when
 every Floquet multiplier has |mu| < 1; mu_abs, mu_re, mu_im = the largest
 multiplier; s = arclength along the curve; dOmega_ds = its slope (changes sign
 at each fold); iterations, residual = the corrector's.  The folds (jump

@@ -13,12 +13,14 @@ static void hb_point(size_t dim, double *v)
         v[j] = 0.7 * cos(1.3 * (double)j + 0.4) / (1.0 + (double)j);
 }
 
-static void test_hb_jacobian_is_the_derivative_of_the_residual(int full_basis)
+/* period 2 (full basis): harmonics of Omega / 2, the forcing at harmonic 2 */
+static void test_hb_jacobian_is_the_derivative_of_the_residual(int full_basis, int period)
 {
     zener_hb_settings s;
     zener_hb_settings_default(&s);
     s.H = 7;
     s.full_basis = full_basis;
+    s.period = period;
     const size_t dim = zener_hb_dim(&s), cols = dim + 1;
     CHECK(dim == (full_basis ? 15u : 8u));
     double v[ZENER_CONTINUE_MAX_DIM], F[ZENER_CONTINUE_MAX_DIM], Fp[ZENER_CONTINUE_MAX_DIM],
@@ -52,6 +54,36 @@ static void test_hb_jacobian_is_the_derivative_of_the_residual(int full_basis)
     }
     CHECK(size > 0.1);
     CHECK(worst <= 1e-7 * size);
+}
+
+/* An orbit of period T in harmonics of Omega / 2 (harmonic k of Omega at 2 k) balances as
+ * in harmonics of Omega: the even rows are the period-1 residual, the odd ones zero. */
+static void test_hb_period2_residual_of_a_period1_orbit_is_its_own(void)
+{
+    zener_hb_settings s1, s2;
+    zener_hb_settings_default(&s1);
+    s1.H = 7;
+    s1.full_basis = 1;
+    s2 = s1;
+    s2.H = 14;
+    s2.period = 2;
+    const size_t dim = zener_hb_dim(&s1);
+    double v1[ZENER_CONTINUE_MAX_DIM], v2[ZENER_CONTINUE_MAX_DIM] = {0.0};
+    double F1[ZENER_CONTINUE_MAX_DIM], F2[ZENER_CONTINUE_MAX_DIM];
+    hb_point(dim, v1);
+    v2[0] = v1[0];
+    for (size_t j = 1; j < dim; j++)  /* a_k, b_k of Omega to a_2k, b_2k of Omega / 2 */
+        v2[2 * j + j % 2] = v1[j];
+    CHECK(zener_hb_residual(&PAPER, &s1, 0.68, v1, F1, NULL) == ZENER_OK);
+    CHECK(zener_hb_residual(&PAPER, &s2, 0.68, v2, F2, NULL) == ZENER_OK);
+    double worst = 0.0, size = 0.0;
+    for (size_t j = 0; j < zener_hb_dim(&s2); j++) {
+        const int k = (int)((j + 1) / 2);  /* the harmonic of Omega / 2 */
+        const double ref = (k % 2) ? 0.0 : F1[j == 0 ? 0 : 2 * (size_t)(k / 2) - 1 + (j + 1) % 2];
+        worst = fmax(worst, fabs(F2[j] - ref));
+        size = fmax(size, fabs(ref));
+    }
+    CHECK(size > 0.1 && worst <= 1e-13 * size);
 }
 
 /* z^3 of a series of highest harmonic H has harmonics up to 3 H: M samples fold
@@ -96,7 +128,13 @@ static void test_hb_inputs_are_checked(void)
     REJECTED(zener_hb_settings, zener_hb_settings_check, s, max_iter, 0);
     REJECTED(zener_hb_settings, zener_hb_settings_check, s, max_steps, 0);
     REJECTED(zener_hb_settings, zener_hb_settings_check, s, full_basis, 2);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, period, 0);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, period, 3);
+    REJECTED(zener_hb_settings, zener_hb_settings_check, s, period, 2);  /* odd basis */
     s.full_basis = 1;
+    s.period = 2;  /* harmonics of Omega / 2: the full basis only */
+    CHECK(zener_hb_settings_check(&s) == ZENER_OK && zener_hb_dim(&s) == 19);
+    s.period = 1;
     s.H = 32;
     CHECK(zener_hb_settings_check(&s) == ZENER_BAD_INPUT && zener_hb_dim(&s) == 0);
     s.H = 31;
@@ -165,6 +203,55 @@ static const zener_special_point *last_of(const zener_branch *b, int kind)
     return found;
 }
 
+/* From the pair (switched at the pitchfork pf from start) at its period doubling near
+ * 0.48920 onto the period-2 branch (2 H harmonics of Omega / 2): it ends at the pair's
+ * other period doubling, located on the period-1 map (-1), the halves' means apart on the
+ * way; bad kinds, a period-2 parent and a doubled basis beyond 64 unknowns refused. */
+static void test_hb_switch_at_a_period_doubling_reaches_the_other_on_the_period2_branch(
+    const zener_hb_settings *s, const zener_continuation_settings *cs,
+    const zener_special_point *pf, const double *start)
+{
+    zener_branch *pair = zener_branch_alloc(4000, 64, 1);
+    zener_hb_settings full = *s;
+    full.full_basis = 1;
+    CHECK(pair != NULL && zener_hb_continue_switch(&PAIR, s, cs, ZENER_PITCHFORK, pf->Omega,
+                                                   start, 1, pair, NULL) == ZENER_OK);
+    const zener_special_point *pd = NULL;
+    for (size_t i = 0; pair != NULL && i < pair->n_special && pd == NULL; i++)
+        if (pair->special[i].kind == ZENER_PERIOD_DOUBLING)
+            pd = &pair->special[i];
+    CHECK(pd != NULL && fabs(pd->Omega - 0.48920031) < 1e-7);
+    if (pd == NULL) {
+        zener_branch_free(pair);
+        return;
+    }
+    const double *at = &pair->special_unknowns[(size_t)(pd - pair->special) * zener_hb_dim(&full)];
+    zener_branch *p2 = zener_branch_alloc(4000, 64, 1);
+    CHECK(p2 != NULL && zener_hb_continue_switch(&PAIR, &full, cs, ZENER_PERIOD_DOUBLING,
+                                                 pd->Omega, at, 1, p2, NULL) == ZENER_OK);
+    const zener_special_point *end = last_of(p2, ZENER_PERIOD_DOUBLING);
+    CHECK(end != NULL && end->located && fabs(end->Omega - 0.87183027) < 1e-7 &&
+          fabs(end->mu_re + 1.0) < 1e-6);
+    CHECK(p2->n_points > 10 && fabs(p2->points[p2->n_points / 2].orbit.z_mean) > 1e-3);
+    zener_branch *out = zener_branch_alloc(16, 4, 0);
+    CHECK(zener_hb_continue_switch(&PAIR, &full, cs, ZENER_FOLD, pd->Omega, at, 1, out, NULL) ==
+          ZENER_BAD_INPUT);
+    zener_hb_settings big = full;
+    big.H = 16;  /* its period-2 basis: 65 unknowns */
+    double v[ZENER_CONTINUE_MAX_DIM] = {0.0};
+    for (size_t j = 0; j < zener_hb_dim(&full); j++)
+        v[j] = at[j];
+    CHECK(zener_hb_continue_switch(&PAIR, &big, cs, ZENER_PERIOD_DOUBLING, pd->Omega, v, 1, out,
+                                   NULL) == ZENER_BAD_INPUT);
+    big.H = 15;
+    big.period = 2;
+    CHECK(zener_hb_continue_switch(&PAIR, &big, cs, ZENER_PERIOD_DOUBLING, pd->Omega, v, 1, out,
+                                   NULL) == ZENER_BAD_INPUT);
+    zener_branch_free(out);
+    zener_branch_free(p2);
+    zener_branch_free(pair);
+}
+
 static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pair(void)
 {
     zener_hb_settings s;
@@ -206,6 +293,7 @@ static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pai
         zener_branch_free(pair);
     }
     CHECK(c0_sign[0] * c0_sign[1] < 0.0 && c0_sign[1] > 0.0);  /* mirror images */
+    test_hb_switch_at_a_period_doubling_reaches_the_other_on_the_period2_branch(&s, &cs, pf, start);
     zener_branch b = {0};
     zener_branch *out = zener_branch_alloc(16, 4, 0);
     CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, 0, out, NULL) ==
@@ -225,8 +313,10 @@ static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pai
 
 int main(void)
 {
-    test_hb_jacobian_is_the_derivative_of_the_residual(0);
-    test_hb_jacobian_is_the_derivative_of_the_residual(1);
+    test_hb_jacobian_is_the_derivative_of_the_residual(0, 1);
+    test_hb_jacobian_is_the_derivative_of_the_residual(1, 1);
+    test_hb_jacobian_is_the_derivative_of_the_residual(1, 2);
+    test_hb_period2_residual_of_a_period1_orbit_is_its_own();
     test_hb_projection_is_exact_from_4H_plus_1_samples();
     test_hb_inputs_are_checked();
     test_hb_solve_many_is_each_point_solved_alone_and_cancels();

@@ -26,7 +26,9 @@ single-harmonic stability is eq. 38 (:mod:`zener.stability`).  Use ``H >= 7`` (o
 Odd harmonics hold only symmetric orbits, ``z(tau + T/2) = -z(tau)``; at a pitchfork,
 where such an orbit loses that symmetry, :func:`switch` traces the asymmetric pair born
 there in the full basis and :func:`mirror` gives its other half (the even harmonics
-negated).
+negated).  At a period doubling :func:`switch` traces the period-2 branch in harmonics of
+``Omega / 2`` (``settings["period"]`` 2, ``2 H`` of them) and :func:`mirror` gives its
+shift by one period (the odd harmonics negated).
 
 ``H="auto"`` raises ``H`` through :data:`H_AUTO` until the highest retained
 harmonic and the change of the result from the previous ``H`` are both below
