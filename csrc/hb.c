@@ -735,9 +735,9 @@ static int pitchfork_test(const zener_hb *h, const pitchfork_problem *pf, const 
 }
 
 /* The pitchfork or period doubling from the coefficients v (full basis) at ln Omega *w,
- * both in place (the lost coefficients set to zero): Newton on (F_kept, g) = 0.  ZENER_OK when converged
- * (|F| <= tol, the last step in ln Omega <= PITCHFORK_TOL); NOT_CONVERGED also when it
- * wanders more than PITCHFORK_LN_OMEGA from the start. */
+ * both in place (the lost coefficients set to zero): Newton on (F_kept, g) = 0.  ZENER_OK
+ * when converged (|F| <= tol, the last step in ln Omega <= PITCHFORK_TOL); NOT_CONVERGED
+ * also when it wanders more than PITCHFORK_LN_OMEGA from the start. */
 static int pitchfork_locate(zener_hb *h, pitchfork_problem *pf, double tol, double *v, double *w)
 {
     const size_t n = pf->n_kept, m = n + 1, dim = h->dim, cols = dim + 1;

@@ -571,10 +571,10 @@ int zener_hb_continue_switch(const zener_params *params, const zener_hb_settings
 /* ---- Fold curves: the folds of the balance in two parameters ----
  *
  * A fold (jump frequency) of the balance at one parameter set is continued in
- * (Omega, q), q one of the parameters (settings of period 1), as the solutions of the balance F = 0 with
- * the bordered fold condition g = 0: (J b; c^T 0) (phi; g) = (0; 1), J = dF/dv,
- * which vanishes exactly where J is singular (the borders b, c follow the left and
- * right null vectors from point to point).  The unknowns are the coefficients, then
+ * (Omega, q), q one of the parameters (settings of period 1), as the solutions of the
+ * balance F = 0 with the bordered fold condition g = 0: (J b; c^T 0) (phi; g) = (0; 1),
+ * J = dF/dv, which vanishes exactly where J is singular (the borders b, c follow the left
+ * and right null vectors from point to point).  The unknowns are the coefficients, then
  * ln |q| (the sign of q is kept), then ln Omega; g's derivatives come from central
  * differences of the analytic Jacobian along the null vector and in ln |q|.  Along
  * the curve, ZENER_FOLD special points are its turning points in Omega, ZENER_TURN

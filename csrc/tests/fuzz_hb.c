@@ -39,7 +39,8 @@ static void random_coefficients(rng *r, size_t n, double *v)
 static void describe_hb(const zener_params *p, const zener_hb_settings *s, double W)
 {
     snprintf(H.inputs, sizeof H.inputs,
-             "params %a %a %a %a; hb H %d full %d period %d samples %d tol %a iter %d steps %ld; W %a",
+             "params %a %a %a %a; hb H %d full %d period %d samples %d tol %a iter %d steps %ld; "
+             "W %a",
              p->N, p->xi0, p->gamma, p->X0, s->H, s->full_basis, s->period, s->samples, s->tol,
              s->max_iter, s->max_steps, W);
 }
@@ -204,8 +205,9 @@ static void fuzz_hb_switch(rng *r, const zener_params *p, const zener_hb_setting
     zener_hb_settings full = *s;
     full.full_basis = 1;
     full.period = doubled ? 2 : 1;
-    full.H = (doubled && s->H < 1000) ? 2 * s->H : s->H;
-    full.samples = (doubled && s->samples < 5000) ? 2 * s->samples : s->samples;
+    full.H = (doubled && s->H > -1000 && s->H < 1000) ? 2 * s->H : s->H;
+    full.samples =
+        (doubled && s->samples > -5000 && s->samples < 5000) ? 2 * s->samples : s->samples;
     const size_t full_dim = zener_hb_dim(&full);
     for (size_t i = 0; i < out.n_points; i++) {
         EXPECT(points[i].orbit.status == ZENER_OK && isfinite(points[i].orbit.X));

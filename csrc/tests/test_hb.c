@@ -279,7 +279,8 @@ static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pai
     for (int side = -1; side <= 1; side += 2) {
         zener_branch *pair = zener_branch_alloc(4000, 64, 1);
         CHECK(pair != NULL &&
-              zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, side, pair, NULL) ==
+              zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, side,
+                                       pair, NULL) ==
                   ZENER_OK);
         const zener_special_point *end = last_of(pair, ZENER_PITCHFORK);
         /* it ends at the other pitchfork, located, its half-period multiplier -1 */
@@ -296,17 +297,17 @@ static void test_hb_switch_at_a_pitchfork_reaches_the_other_pitchfork_on_the_pai
     test_hb_switch_at_a_period_doubling_reaches_the_other_on_the_period2_branch(&s, &cs, pf, start);
     zener_branch b = {0};
     zener_branch *out = zener_branch_alloc(16, 4, 0);
-    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, 0, out, NULL) ==
-          ZENER_BAD_INPUT);
-    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, NULL, 1, out, NULL) ==
-          ZENER_BAD_INPUT);
-    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, 10.0, start, 1, out, NULL) ==
-          ZENER_BAD_INPUT);
-    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, 1, &b, NULL) ==
-          ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, 0, out,
+                                   NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, NULL, 1, out,
+                                   NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, 10.0, start, 1, out,
+                                   NULL) == ZENER_BAD_INPUT);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, pf->Omega, start, 1, &b,
+                                   NULL) == ZENER_BAD_INPUT);
     /* far from either pitchfork (Omega = 2): none found within 0.05 in ln Omega */
-    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, 2.0, &sym->unknowns[0], 1, out, NULL) ==
-          ZENER_NOT_CONVERGED);
+    CHECK(zener_hb_continue_switch(&PAIR, &s, &cs, ZENER_PITCHFORK, 2.0, &sym->unknowns[0], 1,
+                                   out, NULL) == ZENER_NOT_CONVERGED);
     zener_branch_free(out);
     zener_branch_free(sym);
 }
