@@ -15,7 +15,8 @@ find_package(Threads REQUIRED)
 # its fold curves, the continuation driver, and our own step types.  The Python
 # binding, the C tests, the fuzz harness and bench's C programs all link zener_core.
 set(ZENER_SOURCES csrc/model.c csrc/integrate.c csrc/sweep.c csrc/flow.c csrc/shoot.c
-    csrc/multishoot.c csrc/hb.c csrc/fold.c csrc/continue.c csrc/kernel.c csrc/rosenbrock.c)
+    csrc/multishoot.c csrc/hb.c csrc/fold.c csrc/continue.c csrc/kernel.c csrc/rosenbrock.c
+    csrc/ensemble.c)
 # The core's identity (zener_version): a hash of ZENER_SOURCES and every header of csrc/,
 # made again at build time whenever one of them changes (a grid store records it).
 file(GLOB ZENER_HEADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS csrc/*.h)
@@ -57,7 +58,7 @@ endif()
 # ASan + UBSan) rather than as a ctest test.
 include(CTest)
 if(BUILD_TESTING)
-  foreach(family model steppers kernel rosenbrock integrate sweep shoot hb continue)
+  foreach(family model steppers kernel rosenbrock integrate sweep shoot hb continue ensemble)
     add_executable(test_${family} csrc/tests/test_${family}.c)
     target_link_libraries(test_${family} PRIVATE zener_core)
     target_compile_options(test_${family} PRIVATE -Wall -Wextra)

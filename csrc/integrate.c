@@ -10,12 +10,6 @@
 #include "kernel.h"
 #include "model.h"
 
-/* Every step is at most a forcing period / this (see zener_settings), as the
- * flow's smallest steps_per_period: over 45 degrees of the forcing the error
- * estimate cannot be fooled by aliasing, and the peak scan does two pieces.  The
- * controller's own proposals stay below a period / 15 on the Fig. 18 grids
- * (rkf45, rtol 1e-8), where the bound never binds. */
-#define STEPS_PER_PERIOD_MIN 8
 /* A peak X below this many absolute tolerances is not resolved (ZENER_UNRESOLVED):
  * the global error of a point is tens of local errors (gamma = 0, Omega = 1000,
  * rtol = atol = 1e-4 gives X = 12 atol where eq. 6 has 0.04 atol). */
@@ -146,7 +140,7 @@ static void hermite_state(const dense_hermite *q, const double y0[3], const doub
 
 /* Change of the state between two Poincare sections (whole periods apart),
  * each derivative scaled by Omega so the three components weigh alike. */
-static double section_change(const double a[3], const double b[3], double Omega)
+double zener_section_change(const double a[3], const double b[3], double Omega)
 {
     const double scale[3] = {1.0, 1.0 / Omega, 1.0 / (Omega * Omega)};
     double diff = 0.0, size = 0.0;
@@ -157,10 +151,13 @@ static double section_change(const double a[3], const double b[3], double Omega)
     return (size > 0.0) ? diff / size : diff;
 }
 
-void zener_rest_state(const zener_model *m, const double *y0_length, double X0, zener_state *st)
+void zener_rest_state(zener_model *m, double t0, const double *y0_length, double X0,
+                      zener_state *st)
 {
-    st->t = 0.0;
-    zener_initial_state(m, y0_length, X0, st->y);
+    double c, s;
+    zener_forcing(m, t0, &c, &s);  /* exactly (1, 0) at t0 = 0 */
+    st->t = t0;
+    zener_initial_state_at(m, c, s, y0_length, X0, st->y);
 }
 
 /* One point being integrated: the model, GSL's system, the last step and the
@@ -204,7 +201,7 @@ static void point_run_init(point_run *r, const zener_params *p, const zener_sett
     r->t0 = r->t = st->t;
     r->y = st->y;
     r->period = 2.0 * M_PI / Omega;
-    r->h_max = r->period / STEPS_PER_PERIOD_MIN;
+    r->h_max = r->period / ZENER_STEPS_PER_PERIOD_MIN;
     r->h = (s->h0 > 0.0) ? s->h0 : fmin(1e-2, 1e-2 * r->period);
     r->jerk_prev = r->t_jerk = NAN;
     r->fit_control = zener_method_order(method) > FIT_ORDER;
@@ -314,7 +311,7 @@ static void settle_sections(point_run *r, settling *st, const zener_settings *s,
         hermite_state(&r->q, r->y_prev, r->y, t_sec, section);
         /* a transient decaying by rho per section, changing by d now, is still
            about d rho / (1 - rho) from the steady state */
-        const double change = (st->n > 1) ? section_change(section, st->section_prev, Omega) : NAN;
+        const double change = (st->n > 1) ? zener_section_change(section, st->section_prev, Omega) : NAN;
         const double rho = change / st->change_prev;
         const int calm = (rho < 1.0 && change * rho / (1.0 - rho) < s->settle_tol);
         st->calm = calm ? st->calm + 1 : 0;
@@ -511,7 +508,7 @@ int zener_simulate(const zener_params *p, const zener_settings *s, double Omega,
     zener_model m;
     zener_model_init(&m, p, Omega, s->coordinates, s->escape_factor);
     zener_state st;
-    zener_rest_state(&m, y0, p->X0, &st);
+    zener_rest_state(&m, 0.0, y0, p->X0, &st);
     const int status = zener_integrate(ws, p, s, Omega, &st, n, t, x, z, x1, out, progress);
     zener_workspaces_free(&set);
     return status;
@@ -573,7 +570,7 @@ static int lane_take(lane *L, const zener_params *p, const zener_settings *s, si
         }
         zener_model m;
         zener_model_init(&m, p, Omega[i], s->coordinates, s->escape_factor);
-        zener_rest_state(&m, y0, p->X0, &L->st);
+        zener_rest_state(&m, 0.0, y0, p->X0, &L->st);
         if (L->ws->kernel == NULL) {
             zener_integrate(L->ws, p, s, Omega[i], &L->st, 0, NULL, NULL, NULL, NULL, L->out,
                             progress);

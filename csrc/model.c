@@ -62,9 +62,9 @@ static const char *const COORDINATE_NAMES[] = {"absolute", "relative"};
 static const char *const STATUS_NAMES[] = {"ok",        "escaped",   "max_steps",
                                            "failed",    "bad_input", "cancelled",
                                            "no_memory", "not_converged", "full",
-                                           "unresolved"};
+                                           "unresolved", "unsettled"};
 #define N_STATUSES ((int)(sizeof STATUS_NAMES / sizeof STATUS_NAMES[0]))
-_Static_assert(N_STATUSES == ZENER_UNRESOLVED + 1, "a name for every enum zener_status");
+_Static_assert(N_STATUSES == ZENER_UNSETTLED + 1, "a name for every enum zener_status");
 
 /* What each status means and what to try, for users: the Python binding shows these
  * (summary(), the CLI), so settings go by their Python names. */
@@ -100,6 +100,10 @@ static const char *const STATUS_MESSAGES[] = {
     /* unresolved */
     "integrated to t_end, but the peak X is below 100 atol, so the step control does not "
     "resolve it: lower atol",
+    /* unsettled */
+    "the start used its max_periods without its stroboscopic map recurring within "
+    "recurrence_tol (a slow transient, a long period or chaos): raise max_periods or "
+    "max_period, or loosen recurrence_tol",
 };
 _Static_assert(sizeof STATUS_MESSAGES / sizeof STATUS_MESSAGES[0] == N_STATUSES,
                "a message for every enum zener_status");
@@ -164,8 +168,7 @@ int zener_newton_budget_check(double tol, int max_iter)
            max_iter <= NEWTON_MAX_ITER;
 }
 
-/* The checks zener_settings and zener_periodic_settings share: 1 if all hold. */
-static int integration_valid(int method, double rtol, double atol, double escape_factor,
+int zener_integration_valid(int method, double rtol, double atol, double escape_factor,
                              int coordinates)
 {
     return zener_method_name(method) != NULL && rtol > 0.0 && rtol <= TOLERANCE_MAX &&
@@ -192,7 +195,7 @@ int zener_settings_check(const zener_settings *s)
     if (s == NULL)
         return ZENER_BAD_INPUT;
     if (!zener_window_check(s->t_end, s->window) ||
-        !integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
+        !zener_integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !(isfinite(s->h0) && s->h0 >= 0.0) || s->max_steps <= 0 ||
         !(isfinite(s->settle_tol) && s->settle_tol >= 0.0))
         return ZENER_BAD_INPUT;
@@ -218,7 +221,7 @@ int zener_periodic_settings_check(const zener_periodic_settings *s)
 {
     if (s == NULL)
         return ZENER_BAD_INPUT;
-    if (!integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
+    if (!zener_integration_valid(s->method, s->rtol, s->atol, s->escape_factor, s->coordinates) ||
         !zener_method_explicit(s->method) ||  /* the variational flow has no Jacobian */
         !zener_newton_budget_check(s->tol, s->max_iter) || s->max_halvings < 0 ||
         s->steps_per_period < 8 || s->max_steps <= 0 || s->segments < 0 ||
@@ -394,40 +397,52 @@ gsl_odeiv2_system zener_model_system(zener_model *m)
     return sys;
 }
 
-void zener_length_state(const zener_model *m, const double y[3], double X0, double y0_length[3])
+void zener_length_state_at(const zener_model *m, double c, double s, const double y[3],
+                           double X0, double y0_length[3])
 {
-    const double W2 = m->Omega * m->Omega;
-    if (m->coordinates == ZENER_ABSOLUTE) {  /* z = x - x0, x0 = cos(W t) at t = 0 */
-        y0_length[0] = X0 * (y[0] - 1.0);
-        y0_length[1] = X0 * y[1];
-        y0_length[2] = X0 * (y[2] + W2);
+    const double W = m->Omega, W2 = W * W;
+    if (m->coordinates == ZENER_ABSOLUTE) {  /* z = x - x0, x0 = (c, -W s, -W^2 c) */
+        y0_length[0] = X0 * (y[0] - c);
+        y0_length[1] = X0 * (y[1] + W * s);
+        y0_length[2] = X0 * (y[2] + W2 * c);
     } else {
         for (int i = 0; i < 3; i++)
             y0_length[i] = X0 * y[i];
     }
 }
 
-void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3])
+void zener_length_state(const zener_model *m, const double y[3], double X0, double y0_length[3])
 {
-    const double W2 = m->Omega * m->Omega;
+    zener_length_state_at(m, 1.0, 0.0, y, X0, y0_length);
+}
+
+void zener_initial_state_at(const zener_model *m, double c, double s, const double *y0_length,
+                            double X0, double y[3])
+{
+    const double W = m->Omega, W2 = W * W;
     double z[3];
     if (y0_length == NULL) {
-        /* rest: z = z' = z1 = 0 in eq. 11 leaves z'' = -x0''(0) = X0 Omega^2 */
+        /* rest: z = z' = z1 = 0 in eq. 11 leaves z'' = -x0'' = X0 Omega^2 c */
         z[0] = 0.0;
         z[1] = 0.0;
-        z[2] = W2;
+        z[2] = W2 * c;
     } else {
         for (int i = 0; i < 3; i++)
             z[i] = y0_length[i] / X0;
     }
     if (m->coordinates == ZENER_ABSOLUTE) {
-        /* x = z + x0 with x0(0) = 1, x0'(0) = 0, x0''(0) = -Omega^2 */
-        y[0] = z[0] + 1.0;
-        y[1] = z[1];
-        y[2] = z[2] - W2;
+        /* x = z + x0 with x0 = c, x0' = -Omega s, x0'' = -Omega^2 c */
+        y[0] = z[0] + c;
+        y[1] = z[1] - W * s;
+        y[2] = z[2] - W2 * c;
     } else {
         memcpy(y, z, sizeof z);
     }
+}
+
+void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3])
+{
+    zener_initial_state_at(m, 1.0, 0.0, y0_length, X0, y);
 }
 
 void zener_point_invalid(zener_point *out, int status)

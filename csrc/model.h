@@ -124,10 +124,28 @@ gsl_odeiv2_system zener_model_system(zener_model *m);
 /* The third derivative of the carried displacement, eq. 18 at (t, y): for the dense
  * output, beside the stepper. */
 double zener_model_jerk(zener_model *m, double t, const double y[3]);
-/* The integrator's state at tau = 0 from (z, z', z'') in length units, or the rest state if NULL. */
+/* The integrator's state at a time where the forcing is (c, s) = (cos, sin)(Omega t), from
+ * (z, z', z'') in length units, or the rest state (eqs. 11-12 with z = z' = z1 = 0) if NULL. */
+void zener_initial_state_at(const zener_model *m, double c, double s, const double *y0_length,
+                            double X0, double y[3]);
+/* Its inverse: (z, z', z'') in length units from the integrator's state y there. */
+void zener_length_state_at(const zener_model *m, double c, double s, const double y[3],
+                           double X0, double y0_length[3]);
+/* Both at tau = 0, (c, s) = (1, 0). */
 void zener_initial_state(const zener_model *m, const double *y0_length, double X0, double y[3]);
-/* Its inverse: (z, z', z'') at tau = 0 in length units from the integrator's state y. */
 void zener_length_state(const zener_model *m, const double y[3], double X0, double y0_length[3]);
+/* The checks zener_settings, zener_periodic_settings and zener_ensemble_settings share:
+ * 1 if the method is known, the tolerances and escape_factor in range, the coordinates known. */
+int zener_integration_valid(int method, double rtol, double atol, double escape_factor,
+                            int coordinates);
+/* The change between two Poincare sections a and b (state triples, whole periods apart):
+ * max_i |a_i - b_i| s_i / max_i |b_i| s_i with s = (1, 1/Omega, 1/Omega^2), so that the
+ * three components weigh alike (the absolute change if b is 0). */
+double zener_section_change(const double a[3], const double b[3], double Omega);
+/* Runs work(job) on threads threads (0: all online cores; at most n and 1024), the caller's
+ * among them, and returns when all have: the sweeps' pool.  A thread that cannot be
+ * started only means fewer workers; work shares out the job itself. */
+void zener_threads_run(int threads, size_t n, void *(*work)(void *), void *job);
 /* 1 if any of the dim components of y is not finite, or |z|/X0 passed the escape
  * bound (z = y[0], or y[0] - c in absolute coordinates, c = cos(Omega t) the caller's). */
 /* (inline: it runs after every step) */
@@ -217,14 +235,23 @@ int zener_linear_solve(size_t n, double *A, double *b);
  * sign in *sign: -1 or +1; 0 when A is singular (-inf returned) or not finite (NaN). */
 double zener_linear_log_det(size_t n, double *A, int *sign);
 
+/* Every step of the sweeps and the ensembles is at most a forcing period / this (see
+ * zener_settings), as the flow's smallest steps_per_period: over 45 degrees of the forcing
+ * the error estimate cannot be fooled by aliasing, and the peak scan does two pieces.  The
+ * controller's own proposals stay below a period / 15 on the Fig. 18 grids (rkf45, rtol
+ * 1e-8), where the bound never binds. */
+#define ZENER_STEPS_PER_PERIOD_MIN 8
+
 /* The integrator's state y at time t (the forcing is cos(Omega t) in absolute time). */
 typedef struct {
     double t;
     double y[3];
 } zener_state;
 
-/* The start of an independent point: t = 0, y from (z, z', z'') in length units or rest if NULL. */
-void zener_rest_state(const zener_model *m, const double *y0_length, double X0, zener_state *st);
+/* The start of an independent point: t = t0, y from (z, z', z'') in length units there or
+ * rest if NULL (zener_initial_state_at at the forcing of t0, zener_forcing's). */
+void zener_rest_state(zener_model *m, double t0, const double *y0_length, double X0,
+                      zener_state *st);
 
 /* Go on at frequency to->Omega from *st, the end state at Omega_from: time moves to
  * where the new base motion has the same phase, and the absolute state carries over. */

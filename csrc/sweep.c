@@ -49,7 +49,7 @@ static int sweep_point(zener_workspaces *set, const zener_params *p, const zener
     if (previous != NULL && zener_omega_check(Omega))
         zener_state_continue(*previous, &m, st);
     else
-        zener_rest_state(&m, y0, p->X0, st);
+        zener_rest_state(&m, 0.0, y0, p->X0, st);
     return zener_integrate(ws, p, s, Omega, st, 0, NULL, NULL, NULL, NULL, out, progress);
 }
 
@@ -94,12 +94,8 @@ static int sweep_status(size_t n, const zener_point *out)
     return status;
 }
 
-int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const double *Omega,
-                const double *y0, int threads, zener_point *out, zener_progress *progress)
+void zener_threads_run(int threads, size_t n, void *(*work)(void *), void *job)
 {
-    if (sweep_check(p, s, n, Omega, threads, out) != ZENER_OK)
-        return ZENER_BAD_INPUT;
-
     if (threads == 0) {
         const long cores = sysconf(_SC_NPROCESSORS_ONLN);
         threads = (cores > 0) ? (int)cores : 1;
@@ -108,19 +104,26 @@ int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const 
         threads = SWEEP_THREADS_MAX;
     if ((size_t)threads > n)
         threads = (n > 0) ? (int)n : 1;
-
-    sweep_job job = {p, s, n, Omega, y0, out, progress, 0};
     pthread_t *ids = calloc((size_t)threads, sizeof *ids);
     int started = 0;
     /* the calling thread is one of the workers; a thread that cannot be
      * started only means fewer workers, never lost points */
     if (ids != NULL)
-        while (started < threads - 1 && pthread_create(&ids[started], NULL, sweep_thread, &job) == 0)
+        while (started < threads - 1 && pthread_create(&ids[started], NULL, work, job) == 0)
             started++;
-    sweep_run(&job);
+    work(job);
     for (int i = 0; i < started; i++)
         pthread_join(ids[i], NULL);
     free(ids);
+}
+
+int zener_sweep(const zener_params *p, const zener_settings *s, size_t n, const double *Omega,
+                const double *y0, int threads, zener_point *out, zener_progress *progress)
+{
+    if (sweep_check(p, s, n, Omega, threads, out) != ZENER_OK)
+        return ZENER_BAD_INPUT;
+    sweep_job job = {p, s, n, Omega, y0, out, progress, 0};
+    zener_threads_run(threads, n, sweep_thread, &job);
     return sweep_status(n, out);
 }
 

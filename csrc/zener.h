@@ -50,8 +50,10 @@ enum zener_status {
     ZENER_NOT_CONVERGED = 7,  /* Newton: no convergence in max_iter, or stalled;
                                  continuation: the step fell below ds_min */
     ZENER_FULL = 8,           /* continuation: the branch's output buffer is full */
-    ZENER_UNRESOLVED = 9      /* integrated to t_end, but the peak X is below 100 atol: the
+    ZENER_UNRESOLVED = 9,     /* integrated to t_end, but the peak X is below 100 atol: the
                                  step control does not resolve it (tighten atol) */
+    ZENER_UNSETTLED = 10      /* zener_ensemble: a start used its max_periods without its
+                                 stroboscopic map recurring */
 };
 
 /* Steppers, selectable by name (zener_method_from_name); each is one row of the
@@ -600,6 +602,68 @@ int zener_hb_fold_continue(const zener_params *params, const zener_hb_settings *
                            double q_min, double q_max, double Omega,
                            const double *coefficients_guess, zener_branch *branch,
                            zener_progress *progress);
+
+/* ---- Ensembles: many starts at one frequency, classified by where they go ----
+ *
+ * Each start (z, z', z'') (length units, as zener_solve's y0) is taken at tau0 = phase /
+ * Omega, where the base is at X0 cos(phase) (the forcing stays cos(Omega tau): the sweeps
+ * start at tau = 0, phase 0), and integrated until it escapes (zener_escaped's test after
+ * every step, as the sweeps') or its stroboscopic map settles: at each section tau0 + m T
+ * (T = 2 pi / Omega; a step ends exactly there, so a section is as accurate as the
+ * stepper), the state is compared with the last max_period sections; the smallest k with
+ * zener_section_change (the sweeps' settle measure) <= recurrence_tol, the changes over
+ * fewer periods all above sqrt(recurrence_tol) (the k points distinct: a transient decaying
+ * with a multiplier near -1 recurs over 2 periods long before it does over 1), is the
+ * section's recurrence, and a recurrence of the same k confirm sections in a row settles the start
+ * (ZENER_OK, period k).  The work of a start is bounded by max_periods periods
+ * (ZENER_UNSETTLED after them) and max_steps steps (ZENER_MAX_STEPS). */
+typedef struct {
+    int method;            /* a native stepper (zener_method_native): the kernel steps the
+                              starts; default dop853, the fastest explicit one (order 8, a
+                              step in 12 stages with eq. 18 inlined: bench/results/steppers.md) */
+    double rtol;           /* as zener_settings' (0 < rtol <= zener_tolerance_max()) */
+    double atol;           /* likewise, in units of X0 */
+    long max_periods;      /* forcing periods a start is followed at most (>= 1) */
+    int max_period;        /* longest recurrence looked for (1 .. zener_ensemble_period_max()) */
+    double recurrence_tol; /* a section recurs when its zener_section_change from one k periods
+                              before is at most this (finite, > 0, < 1) */
+    int confirm;           /* recurrences of the same k in a row that settle a start (>= 1) */
+    long max_steps;        /* step budget per start (> 0) */
+    double escape_factor;  /* as in zener_settings (> 1) */
+    int coordinates;       /* enum zener_coordinates */
+} zener_ensemble_settings;
+
+/* One start's fate. */
+typedef struct {
+    double section[3];  /* the last section reached, (z, z', z'') in length units; NaN unless
+                           OK or UNSETTLED */
+    double t_escape;    /* time from the start to the end of the step that escaped (NaN if none) */
+    double t_settled;   /* time from the start to the first section of the recurrence that
+                           settled it (the first of the confirm in a row; NaN if none) */
+    long periods;       /* sections reached */
+    long steps;         /* accepted steps */
+    int period;         /* k of the recurrence, 0 unless OK */
+    int status;         /* OK, ESCAPED (also a state or step gone non-finite), UNSETTLED,
+                           MAX_STEPS, GSL_FAILED (the step no longer advances), CANCELLED,
+                           BAD_INPUT (a start not finite) */
+} zener_start;
+
+void zener_ensemble_settings_default(zener_ensemble_settings *settings);
+int zener_ensemble_settings_check(const zener_ensemble_settings *settings);
+/* The largest max_period (32). */
+int zener_ensemble_period_max(void);
+
+/* n starts (start i at starts[3 i .. 3 i + 2]) over threads as zener_sweep's (0: all online
+ * cores; bitwise the same results for any thread count), to out[i] and, unless orbit is
+ * NULL, the attractor's section points to orbit[3 max_period i ..] (max_period rows of 3,
+ * row j the section at tau0 + m T with m = j modulo k, of the last k; NaN past row k and
+ * unless OK).  progress may be NULL; its done counts finished starts; a cancel stops within
+ * a step (unfinished starts CANCELLED).  Returns ZENER_OK when every start ran (each has its
+ * own status), CANCELLED, or BAD_INPUT for bad arguments (then every start has that status;
+ * a start not finite is its own BAD_INPUT). */
+int zener_ensemble(const zener_params *params, const zener_ensemble_settings *settings,
+                   double Omega, double phase, size_t n, const double *starts, int threads,
+                   zener_start *out, double *orbit, zener_progress *progress);
 
 #ifdef __cplusplus
 }

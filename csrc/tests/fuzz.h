@@ -18,7 +18,7 @@
 #define PERIOD_STEPS 2000         /* step budget of one period map */
 #define BRANCH_POINTS 6
 #define BRANCH_SPECIAL 3
-#define STATUS_LAST ZENER_UNRESOLVED
+#define STATUS_LAST ZENER_UNSETTLED
 
 /* ---- random numbers (splitmix64) and draws: fuzz_draw.c ---- */
 

@@ -90,7 +90,7 @@ static void test_names(void)
     CHECK(strcmp(zener_status_name(ZENER_GSL_FAILED), "failed") == 0);
     CHECK(strcmp(zener_status_name(ZENER_NOT_CONVERGED), "not_converged") == 0);
     CHECK(strcmp(zener_status_name(ZENER_FULL), "full") == 0);
-    CHECK(strcmp(zener_status_name(ZENER_UNRESOLVED + 1), "unknown") == 0);
+    CHECK(strcmp(zener_status_name(ZENER_UNSETTLED + 1), "unknown") == 0);
     CHECK(strcmp(zener_status_name(-1), "unknown") == 0);
     CHECK(strcmp(zener_special_name(ZENER_FOLD), "fold") == 0);
     CHECK(strcmp(zener_special_name(42), "unknown") == 0);
@@ -173,7 +173,7 @@ static void test_jacobian_is_the_derivative_of_the_rhs(void)
  * plain ASCII, not empty; "unknown" past the end, as the names. */
 static void test_every_status_has_a_message(void)
 {
-    for (int k = ZENER_OK; k <= ZENER_UNRESOLVED; k++) {
+    for (int k = ZENER_OK; k <= ZENER_UNSETTLED; k++) {
         const char *m = zener_status_message(k);
         CHECK(m != NULL && m[0] != '\0' && strcmp(m, "unknown") != 0);
         int ascii = (m != NULL);
@@ -181,7 +181,7 @@ static void test_every_status_has_a_message(void)
             ascii = (*c >= ' ' && *c <= '~');
         CHECK(ascii);
     }
-    CHECK(strcmp(zener_status_message(ZENER_UNRESOLVED + 1), "unknown") == 0);
+    CHECK(strcmp(zener_status_message(ZENER_UNSETTLED + 1), "unknown") == 0);
     CHECK(strcmp(zener_status_message(-1), "unknown") == 0);
     CHECK(strstr(zener_status_message(ZENER_MAX_STEPS), "max_steps") != NULL);
     CHECK(strstr(zener_status_message(ZENER_UNRESOLVED), "atol") != NULL);
