@@ -64,6 +64,11 @@ __all__ = [
     "sweep_settings",
     "periodic_settings",
     "continuation_settings",
+    "ensemble_settings",
+    "ENSEMBLE_DEFAULTS",
+    "ENSEMBLE_PERIOD_MAX",
+    "NATIVE_METHODS",
+    "START",
     "newton_budget",
     "new_branch",
     "branch_unknowns",
@@ -102,6 +107,8 @@ STEPPERS = {
 }
 #: The explicit Runge-Kutta ones, all the periodic solvers take.
 EXPLICIT_METHODS = tuple(m for m, row in STEPPERS.items() if row["explicit"])
+#: The native ones (the project's own stepping loop), all the ensembles take.
+NATIVE_METHODS = tuple(m for m, row in STEPPERS.items() if row["native"])
 #: method="auto" is stiff where alpha / Omega exceeds this (zener_method_for).
 AUTO_STIFFNESS = lib.zener_auto_stiffness()
 
@@ -149,8 +156,15 @@ def _continuation_default():
     return _default("zener_continuation_settings", lib.zener_continuation_settings_default)
 
 
+def _ensemble_default():
+    return _default("zener_ensemble_settings", lib.zener_ensemble_settings_default)
+
+
 #: The C defaults, read-only by convention (the builders below start from fresh copies).
 SWEEP_DEFAULTS = _sweep_default()
+ENSEMBLE_DEFAULTS = _ensemble_default()
+#: The longest recurrence an ensemble looks for (zener_ensemble_period_max()).
+ENSEMBLE_PERIOD_MAX = int(lib.zener_ensemble_period_max())
 PERIODIC_DEFAULTS = _periodic_default()
 CONTINUATION_DEFAULTS = _continuation_default()
 
@@ -246,6 +260,7 @@ POINT = dtype("zener_point")
 ORBIT = dtype("zener_orbit")
 BRANCH_POINT = dtype("zener_branch_point")
 SPECIAL_POINT = dtype("zener_special_point")
+START = dtype("zener_start")
 #: Bytes a sweep takes per frequency (the C points, their records, the result's status and
 #: method strings and copies; measured: 270), for the memory check before any work.
 SWEEP_POINT_BYTES = 2 * POINT.itemsize + 128
@@ -418,6 +433,42 @@ def periodic_settings(
         coordinates=shared["coordinates"],
     )
     c = _periodic_default()
+    _fill(c, settings, settings)
+    return settings, c
+
+
+def ensemble_settings(
+    method,
+    rtol,
+    atol,
+    max_periods,
+    max_period,
+    recurrence_tol,
+    confirm,
+    max_steps,
+    escape_factor,
+    coordinates,
+):
+    """Checked ensemble settings as (dict for the result, filled zener_ensemble_settings).
+
+    The arguments are those of :func:`zener._solvers.ensemble.run_starts`; the method must
+    be native (the kernel steps the starts).
+    """
+    shared = _integration(method, rtol, atol, escape_factor, coordinates, NATIVE_METHODS)
+    recurrence_tol = checks.positive("recurrence_tol", recurrence_tol)
+    if recurrence_tol >= 1.0:
+        raise ValueError(
+            f"recurrence_tol must be < 1 (a relative change of sections), got {recurrence_tol!r}"
+        )
+    settings = dict(
+        **shared,
+        max_periods=c_long("max_periods", max_periods, 1),
+        max_period=checks.integer("max_period", max_period, 1, ENSEMBLE_PERIOD_MAX),
+        recurrence_tol=recurrence_tol,
+        confirm=c_int("confirm", confirm, 1),
+        max_steps=c_long("max_steps", max_steps, 1),
+    )
+    c = _ensemble_default()
     _fill(c, settings, settings)
     return settings, c
 
