@@ -68,7 +68,7 @@ if(BUILD_TESTING)
   endforeach()
   add_executable(fuzz_zener csrc/tests/fuzz_harness.c csrc/tests/fuzz_draw.c csrc/tests/fuzz_checks.c
                  csrc/tests/fuzz_integrate.c csrc/tests/fuzz_sweep.c csrc/tests/fuzz_shoot.c
-                 csrc/tests/fuzz_continue.c csrc/tests/fuzz_hb.c)
+                 csrc/tests/fuzz_continue.c csrc/tests/fuzz_hb.c csrc/tests/fuzz_ensemble.c)
   target_link_libraries(fuzz_zener PRIVATE zener_core)
   target_compile_options(fuzz_zener PRIVATE -Wall -Wextra)
 endif()

@@ -67,7 +67,7 @@ void describe_periodic(const zener_params *p, const zener_periodic_settings *s, 
 /* ---- the harness's own state: counts, the call being run, the first failure ---- */
 
 enum { F_CHECKS, F_NAMES, F_SOLVE, F_SWEEP, F_SEQUENTIAL, F_SIMULATE, F_SHOOT, F_SHOOT_MANY,
-       F_CONTINUE, F_HB, F_HB_MANY, F_HB_CONTINUE, F_HB_FOLD, N_FAMILIES };
+       F_CONTINUE, F_HB, F_HB_MANY, F_HB_CONTINUE, F_HB_FOLD, F_ENSEMBLE, N_FAMILIES };
 /* The name of a family (its row in fuzz_harness.c), "?" if none. */
 const char *fuzz_family_name(int family);
 
@@ -121,6 +121,7 @@ void fuzz_hb(rng *r);                 /* fuzz_hb.c */
 void fuzz_hb_many(rng *r);
 void fuzz_hb_continue(rng *r);
 void fuzz_hb_fold(rng *r);
+void fuzz_ensemble(rng *r);          /* fuzz_ensemble.c */
 
 int integration_inputs_valid(const zener_params *p, const zener_settings *s);
 /* One point's fields against its status (fuzz_integrate.c). */

@@ -45,6 +45,7 @@ static const struct {
     [F_HB_MANY] = {"zener_hb_solve_many", fuzz_hb_many},
     [F_HB_CONTINUE] = {"zener_hb_continue", fuzz_hb_continue},
     [F_HB_FOLD] = {"zener_hb_fold_continue", fuzz_hb_fold},
+    [F_ENSEMBLE] = {"zener_ensemble", fuzz_ensemble},
 };
 
 const char *fuzz_family_name(int family)
