@@ -118,6 +118,7 @@ bench: setup
 	$(BIN)/python bench/bench_steppers.py --callgrind
 	$(BIN)/python bench/bench_steppers.py
 	$(BIN)/python bench/bench_grid.py
+	$(BIN)/python bench/bench_basin.py
 
 clean:
 	rm -rf build $(VENV) fig18.png sweep_gamma*.csv
