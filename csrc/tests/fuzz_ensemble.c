@@ -8,12 +8,23 @@
 #define MAX_STARTS 8
 #define START_PERIODS 60  /* the periods of a start when valid: keeps a call quick */
 
+/* A native stepper, any of the table's (zener_method_native). */
+static int random_native(rng *r)
+{
+    int native[ZENER_AUTO], n = 0;
+    for (int m = 0; m < ZENER_AUTO; m++)
+        if (zener_method_native(m))
+            native[n++] = m;
+    return native[below(r, n)];
+}
+
 static zener_ensemble_settings random_ensemble(rng *r)
 {
     zener_ensemble_settings s;
     zener_ensemble_settings_default(&s);
-    s.method = valid_choice(r, 0.9) ? (chance(r, 0.8) ? ZENER_DOP853 : ZENER_RODAS5P)
-                                    : (chance(r, 0.5) ? below(r, ZENER_AUTO + 1) : any_int(r));
+    if (chance(r, 0.5))  /* else the default's */
+        s.method = valid_choice(r, 0.9) ? random_native(r)
+                                        : (chance(r, 0.5) ? below(r, ZENER_AUTO + 1) : any_int(r));
     s.coordinates = valid_choice(r, 0.95) ? below(r, 2) : any_int(r);
     s.rtol = mostly(r, log_uniform(r, 1e-12, 0.01), 0.05);
     s.atol = mostly(r, log_uniform(r, 1e-14, 0.01), 0.05);
@@ -149,4 +160,11 @@ void fuzz_ensemble(rng *r)
     for (size_t i = 0; orb != NULL && i < 3 * (size_t)s.max_period * n; i++)
         same &= same_bits(orbit[i], again_orbit[i]);
     EXPECT(same);
+    /* and start i the same run alone */
+    const size_t i = (size_t)below(r, (int)n);
+    zener_start alone;
+    EXPECT(zener_ensemble(&p, &s, W, phase, 1, &st[3 * i], 1, &alone, NULL, NULL) == ZENER_OK);
+    EXPECT(alone.status == out[i].status && alone.steps == out[i].steps &&
+           same_bits(alone.section[0], out[i].section[0]) &&
+           same_bits(alone.t_escape, out[i].t_escape));
 }
