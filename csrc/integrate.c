@@ -311,7 +311,8 @@ static void settle_sections(point_run *r, settling *st, const zener_settings *s,
         hermite_state(&r->q, r->y_prev, r->y, t_sec, section);
         /* a transient decaying by rho per section, changing by d now, is still
            about d rho / (1 - rho) from the steady state */
-        const double change = (st->n > 1) ? zener_section_change(section, st->section_prev, Omega) : NAN;
+        const double change =
+            (st->n > 1) ? zener_section_change(section, st->section_prev, Omega) : NAN;
         const double rho = change / st->change_prev;
         const int calm = (rho < 1.0 && change * rho / (1.0 - rho) < s->settle_tol);
         st->calm = calm ? st->calm + 1 : 0;
