@@ -72,31 +72,6 @@ static void start_not_run(zener_start *o, double *orbit, int max_period, int sta
     start_invalid(o, orbit, max_period, status);
 }
 
-/* One accepted step towards the section t_stop (zener_kernel_apply's loop, in its parts):
- * a step cut short to end on the section keeps the step it was cut from, as GSL's evolve
- * does, since the next period starts with the same solution.  ZENER_OK or GSL_FAILED. */
-static int ensemble_step(zener_kernel *k, zener_model *m, double *t, double t_stop, double *h,
-                         double y[3])
-{
-    zener_kernel_begin(k, m, *t, y);
-    const double h_from = *h;
-    int rejected = 0;
-    for (;;) {
-        double step, y1[3], err;
-        int last;
-        if (zener_kernel_propose(*t, t_stop, *h, &step, &last) != ZENER_OK)
-            return ZENER_GSL_FAILED;
-        if (k->method->attempt(m, *t, step, k->c, k->s, y, k->f, k->atol, k->rtol, y1, &err) !=
-            ZENER_OK)
-            err = NAN;
-        if (zener_kernel_take(k, m, step, last, err, &rejected, t, t_stop, h, y, y1)) {
-            if (last && !rejected && step < h_from && *h < h_from)
-                *h = h_from;
-            return ZENER_OK;
-        }
-    }
-}
-
 /* The recurrence of section m (ring of P + 1 sections): the smallest k <= kmax whose
  * section k periods back is within tol, if the sections between are distinct from it
  * (changes above sqrt(tol): a transient decaying with a multiplier near -1 recurs over
@@ -115,99 +90,212 @@ static int recurrence(double ring[][3], int P, long m, int kmax, double tol, dou
     return 0;
 }
 
-/* One start y0, stepped with the kernel k (reset here) to its fate in *o and orbit. */
-static int run_start(const ensemble_job *job, zener_kernel *k, const double y0[3], zener_start *o,
-                     double *orbit)
-{
-    const zener_ensemble_settings *s = job->settings;
-    const int P = s->max_period;
-    const double Omega = job->Omega, X0 = job->params->X0, T = 2.0 * M_PI / Omega;
-    o->periods = o->steps = 0;
-    if (!(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2]))) {
-        start_invalid(o, orbit, P, ZENER_BAD_INPUT);
-        return ZENER_BAD_INPUT;
-    }
+/* A thread's starts ZENER_LANES at a time, in lockstep (as the sweeps' zener_sweep_lanes):
+ * each lane one start, stepped an attempt at a time so that the lanes' DOP853 attempts run
+ * as one (zener_dop853_attempt_lanes, each lane bitwise the lone attempt): a start's result
+ * does not depend on its lane, its neighbours or the thread count. */
+typedef struct {
+    zener_kernel k;
     zener_model m;
-    zener_model_init(&m, job->params, Omega, s->coordinates, s->escape_factor);
     zener_state st;
-    zener_rest_state(&m, job->tau0, y0, X0, &st);
-    zener_kernel_reset(k);
-    zener_kernel_begin(k, &m, st.t, st.y);
-    double h = fmin(1e-2, 1e-2 * T);  /* the sweeps' first step */
-    const double h_max = T / ZENER_STEPS_PER_PERIOD_MIN;
+    zener_start *o;
+    double *orbit;
+    double T, h_max, h, h_from;  /* h_from: the step proposed at the step's start */
+    double step;                 /* the pending attempt's */
+    int last, rejected, busy, in_step;
+    long sec;                    /* the section being stepped to, at t_sec */
+    double t_sec;
     double ring[PERIOD_MAX + 1][3];
-    zener_length_state_at(&m, k->c, k->s, st.y, X0, ring[0]);
-    int run_k = 0, run = 0;  /* the recurrence of the last sections, how many in a row */
-    int status = ZENER_UNSETTLED;
-    for (long sec = 1; sec <= s->max_periods && status == ZENER_UNSETTLED; sec++) {
-        const double t_sec = job->tau0 + sec * T;
-        while (st.t < t_sec) {
-            if (o->steps >= s->max_steps || zener_cancelled(job->progress)) {
-                status = (o->steps >= s->max_steps) ? ZENER_MAX_STEPS : ZENER_CANCELLED;
-                start_invalid(o, orbit, P, status);
-                return status;
-            }
-            h = fmin(h, h_max);
-            const int rc = ensemble_step(k, &m, &st.t, t_sec, &h, st.y);
-            double c = k->c, sn;
-            if (!(k->have_f && k->t == st.t))
-                zener_forcing(&m, st.t, &c, &sn);
-            o->steps += (rc == ZENER_OK);
-            /* as the sweeps' point_step_end: a failed step that has escaped is an escape */
-            if (zener_escaped(&m, c, st.y, 3) || rc != ZENER_OK) {
-                status = zener_escaped(&m, c, st.y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED;
-                start_invalid(o, orbit, P, status);
-                if (status == ZENER_ESCAPED)
-                    o->t_escape = st.t - job->tau0;
-                return status;
-            }
-        }
-        double *section = ring[sec % (P + 1)];
-        zener_length_state_at(&m, k->c, k->s, st.y, X0, section);
-        o->periods = sec;
-        const int kmax = (sec < P) ? (int)sec : P;
-        const int kk = recurrence(ring, P, sec, kmax, s->recurrence_tol, Omega);
-        run = (kk > 0 && kk == run_k) ? run + 1 : (kk > 0);
-        run_k = kk;
-        if (run >= s->confirm) {
-            status = ZENER_OK;
-            o->period = kk;
-            o->t_settled = (sec - run + 1) * T;
-        }
+    int run_k, run;              /* the recurrence of the last sections, how many in a row */
+} lane;
+
+/* The lane's start ends with status (its fields as zener_start says). */
+static void lane_close(const ensemble_job *job, lane *L, int status)
+{
+    const int P = job->settings->max_period;
+    zener_start *o = L->o;
+    L->busy = 0;
+    zener_progress_advance(job->progress);
+    if (status != ZENER_OK && status != ZENER_UNSETTLED) {
+        start_invalid(o, L->orbit, P, status);
+        if (status == ZENER_ESCAPED)
+            o->t_escape = L->st.t - job->tau0;
+        return;
     }
     const long last = o->periods;
-    memcpy(o->section, ring[last % (P + 1)], sizeof o->section);
+    memcpy(o->section, L->ring[last % (P + 1)], sizeof o->section);
     o->t_escape = NAN;
     o->status = status;
     if (status != ZENER_OK) {
         o->period = 0;
         o->t_settled = NAN;
     }
-    for (int j = 0; orbit != NULL && j < P; j++)
+    for (int j = 0; L->orbit != NULL && j < P; j++)
         for (int i = 0; i < 3; i++)
-            orbit[3 * j + i] = NAN;
-    for (long sec = last - o->period + 1; orbit != NULL && sec <= last; sec++)
-        memcpy(&orbit[3 * (sec % o->period)], ring[sec % (P + 1)], 3 * sizeof(double));
-    return status;
+            L->orbit[3 * j + i] = NAN;
+    for (long sec = last - o->period + 1; L->orbit != NULL && sec <= last; sec++)
+        memcpy(&L->orbit[3 * (sec % o->period)], L->ring[sec % (P + 1)], 3 * sizeof(double));
+}
+
+/* Start i into the idle lane: 1, or 0 if it ended at once (cancelled, not finite). */
+static int lane_open(const ensemble_job *job, lane *L, size_t i)
+{
+    const zener_ensemble_settings *s = job->settings;
+    const int P = s->max_period;
+    const double *y0 = &job->starts[3 * i];
+    L->o = &job->out[i];
+    L->orbit = (job->orbit != NULL) ? &job->orbit[3 * (size_t)P * i] : NULL;
+    L->o->periods = L->o->steps = 0;
+    if (zener_cancelled(job->progress) ||
+        !(isfinite(y0[0]) && isfinite(y0[1]) && isfinite(y0[2]))) {
+        start_invalid(L->o, L->orbit, P,
+                      zener_cancelled(job->progress) ? ZENER_CANCELLED : ZENER_BAD_INPUT);
+        zener_progress_advance(job->progress);
+        return 0;
+    }
+    zener_model_init(&L->m, job->params, job->Omega, s->coordinates, s->escape_factor);
+    zener_rest_state(&L->m, job->tau0, y0, job->params->X0, &L->st);
+    zener_kernel_reset(&L->k);
+    zener_kernel_begin(&L->k, &L->m, L->st.t, L->st.y);
+    L->T = 2.0 * M_PI / job->Omega;
+    L->h = fmin(1e-2, 1e-2 * L->T);  /* the sweeps' first step */
+    L->h_max = L->T / ZENER_STEPS_PER_PERIOD_MIN;
+    zener_length_state_at(&L->m, L->k.c, L->k.s, L->st.y, job->params->X0, L->ring[0]);
+    L->run_k = L->run = 0;
+    L->sec = 1;
+    L->t_sec = job->tau0 + L->T;
+    L->busy = 1;
+    L->in_step = 0;
+    return 1;
+}
+
+/* Readies the lane's next attempt (zener_kernel_apply's loop in its parts, towards the
+ * section): 1, or 0 when no start is left. */
+static int lane_ready(ensemble_job *job, lane *L)
+{
+    const zener_ensemble_settings *s = job->settings;
+    for (;;) {
+        if (!L->busy) {
+            const size_t i = __atomic_fetch_add(&job->next, 1, __ATOMIC_RELAXED);
+            if (i >= job->n)
+                return 0;
+            if (!lane_open(job, L, i))
+                continue;
+        }
+        if (!L->in_step) {
+            if (L->o->steps >= s->max_steps || zener_cancelled(job->progress)) {
+                lane_close(job, L,
+                           (L->o->steps >= s->max_steps) ? ZENER_MAX_STEPS : ZENER_CANCELLED);
+                continue;
+            }
+            zener_kernel_begin(&L->k, &L->m, L->st.t, L->st.y);
+            L->h = fmin(L->h, L->h_max);
+            L->h_from = L->h;
+            L->rejected = 0;
+            L->in_step = 1;
+        }
+        if (zener_kernel_propose(L->st.t, L->t_sec, L->h, &L->step, &L->last) == ZENER_OK)
+            return 1;
+        /* the step no longer advances t: as the sweeps' point_step_end, an escape if the
+           state has escaped */
+        L->in_step = 0;
+        lane_close(job, L,
+                   zener_escaped(&L->m, L->k.c, L->st.y, 3) ? ZENER_ESCAPED : ZENER_GSL_FAILED);
+    }
+}
+
+/* The lane's attempt gave (y1, err): the step taken or retried, then the escape test and,
+ * on a section, the recurrence. */
+static void lane_finish(const ensemble_job *job, lane *L, const double y1[3], double err)
+{
+    const zener_ensemble_settings *s = job->settings;
+    const int P = s->max_period;
+    if (!zener_kernel_take(&L->k, &L->m, L->step, L->last, err, &L->rejected, &L->st.t,
+                           L->t_sec, &L->h, L->st.y, y1))
+        return;  /* rejected: lane_ready retries with the smaller step */
+    /* a step cut short to end on the section keeps the step it was cut from, as GSL's
+       evolve does: the next period goes on with the same solution */
+    if (L->last && !L->rejected && L->step < L->h_from && L->h < L->h_from)
+        L->h = L->h_from;
+    L->in_step = 0;
+    L->o->steps++;
+    if (zener_escaped(&L->m, L->k.c, L->st.y, 3)) {
+        lane_close(job, L, ZENER_ESCAPED);
+        return;
+    }
+    if (L->st.t < L->t_sec)
+        return;
+    const long sec = L->sec;
+    zener_length_state_at(&L->m, L->k.c, L->k.s, L->st.y, job->params->X0,
+                          L->ring[sec % (P + 1)]);
+    L->o->periods = sec;
+    const int kmax = (sec < P) ? (int)sec : P;
+    const int kk = recurrence(L->ring, P, sec, kmax, s->recurrence_tol, job->Omega);
+    L->run = (kk > 0 && kk == L->run_k) ? L->run + 1 : (kk > 0);
+    L->run_k = kk;
+    if (L->run >= s->confirm) {
+        L->o->period = kk;
+        L->o->t_settled = (sec - L->run + 1) * L->T;
+        lane_close(job, L, ZENER_OK);
+    } else if (sec >= s->max_periods) {
+        lane_close(job, L, ZENER_UNSETTLED);
+    } else {
+        L->sec = sec + 1;
+        L->t_sec = job->tau0 + L->sec * L->T;
+    }
 }
 
 static void *ensemble_thread(void *arg)
 {
     ensemble_job *job = arg;
-    const int P = job->settings->max_period;
-    zener_kernel k;
-    zener_kernel_init(&k, zener_stepper_native(job->settings->method), job->settings->atol,
-                      job->settings->rtol);
+    const zener_ensemble_settings *s = job->settings;
+    const zener_kernel_method *method = zener_stepper_native(s->method);
+    lane lanes[ZENER_LANES];
+    for (int l = 0; l < ZENER_LANES; l++) {
+        zener_kernel_init(&lanes[l].k, method, s->atol, s->rtol);
+        lanes[l].busy = 0;
+    }
     for (;;) {
-        const size_t i = __atomic_fetch_add(&job->next, 1, __ATOMIC_RELAXED);
-        if (i >= job->n)
+        int ready[ZENER_LANES], any = 0;
+        for (int l = 0; l < ZENER_LANES; l++)
+            any |= ready[l] = lane_ready(job, &lanes[l]);
+        if (!any)
             return NULL;
-        double *orbit = (job->orbit != NULL) ? &job->orbit[3 * (size_t)P * i] : NULL;
-        if (zener_cancelled(job->progress))
-            start_not_run(&job->out[i], orbit, P, ZENER_CANCELLED);
-        else
-            run_start(job, &k, &job->starts[3 * i], &job->out[i], orbit);
-        zener_progress_advance(job->progress);
+        double y1[ZENER_LANES][3], err[ZENER_LANES];
+        if (s->method == ZENER_DOP853) {  /* the ready lanes in one call */
+            const zener_model *m[ZENER_LANES];
+            const double *y[ZENER_LANES], *f0[ZENER_LANES];
+            double h[ZENER_LANES], c0[ZENER_LANES], s0[ZENER_LANES], e[ZENER_LANES];
+            double *y1p[ZENER_LANES];
+            int packed[ZENER_LANES], np = 0;
+            for (int l = 0; l < ZENER_LANES; l++)
+                if (ready[l]) {
+                    const lane *L = &lanes[l];
+                    m[np] = &L->m;
+                    h[np] = L->step;
+                    c0[np] = L->k.c;
+                    s0[np] = L->k.s;
+                    y[np] = L->st.y;
+                    f0[np] = L->k.f;
+                    y1p[np] = y1[l];
+                    packed[np++] = l;
+                }
+            const int rc =
+                zener_dop853_attempt_lanes(np, m, h, c0, s0, y, f0, s->atol, s->rtol, y1p, e);
+            for (int j = 0; j < np; j++)  /* not made: failed, as a lone attempt's */
+                err[packed[j]] = (rc == ZENER_OK) ? e[j] : NAN;
+        } else {
+            for (int l = 0; l < ZENER_LANES; l++) {
+                lane *L = &lanes[l];
+                if (ready[l] && method->attempt(&L->m, L->st.t, L->step, L->k.c, L->k.s, L->st.y,
+                                                L->k.f, s->atol, s->rtol, y1[l],
+                                                &err[l]) != ZENER_OK)
+                    err[l] = NAN;
+            }
+        }
+        for (int l = 0; l < ZENER_LANES; l++)
+            if (ready[l])
+                lane_finish(job, &lanes[l], y1[l], err[l]);
     }
 }
 
