@@ -17,7 +17,7 @@ of the starts, one thread.  Both are checked against a tight reference (the kern
 equal classification accuracy.  diffrax is not run (not installed here).
 
 Results go to ``bench/results/basin.json`` and ``basin.md``.  Run ``python
-bench/bench_basin.py`` from the checkout (about 1 minute on 2 cores; ``--quick``: a 64 x 64
+bench/bench_basin.py`` from the checkout (about 20 s on 2 cores; ``--quick``: a 64 x 64
 grid and a small subsample).  Not a test: nothing here asserts a time.
 """
 from __future__ import annotations
