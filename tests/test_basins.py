@@ -252,3 +252,62 @@ def test_bad_erosion_and_integrity_input_is_a_clear_error():
     ds = _synthetic(np.zeros((3, 3), int), np.arange(3.0), np.arange(3.0), [])
     with pytest.raises(ValueError, match="reference must be > 0"):
         basins.integrity(ds, reference=0.0)
+
+
+def test_cli_basin_writes_each_format_and_prints_the_attractors(tmp_path, capsys):
+    """zener basin: the CSV of basin() row for row, the netCDF and the figure; the
+    attractor of the linear isolator and the safe area are printed."""
+    from zener import cli
+    args = ["basin", "--N", "3", "--xi0", "0.1", "--gamma", "0", "--omega", "0.8",
+            "--resolution", "3:4", "--x-range", "-2:2", "--no-progress"]
+    for name in ("b.csv", "b.nc", "b.png"):
+        assert cli.main(args + ["--out", str(tmp_path / name)]) == 0
+    printed = capsys.readouterr().out
+    assert "attractor 0: period 1" in printed and "safe area (GIM) 1 of the plane" in printed
+    rows = [r for r in (tmp_path / "b.csv").read_text().splitlines() if not r.startswith("#")]
+    assert len(rows) == 1 + 12
+    assert xr.open_dataset(tmp_path / "b.nc")["label"].shape == (3, 4)
+    assert (tmp_path / "b.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--resolution", "0"], "resolution[0] must be an integer in [2, 1024], got 0"),
+    (["--resolution", "1000000000000"], "resolution[0] must be an integer in [2, 1024]"),
+    (["--x-range", "1:1"], "x_range must be an increasing pair"),
+    (["--v-range", "0:inf"], "v_range[1] must be finite"),
+    (["--x-range", "1"], "--x-range must be LOW:HIGH"),
+])
+def test_cli_basin_bad_input_exits_2_with_a_message(tmp_path, capsys, extra, message):
+    from zener import cli
+    with pytest.raises(SystemExit) as e:
+        cli.main(["basin", "--N", "3", "--xi0", "0.1", "--omega", "0.8", "--no-progress",
+                  "--out", str(tmp_path / "b.csv"), *extra])
+    assert e.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "b.csv").exists()
+
+
+def test_basin_and_erosion_figures_draw_their_data():
+    """The basin figure: one image, a marker per section point; the erosion figure: the
+    three normalised measures against X0."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from zener import figures
+    ds = basins.basin(0.65, FIG18A, resolution=(9, 9), branches=False)
+    fig = figures.figure("basin", data=ds)
+    try:
+        ax = fig.axes[0]
+        assert len(ax.get_images()) == 1
+        marked = [line for line in ax.get_lines() if len(line.get_xdata())]
+        assert sum(len(line.get_xdata()) for line in marked) == np.size(ds.attrs["section_x"])
+    finally:
+        plt.close(fig)
+    e = basins.erosion(0.8, FIG18A, [0.01, 1.0], (-30.0, 30.0), (-30.0, 30.0), resolution=(5, 5))
+    fig = figures.figure("erosion", data=e)
+    try:
+        lines = fig.axes[0].get_lines()
+        assert len(lines) == 3
+        np.testing.assert_array_equal(lines[0].get_ydata(), e["gim_normalised"].values)
+    finally:
+        plt.close(fig)

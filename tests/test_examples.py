@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("plot_*.py"))
 
 
-def test_there_are_six_to_eight_examples_each_with_a_title():
-    assert 6 <= len(EXAMPLES) <= 8
+def test_there_are_six_to_ten_examples_each_with_a_title():
+    assert 6 <= len(EXAMPLES) <= 10
     for path in EXAMPLES:
         head = path.read_text(encoding="utf-8").split('"""')[1].strip().splitlines()
         assert len(head) >= 3 and set(head[1]) == {"="} and len(head[1]) == len(head[0]), path

@@ -42,6 +42,8 @@ Subcommands:
   design   design maps from the converged orbit beside single-harmonic
            balance: the jump-free band of damping, or the optimum damping,
            against the base amplitude or the nonlinearity, as CSV
+  basin    basins of attraction over a plane of starts of one frequency,
+           with the attractors and integrity measures, as CSV, netCDF or PNG
 
 Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
@@ -238,6 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_hb_parser(sub)
     add_periodic_parser(sub)
     add_design_parser(sub)
+    add_basin_parser(sub)
     return parser
 
 
@@ -529,6 +532,169 @@ def run_periodic(args) -> int:
         p, Omega_range, switch_depth=args.switch_depth, progress=not args.no_progress
     )
     return _report_branch_set(args, bs, out, "integrate more tightly")
+
+
+# ---------------------------------------------------------------- zener basin
+
+BASIN_FORMATS = (".csv", ".nc", ".png", ".pdf", ".svg")  # by extension: table, Dataset, figure
+BASIN_RANGES = ("--x-range", "--v-range")  # negative values may follow them directly
+
+BASIN_EPILOG = """\
+The plane of starts: --plane x,v (default) is the mass's displacement and
+velocity relative to the base, z/X0 and z'/X0 (z' = dz/dtau), with the second
+spring unstretched (eq. 11 gives z''): x = v = 0 at phase 0 is the engine's
+rest start; --plane x_abs,v_abs the absolute ones.  Every grid point is
+integrated until it escapes or its stroboscopic map recurs (period k <= 8,
+1e-6, three periods in a row), at most --max-periods forcing periods.
+
+Output by the extension of --out: .csv one row per start (x, v, label,
+t_escape, t_settled, period; the attractors' table and the settings as '#'
+comments), .nc the xarray Dataset (zener.basins.basin), .png/.pdf/.svg the
+basin figure.  label: the attractor's index (printed, ascending in peak X),
+-1 escaped, -2 unsettled (no recurrence within the budget), -3 failed, -4
+cancelled.  The attractors, the safe area (GIM), each attractor's local
+integrity measure (LIM) and the integrity factor (IF) are printed; the radii
+are in the plane scaled to [-1, 1] x [-1, 1] (zener.basins.integrity).
+
+Example (Fig. 18 (a) at Omega = 0.8, where the rest start escapes):
+  zener basin --N 3 --xi0 0.1 --gamma -0.1 --X0 1 --omega 0.8 --resolution 101 --out basin.png
+"""
+
+
+def parse_pair(option: str, text: str, kind=float) -> tuple:
+    """``LOW:HIGH`` (or ``NX:NV``, ``N`` for both with ``kind=int``) as a pair."""
+    parts = text.split(":")
+    if kind is int and len(parts) == 1:
+        parts = parts * 2
+    try:
+        pair = tuple(kind(v) for v in parts)
+    except ValueError:
+        pair = ()
+    if len(pair) != 2:
+        form = "N or NX:NV (integers)" if kind is int else "LOW:HIGH"
+        raise ValueError(f"{option} must be {form}, got {text!r}")
+    return pair
+
+
+def add_basin_parser(sub) -> None:
+    from ._studies import basins
+
+    s = sub.add_parser(
+        "basin",
+        help="basins of attraction over a plane of starts, with integrity measures",
+        description="Classify a grid of starts of one (Omega, p) by the attractor each "
+        "settles onto, or escape (zener.basins.basin), and print the attractors and "
+        "the integrity measures; write the basin as CSV, netCDF or a figure.",
+        epilog=BASIN_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_isolator_options(s)
+    g = s.add_argument_group("plane and output")
+    g.add_argument("--omega", type=float, required=True, help="frequency ratio (> 0)")
+    lo, hi = basins.DEFAULT_RANGE
+    g.add_argument(
+        "--x-range",
+        default=f"{lo:g}:{hi:g}",
+        metavar="LOW:HIGH",
+        help="displacement range, units of X0 (default %(default)s)",
+    )
+    g.add_argument(
+        "--v-range",
+        default=f"{lo:g}:{hi:g}",
+        metavar="LOW:HIGH",
+        help="velocity range, units of X0 (default %(default)s)",
+    )
+    g.add_argument(
+        "--resolution",
+        default="101",
+        metavar="N|NX:NV",
+        help=f"grid points per axis, 2 to {basins.MAX_RESOLUTION} (default %(default)s)",
+    )
+    g.add_argument(
+        "--phase", type=float, default=0.0, help="forcing phase of the starts, radians (default 0)"
+    )
+    g.add_argument(
+        "--plane",
+        choices=[",".join(k) for k in basins.PLANES],
+        default="x,v",
+        help="the plane's axes (default %(default)s)",
+    )
+    g.add_argument(
+        "--max-periods",
+        type=int,
+        default=basins.MAX_PERIODS,
+        help="forcing periods per start before it is unsettled (default %(default)s)",
+    )
+    g.add_argument(
+        "--out",
+        required=True,
+        help="output file: .csv, .nc or .png/.pdf/.svg; checked before the work, written "
+        "only once complete (its directory must exist)",
+    )
+    g.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_basin)
+
+
+def format_integrity(m) -> str:
+    """The integrity measures of a basin, as text."""
+    lim = ", ".join(f"{k}: {v:.4g}" for k, v in enumerate(m.lim)) or "none"
+    return (
+        f"safe area (GIM) {m.gim:.4g} of the plane; integrity factor {m.integrity_factor:.4g} "
+        f"at {m.integrity_centre}; LIM {lim} (plane scaled to [-1, 1]^2, cell {m.cell:.3g})"
+    )
+
+
+def run_basin(args) -> int:
+    from ._plot.backend import pyplot
+    from ._studies import basins
+
+    p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=args.X0)
+    out = files.check_file("--out", args.out, BASIN_FORMATS)
+    ds = basins.basin(
+        args.omega,
+        p,
+        parse_pair("--x-range", args.x_range),
+        parse_pair("--v-range", args.v_range),
+        parse_pair("--resolution", args.resolution, int),
+        args.phase,
+        tuple(args.plane.split(",")),
+        max_periods=args.max_periods,
+        threads=args.threads,
+        progress=not args.no_progress,
+    )
+    ext = os.path.splitext(out)[1].lower()
+    if ext == ".csv":
+        basins.to_csv(ds, out)
+    elif ext == ".nc":
+        basins.to_netcdf(ds, out)
+    else:
+        from ._plot.basins import figbasin
+
+        plt = pyplot()
+        fig = figbasin(data=ds)
+        try:
+            with files.atomic_path(out, "--out", FIGURE_FORMATS) as tmp:
+                fig.savefig(tmp, dpi=FIGURE_DPI, format=ext[1:])
+        finally:
+            plt.close(fig)
+    wrote(args, out)
+    X = np.atleast_1d(ds.attrs["attractor_X"])
+    for k, (per, x, n) in enumerate(
+        zip(
+            np.atleast_1d(ds.attrs["attractor_period"]),
+            X,
+            np.atleast_1d(ds.attrs["attractor_count"]),
+        )
+    ):
+        print(f"attractor {k}: period {per}, X/X0 = {x:.6g}, {n} starts")
+    print(
+        ", ".join(f"{ds.attrs[f'n_{name}']} {name}" for name in basins.LABELS)
+        + f" of {ds['label'].size} starts"
+    )
+    print(format_integrity(basins.integrity(ds)))
+    print(f"wrote {args.out}")
+    return 0
 
 
 # ---------------------------------------------------------------- zener design
@@ -899,7 +1065,8 @@ def attach_dash_values(argv: list) -> list:
     """
     out, i = [], 0
     while i < len(argv):
-        if argv[i] in GRID_RANGES and i + 1 < len(argv) and _starts_negative(argv[i + 1]):
+        ranges = argv[i] in GRID_RANGES or argv[i] in BASIN_RANGES
+        if ranges and i + 1 < len(argv) and _starts_negative(argv[i + 1]):
             out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:
@@ -1097,6 +1264,7 @@ SIZE_OPTIONS = {
     "grid": ", ".join(GRID_RANGES),
     "hb": "--omega, --H",
     "design": "--X0, --gamma, --H",
+    "basin": "--resolution",
 }
 
 

@@ -21,13 +21,15 @@ Figs. 2-18 of the source paper.
 # The code of each figure lives in the module of its part of the paper (zener/_plot/):
 # drawing (styles and helpers shared by all), linear_model (Figs. 2-3), harmonic_response
 # (Figs. 4-7), stability_regions (Figs. 8-13), optimum_damping (Figs. 14-17), verification
-# (Fig. 18, fighb), design_maps (figdesign) and bifurcation (figbifurcation).  This module
+# (Fig. 18, fighb), design_maps (figdesign), bifurcation (figbifurcation) and basins
+# (figbasin, figerosion).  This module
 # is the registry: FIGURES, EXTRA_FIGURES and figure(), with every figure function,
 # FIG*_PARAMS and style re-exported.
 
 from __future__ import annotations
 
 # Re-exported: __all__ is built, so the linters cannot see that it names these.
+from .basins import FIGBASIN_PARAMS, FIGEROSION_PARAMS, figbasin, figerosion  # noqa: F401
 from .bifurcation import FIGBIFURCATION_PARAMS, figbifurcation  # noqa: F401
 from .design_maps import FIGDESIGN_PARAMS, figdesign  # noqa: F401
 from .drawing import (  # noqa: F401  the styles, names of zener.figures
@@ -75,9 +77,11 @@ from .verification import FIG18A_PARAMS, FIGHB_PARAMS, fig18, fighb  # noqa: F40
 
 __all__ = (
     ["FIGURES", "EXTRA_FIGURES", "figure", "fighb", "figdesign", "figbifurcation"]
+    + ["figbasin", "figerosion"]
     + [f"fig{n}" for n in range(2, 19)]
     + [f"FIG{n}_PARAMS" for n in range(2, 18)]
     + ["FIG18A_PARAMS", "FIGHB_PARAMS", "FIGDESIGN_PARAMS", "FIGBIFURCATION_PARAMS"]
+    + ["FIGBASIN_PARAMS", "FIGEROSION_PARAMS"]
 )
 
 #: Every figure of the paper by number.
@@ -101,7 +105,13 @@ FIGURES = {
     18: fig18,
 }
 #: Figures beyond the paper's, by name.
-EXTRA_FIGURES = {"hb": fighb, "design": figdesign, "bifurcation": figbifurcation}
+EXTRA_FIGURES = {
+    "hb": fighb,
+    "design": figdesign,
+    "bifurcation": figbifurcation,
+    "basin": figbasin,
+    "erosion": figerosion,
+}
 
 
 def figure(n, **kwargs):
@@ -112,8 +122,10 @@ def figure(n, **kwargs):
     Parameters
     ----------
     n : int or str
-        2-18, or ``"hb"`` (:func:`fighb`), ``"design"`` (:func:`figdesign`) or
-        ``"bifurcation"`` (:func:`figbifurcation`, every branch of a range).
+        2-18, or ``"hb"`` (:func:`fighb`), ``"design"`` (:func:`figdesign`),
+        ``"bifurcation"`` (:func:`figbifurcation`, every branch of a range), ``"basin"``
+        (:func:`figbasin`, the basins of attraction at Omega = 0.8) or ``"erosion"``
+        (:func:`figerosion`, the integrity measures against X0).
     **kwargs
         Passed to the figure's function (``Omega`` or ``Omega_range``, ``p``, its scans
         such as ``xi0=``, ``gamma=``, ``X0=``); none: the paper's figure.
