@@ -311,3 +311,43 @@ def test_basin_and_erosion_figures_draw_their_data():
         np.testing.assert_array_equal(lines[0].get_ydata(), e["gim_normalised"].values)
     finally:
         plt.close(fig)
+
+
+def test_half_period_symmetry_maps_the_attractors_at_phase_pi_onto_minus_those_at_0():
+    """Eq. 18 is invariant under (z, tau) -> (-z, tau + T/2): the symmetric orbits of
+    Fig. 18 (a) at 0.65 cross the section at phase pi at minus their section points at
+    phase 0 (identified, though not refined by shooting, which starts at tau = 0)."""
+    a0 = basins.attractors(0.65, FIG18A, branches=False)
+    api = basins.attractors(0.65, FIG18A, phase=math.pi, branches=False)
+    assert len(a0) == len(api) == 2
+    assert np.all(np.isnan(api.X)) and not api.refined.any()
+    for y in a0.points[:, 0]:
+        d = np.max(np.abs(api.points[:, 0] + y) / (1.0, 0.65, 0.65**2), axis=1)
+        assert d.min() < 1e-4
+
+
+def test_absolute_plane_is_the_relative_plane_shifted_by_the_base_motion():
+    """x_abs = x + cos(phase), v_abs = v - Omega sin(phase): both planes give one start."""
+    from zener._studies import basins as private
+    W, phase = 0.8, 0.7
+    x, v = np.array([0.3, -1.0]), np.array([0.5, 2.0])
+    rel = private.plane_starts(W, FIG18A, ("x", "v"), x, v, phase)
+    ab = private.plane_starts(W, FIG18A, ("x_abs", "v_abs"), x + math.cos(phase),
+                              v - W * math.sin(phase), phase)
+    np.testing.assert_allclose(ab, rel, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(private.to_plane(W, FIG18A, ("x_abs", "v_abs"), ab, phase),
+                               np.stack([x + math.cos(phase), v - W * math.sin(phase)], 1),
+                               rtol=0, atol=1e-14)
+
+
+def test_a_set_cancel_event_leaves_every_start_cancelled_not_an_attractor():
+    """cancel (a threading.Event) stops the work: the starts not finished are labelled
+    cancelled (-4), and an erosion stops before its next X0 (NaN there)."""
+    import threading
+    cancel = threading.Event()
+    cancel.set()
+    ds = basins.basin(0.65, FIG18A, resolution=(4, 4), cancel=cancel, branches=False)
+    assert np.all(ds["label"].values == basins.LABELS["cancelled"])
+    assert ds.attrs["n_cancelled"] == 16 and np.size(ds.attrs["attractor_period"]) == 0
+    e = basins.erosion(0.65, FIG18A, [0.5, 1.0], resolution=(3, 3), cancel=cancel)
+    assert np.all(np.isnan(e["gim"].values))

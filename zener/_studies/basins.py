@@ -882,6 +882,8 @@ def erosion(
     n_attr = np.zeros(X0s.size, dtype=np.int64)
     try:
         for i, X0 in enumerate(X0s):
+            if cancel is not None and cancel.is_set():
+                break  # the X0 values not reached stay NaN
             s = X0s[0] / X0
             ds = basin(
                 W,
