@@ -651,6 +651,8 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     cancel = checks.event("cancel", cancel)
     progress = checks.progress(progress)
     ctl = ffi.new("zener_progress *")
+    # an event already set stops the core before its first step, however short the work
+    ctl.cancel = int(cancel is not None and cancel.is_set())
     state: dict[str, Any] = {"finished": False}
     done = threading.Lock()  # held while the worker runs the call; released by it at the end
     done.acquire()
