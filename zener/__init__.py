@@ -1,6 +1,6 @@
 """zener: C-accelerated ODE sweeps and harmonic-balance analysis of the nonlinear Zener isolator."""
 
-from . import compare, design, hb, hbm, linear, optimum, periodic, stability
+from . import compare, design, escape, hb, hbm, linear, optimum, periodic, stability
 from .engine import STATUS_MESSAGES, SweepResult, TimeSeries, simulate, sweep
 from .grid import grid
 from .params import Params
@@ -29,4 +29,5 @@ __all__ = [
     "hb",
     "compare",
     "design",
+    "escape",
 ]
