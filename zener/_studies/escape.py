@@ -353,7 +353,8 @@ def _search(W, p, grid, tol, test, tick, cancel):
     for i in range(n):  # a failure below the first escape leaves the bracket unknown
         below = np.flatnonzero(bad[i, : min(first[i] + 1, m)])
         if below.size:
-            result[i], failures[i] = "failed", str(status[i, below[0]])
+            failures[i] = str(status[i, below[0]])
+            result[i] = "cancelled" if failures[i] == "cancelled" else "failed"
     open_ = result == "ok"
     while np.any(open_ & (hi / lo - 1 > tol)):
         if cancel is not None and cancel.is_set():
@@ -369,7 +370,8 @@ def _search(W, p, grid, tol, test, tick, cancel):
             ok = np.isin(s, BOUNDED)
             lo[idx[ok]] = X0
             fail = ~esc & ~ok
-            result[idx[fail]], failures[idx[fail]] = "failed", s[fail]
+            failures[idx[fail]] = s[fail]
+            result[idx[fail]] = np.where(s[fail] == "cancelled", "cancelled", "failed")
             open_[idx[fail]] = False
         tick()
     return dict(
