@@ -99,7 +99,8 @@ def test_figures_are_listed_by_number():
 #: The module constant each figure's ``p`` defaults to.
 DEFAULT_PARAMS = {**{n: f"FIG{n}_PARAMS" for n in range(2, 18)}, 18: "FIG18A_PARAMS",
                   "hb": "FIGHB_PARAMS", "design": "FIGDESIGN_PARAMS",
-                  "bifurcation": "FIGBIFURCATION_PARAMS"}
+                  "bifurcation": "FIGBIFURCATION_PARAMS",
+                  "escape": "FIGESCAPE_PARAMS", "escapemap": "FIGESCAPEMAP_PARAMS"}
 
 
 @pytest.mark.parametrize("key", [*figures.FIGURES, *figures.EXTRA_FIGURES])

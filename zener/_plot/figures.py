@@ -21,7 +21,8 @@ Figs. 2-18 of the source paper.
 # The code of each figure lives in the module of its part of the paper (zener/_plot/):
 # drawing (styles and helpers shared by all), linear_model (Figs. 2-3), harmonic_response
 # (Figs. 4-7), stability_regions (Figs. 8-13), optimum_damping (Figs. 14-17), verification
-# (Fig. 18, fighb), design_maps (figdesign) and bifurcation (figbifurcation).  This module
+# (Fig. 18, fighb), design_maps (figdesign), bifurcation (figbifurcation) and escape_curves
+# (figescape, figescapemap).  This module
 # is the registry: FIGURES, EXTRA_FIGURES and figure(), with every figure function,
 # FIG*_PARAMS and style re-exported.
 
@@ -35,6 +36,12 @@ from .drawing import (  # noqa: F401  the styles, names of zener.figures
     LINEAR_STYLE,
     STABLE_STYLE,
     UNSTABLE_STYLE,
+)
+from .escape_curves import (  # noqa: F401
+    FIGESCAPE_PARAMS,
+    FIGESCAPEMAP_PARAMS,
+    figescape,
+    figescapemap,
 )
 from .harmonic_response import (  # noqa: F401
     FIG4_PARAMS,
@@ -75,6 +82,7 @@ from .verification import FIG18A_PARAMS, FIGHB_PARAMS, fig18, fighb  # noqa: F40
 
 __all__ = (
     ["FIGURES", "EXTRA_FIGURES", "figure", "fighb", "figdesign", "figbifurcation"]
+    + ["figescape", "figescapemap", "FIGESCAPE_PARAMS", "FIGESCAPEMAP_PARAMS"]
     + [f"fig{n}" for n in range(2, 19)]
     + [f"FIG{n}_PARAMS" for n in range(2, 18)]
     + ["FIG18A_PARAMS", "FIGHB_PARAMS", "FIGDESIGN_PARAMS", "FIGBIFURCATION_PARAMS"]
@@ -101,7 +109,13 @@ FIGURES = {
     18: fig18,
 }
 #: Figures beyond the paper's, by name.
-EXTRA_FIGURES = {"hb": fighb, "design": figdesign, "bifurcation": figbifurcation}
+EXTRA_FIGURES = {
+    "hb": fighb,
+    "design": figdesign,
+    "bifurcation": figbifurcation,
+    "escape": figescape,
+    "escapemap": figescapemap,
+}
 
 
 def figure(n, **kwargs):
@@ -113,7 +127,8 @@ def figure(n, **kwargs):
     ----------
     n : int or str
         2-18, or ``"hb"`` (:func:`fighb`), ``"design"`` (:func:`figdesign`) or
-        ``"bifurcation"`` (:func:`figbifurcation`, every branch of a range).
+        ``"bifurcation"`` (:func:`figbifurcation`, every branch of a range), ``"escape"``
+        (:func:`figescape`, the escape threshold) or ``"escapemap"`` (:func:`figescapemap`).
     **kwargs
         Passed to the figure's function (``Omega`` or ``Omega_range``, ``p``, its scans
         such as ``xi0=``, ``gamma=``, ``X0=``); none: the paper's figure.
