@@ -54,7 +54,7 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     assert not (tmp_path / "x.csv").exists()
 
 
-SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "periodic", "design"]
+SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "periodic", "design", "escape"]
 
 
 def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):

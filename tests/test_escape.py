@@ -180,3 +180,41 @@ def test_threshold_map_without_softening_computes_nothing(tmp_path):
     store = tmp_path / "none.zarr"
     ds = zener.escape.threshold_map([0.8], [0.1], P.replace(gamma=0.0), [1.0, 2.0], store=store)
     assert np.all(ds["status"].values == "no_barrier") and not store.exists()
+
+
+ESCAPE = ["escape", "--N", "3", "--xi0", "0.1", "--gamma", "-0.1", "--no-progress"]
+
+
+def test_cli_escape_writes_the_thresholds_as_csv_and_netcdf(tmp_path, capsys):
+    from zener import cli
+
+    csv, nc = tmp_path / "e.csv", tmp_path / "e.nc"
+    args = ["--omega", "0.7,1.2", "--X0-range", "0.5,2", "--scan", "9", "--tol", "0.01"]
+    assert cli.main(ESCAPE + args + ["--out", str(csv)]) == 0
+    assert "2 frequencies: 2 ok" in capsys.readouterr().out
+    rows = [line for line in csv.read_text().splitlines() if not line.startswith("#")]
+    assert rows[0].startswith("Omega,X0_lo,X0_hi,X0,") and len(rows) == 3
+    assert cli.main(ESCAPE + args + ["--out", str(nc)]) == 0
+    xr = pytest.importorskip("xarray")
+    with xr.open_dataset(nc) as ds:
+        r = zener.escape.threshold([0.7, 1.2], P, (0.5, 2.0), scan=9, tol=0.01)
+        np.testing.assert_allclose(ds["X0_hi"].values, r.X0_hi, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--X0-range", "2,1"], "X0_range must be increasing"),
+        (["--X0-range", "1"], "--X0-range must be LO,HI"),
+        (["--phase", "best"], "--phase must be rest, worst or a count"),
+        (["--tol", "0"], "tol must be"),
+    ],
+)
+def test_cli_escape_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, extra, message):
+    from zener import cli
+
+    out = tmp_path / "e.csv"
+    with pytest.raises(SystemExit) as e:
+        cli.main(ESCAPE + ["--omega", "0.8", "--out", str(out)] + extra)
+    assert e.value.code == 2 and message in capsys.readouterr().err
+    assert not out.exists()

@@ -42,6 +42,9 @@ Subcommands:
   design   design maps from the converged orbit beside single-harmonic
            balance: the jump-free band of damping, or the optimum damping,
            against the base amplitude or the nonlinearity, as CSV
+  escape   the smallest base amplitude X0 that throws the mass over its
+           softening barrier, per frequency, from rest or at the worst
+           forcing phase, as a bracket (CSV, netCDF or a figure)
 
 Run 'zener SUBCOMMAND --help' for the options of each.  Benchmarks run from a
 source checkout with 'make bench' (see bench/README.md there).
@@ -238,6 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_hb_parser(sub)
     add_periodic_parser(sub)
     add_design_parser(sub)
+    add_escape_parser(sub)
     return parser
 
 
@@ -856,6 +860,157 @@ def run_figures(args) -> int:
     return 0
 
 
+# ---------------------------------------------------------------- zener escape
+
+ESCAPE_FORMATS = (".csv", ".nc") + FIGURE_FORMATS
+
+ESCAPE_EPILOG = """\
+The threshold is a bracket: bounded (from rest: zener.sweep's status ok) at
+X0_lo, escaped at X0_hi, found by a log-spaced scan of --scan values over
+--X0-range and a bisection of the scan's first bounded-to-escaped step to
+--tol (X0_hi / X0_lo - 1).  The escaping set need not be an interval in X0:
+alternations counts the changes between bounded and escaped along the scan,
+interval = 0 where there is more than one.  X0 is given to the digits the
+bracket supports.  Status: ok, above_range (no escape up to the range's top),
+below_range (escaped at its bottom already), no_barrier (gamma >= 0: nothing
+escapes, nothing is integrated), failed, cancelled.  Beside it: X0_hbm, the X0
+at which the single-harmonic balance's largest |z| reaches the barrier
+1/sqrt(-gamma); Z_hbm, Z_hb, the largest |z| of the single- and multi-harmonic
+balance at X0_lo.  --phase worst: the worst of 16 forcing phases (rest-plane
+start x = v = 0 at each); slower.
+
+Output by extension: .csv (one row per frequency), .nc (netCDF, needs xarray),
+.png/.pdf/.svg (the threshold curve beside the balance and the barrier).
+
+Example (Fig. 18 (a)'s isolator):
+  zener escape --N 3 --xi0 0.1 --gamma -0.1 --omega 0.5:1.5:41 --X0-range 0.3,3 --out escape.csv
+"""
+
+
+def add_escape_parser(sub) -> None:
+    from ._studies import escape
+
+    s = sub.add_parser(
+        "escape",
+        help="the escape threshold in X0 per frequency, as a bracket",
+        description="The smallest base amplitude X0 at which the motion escapes over the "
+        "softening barrier, per frequency: from the engine's rest start, or in the worst "
+        "case over the forcing phase.",
+        epilog=ESCAPE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    g = s.add_argument_group("isolator (X0 is what is sought)")
+    g.add_argument("--N", type=float, required=True, help="secondary spring ratio k2/k (> 0)")
+    g.add_argument("--xi0", type=float, required=True, help="damping ratio (> 0)")
+    g.add_argument(
+        "--gamma", type=float, required=True, help="cubic stiffness ratio; < 0 softening"
+    )
+    g = s.add_argument_group("search and output")
+    g.add_argument(
+        "--omega", required=True, help="frequency ratios: START:STOP:NUM or a comma-separated list"
+    )
+    g.add_argument("--log", action="store_true", help="space START:STOP:NUM geometrically")
+    g.add_argument(
+        "--X0-range",
+        default=",".join(f"{v:g}" for v in escape.X0_RANGE),
+        metavar="LO,HI",
+        help="search range of X0 (default %(default)s)",
+    )
+    g.add_argument(
+        "--scan",
+        type=int,
+        default=escape.SCAN,
+        help="X0 values of the first, log-spaced scan (default %(default)s)",
+    )
+    g.add_argument(
+        "--tol",
+        type=float,
+        default=escape.TOL,
+        help="relative bracket width X0_hi / X0_lo - 1 (default %(default)s)",
+    )
+    g.add_argument(
+        "--phase",
+        default="rest",
+        metavar="rest|worst|COUNT",
+        help="rest: from the engine's rest start (default); worst: the worst of "
+        f"{escape.PHASES} forcing phases; COUNT: of that many",
+    )
+    g.add_argument(
+        "--out",
+        required=True,
+        help="output: .csv, .nc (netCDF) or .png/.pdf/.svg (the figure); checked first",
+    )
+    g.add_argument("--t-end", type=float, default=engine.T_END, help="from rest: end time")
+    g.add_argument("--threads", type=int, default=None, help="worker threads (default: all cores)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(run=run_escape)
+
+
+def _escape_phase(text: str):
+    if text == "rest":
+        return None
+    if text == "worst":
+        return "worst"
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(
+            f"--phase must be rest, worst or a count of phases, got {text!r}"
+        ) from None
+
+
+def _x0_range(text: str) -> tuple:
+    try:
+        lo, hi = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"--X0-range must be LO,HI (two numbers), got {text!r}") from None
+    return lo, hi
+
+
+def run_escape(args) -> int:
+    from ._studies import escape
+
+    p = Params(N=args.N, xi0=args.xi0, gamma=args.gamma, X0=1.0)
+    Omega = parse_omega(args.omega, args.log)
+    out = files.check_file("--out", args.out, ESCAPE_FORMATS)
+    kind = os.path.splitext(out)[1].lower()
+    phase = _escape_phase(args.phase)
+    options = dict(
+        scan=args.scan, tol=args.tol, threads=args.threads, progress=not args.no_progress
+    )
+    X0_range = _x0_range(args.X0_range)
+    rest_settings = dict(t_end=args.t_end)
+    if phase is None or kind in FIGURE_FORMATS:
+        rest = escape.threshold(Omega, p, X0_range, **options, **rest_settings)
+    worst = None if phase is None else escape.threshold(Omega, p, X0_range, phase=phase, **options)
+    r = rest if worst is None else worst
+    if kind == ".csv":
+        r.to_csv(out)
+    elif kind == ".nc":
+        from ._output.tables import netcdf_attributes
+
+        ds = r.to_xarray()
+        ds.attrs = netcdf_attributes(ds.attrs)
+        with files.atomic_path(out, "--out", (".nc",)) as tmp:
+            ds.to_netcdf(tmp)
+    else:
+        from ._plot.backend import pyplot
+        from ._plot.escape_curves import figescape
+
+        fig = figescape(results=(rest, worst))
+        try:
+            with files.atomic_path(out, "--out", FIGURE_FORMATS) as tmp:
+                fig.savefig(tmp, dpi=FIGURE_DPI, format=kind[1:])
+        finally:
+            pyplot().close(fig)
+    wrote(args, out)
+    print(r.table())
+    counts = {s: int(np.count_nonzero(r.status == s)) for s in escape.STATUSES}
+    summary = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+    print(f"{len(r.Omega)} frequencies: {summary}; {r.wall_time:.3g} s; wrote {args.out}")
+    return 0
+
+
 # ---------------------------------------------------------------- zener grid
 
 GRID_RANGES = {
@@ -1097,6 +1252,7 @@ SIZE_OPTIONS = {
     "grid": ", ".join(GRID_RANGES),
     "hb": "--omega, --H",
     "design": "--X0, --gamma, --H",
+    "escape": "--omega, --scan",
 }
 
 
