@@ -59,6 +59,7 @@ __all__ = [
     "X0_RANGE",
     "SCAN",
     "SCAN_MAX",
+    "SCAN_BYTES",
     "TOL",
     "TOL_MIN",
     "PHASES",
@@ -70,6 +71,7 @@ __all__ = [
 X0_RANGE = (0.1, 10.0)  # default search range of X0 (length units)
 SCAN = 41  # X0 values of the first scan, log-spaced over X0_range (ratio 1.12 per step)
 SCAN_MAX = 100_000
+SCAN_BYTES = 64  # per frequency and scan value: its status (a str object) and phase
 TOL = 1e-3  # bisection until X0_hi / X0_lo - 1 <= tol
 TOL_MIN = 1e-12  # beyond this the bracket is below the integration's own resolution
 PHASES = 16  # forcing phases of phase="worst", evenly spaced over one period
@@ -210,6 +212,11 @@ class ThresholdResult(Tables):
         "Z_hb",
         "n_branches",
     )
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the frequencies with a bracket (status ``"ok"``)."""
+        return self.status == "ok"
 
     def _frame(self):
         columns = {name: np.asarray(getattr(self, name)) for name in self._COLUMNS}
@@ -504,6 +511,7 @@ def threshold(
     cancel = checks.event("cancel", cancel)
     checks.threads(threads, binding.C_INT_MAX)
     settings = _settings(settings, phases)
+    checks.memory("Omega x scan", len(W) * scan, SCAN_BYTES, "scan points")
     record = dict(
         X0_range=lo_hi,
         scan=scan,
