@@ -133,15 +133,14 @@ def test_unknown_setting_is_refused_before_anything_runs():
         zener.escape.threshold(0.8, P, max_periods=10)  # a run_starts setting, not sweep's
 
 
-def test_cancel_stops_the_bisection_and_keeps_the_bracket_found_so_far():
-    """Set before the call: the short scan sweeps may finish, the bisection does not run;
-    the open frequency is "cancelled", its bracket the scan's (still bounded / escaped)."""
+def test_a_cancel_set_before_the_call_integrates_nothing_and_claims_no_bracket():
+    """Set before the call: no sweep takes a step (every scan point "cancelled"), so the
+    frequency is "cancelled" and its bracket claims nothing the scan did not show."""
     stop = threading.Event()
     stop.set()
     r = zener.escape.threshold([0.7], P, (0.5, 2.0), scan=5, tol=1e-3, cancel=stop)
     assert r.status[0] == "cancelled"
-    assert r.X0_hi[0] / r.X0_lo[0] - 1 > 1e-3
-    assert _sweep_status(0.7, r.X0_lo[0]) == "ok" and _sweep_status(0.7, r.X0_hi[0]) == "escaped"
+    assert np.isnan(r.X0_lo[0]) and np.isnan(r.X0_hi[0])
 
 
 def test_result_tables_carry_the_bracket(tmp_path):

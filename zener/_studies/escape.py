@@ -145,7 +145,8 @@ class ThresholdResult(Tables):
     X0_lo, X0_hi : ndarray
         Bracket (length units): bounded at ``X0_lo``, escaped at ``X0_hi``.  ``above_range``:
         ``(X0_range[1], inf)``; ``below_range``: ``(nan, X0_range[0])``; ``no_barrier``:
-        ``(inf, inf)``.
+        ``(inf, inf)``; ``failed`` and ``cancelled``: the last X0 shown bounded (NaN if
+        none) and NaN.
     X0 : ndarray
         The bracket's geometric mean to ``digits`` significant digits, the fewest that stay
         inside it (:func:`supported`); inf for ``no_barrier`` and ``above_range``.
@@ -360,8 +361,11 @@ def _search(W, p, grid, tol, test, tick, cancel):
     for i in range(n):  # a failure below the first escape leaves the bracket unknown
         below = np.flatnonzero(bad[i, : min(first[i] + 1, m)])
         if below.size:
-            failures[i] = str(status[i, below[0]])
+            j = below[0]
+            failures[i] = str(status[i, j])
             result[i] = "cancelled" if failures[i] == "cancelled" else "failed"
+            # what the scan showed: bounded up to the X0 before the failure, nothing above
+            lo[i], hi[i] = (grid[j - 1] if j > 0 else np.nan), np.nan
     open_ = result == "ok"
     while np.any(open_ & (hi / lo - 1 > tol)):
         if cancel is not None and cancel.is_set():
