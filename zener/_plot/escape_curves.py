@@ -26,16 +26,17 @@ def _bracket(ax, r, color, label, marker):
     ax.errorbar(W, X0, yerr=err, fmt="none", ecolor=color, lw=1.0, capsize=2)
     mono = r.interval[ok]
     ax.plot(W[mono], X0[mono], marker, color=color, ms=4, ls="none", label=label)
-    ax.plot(
-        W[~mono],
-        X0[~mono],
-        marker,
-        mfc="white",
-        color=color,
-        ms=4,
-        ls="none",
-        label=f"{label}: not an interval in X0",
-    )
+    if not mono.all():  # legend entries only for what is drawn
+        ax.plot(
+            W[~mono],
+            X0[~mono],
+            marker,
+            mfc="white",
+            color=color,
+            ms=4,
+            ls="none",
+            label=f"{label}: not an interval in X0",
+        )
     above = r.status == "above_range"
     if above.any():
         top = r.settings["X0_range"][1]
