@@ -56,6 +56,7 @@ def rows(results_dir: Path = RESULTS_DIR) -> list:
     """(what, result, how to reproduce it) for every row of README's table."""
     sweep, periodic, hb = (_load(s, results_dir) for s in ("sweep", "periodic", "hb"))
     steppers, hbm, design = (_load(s, results_dir) for s in ("steppers", "hbm", "design"))
+    basin = _load("basin", results_dir)
 
     grid, targets = sweep["grid"]["rows"], sweep["targets"]
     n_points, cores = grid["engine 1 thread"]["points"], sweep["machine"]["cores"]
@@ -99,6 +100,13 @@ def rows(results_dir: Path = RESULTS_DIR) -> list:
         (f"a jump frequency continued in damping ({fold_curve['what']}), to its cusp",
          f"{_time(fold_curve['wall_s'])} for {fold_curve['points']} points",
          _source("bench_design.py", "design")),
+        (f"a {basin['plane']['n']} x {basin['plane']['n']} basin of attraction (Fig. 18 (a), "
+         f"Omega = {basin['Omega']:g}, every start to escape or a recurrence) on {cores} "
+         f"threads; CPU per start against {basin['subsample']['peer']['name']} (numba "
+         "right-hand side, the same early stop, the same classification)",
+         f"{_time(basin['engine'][str(cores)]['wall_s'])}; "
+         f"{_times(basin['subsample']['ratio'])} less",
+         _source("bench_basin.py", "basin")),
     ]
 
 

@@ -28,6 +28,8 @@ QUOTED = [
     ("band.exact.q, band.single_harmonic.q",
      "[0.16461, 3.79957]; single-harmonic: [0.16803, 3.76835]",
      "np.r_[band.exact.q, band.single_harmonic.q]", 5e-6),
+    ("zener.basins.integrity(ds).gim", "0.149", "[zener.basins.integrity(ds).gim]", 5e-4),
+    ("t.X0, t.interval", "[0.864, 1.186]", "t.X0", 5e-4),
 ]
 
 
