@@ -14,7 +14,10 @@ the section, the same escape bound and recurrence test in Python), on a random s
 of the starts, one thread.  Both are checked against a tight reference (the kernel at rtol
 1e-12, recurrence_tol 1e-9) on that subsample: the fraction of starts classified alike
 (escaped, or settled onto the same attractor), so that the CPU per start is compared at
-equal classification accuracy.  diffrax is not run (not installed here).
+equal classification accuracy.  The second peer: diffrax's Dopri8 under ``jax.vmap`` over
+the same subsample, one jit-compiled call (``diffrax_ensemble``: escape a terminating
+event; a vmapped lane cannot stop at its recurrence, so settled lanes run the horizon the
+kernel needed and the same rule classifies their sections); skipped if JAX is missing.
 
 Results go to ``bench/results/basin.json`` and ``basin.md``.  Run ``python
 bench/bench_basin.py`` from the checkout (about 20 s on 2 cores; ``--quick``: a 64 x 64
@@ -131,6 +134,91 @@ def numbalsoda_classifier():
     return classify
 
 
+# ------------------------------------------------------------------ the diffrax peer
+
+
+def sections_classify(sections):
+    """(status, section) of one start from its sections (row 0 the start, then one per
+    period; non-finite once escaped): the kernel's rule, as ``numbalsoda_classifier``
+    applies it period by period."""
+    s = SETTINGS
+    run_k = run = 0
+    for m in range(1, len(sections)):
+        sec = sections[m]
+        if not np.all(np.isfinite(sec)):
+            return "escaped", None
+        kk = 0
+        for k in range(1, min(s["max_period"], m) + 1):
+            sa, sb = scaled(sec), scaled(sections[m - k])
+            size = np.max(np.abs(sb))
+            d = np.max(np.abs(sa - sb)) / size if size > 0 else np.max(np.abs(sa - sb))
+            if d <= s["recurrence_tol"]:
+                kk = k
+                break
+            if d <= math.sqrt(s["recurrence_tol"]):
+                break
+        run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
+        run_k = kk
+        if run >= s["confirm"]:
+            return "ok", sec
+    return "unsettled", sections[-1]
+
+
+def diffrax_ensemble(n_periods: int):
+    """``(compile_s, run(starts) -> sections)``: diffrax's Dopri8 (the pair the kernel's
+    dop853 is, in JAX) on eq. 18 (``_common.eq18_jerk_cs``), ``jax.vmap`` over the starts,
+    one jit-compiled call.  A lane stops at escape (a terminating event at |z| beyond the
+    engine's bound, tested at every step's end); it cannot stop at a recurrence (a vmapped
+    loop runs until its last lane is done), so every settled lane runs ``n_periods``, and
+    the recurrence rule is applied to its saved sections afterwards (``sections_classify``)."""
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import diffrax
+    import jax.numpy as jnp
+
+    from _common import eq18_jerk_cs
+
+    a, N1, g, W = eq18_coefficients(P, OMEGA)
+    T = 2.0 * math.pi / W
+    bound = 2.0 * math.sqrt((P.N + 1.0) / (-g))  # escape_factor 2, as the kernel's
+    ts = T * np.arange(1, n_periods + 1)
+
+    def vf(t, y, args):
+        return jnp.stack([y[1], y[2], eq18_jerk_cs(y[0], y[1], y[2], jnp.cos(W * t),
+                                                   jnp.sin(W * t), a, N1, g, W)])
+
+    def escaped(t, y, args, **kwargs):
+        return jnp.abs(y[0] - jnp.cos(W * t)) > bound
+
+    def solve(y0):
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(vf), diffrax.Dopri8(), t0=0.0, t1=float(ts[-1]), dt0=None, y0=y0,
+            saveat=diffrax.SaveAt(ts=jnp.array(ts)),
+            stepsize_controller=diffrax.PIDController(rtol=SETTINGS["rtol"],
+                                                      atol=SETTINGS["atol"]),
+            event=diffrax.Event(escaped), max_steps=10**6, throw=False)
+        return sol.ys, sol.result == diffrax.RESULTS.event_occurred
+
+    batched = jax.jit(jax.vmap(solve))
+
+    def absolute(starts):  # x = z + cos(W t), as the numbalsoda peer
+        return jnp.array(np.column_stack([starts[:, 0] + 1.0, starts[:, 1], starts[:, 2] - W * W]))
+
+    def run(starts):
+        ys, hit = batched(absolute(starts))
+        ys, hit = np.asarray(ys), np.asarray(hit)
+        c, sn = np.cos(W * ts), np.sin(W * ts)
+        sec = np.stack([ys[..., 0] - c, ys[..., 1] + W * sn, ys[..., 2] + W * W * c], axis=-1)
+        sec[hit] = np.nan  # an escaped lane: its sections past the event are not the orbit's
+        return np.concatenate([starts[:, None, :], sec], axis=1)
+
+    def lower(starts):
+        return batched.lower(absolute(starts)).compile()
+
+    return lower, run
+
+
 @contextlib.contextmanager
 def quiet_stdout():
     """File descriptor 1 to /dev/null meanwhile (Fortran writes there, not to sys.stdout)."""
@@ -209,12 +297,34 @@ def main(argv=None) -> int:
         peer["per_start_us"] = 1e6 * peer["cpu_s"] / sub
     except ImportError as e:
         peer["missing"] = str(e)
+    dx = {"name": "diffrax Dopri8, jax.vmap"}
+    try:
+        horizon = int(np.max(eng_sub.periods[eng_sub.ok])) + 1 if np.any(eng_sub.ok) else 50
+        dx["periods"] = horizon
+        lower, run = diffrax_ensemble(horizon)
+        c0 = time.perf_counter()
+        lower(starts[pick])
+        dx["compile_s"] = time.perf_counter() - c0
+        run(starts[pick])  # the first call of the compiled function, not timed
+        c1, w1 = time.process_time(), time.perf_counter()
+        sections = run(starts[pick])
+        dx["cpu_s"] = time.process_time() - c1
+        dx["wall_s"] = time.perf_counter() - w1
+        out = [sections_classify(sec) for sec in sections]
+        st = np.array([o[0] for o in out])
+        secs = np.array([o[1] if o[1] is not None else np.full(3, np.nan) for o in out])
+        dx["agreement"] = float(np.mean(labels(st, secs, attractors) == ref_labels))
+        dx["per_start_us"] = 1e6 * dx["cpu_s"] / sub
+    except ImportError as e:
+        dx["missing"] = str(e)
     eng_agree = float(np.mean(eng_labels == ref_labels))
     eng_per_start = 1e6 * eng_sub_cpu / sub
     ratio = peer.get("per_start_us", math.nan) / eng_per_start
     print(f"subsample {sub}: engine {eng_per_start:.0f} us/start (agreement {eng_agree:.4f}), "
           f"peer {peer.get('per_start_us', math.nan):.0f} us/start (agreement "
-          f"{peer.get('agreement', math.nan):.4f}): ratio {ratio:.1f}", flush=True)
+          f"{peer.get('agreement', math.nan):.4f}): ratio {ratio:.1f}; diffrax "
+          f"{dx.get('per_start_us', math.nan):.0f} us/start (agreement "
+          f"{dx.get('agreement', math.nan):.4f})", flush=True)
 
     result = {
         "machine": machine,
@@ -233,7 +343,9 @@ def main(argv=None) -> int:
         "steps": {"mean": float(r.steps.mean()), "ok_mean_periods": float(r.periods[ok].mean())
                   if np.any(ok) else None},
         "subsample": {"starts": sub, "reference": REFERENCE, "engine_per_start_us": eng_per_start,
-                      "engine_agreement": eng_agree, "peer": peer, "ratio": ratio},
+                      "engine_agreement": eng_agree, "peer": peer, "ratio": ratio,
+                      "diffrax": dx,
+                      "ratio_diffrax": dx.get("per_start_us", math.nan) / eng_per_start},
         "whole_run_s": time.perf_counter() - t_all,
     }
     e1, e2 = runs[1], runs[2]
@@ -281,10 +393,22 @@ def main(argv=None) -> int:
         md.append(f"| numbalsoda dop853 (numba cfunc, same early stop in Python; compile "
                   f"{peer['compile_s']:.1f} s apart) | {peer['per_start_us']:.0f} us | "
                   f"{peer['agreement']:.4f} |")
-        md += ["", f"Ratio numbalsoda / engine per start: {ratio:.1f}x."]
     else:
         md.append(f"| numbalsoda | not installed ({peer['missing']}) | |")
-    md += ["", "diffrax (`jax.vmap`) is not run: JAX is not installed here.", ""]
+    if "per_start_us" in dx:
+        md.append(f"| diffrax Dopri8, `jax.vmap` over the starts (one jit-compiled call, "
+                  f"compile {dx['compile_s']:.1f} s apart; escape a terminating event, every "
+                  f"settled lane run {dx['periods']} periods: a vmapped loop cannot stop a lane "
+                  f"at its recurrence) | {dx['per_start_us']:.0f} us | {dx['agreement']:.4f} |")
+    md.append("")
+    if "per_start_us" in peer:
+        md.append(f"Ratio numbalsoda / engine per start: {ratio:.1f}x.")
+    if "per_start_us" in dx:
+        md.append("Ratio diffrax / engine per start (CPU, all of JAX's threads counted): "
+                  f"{result['subsample']['ratio_diffrax']:.1f}x.")
+    else:
+        md.append(f"diffrax (`jax.vmap`) is not run: {dx['missing']}.")
+    md.append("")
     write_results(args.outdir, "basin", result, "\n".join(md))
     print(f"wrote {args.outdir}/basin.json, basin.md")
     return 0

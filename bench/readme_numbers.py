@@ -103,9 +103,11 @@ def rows(results_dir: Path = RESULTS_DIR) -> list:
         (f"a {basin['plane']['n']} x {basin['plane']['n']} basin of attraction (Fig. 18 (a), "
          f"Omega = {basin['Omega']:g}, every start to escape or a recurrence) on {cores} "
          f"threads; CPU per start against {basin['subsample']['peer']['name']} (numba "
-         "right-hand side, the same early stop, the same classification)",
+         f"right-hand side, the same early stop) and {basin['subsample']['diffrax']['name']}, "
+         "at the same classification",
          f"{_time(basin['engine'][str(cores)]['wall_s'])}; "
-         f"{_times(basin['subsample']['ratio'])} less",
+         f"{_times(basin['subsample']['ratio'])} and "
+         f"{_times(basin['subsample']['ratio_diffrax'])} less",
          _source("bench_basin.py", "basin")),
     ]
 
