@@ -378,7 +378,7 @@ def main(argv=None) -> int:
         + (f", settled starts after {r.periods[ok].mean():.1f} periods on average."
            if np.any(ok) else "."),
         "",
-        f"## Per start against numbalsoda, at equal classification accuracy ({sub} random "
+        f"## Per start against numbalsoda and diffrax, at equal classification accuracy ({sub} random "
         "starts, one thread)",
         "",
         "Agreement: the fraction of starts classified as the reference does (the kernel at "
