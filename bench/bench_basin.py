@@ -73,6 +73,26 @@ def labels(status, section, attractors):
     return out
 
 
+def change(a_, b_):
+    """The kernel's section measure: the scaled max difference relative to b's size."""
+    sa, sb = scaled(a_), scaled(b_)
+    size = np.max(np.abs(sb))
+    return np.max(np.abs(sa - sb)) / size if size > 0 else np.max(np.abs(sa - sb))
+
+
+def recurrence(sections, m):
+    """The period k of section m's recurrence (0: none): the smallest k <= max_period with
+    the section measure <= tol, the sections between distinct (above sqrt(tol))."""
+    tol = SETTINGS["recurrence_tol"]
+    for k in range(1, min(SETTINGS["max_period"], m) + 1):
+        d = change(sections[m], sections[m - k])
+        if d <= tol:
+            return k
+        if d <= math.sqrt(tol):
+            return 0
+    return 0
+
+
 # ------------------------------------------------------------------ the numbalsoda peer
 
 
@@ -96,11 +116,6 @@ def numbalsoda_classifier():
     grid = np.linspace(0.0, T, 9)
     nb.dop853(address, np.array([1.0, 0.0, -W * W]), grid, data=data, rtol=1e-6, atol=1e-9)
 
-    def change(a_, b_):
-        sa, sb = scaled(a_), scaled(b_)
-        size = np.max(np.abs(sb))
-        return np.max(np.abs(sa - sb)) / size if size > 0 else np.max(np.abs(sa - sb))
-
     def classify(start):
         # absolute coordinates x = z + cos(W t), as the kernel's default
         y = np.array([start[0] + 1.0, start[1], start[2] - W * W])
@@ -117,14 +132,7 @@ def numbalsoda_classifier():
             c = math.cos(W * (t0 + T))
             sec = np.array([y[0] - c, y[1] + W * math.sin(W * (t0 + T)), y[2] + W * W * c])
             sections.append(sec)
-            kk = 0
-            for k in range(1, min(s["max_period"], m) + 1):
-                d = change(sec, sections[-1 - k])
-                if d <= s["recurrence_tol"]:
-                    kk = k
-                    break
-                if d <= math.sqrt(s["recurrence_tol"]):
-                    break
+            kk = recurrence(sections, m)
             run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
             run_k = kk
             if run >= s["confirm"]:
@@ -141,25 +149,15 @@ def sections_classify(sections):
     """(status, section) of one start from its sections (row 0 the start, then one per
     period; non-finite once escaped): the kernel's rule, as ``numbalsoda_classifier``
     applies it period by period."""
-    s = SETTINGS
     run_k = run = 0
     for m in range(1, len(sections)):
         sec = sections[m]
         if not np.all(np.isfinite(sec)):
             return "escaped", None
-        kk = 0
-        for k in range(1, min(s["max_period"], m) + 1):
-            sa, sb = scaled(sec), scaled(sections[m - k])
-            size = np.max(np.abs(sb))
-            d = np.max(np.abs(sa - sb)) / size if size > 0 else np.max(np.abs(sa - sb))
-            if d <= s["recurrence_tol"]:
-                kk = k
-                break
-            if d <= math.sqrt(s["recurrence_tol"]):
-                break
+        kk = recurrence(sections, m)
         run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
         run_k = kk
-        if run >= s["confirm"]:
+        if run >= SETTINGS["confirm"]:
             return "ok", sec
     return "unsettled", sections[-1]
 
