@@ -51,6 +51,11 @@ if(SKBUILD)
   python_add_library(_core MODULE WITH_SOABI ${CORE_C})
   target_link_libraries(_core PRIVATE zener_core)
   install(TARGETS _core DESTINATION zener)
+  # The wheel bundles GSL (`make wheel`, auditwheel): a notice of its version, license and
+  # sources, beside LICENSE in the wheel's .dist-info/licenses/.
+  configure_file(tools/gsl_notice.txt.in ${CMAKE_CURRENT_BINARY_DIR}/GSL-NOTICE.txt @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/GSL-NOTICE.txt
+          DESTINATION ${SKBUILD_METADATA_DIR}/licenses)
 endif()
 
 # C tests (ctest), one executable and one ctest test per family of csrc/tests/, and

@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.zener-installed
 
-.PHONY: demo test setup gsl ctest pytest lint docs fuzz sanitizers clean
+.PHONY: demo test setup gsl ctest pytest lint docs fuzz sanitizers wheel wheel-test clean
 
 # The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
@@ -49,6 +49,29 @@ lint: setup
 	$(BIN)/ruff check zener
 	$(BIN)/ruff format --check zener
 	$(BIN)/mypy
+
+# The sdist and a manylinux wheel in dist/: `python -m build` (the wheel built from the
+# sdist, in its own build environment), then `auditwheel repair` copies libgsl and
+# libgslcblas into the wheel (zener.libs/) and points the extension's RPATH at them; the
+# manylinux tag is the oldest glibc the binaries allow.  The `wheel` extra's packages
+# (build, auditwheel, and patchelf, which auditwheel runs: Debian 12's 0.14.3 is older than
+# it accepts; pyproject.toml) are installed when missing.
+wheel: setup
+	@$(BIN)/python -c "import build, auditwheel" 2>/dev/null && test -x $(BIN)/patchelf || $(BIN)/python -c "import subprocess, sys, tomllib; \
+	  deps = tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['wheel']; \
+	  subprocess.check_call([sys.executable, '-m', 'pip', 'install', '-q', *deps])"
+	rm -rf dist build/dist
+	$(BIN)/python -m build --outdir build/dist .
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/auditwheel repair --wheel-dir dist build/dist/*.whl
+	cp build/dist/*.tar.gz dist/
+	$(BIN)/auditwheel show dist/*.whl
+	@ls -l dist
+
+# The wheel in a fresh virtualenv, installed with `pip install --no-index` from a wheelhouse
+# of its dependencies, and a sweep, an hb curve and a figure run there with no compiler and
+# no gsl-config on PATH (tools/wheel_smoke.sh).
+wheel-test: wheel
+	tools/wheel_smoke.sh $(BIN)/python
 
 # The documentation site (Sphinx, docs/conf.py) into docs/_build/html, warnings as errors;
 # sphinx-gallery runs every script of examples/.  Installs the `docs` extra's packages
@@ -121,4 +144,4 @@ bench: setup
 	$(BIN)/python bench/bench_basin.py
 
 clean:
-	rm -rf build $(VENV) fig18.png sweep_gamma*.csv
+	rm -rf build dist $(VENV) fig18.png sweep_gamma*.csv
