@@ -93,15 +93,34 @@ def recurrence(sections, m):
     return 0
 
 
+def sections_classify(sections):
+    """(status, section) of one start from its sections (an iterable: the start, then one
+    per period; a non-finite one once escaped), read one at a time so that a lazy one
+    stops at the verdict: the kernel's rule, the same k ``confirm`` times in a row."""
+    seen = []
+    run_k = run = 0
+    for m, sec in enumerate(sections):
+        if not np.all(np.isfinite(sec)):
+            return "escaped", None
+        seen.append(sec)
+        if m == 0:
+            continue
+        kk = recurrence(seen, m)
+        run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
+        run_k = kk
+        if run >= SETTINGS["confirm"]:
+            return "ok", sec
+    return "unsettled", seen[-1]
+
+
 # ------------------------------------------------------------------ the numbalsoda peer
 
 
 def numbalsoda_classifier():
-    """``classify(start) -> (status, section, steps)`` with numbalsoda's dop853, the
-    kernel's early stop written in Python: a call per period onto the section, escape at
-    |z| beyond the engine's bound (at 8 points per period, or a failed call), the smallest
-    k with the section measure <= tol (the sections between distinct, above sqrt(tol)),
-    the same k ``confirm`` times in a row."""
+    """``classify(start) -> (status, section)`` with numbalsoda's dop853, the kernel's
+    early stop written in Python: a call per period onto the section, escape at |z|
+    beyond the engine's bound (at 8 points per period, or a failed call), the recurrence
+    rule of ``sections_classify`` applied as each section comes."""
     # dop853.f reports each escape's failed step on unit 6: unbuffered, so that
     # quiet_stdout silences it (read when libgfortran loads, with numbalsoda)
     os.environ.setdefault("GFORTRAN_UNBUFFERED_PRECONNECTED", "y")
@@ -116,50 +135,29 @@ def numbalsoda_classifier():
     grid = np.linspace(0.0, T, 9)
     nb.dop853(address, np.array([1.0, 0.0, -W * W]), grid, data=data, rtol=1e-6, atol=1e-9)
 
-    def classify(start):
-        # absolute coordinates x = z + cos(W t), as the kernel's default
-        y = np.array([start[0] + 1.0, start[1], start[2] - W * W])
-        sections = [start.copy()]
-        run_k = run = 0
+    def periods(start):
+        """The start, then its section after each period; NaN once it escapes."""
+        yield start
+        y = np.array([start[0] + 1.0, start[1], start[2] - W * W])  # x = z + cos(W t)
         for m in range(1, s["max_periods"] + 1):
             t0 = (m - 1) * T
             usol, ok = nb.dop853(address, y, t0 + grid, data=data, rtol=s["rtol"],
                                  atol=s["atol"], mxstep=10**7)
             z = usol[:, 0] - np.cos(W * (t0 + grid))
             if not ok or not np.all(np.isfinite(usol)) or np.any(np.abs(z) > bound):
-                return "escaped", None
+                yield np.full(3, np.nan)
+                return
             y = usol[-1].copy()
             c = math.cos(W * (t0 + T))
-            sec = np.array([y[0] - c, y[1] + W * math.sin(W * (t0 + T)), y[2] + W * W * c])
-            sections.append(sec)
-            kk = recurrence(sections, m)
-            run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
-            run_k = kk
-            if run >= s["confirm"]:
-                return "ok", sec
-        return "unsettled", sections[-1]
+            yield np.array([y[0] - c, y[1] + W * math.sin(W * (t0 + T)), y[2] + W * W * c])
+
+    def classify(start):
+        return sections_classify(periods(start))
 
     return classify
 
 
 # ------------------------------------------------------------------ the diffrax peer
-
-
-def sections_classify(sections):
-    """(status, section) of one start from its sections (row 0 the start, then one per
-    period; non-finite once escaped): the kernel's rule, as ``numbalsoda_classifier``
-    applies it period by period."""
-    run_k = run = 0
-    for m in range(1, len(sections)):
-        sec = sections[m]
-        if not np.all(np.isfinite(sec)):
-            return "escaped", None
-        kk = recurrence(sections, m)
-        run = run + 1 if (kk > 0 and kk == run_k) else int(kk > 0)
-        run_k = kk
-        if run >= SETTINGS["confirm"]:
-            return "ok", sec
-    return "unsettled", sections[-1]
 
 
 def diffrax_ensemble(n_periods: int):
