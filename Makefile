@@ -29,7 +29,7 @@ $(STAMP): pyproject.toml CMakeLists.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q "scikit-build-core>=0.10" "cffi>=1.16" cmake ninja
-	$(BIN)/python -m pip install -q --no-build-isolation -e ".[test,grid]"
+	$(BIN)/python -m pip install -q --no-build-isolation -e ".[test,grid,explore]"
 	touch $(STAMP)
 
 ctest: setup

@@ -17,6 +17,7 @@ from ._base.params import Params
 from ._output import files
 from ._output.files import Terminated
 from ._solvers import binding, engine
+from ._studies.explorer import DEFAULTS as EXPLORE_DEFAULTS
 
 EXIT_USAGE = 2  # bad arguments or an unusable output path: nothing was done
 EXIT_NO_MEMORY = 71  # EX_OSERR: out of memory (a MemoryError) after the checks
@@ -1187,6 +1188,15 @@ GRID_RANGES = {
     "--X0": "X0",
 }  # range options of `zener grid`, and their dests
 
+EXPLORE_EPILOG = """\
+examples:
+  zener explore                                  # Fig. 18 (a), opens a browser tab
+  zener explore --xi0 0.2 --gamma -0.2 --no-show # serve only, print the address
+  zener explore --port 8080 --address 0.0.0.0    # reachable from other machines
+
+In a notebook: `zener.explore(xi0=0.2)` in a cell shows the same page.
+"""
+
 GRID_EPILOG = """\
 Ranges: START:STOP:NUM (linear), or a comma-separated list, or one value.  A
 --log makes the range option just before it geometric, so each range can have
@@ -1322,6 +1332,44 @@ def add_grid_parser(sub) -> None:
     g.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_integration_options(s)
     s.set_defaults(run=run_grid, last_range=None)
+
+    s = sub.add_parser(
+        "explore",
+        help="the designer's workbench: a local web page of live curves and design answers",
+        description="Serve the explorer (a Panel page) at http://ADDRESS:PORT/: sliders and "
+        "typed entries for N, xi0,\ngamma, X0, the frequency range and H; the linear, "
+        "single- and multi-harmonic\ncurves with their folds; the jump-free band and the "
+        "optimum damping; a\ncancellable verification sweep; CSV, PNG and SVG export.  "
+        "The options below\nset where the page opens (its URL carries the state).  Ctrl-C "
+        "stops the server.",
+        epilog=EXPLORE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    g = s.add_argument_group("where the page opens (default: the paper's Fig. 18 (a))")
+    for name in ("N", "xi0", "gamma", "X0", "Omega_min", "Omega_max"):
+        g.add_argument(f"--{name.replace('_', '-')}", dest=name, default=None,
+                       help=f"{name} (default {EXPLORE_DEFAULTS[name]:g})")
+    g.add_argument("--H", default=None, help="harmonics of the balance: odd or 'auto' (default 9)")
+    g = s.add_argument_group("server")
+    g.add_argument("--port", type=int, default=5006, help="port (default %(default)s)")
+    g.add_argument("--address", default="localhost", help="address (default %(default)s)")
+    g.add_argument("--no-show", action="store_true", help="do not open a browser tab")
+    s.set_defaults(run=run_explore)
+
+
+def run_explore(args) -> int:
+    """Serve the explorer until Ctrl-C (KeyboardInterrupt, handled by main)."""
+    if not 0 <= args.port <= 65535:
+        raise ValueError(f"--port must be within 0 ... 65535, got {args.port}")
+    try:
+        from ._app import explorer
+    except ImportError as e:
+        raise ValueError(
+            f"the explorer needs Panel ({e}): pip install 'zener[explore]'"
+        ) from None
+    inputs = {k: getattr(args, k) for k in EXPLORE_DEFAULTS if getattr(args, k) is not None}
+    explorer.serve(port=args.port, address=args.address, show=not args.no_show, **inputs)
+    return 0
 
 
 def _connect(address: str):

@@ -630,9 +630,11 @@ IDLE_WORKER = "zener idle worker"
 _WORKERS = _Workers()
 
 
-def run(call, total: int, progress: bool, cancel, desc: str) -> int:
+def run(call, total: int, progress, cancel, desc: str) -> int:
     """Run ``call(zener_progress *)`` in a worker thread (the GIL is released inside
-    the C call) while this thread shows progress and watches for Ctrl-C.
+    the C call) while this thread shows progress (a tqdm bar for True; a
+    callable(done, total) is called at each poll and once at the end) and watches for
+    Ctrl-C.
 
     On KeyboardInterrupt (or any other exception raised in this thread while
     it waits) the C core is told to stop, which it does within a fraction of
@@ -649,7 +651,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     worker reports the end of the call through a flag and a lock of its own.
     """
     cancel = checks.event("cancel", cancel)
-    progress = checks.progress(progress)
+    progress = checks.progress(progress, callback=True)
     ctl = ffi.new("zener_progress *")
     # an event already set stops the core before its first step, however short the work
     ctl.cancel = int(cancel is not None and cancel.is_set())
@@ -670,7 +672,7 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
     bar = None
     submitted = False
     try:
-        if progress:
+        if progress is True:
             from tqdm.auto import tqdm
 
             bar = tqdm(total=total, desc=desc, unit="pt", leave=False)
@@ -681,6 +683,8 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
                 ctl.cancel = 1
             if bar is not None:
                 bar.update(ctl.done - bar.n)
+            elif callable(progress):
+                progress(ctl.done, total)
     except BaseException:
         ctl.cancel = 1
         if submitted:
@@ -690,6 +694,8 @@ def run(call, total: int, progress: bool, cancel, desc: str) -> int:
         if bar is not None:
             bar.update(ctl.done - bar.n)
             bar.close()
+    if callable(progress) and "error" not in state:
+        progress(ctl.done, total)
     if "error" in state:
         raise state["error"]
     return state["rc"]

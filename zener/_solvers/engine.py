@@ -336,8 +336,10 @@ def sweep(
     threads : int, optional
         Worker threads (a C ``int``; the core uses at most one per point);
         default all online cores.  Results do not depend on it.
-    progress : bool, optional
-        Show a tqdm progress bar.
+    progress : bool or callable, optional
+        Show a tqdm progress bar (True), or call ``progress(done, total)`` (points
+        finished, points in all) from the calling thread every 0.1 s and once at
+        the end (a callable: the explorer's progress bar).
     cancel : threading.Event, optional
         Setting it stops the sweep; unfinished points get status ``"cancelled"``.
 
@@ -366,7 +368,7 @@ def sweep(
     c_y0, y0_used = binding.initial_state(y0)
     n_threads = checks.threads(threads, binding.C_INT_MAX)
     direction = checks.choice("direction", direction, DIRECTIONS)
-    progress = checks.progress(progress)
+    progress = checks.progress(progress, callback=True)
     settings.update(y0=y0_used, direction=direction, threads=threads)
     c_params = binding.c_params(p)
     points = ffi.new("zener_point[]", len(W))
