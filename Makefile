@@ -7,14 +7,14 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.zener-installed
 
-.PHONY: demo test setup gsl ctest pytest lint docs fuzz sanitizers wheel wheel-test clean
+.PHONY: demo test setup gsl chromium ctest pytest screenshot lint docs fuzz sanitizers wheel wheel-test clean
 
 # The paper's Fig. 18: two 200-point rkf45 sweeps of the C engine against HBM.
 demo: setup
 	$(BIN)/zener figure 18 --out fig18.png --csv sweep
 	@echo "demo: wrote $(CURDIR)/fig18.png and the sweeps $(CURDIR)/sweep_gamma-0.1.csv, $(CURDIR)/sweep_gamma0.01.csv"
 
-test: setup ctest pytest
+test: setup chromium ctest pytest
 
 setup: gsl $(STAMP)
 
@@ -37,8 +37,23 @@ ctest: setup
 	$(BIN)/cmake --build build/ctest
 	$(BIN)/ctest --test-dir build/ctest --output-on-failure
 
+# The explorer's browser tests (tests/test_explorer_browser.py) fail rather than skip here
+# when no Chromium is found.
 pytest: setup
-	$(BIN)/python -m pytest -q
+	ZENER_BROWSER_TESTS=required $(BIN)/python -m pytest -q
+
+# Debian's Chromium for the explorer's browser tests, when missing (needs root, as on CI);
+# Playwright (the `test` extra) drives it: its own browser download is not used.
+chromium:
+	@test -x /usr/lib/chromium/chromium || command -v chromium >/dev/null 2>&1 || { \
+	  echo "chromium not found: installing Debian's chromium"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
+
+# The explorer's screenshot in the docs (docs/_static/explorer.png), taken by the browser
+# test that loads the page.
+screenshot: setup chromium
+	ZENER_BROWSER_TESTS=required ZENER_SCREENSHOT=$(CURDIR)/docs/_static/explorer.png \
+	  $(BIN)/python -m pytest -q tests/test_explorer_browser.py -k loads
 
 # ruff (lint and format check) and mypy on the package, at the versions of the `lint` extra
 # (pyproject.toml), installed when missing.

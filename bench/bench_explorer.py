@@ -96,17 +96,16 @@ def xi0_drag() -> dict:
     values = np.concatenate([XI0_DRAG[1:], XI0_DRAG[-2::-1]])
     walls, cpus, warned = [], [], 0
     for v in values:
-        with warnings.catch_warnings(record=True) as w:
-            warnings.simplefilter("always")
-            wall, cpu, _ = timed(lambda v=v: app._changed("xi0", float(v)))
+        wall, cpu, _ = timed(lambda v=v: app._changed("xi0", float(v)))
         walls.append(wall)
         cpus.append(cpu)
-        warned += any(issubclass(m.category, RuntimeWarning) for m in w)
+        # the balance's "not converged at this H" note, shown on the page above the plots
+        warned += "not converged" in app.curves.message
     # the parts, each alone over the same values (median over them)
     parts = {"curves": [], "continuation": [], "draw": []}
     xs = [ex.with_inputs(app.current, xi0=float(v)) for v in values]
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # counted above
+        warnings.simplefilter("ignore", RuntimeWarning)  # hb.continuation alone warns
         for x in xs:
             wall, _, c = timed(lambda x=x: ex.curves(x))
             parts["curves"].append(wall)
@@ -331,8 +330,8 @@ def markdown(r: dict) -> str:
         f"`ex.curves` ran {' or '.join(map(str, d['continuations_per_curves']))} "
         f"continuation(s) per call ({d['points']} balance points at xi0 = "
         f"{d['values'][-1]:.4g}); "
-        f"{d['calls_warned']} of the {d['wall']['n']} steps raised the balance's "
-        "RuntimeWarning (fold multiplier far from +1: not converged at H = 9, low xi0).",
+        f"{d['calls_warned']} of the {d['wall']['n']} steps showed the balance's note on the "
+        "page (a fold multiplier far from +1: not converged at H = 9, at low xi0).",
         "",
         "## A slider step of gamma, server side",
         "",

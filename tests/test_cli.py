@@ -55,11 +55,11 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
 
 
 SUBCOMMANDS = ["sweep", "figure", "figures", "grid", "hb", "periodic", "design", "basin",
-               "escape"]
+               "escape", "explore"]
 
 
 def test_help_lists_exactly_the_subcommands_and_each_has_help(capsys, monkeypatch):
-    """`zener --help` names the seven subcommands of the package (benchmarks live in the
+    """`zener --help` names the subcommands of the package (benchmarks live in the
     checkout, `make bench`), and each one's --help works, wherever the package is installed."""
     monkeypatch.setenv("COLUMNS", "120")  # argparse wraps to the terminal: one entry per line
     with pytest.raises(SystemExit) as e:

@@ -6,7 +6,6 @@ from .grid import grid
 from .params import Params
 
 
-
 def explore(**inputs):
     """The explorer (the designer's workbench) in a Jupyter cell: returns a Panel page of
     live curves (linear, single- and multi-harmonic balance, folds), the design answers

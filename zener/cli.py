@@ -246,6 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_design_parser(sub)
     add_basin_parser(sub)
     add_escape_parser(sub)
+    add_explore_parser(sub)
     return parser
 
 
@@ -1333,6 +1334,8 @@ def add_grid_parser(sub) -> None:
     add_integration_options(s)
     s.set_defaults(run=run_grid, last_range=None)
 
+
+def add_explore_parser(sub) -> None:
     s = sub.add_parser(
         "explore",
         help="the designer's workbench: a local web page of live curves and design answers",
@@ -1347,8 +1350,12 @@ def add_grid_parser(sub) -> None:
     )
     g = s.add_argument_group("where the page opens (default: the paper's Fig. 18 (a))")
     for name in ("N", "xi0", "gamma", "X0", "Omega_min", "Omega_max"):
-        g.add_argument(f"--{name.replace('_', '-')}", dest=name, default=None,
-                       help=f"{name} (default {EXPLORE_DEFAULTS[name]:g})")
+        g.add_argument(
+            f"--{name.replace('_', '-')}",
+            dest=name,
+            default=None,
+            help=f"{name} (default {EXPLORE_DEFAULTS[name]:g})",
+        )
     g.add_argument("--H", default=None, help="harmonics of the balance: odd or 'auto' (default 9)")
     g = s.add_argument_group("server")
     g.add_argument("--port", type=int, default=5006, help="port (default %(default)s)")
@@ -1364,9 +1371,7 @@ def run_explore(args) -> int:
     try:
         from ._app import explorer
     except ImportError as e:
-        raise ValueError(
-            f"the explorer needs Panel ({e}): pip install 'zener[explore]'"
-        ) from None
+        raise ValueError(f"the explorer needs Panel ({e}): pip install 'zener[explore]'") from None
     inputs = {k: getattr(args, k) for k in EXPLORE_DEFAULTS if getattr(args, k) is not None}
     explorer.serve(port=args.port, address=args.address, show=not args.no_show, **inputs)
     return 0

@@ -46,6 +46,8 @@ COLORS = {**explorer_figure.COLORS, "verify": "black"}
 VERIFY_MAX_POINTS = 2000
 #: How often the page reads the verification sweep's progress, in ms.
 PROGRESS_PERIOD_MS = 150
+#: A slider's step: in log10 of the value on a log slider (0.005: 1.16 % per step).
+SLIDER_STEP = 0.005
 #: Significant digits of the printed folds and design answers.
 DIGITS = 6
 
@@ -66,6 +68,11 @@ STYLESHEET = """
 """
 
 
+def _entry_number(text) -> float:
+    """An accepted entry's number (the explorer's inputs checked it already)."""
+    return float(str(text).strip())
+
+
 def _fmt(value: float, digits: int = DIGITS) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"
 
@@ -79,35 +86,36 @@ class ParameterInput:
         self.name, self.log = name, scale == "log"
         self._on_change = on_change
         self._syncing = False
-        if self.log:
-            self.slider = pn.widgets.FloatSlider(
-                name="",
-                start=math.log10(lo),
-                end=math.log10(hi),
-                step=0.005,
-                value=self._to_slider(value),
-                format=CustomJSTickFormatter(code="return Number(Math.pow(10, tick).toPrecision(3)).toString()"),
-                show_value=False,
-                css_classes=[f"zx-slider-{name}"],
-                sizing_mode="stretch_width",
-            )
-        else:
-            self.slider = pn.widgets.FloatSlider(
-                name="",
-                start=lo,
-                end=hi,
-                step=0.005,
-                value=self._to_slider(value),
-                show_value=False,
-                css_classes=[f"zx-slider-{name}"],
-                sizing_mode="stretch_width",
-            )
+        # the slider's ends on its step's grid, so that round values (xi0 = 0.1) are on it
+        ends = (math.log10(lo), math.log10(hi)) if self.log else (lo, hi)
+        start = math.floor(ends[0] / SLIDER_STEP + 1e-9) * SLIDER_STEP
+        end = math.ceil(ends[1] / SLIDER_STEP - 1e-9) * SLIDER_STEP
+        log_labels = CustomJSTickFormatter(
+            code="return Number(Math.pow(10, tick).toPrecision(3)).toString()"
+        )
+        self.slider = pn.widgets.FloatSlider(
+            label="",
+            start=start,
+            end=end,
+            step=SLIDER_STEP,
+            value=self._to_slider(value),
+            show_value=False,
+            css_classes=[f"zx-slider-{name}"],
+            sizing_mode="stretch_width",
+            **({"format": log_labels} if self.log else {}),
+        )
         self.entry = pn.widgets.TextInput(
-            name=LABELS[name], value=repr(float(value)), css_classes=[f"zx-input-{name}"],
+            label=LABELS[name],
+            value=repr(float(value)),
+            css_classes=[f"zx-input-{name}"],
             sizing_mode="stretch_width",
         )
-        self.message = pn.pane.Str("", css_classes=[f"zx-message-{name}", "zx-message"],
-                                   visible=False, stylesheets=[STYLESHEET])
+        self.message = pn.pane.Str(
+            "",
+            css_classes=[f"zx-message-{name}", "zx-message"],
+            visible=False,
+            stylesheets=[STYLESHEET],
+        )
         self.slider.param.watch(self._slid, "value")
         self.entry.param.watch(self._typed, "value")
         self.layout = pn.Column(self.entry, self.slider, self.message, sizing_mode="stretch_width")
@@ -120,7 +128,7 @@ class ParameterInput:
     def _slid(self, event) -> None:
         if self._syncing:
             return
-        value = 10.0 ** event.new if self.log else event.new
+        value = 10.0**event.new if self.log else event.new
         value = float(f"{value:.4g}")
         self._set_entry(repr(value))
         self._on_change(self.name, value)
@@ -128,7 +136,12 @@ class ParameterInput:
     def _typed(self, event) -> None:
         if self._syncing:
             return
-        self._on_change(self.name, event.new)
+        if self._on_change(self.name, event.new):
+            self._syncing = True
+            try:
+                self.slider.value = self._to_slider(_entry_number(event.new))
+            finally:
+                self._syncing = False
 
     def _set_entry(self, text: str) -> None:
         self._syncing = True
@@ -167,10 +180,10 @@ class Explorer:
         self._url = url
         self._busy = False
         self._dirty = False
-        self._design_key = None
+        self._design_key: tuple | None = None
         self.curves: ex.Curves | None = None
         self.answers: ex.DesignAnswers | None = None
-        self.verified = None
+        self.verified: tuple | None = None  # (inputs, SweepResult) of the drawn sweep
         self._cancel: threading.Event | None = None
         self._doc = pn.state.curdoc  # the served page's document (None in a notebook)
 
@@ -179,50 +192,76 @@ class Explorer:
             name: ParameterInput(name, getattr(x, name), self._changed) for name in ex.SLIDERS
         }
         self.H = pn.widgets.Select(
-            name=LABELS["H"], options=[str(h) for h in ex.H_CHOICES], value=str(x.H),
-            css_classes=["zx-input-H"], sizing_mode="stretch_width",
+            label=LABELS["H"],
+            options=[str(h) for h in ex.H_CHOICES],
+            value=str(x.H),
+            css_classes=["zx-input-H"],
+            sizing_mode="stretch_width",
         )
         self.H.param.watch(lambda e: self._changed("H", e.new), "value")
-        self.H_message = pn.pane.Str("", css_classes=["zx-message-H", "zx-message"],
-                                     visible=False, stylesheets=[STYLESHEET])
+        self.H_message = pn.pane.Str(
+            "", css_classes=["zx-message-H", "zx-message"], visible=False, stylesheets=[STYLESHEET]
+        )
         for name, message in errors.items():
             self._message(name, message)
 
-        self.folds_text = pn.pane.Markdown("", css_classes=["zx-folds"], sizing_mode="stretch_width")
-        self.design_text = pn.pane.Markdown("computing the design answers ...",
-                                            css_classes=["zx-design"], sizing_mode="stretch_width")
-        self.status_text = pn.pane.Markdown("", css_classes=["zx-status"], sizing_mode="stretch_width")
+        self.folds_text = pn.pane.Markdown(
+            "", css_classes=["zx-folds"], sizing_mode="stretch_width"
+        )
+        self.design_text = pn.pane.Markdown(
+            "computing the design answers ...",
+            css_classes=["zx-design"],
+            sizing_mode="stretch_width",
+        )
+        self.status_text = pn.pane.Markdown(
+            "", css_classes=["zx-status"], sizing_mode="stretch_width"
+        )
 
-        self._sources = {}
+        self._sources: dict[tuple, ColumnDataSource] = {}
         self.fig_X = self._response_figure("X / X0 (transmissibility)", "X")
         self.fig_Z = self._response_figure("Z / X0 (relative)", "Z")
         self.fig_design = self._design_figure()
 
         self.verify_points = pn.widgets.IntInput(
-            name="points", value=ex.VERIFY_POINTS, start=2, end=VERIFY_MAX_POINTS, width=90,
+            label="points",
+            value=ex.VERIFY_POINTS,
+            start=2,
+            end=VERIFY_MAX_POINTS,
+            width=90,
             css_classes=["zx-verify-points"],
         )
-        self.verify_button = pn.widgets.Button(name="Verify (engine sweep, method auto)",
-                                               button_type="primary", css_classes=["zx-verify"])
-        self.cancel_button = pn.widgets.Button(name="Cancel", disabled=True, css_classes=["zx-cancel"])
-        self.progress = pn.indicators.Progress(value=0, max=1, visible=False, width=200,
-                                               css_classes=["zx-progress"])
-        self.verify_text = pn.pane.Markdown("", css_classes=["zx-verify-status"],
-                                            sizing_mode="stretch_width")
+        self.verify_button = pn.widgets.Button(
+            label="Verify (engine sweep, method auto)", color="primary", css_classes=["zx-verify"]
+        )
+        self.cancel_button = pn.widgets.Button(
+            label="Cancel", disabled=True, css_classes=["zx-cancel"]
+        )
+        self.progress = pn.indicators.Progress(
+            value=0, max=1, visible=False, width=200, css_classes=["zx-progress"]
+        )
+        self.verify_text = pn.pane.Markdown(
+            "", css_classes=["zx-verify-status"], sizing_mode="stretch_width"
+        )
         self.verify_button.on_click(self._verify)
         self.cancel_button.on_click(self._cancel_verify)
 
         self.download_csv = pn.widgets.FileDownload(
-            callback=self._csv, filename="zener-explore.csv", label="CSV",
-            css_classes=["zx-download-csv"], button_type="light",
+            callback=self._csv,
+            filename="zener-explore.csv",
+            label="CSV",
+            css_classes=["zx-download-csv"],
         )
         self.download_png = pn.widgets.FileDownload(
-            callback=lambda: self._picture("png"), filename="zener-explore.png", label="PNG",
-            css_classes=["zx-download-png"], button_type="light",
+            callback=lambda: self._picture("png"),
+            filename="zener-explore.png",
+            label="PNG",
+            css_classes=["zx-download-png"],
         )
         self.download_svg = pn.widgets.FileDownload(
-            callback=lambda: self._picture("svg"), filename="zener-explore.svg", label="SVG",
-            css_classes=["zx-download-svg"], button_type="light",
+            callback=lambda: self._picture("svg"),
+            filename="zener-explore.svg",
+            label="SVG",
+            css_classes=["zx-download-svg"],
         )
 
         sidebar = pn.Column(
@@ -242,16 +281,19 @@ class Explorer:
         )
         main = pn.Column(
             self.status_text,
-            pn.Row(pn.pane.Bokeh(self.fig_X, sizing_mode="stretch_width"),
-                   pn.pane.Bokeh(self.fig_Z, sizing_mode="stretch_width"),
-                   sizing_mode="stretch_width"),
+            pn.Row(
+                pn.pane.Bokeh(self.fig_X, sizing_mode="stretch_width"),
+                pn.pane.Bokeh(self.fig_Z, sizing_mode="stretch_width"),
+                sizing_mode="stretch_width",
+            ),
             pn.Row(self.folds_text, sizing_mode="stretch_width"),
             pn.pane.Bokeh(self.fig_design, sizing_mode="stretch_width"),
             self.design_text,
             sizing_mode="stretch_width",
         )
-        self.layout = pn.Row(sidebar, main, sizing_mode="stretch_width",
-                             css_classes=["zx-explorer"])
+        self.layout = pn.Row(
+            sidebar, main, sizing_mode="stretch_width", css_classes=["zx-explorer"]
+        )
         # the first picture, computed here so that it is there when the page opens
         self._draw_curves(ex.curves(self.current))
         self._draw_design(ex.design(self.current))
@@ -259,9 +301,15 @@ class Explorer:
     # --- figures -------------------------------------------------------------------
     def _response_figure(self, title: str, which: str):
         f = figure(
-            title=title, x_axis_type="log", y_axis_type="log", height=380,
-            sizing_mode="stretch_width", x_axis_label="Omega", y_axis_label=f"{which} / X0",
-            tools="pan,wheel_zoom,box_zoom,reset,save,hover", toolbar_location="above",
+            title=title,
+            x_axis_type="log",
+            y_axis_type="log",
+            height=380,
+            sizing_mode="stretch_width",
+            x_axis_label="Omega",
+            y_axis_label=f"{which} / X0",
+            tools="pan,wheel_zoom,box_zoom,reset,save,hover",
+            toolbar_location="above",
         )
         f.x_range = Range1d(self.current.Omega_min, self.current.Omega_max)
         legend_items = []
@@ -270,37 +318,53 @@ class Explorer:
             ("single", "single-harmonic balance", COLORS["single"]),
             ("multi", "multi-harmonic balance", COLORS["multi"]),
         ):
-            stable = ColumnDataSource(_empty_lines())
-            unstable = ColumnDataSource(_empty_lines())
+            # named, so that a test can read them from the page (Bokeh's get_model_by_name)
+            stable = ColumnDataSource(_empty_lines(), name=f"{key}-{which}-stable")
+            unstable = ColumnDataSource(_empty_lines(), name=f"{key}-{which}-unstable")
             self._sources[(which, key, "stable")] = stable
             self._sources[(which, key, "unstable")] = unstable
             width = 1.2 if key == "linear" else 2.0
             r1 = f.line("Omega", "Y", source=stable, color=color, line_width=width)
-            r2 = f.line("Omega", "Y", source=unstable, color=color, line_width=width,
-                        line_dash="dashed")
+            r2 = f.line(
+                "Omega", "Y", source=unstable, color=color, line_width=width, line_dash="dashed"
+            )
             legend_items.append((label, [r1, r2]))
         for key, marker, color, label in (
             ("single", "x", COLORS["single"], "folds, single-harmonic"),
             ("multi", "circle", COLORS["multi"], "folds, multi-harmonic"),
         ):
-            src = ColumnDataSource(_empty_lines())
+            src = ColumnDataSource(_empty_lines(), name=f"{key}-{which}-folds")
             self._sources[(which, key, "folds")] = src
-            r = f.scatter("Omega", "Y", source=src, marker=marker, size=10, color=color,
-                          fill_alpha=0.3 if marker == "circle" else 1.0)
+            r = f.scatter(
+                "Omega",
+                "Y",
+                source=src,
+                marker=marker,
+                size=10,
+                color=color,
+                fill_alpha=0.3 if marker == "circle" else 1.0,
+            )
             legend_items.append((label, [r]))
-        ok = ColumnDataSource(_empty_lines())
-        escaped = ColumnDataSource(_empty_lines())
+        ok = ColumnDataSource(_empty_lines(), name=f"verify-{which}-ok")
+        escaped = ColumnDataSource(_empty_lines(), name=f"verify-{which}-escaped")
         self._sources[(which, "verify", "ok")] = ok
         self._sources[(which, "verify", "escaped")] = escaped
         r_ok = f.scatter("Omega", "Y", source=ok, marker="circle", size=6, color="black")
-        r_esc = f.scatter("Omega", "Y", source=escaped, marker="inverted_triangle", size=9,
-                          color="#ff7f0e")
+        r_esc = f.scatter(
+            "Omega", "Y", source=escaped, marker="inverted_triangle", size=9, color="#ff7f0e"
+        )
         legend_items.append(("engine sweep (auto)", [r_ok]))
         legend_items.append(("escaped (drawn at the top)", [r_esc]))
         if which == "X":  # one legend for both plots: same colours, and Z's lower left is busy
-            legend = Legend(items=legend_items, click_policy="hide", label_text_font_size="8pt",
-                            location="bottom_left", background_fill_alpha=0.7, spacing=0,
-                            padding=4)
+            legend = Legend(
+                items=legend_items,
+                click_policy="hide",
+                label_text_font_size="8pt",
+                location="bottom_left",
+                background_fill_alpha=0.7,
+                spacing=0,
+                padding=4,
+            )
             f.add_layout(legend, "center")
         return f
 
@@ -308,17 +372,31 @@ class Explorer:
         rows = ["optimum", "exact", "single-harmonic"]
         f = figure(
             title="Jump-free band and optimum of xi0 (for these N, gamma, X0)",
-            x_axis_type="log", y_range=rows, x_range=Range1d(0.01, 10), height=190, sizing_mode="stretch_width",
-            x_axis_label="xi0", tools="save", toolbar_location=None,
+            x_axis_type="log",
+            y_range=rows,
+            x_range=Range1d(0.01, 10),
+            height=190,
+            sizing_mode="stretch_width",
+            x_axis_label="xi0",
+            tools="save",
+            toolbar_location=None,
         )
         self._band = ColumnDataSource(dict(x0=[], x1=[], y=[]))
         self._optimum = ColumnDataSource(dict(x=[], y=[], label=[]))
         f.segment("x0", "y", "x1", "y", source=self._band, line_width=14, color="#9ecae1")
         f.scatter("x", "y", source=self._optimum, marker="diamond", size=14, color="#2ca02c")
-        f.text("x", "y", text="label", source=self._optimum, x_offset=8, y_offset=-18,
-               text_font_size="9pt")
-        self._xi0_mark = Span(location=self.current.xi0, dimension="height", line_color="#d62728",
-                              line_width=2)
+        f.text(
+            "x",
+            "y",
+            text="label",
+            source=self._optimum,
+            x_offset=8,
+            y_offset=-18,
+            text_font_size="9pt",
+        )
+        self._xi0_mark = Span(
+            location=self.current.xi0, dimension="height", line_color="#d62728", line_width=2
+        )
         f.add_layout(self._xi0_mark)
         return f
 
@@ -334,12 +412,16 @@ class Explorer:
         for name in ex.DEFAULTS:
             self._message(name, "")
 
-    def _changed(self, name: str, value) -> None:
+    def _changed(self, name: str, value) -> bool:
+        """Take a new value of input ``name``: True if accepted (and a redraw scheduled),
+        False if refused (its message shown, the picture kept)."""
         try:
             new = ex.with_inputs(self.current, **{name: value})
         except ex.InputError as e:
-            self._message(e.field, str(e))
-            return
+            # a reversed range is the fault of the end just typed
+            range_fields = ("Omega_min", "Omega_max")
+            self._message(name if {name, e.field} <= set(range_fields) else e.field, str(e))
+            return False
         self._clear_messages()
         self.current = new
         for k, w in self.inputs.items():
@@ -348,6 +430,7 @@ class Explorer:
         if self._url and pn.state.location is not None:
             pn.state.location.update_query(**ex.query(new))
         self._schedule()
+        return True
 
     def _served(self) -> bool:
         return self._doc is not None and self._doc.session_context is not None
@@ -436,12 +519,16 @@ class Explorer:
                     if lines is None:
                         src.data = _empty_lines()
                     else:
-                        src.data = dict(Omega=getattr(lines, f"Omega_{part}"),
-                                        Y=getattr(lines, f"Y_{part}"))
+                        src.data = dict(
+                            Omega=getattr(lines, f"Omega_{part}"), Y=getattr(lines, f"Y_{part}")
+                        )
                 if key != "linear":
                     src = self._sources[(which, key, "folds")]
-                    src.data = (_empty_lines() if r is None else
-                                dict(Omega=r.fold_Omega, Y=getattr(r, f"fold_{which}")))
+                    src.data = (
+                        _empty_lines()
+                        if r is None
+                        else dict(Omega=r.fold_Omega, Y=getattr(r, f"fold_{which}"))
+                    )
         for f in (self.fig_X, self.fig_Z):
             f.x_range.start, f.x_range.end = x.Omega_min, x.Omega_max
         self.status_text.object = f"**Multi-harmonic balance:** {c.message}" if c.message else ""
@@ -459,11 +546,13 @@ class Explorer:
             return f"- {name}: {points}"
 
         H = f"H = {c.H}" + (", auto" if c.inputs.H == "auto" else "")
-        return "\n".join([
-            "**Jump frequencies (folds)**",
-            line(c.multi_harmonic, f"multi-harmonic ({H})"),
-            line(c.single_harmonic, "single-harmonic"),
-        ])
+        return "\n".join(
+            [
+                "**Jump frequencies (folds)**",
+                line(c.multi_harmonic, f"multi-harmonic ({H})"),
+                line(c.single_harmonic, "single-harmonic"),
+            ]
+        )
 
     def _draw_design(self, d: ex.DesignAnswers | None) -> None:
         if d is None:
@@ -480,11 +569,15 @@ class Explorer:
                 rows_y.append(row)
         self._band.data = dict(x0=rows_x0, x1=rows_x1, y=rows_y)
         opt = [(o.xi0, f"{o.objective}") for o in (d.optimum_X, d.optimum_Z) if o is not None]
-        self._optimum.data = dict(x=[o[0] for o in opt], y=["optimum"] * len(opt),
-                                  label=[o[1] for o in opt])
+        self._optimum.data = dict(
+            x=[o[0] for o in opt], y=["optimum"] * len(opt), label=[o[1] for o in opt]
+        )
         self._xi0_mark.location = xi0
-        ends = [v for v in (*lo_hi["single-harmonic"], *lo_hi["exact"], *(o[0] for o in opt))
-                if math.isfinite(v)] + [xi0]
+        ends = [
+            v
+            for v in (*lo_hi["single-harmonic"], *lo_hi["exact"], *(o[0] for o in opt))
+            if math.isfinite(v)
+        ] + [xi0]
         self.fig_design.x_range.start, self.fig_design.x_range.end = min(ends) / 2, max(ends) * 2
         self.design_text.object = self._design_markdown(d, xi0)
 
@@ -498,9 +591,13 @@ class Explorer:
 
         def optimum(o, name):
             if o is None:
-                return f"| optimum xi0 for {name} | — | — | {d.messages.get('optimum_' + name, '')} |"
-            return (f"| optimum xi0 for {name} | {_fmt(o.single_harmonic)} | {_fmt(o.xi0)} | "
-                    f"peak {name}/X0 = {_fmt(o.peak, 4)} at Ω = {_fmt(o.Omega, 4)} |")
+                return (
+                    f"| optimum xi0 for {name} | — | — | {d.messages.get('optimum_' + name, '')} |"
+                )
+            return (
+                f"| optimum xi0 for {name} | {_fmt(o.single_harmonic)} | {_fmt(o.xi0)} | "
+                f"peak {name}/X0 = {_fmt(o.peak, 4)} at Ω = {_fmt(o.Omega, 4)} |"
+            )
 
         rows = [
             f"**Design answers** (exact: balance at H = {d.H}); current xi0 = {_fmt(xi0)}: "
@@ -564,7 +661,10 @@ class Explorer:
 
     def _draw_verified(self, x: ex.Inputs, r, cancelled: bool) -> None:
         if x != self.current:  # the inputs moved on while it ran: its points belong elsewhere
-            self.verify_text.object = "the inputs changed during the sweep: its points were dropped"
+            head = "cancelled: " if cancelled else ""
+            self.verify_text.object = (
+                f"{head}the inputs changed during the sweep: its points were dropped"
+            )
             return
         self.verified = (x, r)
         status = np.asarray(r.status)
@@ -588,8 +688,12 @@ class Explorer:
     def _top(self, which: str) -> float:
         """Where the escaped points are drawn: above every curve's highest point."""
         c = self.curves
-        values = [np.nanmax(getattr(r, which).Y_stable, initial=0.0)
-                  for r in (c.linear, c.single_harmonic, c.multi_harmonic) if r is not None]
+        assert c is not None  # the page draws its first curves when it is built
+        values = [
+            np.nanmax(getattr(r, which).Y_stable, initial=0.0)
+            for r in (c.linear, c.single_harmonic, c.multi_harmonic)
+            if r is not None
+        ]
         return 1.5 * max([v for v in values if math.isfinite(v)] or [1.0])
 
     # --- export --------------------------------------------------------------------
@@ -639,8 +743,13 @@ def serve(port: int = 5006, address: str = "localhost", show: bool = True, **inp
     pn.extension()
     logging.getLogger("bokeh").setLevel(logging.WARNING)
     server = pn.serve(
-        lambda: _page(defaults), port=port, address=address, show=False, title=TITLE,
-        verbose=False, start=False,
+        lambda: _page(defaults),
+        port=port,
+        address=address,
+        show=False,
+        title=TITLE,
+        verbose=False,
+        start=False,
         websocket_origin=[f"{address}:{port}", f"localhost:{port}", f"127.0.0.1:{port}"],
     )
     print(f"zener explore: serving {link} (Ctrl-C stops)", flush=True)

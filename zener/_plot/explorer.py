@@ -18,31 +18,56 @@ COLORS = {"linear": "#666666", "single": "#1f77b4", "multi": "#d62728"}
 
 
 def _response(ax, c, which: str, verified) -> None:
-    for key, r in (("linear", c.linear), ("single", c.single_harmonic),
-                   ("multi", c.multi_harmonic)):
+    for key, r in (
+        ("linear", c.linear),
+        ("single", c.single_harmonic),
+        ("multi", c.multi_harmonic),
+    ):
         if r is None:
             continue
         lines = getattr(r, which)
         lw = LINEAR_STYLE["lw"] if key == "linear" else STABLE_STYLE["lw"]
-        ax.plot(lines.Omega_stable, lines.Y_stable, color=COLORS[key], lw=lw, ls="-",
-                label=r.label)
+        ax.plot(lines.Omega_stable, lines.Y_stable, color=COLORS[key], lw=lw, ls="-", label=r.label)
         if np.isfinite(lines.Y_unstable).any():
-            ax.plot(lines.Omega_unstable, lines.Y_unstable, color=COLORS[key],
-                    lw=UNSTABLE_STYLE["lw"], ls=UNSTABLE_STYLE["ls"])
+            ax.plot(
+                lines.Omega_unstable,
+                lines.Y_unstable,
+                color=COLORS[key],
+                lw=UNSTABLE_STYLE["lw"],
+                ls=UNSTABLE_STYLE["ls"],
+            )
         if key != "linear" and len(r.fold_Omega):
-            ax.plot(r.fold_Omega, getattr(r, f"fold_{which}"), ls="none",
-                    marker="x" if key == "single" else "o", mfc="none", color=COLORS[key],
-                    label=f"folds ({'single' if key == 'single' else 'multi'}-harmonic)")
+            ax.plot(
+                r.fold_Omega,
+                getattr(r, f"fold_{which}"),
+                ls="none",
+                marker="x" if key == "single" else "o",
+                mfc="none",
+                color=COLORS[key],
+                label=f"folds ({'single' if key == 'single' else 'multi'}-harmonic)",
+            )
     if verified is not None:
         status = np.asarray(verified.status)
         ok = status == "ok"
-        ax.plot(verified.Omega[ok], np.asarray(getattr(verified, which))[ok], "o", color="k",
-                ms=3.5, label="engine sweep (method auto)")
+        ax.plot(
+            verified.Omega[ok],
+            np.asarray(getattr(verified, which))[ok],
+            "o",
+            color="k",
+            ms=3.5,
+            label="engine sweep (method auto)",
+        )
         esc = status == "escaped"
         if esc.any():
             top = ax.get_ylim()[1]
-            ax.plot(verified.Omega[esc], np.full(int(esc.sum()), top), "v", color="#ff7f0e",
-                    clip_on=False, label="escaped")
+            ax.plot(
+                verified.Omega[esc],
+                np.full(int(esc.sum()), top),
+                "v",
+                color="#ff7f0e",
+                clip_on=False,
+                label="escaped",
+            )
     loglog_labels(ax, ylabel=f"{which}/X0")
     ax.set_xlim(c.inputs.Omega_min, c.inputs.Omega_max)
 
@@ -65,17 +90,23 @@ def draw(c, answers=None, verified=None):
     )
     ax = fig.add_subplot(grid[1, :])
     if answers is not None:
-        rows = {"single-harmonic": answers.band("single_harmonic"), "exact": answers.band("exact")}
-        for y, (name, (lo, hi)) in enumerate(rows.items()):
+        bands = [answers.band("single_harmonic"), answers.band("exact")]
+        for y, (lo, hi) in enumerate(bands):
             if math.isfinite(lo):
-                ax.plot([lo, hi if math.isfinite(hi) else 100.0], [y, y], lw=10,
-                        color="#9ecae1", solid_capstyle="butt")
+                ax.plot(
+                    [lo, hi if math.isfinite(hi) else 100.0],
+                    [y, y],
+                    lw=10,
+                    color="#9ecae1",
+                    solid_capstyle="butt",
+                )
         for o in (answers.optimum_X, answers.optimum_Z):
             if o is not None:
                 ax.plot([o.xi0], [2], "D", color="#2ca02c")
                 ax.annotate(o.objective, (o.xi0, 2), textcoords="offset points", xytext=(6, -4))
-        ax.set_yticks([0, 1, 2], ["jump-free, single-harmonic", f"jump-free, H = {answers.H}",
-                                  "optimum"])
+        ax.set_yticks(
+            [0, 1, 2], ["jump-free, single-harmonic", f"jump-free, H = {answers.H}", "optimum"]
+        )
     ax.axvline(x.xi0, color="#d62728", lw=1.5, label=f"xi0 = {x.xi0:g}")
     ax.set_xscale("log")
     ax.set_xlabel("xi0")

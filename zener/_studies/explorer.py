@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import io
 import math
+import warnings
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -141,7 +143,7 @@ def _harmonics(value) -> int | str:
     try:
         H = int(str(value).strip()) if not isinstance(value, (int, np.integer)) else int(value)
     except ValueError:
-        H = None
+        H = 0  # no choice
     if H not in H_CHOICES:
         choices = ", ".join(str(h) for h in H_CHOICES)
         raise InputError("H", f"H must be one of {choices}, got {value!r}")
@@ -170,7 +172,8 @@ def inputs(**values) -> Inputs:
     for name, value in (("Omega_min", lo), ("Omega_max", hi)):
         if not OMEGA_BOUNDS[0] <= value <= OMEGA_BOUNDS[1]:
             raise InputError(
-                name, f"{name} must be within {OMEGA_BOUNDS[0]:g} ... {OMEGA_BOUNDS[1]:g}, got {value:g}"
+                name,
+                f"{name} must be within {OMEGA_BOUNDS[0]:g} ... {OMEGA_BOUNDS[1]:g}, got {value:g}",
             )
     if not lo < hi:
         raise InputError(
@@ -188,8 +191,10 @@ def design_H(H) -> int:
 
 def query(x: Inputs) -> dict[str, str]:
     """The inputs as a URL query (shortest text that reads back to the same float)."""
-    return {f.name: str(getattr(x, f.name)) if f.name == "H" else repr(getattr(x, f.name))
-            for f in fields(x)}
+    return {
+        f.name: str(getattr(x, f.name)) if f.name == "H" else repr(getattr(x, f.name))
+        for f in fields(x)
+    }
 
 
 def from_query(query_params: dict) -> tuple[Inputs, dict[str, str]]:
@@ -230,12 +235,12 @@ class Polylines:
 
 def _polylines(pieces) -> Polylines:
     """Polylines of ``[(Omega, Y, stable), ...]`` runs (each drawn as one connected line)."""
-    out = {True: ([], []), False: ([], [])}
+    out: dict[bool, tuple[list, list]] = {True: ([], []), False: ([], [])}
     for W, Y, stable in pieces:
         stable = np.asarray(stable, bool)
         if len(W) == 0:
             continue
-        edges = list(np.flatnonzero(np.diff(stable.astype(int))) + 1)
+        edges = [int(e) for e in np.flatnonzero(np.diff(stable.astype(int))) + 1]
         start = 0
         for stop in edges + [len(W)]:
             seg = slice(start, min(stop + 1, len(W)))  # share the switch point: no gap
@@ -247,7 +252,9 @@ def _polylines(pieces) -> Polylines:
     def join(parts):
         return np.concatenate(parts) if parts else np.empty(0)
 
-    return Polylines(join(out[True][0]), join(out[True][1]), join(out[False][0]), join(out[False][1]))
+    return Polylines(
+        join(out[True][0]), join(out[True][1]), join(out[False][0]), join(out[False][1])
+    )
 
 
 @dataclass
@@ -275,7 +282,8 @@ class Curves:
     multi_harmonic: Response | None
     #: the balance's order used (the chosen one, or where ``H="auto"`` stopped)
     H: int
-    #: empty when the balance traced the whole range; otherwise what went wrong
+    #: empty when the balance traced the whole range cleanly; otherwise what went wrong
+    #: (a status other than ok) and its warnings (a fold not converged at this H)
     message: str = ""
 
 
@@ -287,12 +295,19 @@ def _response(label, pieces, fold_Omega, fold_X, fold_Z, X0) -> Response:
         Omega=np.concatenate([W for W, *_ in pieces]) if pieces else np.empty(0),
         X=np.concatenate([x / X0 for _, x, _, _ in pieces]) if pieces else np.empty(0),
         Z=np.concatenate([z / X0 for _, _, z, _ in pieces]) if pieces else np.empty(0),
-        stable=np.concatenate([np.asarray(s, bool) for *_, s in pieces]) if pieces else np.empty(0, bool),
+        stable=np.concatenate([np.asarray(s, bool) for *_, s in pieces])
+        if pieces
+        else np.empty(0, bool),
     )
     order = np.argsort(fold_Omega)  # folds by frequency, not by their order along the curve
     return Response(
-        label, X, Z, np.asarray(fold_Omega, float)[order], np.asarray(fold_X, float)[order] / X0,
-        np.asarray(fold_Z, float)[order] / X0, table,
+        label,
+        X,
+        Z,
+        np.asarray(fold_Omega, float)[order],
+        np.asarray(fold_X, float)[order] / X0,
+        np.asarray(fold_Z, float)[order] / X0,
+        table,
     )
 
 
@@ -323,16 +338,19 @@ def _multi_harmonic(x: Inputs, cancel=None) -> tuple[Response | None, int, str]:
     """The balance traced up from Omega_min; if it leaves the range at large amplitude
     (a hardening upper branch) before reaching Omega_max, traced down from there too."""
     p = x.params
-    traced = [harmonic_balance.continuation(p, x.Omega_range, H=x.H, cancel=cancel)]
+    H_arg: Any = x.H  # an odd int or "auto", both of which continuation takes
+    traced = [harmonic_balance.continuation(p, x.Omega_range, H=H_arg, cancel=cancel)]
     first = traced[0]
     # the lowest single-harmonic root at Omega_max: where the curve traced up should end
     X_end = single_harmonic.response(np.array([x.Omega_max]), p).X[0, 0]
-    if first.status == "ok" and len(first.Omega) and (
-        first.Omega[-1] < x.Omega_max * (1 - 1e-9) or abs(first.X[-1] / X_end - 1) > END_RTOL
+    if (
+        first.status == "ok"
+        and len(first.Omega)
+        and (first.Omega[-1] < x.Omega_max * (1 - 1e-9) or abs(first.X[-1] / X_end - 1) > END_RTOL)
     ):
         traced.append(
             harmonic_balance.continuation(
-                p, x.Omega_range, H=x.H, direction="down", cancel=cancel
+                p, x.Omega_range, H=H_arg, direction="down", cancel=cancel
             )
         )
     H = int(first.settings["auto"]["H_tried"][-1]) if x.H == "auto" else int(x.H)
@@ -366,10 +384,16 @@ def curves(x: Inputs, grid_points: int = GRID_POINTS, cancel=None) -> Curves:
     raised as :class:`InputError` on ``H``.
     """
     W = np.geomspace(x.Omega_min, x.Omega_max, grid_points)
-    try:
-        multi, H, message = _multi_harmonic(x, cancel=cancel)
-    except ValueError as e:
-        raise InputError("H", f"the multi-harmonic balance refused these inputs: {e}") from None
+    # the balance's warnings (a fold whose multiplier is off +1: raise H) belong on the
+    # page beside the curve, not in a server's log
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            multi, H, message = _multi_harmonic(x, cancel=cancel)
+        except ValueError as e:
+            raise InputError("H", f"the multi-harmonic balance refused these inputs: {e}") from None
+    notes = list(dict.fromkeys(str(w.message) for w in caught))
+    message = " ".join([m for m in [message] if m] + notes)
     return Curves(x, _linear(x, W), _single_harmonic(x, W), multi, H, message)
 
 
@@ -455,4 +479,3 @@ def to_csv(c: Curves, verified=None) -> str:
 def with_inputs(x: Inputs, **changes) -> Inputs:
     """``x`` with ``changes`` applied and checked again."""
     return inputs(**{**{f.name: getattr(x, f.name) for f in fields(x)}, **changes})
-
