@@ -181,11 +181,6 @@ def test_verify_cancelled_before_it_starts_does_nothing():
     assert set(r.status) == {"cancelled"}
 
 
-def test_a_progress_that_is_neither_a_bool_nor_callable_is_named():
-    with pytest.raises(ValueError, match="progress must be"):
-        zener.sweep([1.0], FIG18A, progress="yes")
-
-
 def test_the_csv_holds_every_drawn_point_and_the_verified_ones():
     x = ex.inputs(Omega_min=0.5, Omega_max=1.0)
     c = ex.curves(x, grid_points=50)

@@ -377,9 +377,18 @@ def test_an_orbit_whose_multiplier_overflows_is_failed_never_ok():
     lambda pr: hb.continuation(PAPER, (0.5, 2.0), progress=pr),
     lambda pr: periodic.solve(0.5, PAPER, progress=pr),
     lambda pr: periodic.continuation(PAPER, (0.5, 2.0), progress=pr),
-    lambda pr: zener.sweep([0.5], PAPER, t_end=10.0, progress=pr),
 ])
 def test_progress_must_be_a_bool_at_every_solver(call, progress):
     """"no" showed a bar and a callable was never called."""
     with pytest.raises(ValueError, match="progress must be True or False"):
         call(progress)
+
+
+@pytest.mark.parametrize("progress", ["no", 1, None])
+def test_a_sweeps_progress_is_a_bool_or_a_callable(progress):
+    """zener.sweep also takes a callable(done, total) (the explorer's progress bar)."""
+    with pytest.raises(ValueError, match=r"progress must be True, False or a callable"):
+        zener.sweep([0.5], PAPER, t_end=10.0, progress=progress)
+    calls = []
+    zener.sweep([0.5, 0.6], PAPER, t_end=10.0, progress=lambda d, t: calls.append((d, t)))
+    assert calls[-1] == (2, 2)
