@@ -708,8 +708,6 @@ class Explorer:
         fig.savefig(out, format=fmt, dpi=150)
         explorer_figure.close(fig)
         out.seek(0)
-        filename = f"zener-explore.{fmt}"
-        (self.download_png if fmt == "png" else self.download_svg).filename = filename
         return out
 
 
