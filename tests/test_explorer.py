@@ -6,6 +6,7 @@ import io
 import subprocess
 import sys
 import threading
+import warnings
 
 import numpy as np
 import pytest
@@ -123,8 +124,8 @@ def test_a_hardening_curve_that_runs_to_omega_max_is_traced_down_too():
 
 
 def test_a_balance_not_converged_says_so_instead_of_warning():
-    with __import__("warnings").catch_warnings():
-        __import__("warnings").simplefilter("error")  # a warning escaping would fail here
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a warning escaping would fail here
         c = ex.curves(ex.inputs(gamma=-1.0, X0=3.0))
     assert "not converged" in c.message and "raise H" in c.message
 
@@ -144,7 +145,7 @@ def test_the_design_answers_are_the_design_modules():
     assert d.optimum_X.xi0 == design.optimum_damping(FIG18A, "X", H=9).xi0
     assert d.optimum_Z.xi0 == design.optimum_damping(FIG18A, "Z", H=9).xi0
     lo, hi = d.band("exact")
-    assert d.verdict(lo / 2) .startswith("jumps") and d.verdict(hi * 2).startswith("jumps")
+    assert d.verdict(lo / 2).startswith("jumps") and d.verdict(hi * 2).startswith("jumps")
     assert d.verdict(np.sqrt(lo * hi)) == "jump-free"
 
 
