@@ -164,6 +164,15 @@ def test_a_design_answer_not_found_is_a_message_not_an_error():
     assert d.verdict(lo * 2) == "jump-free" and d.verdict(lo / 2).startswith("jumps")
 
 
+def test_a_design_answers_warning_is_a_message_not_a_warning():
+    """At gamma = -5 the balance at H = 3 warns of a fold off +1 while the optima are
+    searched: the note belongs to the answer (on the page), not to a server's log."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = ex.design(ex.inputs(gamma=-5, H=3))
+    assert any("not converged" in m for m in d.messages.values())
+
+
 # --- verification, export ------------------------------------------------------------
 def test_verify_is_the_engines_auto_sweep_and_reports_progress():
     x = ex.inputs(Omega_min=0.5, Omega_max=1.0)

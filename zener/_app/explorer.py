@@ -15,6 +15,7 @@ latest inputs.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import io
 import logging
 import math
@@ -37,7 +38,7 @@ from .._plot import explorer as explorer_figure
 from .._solvers.binding import STATUS_MESSAGES
 from .._studies import explorer as ex
 
-__all__ = ["Explorer", "explore", "serve", "url", "TITLE", "COLORS", "VERIFY_MAX_POINTS"]
+__all__ = ["Explorer", "explore", "serve", "TITLE", "COLORS", "VERIFY_MAX_POINTS"]
 
 TITLE = "zener explore"
 #: One colour per method: the exported picture's (zener._plot.explorer), and the sweep's.
@@ -125,39 +126,35 @@ class ParameterInput:
         v = min(max(value, lo), hi) if math.isfinite(value) else lo
         return math.log10(v) if self.log and v > 0 else v
 
+    @contextlib.contextmanager
+    def _quiet(self):
+        """Change the widgets without their watchers calling back."""
+        self._syncing = True
+        try:
+            yield
+        finally:
+            self._syncing = False
+
     def _slid(self, event) -> None:
         if self._syncing:
             return
-        value = 10.0**event.new if self.log else event.new
-        value = float(f"{value:.4g}")
-        self._set_entry(repr(value))
+        value = float(f"{10.0**event.new if self.log else event.new:.4g}")
+        with self._quiet():
+            self.entry.value = repr(value)
         self._on_change(self.name, value)
 
     def _typed(self, event) -> None:
         if self._syncing:
             return
         if self._on_change(self.name, event.new):
-            self._syncing = True
-            try:
+            with self._quiet():
                 self.slider.value = self._to_slider(_entry_number(event.new))
-            finally:
-                self._syncing = False
-
-    def _set_entry(self, text: str) -> None:
-        self._syncing = True
-        try:
-            self.entry.value = text
-        finally:
-            self._syncing = False
 
     def show(self, value: float) -> None:
         """Show an accepted ``value`` in both widgets, without calling back."""
-        self._syncing = True
-        try:
+        with self._quiet():
             self.entry.value = repr(float(value))
             self.slider.value = self._to_slider(float(value))
-        finally:
-            self._syncing = False
 
     def error(self, message: str) -> None:
         self.message.object = message
@@ -561,11 +558,10 @@ class Explorer:
         xi0 = self.current.xi0
         rows_x0, rows_x1, rows_y = [], [], []
         lo_hi = {"single-harmonic": d.band("single_harmonic"), "exact": d.band("exact")}
-        top = ex.SLIDERS["xi0"][1] * 10
         for row, (lo, hi) in lo_hi.items():
             if math.isfinite(lo):
                 rows_x0.append(lo)
-                rows_x1.append(hi if math.isfinite(hi) else top)
+                rows_x1.append(hi if math.isfinite(hi) else ex.OPEN_BAND_END)
                 rows_y.append(row)
         self._band.data = dict(x0=rows_x0, x1=rows_x1, y=rows_y)
         opt = [(o.xi0, f"{o.objective}") for o in (d.optimum_X, d.optimum_Z) if o is not None]
@@ -594,9 +590,12 @@ class Explorer:
                 return (
                     f"| optimum xi0 for {name} | — | — | {d.messages.get('optimum_' + name, '')} |"
                 )
+            note = d.messages.get("optimum_" + name, "")
             return (
                 f"| optimum xi0 for {name} | {_fmt(o.single_harmonic)} | {_fmt(o.xi0)} | "
-                f"peak {name}/X0 = {_fmt(o.peak, 4)} at Ω = {_fmt(o.Omega, 4)} |"
+                f"peak {name}/X0 = {_fmt(o.peak, 4)} at Ω = {_fmt(o.Omega, 4)}"
+                + (f"; {note}" if note else "")
+                + " |"
             )
 
         rows = [
@@ -727,17 +726,13 @@ def explore(**inputs):
     return Explorer(ex.query(x)).layout
 
 
-def url(port: int, address: str = "localhost", **inputs) -> str:
-    """The page's address at ``inputs`` (checked: ValueError naming a bad one)."""
-    query = urllib.parse.urlencode(ex.query(ex.inputs(**inputs))) if inputs else ""
-    return f"http://{address}:{port}/" + (f"?{query}" if query else "")
-
-
 def serve(port: int = 5006, address: str = "localhost", show: bool = True, **inputs) -> None:
     """Serve the explorer at ``http://address:port/`` until interrupted (Ctrl-C), opening
-    a browser tab at ``inputs`` if ``show``; pages opened without a query start there too."""
-    link = url(port, address, **inputs)
+    a browser tab at ``inputs`` if ``show``; pages opened without a query start there too.
+    Raises ValueError naming a bad input before anything is served."""
     defaults = ex.query(ex.inputs(**inputs))
+    query = f"?{urllib.parse.urlencode(defaults)}" if inputs else ""
+    link = f"http://{address}:{port}/{query}"
     pn.extension()
     logging.getLogger("bokeh").setLevel(logging.WARNING)
     server = pn.serve(

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from .._studies.explorer import OPEN_BAND_END
 from .backend import pyplot
 from .drawing import LINEAR_STYLE, STABLE_STYLE, UNSTABLE_STYLE, loglog_labels
 
@@ -94,7 +95,7 @@ def draw(c, answers=None, verified=None):
         for y, (lo, hi) in enumerate(bands):
             if math.isfinite(lo):
                 ax.plot(
-                    [lo, hi if math.isfinite(hi) else 100.0],
+                    [lo, hi if math.isfinite(hi) else OPEN_BAND_END],
                     [y, y],
                     lw=10,
                     color="#9ecae1",

@@ -20,6 +20,7 @@ against the module it comes from without a browser.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import math
 import warnings
@@ -43,6 +44,7 @@ __all__ = [
     "DESIGN_H_MAX",
     "OMEGA_BOUNDS",
     "END_RTOL",
+    "OPEN_BAND_END",
     "InputError",
     "Inputs",
     "Polylines",
@@ -84,6 +86,9 @@ DESIGN_H_MAX = 15
 #: at Omega_max before the curve is also traced down from there (a hardening upper branch
 #: that ran to Omega_max at large amplitude).
 END_RTOL = 0.1
+#: Where a jump-free band without an upper end (no upper cusp found) is drawn to: ten times
+#: the xi0 slider's end.
+OPEN_BAND_END = 10 * SLIDERS["xi0"][1]
 #: The ends of the frequency range the explorer accepts.
 OMEGA_BOUNDS = (1e-3, 1e4)
 
@@ -375,6 +380,19 @@ def _multi_harmonic(x: Inputs, cancel=None) -> tuple[Response | None, int, str]:
     return response, H, message
 
 
+@contextlib.contextmanager
+def _notes():
+    """Collect the warnings raised inside (a balance's fold whose multiplier is off +1:
+    raise H) into the yielded list, their texts once each: they belong on the page beside
+    the answer, not in a server's log.  (``catch_warnings`` is process-wide: two answers
+    computed at once in two threads may trade notes.)"""
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield notes
+    notes.extend(dict.fromkeys(str(w.message) for w in caught))
+
+
 def curves(x: Inputs, grid_points: int = GRID_POINTS, cancel=None) -> Curves:
     """The linear, single-harmonic and multi-harmonic curves of ``x`` over its range.
 
@@ -384,15 +402,11 @@ def curves(x: Inputs, grid_points: int = GRID_POINTS, cancel=None) -> Curves:
     raised as :class:`InputError` on ``H``.
     """
     W = np.geomspace(x.Omega_min, x.Omega_max, grid_points)
-    # the balance's warnings (a fold whose multiplier is off +1: raise H) belong on the
-    # page beside the curve, not in a server's log
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with _notes() as notes:
         try:
             multi, H, message = _multi_harmonic(x, cancel=cancel)
         except ValueError as e:
             raise InputError("H", f"the multi-harmonic balance refused these inputs: {e}") from None
-    notes = list(dict.fromkeys(str(w.message) for w in caught))
     message = " ".join([m for m in [message] if m] + notes)
     return Curves(x, _linear(x, W), _single_harmonic(x, W), multi, H, message)
 
@@ -400,7 +414,8 @@ def curves(x: Inputs, grid_points: int = GRID_POINTS, cancel=None) -> Curves:
 @dataclass
 class DesignAnswers:
     """The design answers for the inputs' N, gamma, X0 (:func:`design`): each ``None``
-    where it could not be found, with the reason in ``messages``."""
+    where it could not be found, with the reason in ``messages`` (which also holds the
+    warnings of one that was found)."""
 
     H: int
     jump_free: design_maps.JumpFree | None
@@ -440,11 +455,14 @@ def design(x: Inputs) -> DesignAnswers:
         "optimum_Z": lambda: design_maps.optimum_damping(p, "Z", H=H),
     }
     for name, call in calls.items():
-        try:
-            answers[name] = call()
-        except (design_maps.DesignError, ValueError) as e:
-            answers[name] = None
-            messages[name] = str(e)
+        with _notes() as notes:
+            try:
+                answers[name] = call()
+            except (design_maps.DesignError, ValueError) as e:
+                answers[name] = None
+                notes.insert(0, str(e))
+        if notes:
+            messages[name] = " ".join(notes)
     return DesignAnswers(H, messages=messages, **answers)
 
 
