@@ -167,7 +167,8 @@ def test_the_page_loads_with_fig18a_and_its_folds(page, server):
     folds = text(page, ".zx-folds")
     b = hb.continuation(ex.inputs().params, (0.1, 100.0), H=9)
     assert all(f in folds for f in printed_folds(b.folds.Omega))
-    assert "jumps (xi0 below the band)" in text(page, ".zx-design")
+    # the design answers follow the curves, computed once the page is open
+    wait_text(page, ".zx-design", lambda t: "jumps (xi0 below the band)" in t, "the verdict")
     shot = os.environ.get("ZENER_SCREENSHOT")
     if shot:
         page.wait_for_timeout(1000)  # let the canvas settle

@@ -291,9 +291,12 @@ class Explorer:
         self.layout = pn.Row(
             sidebar, main, sizing_mode="stretch_width", css_classes=["zx-explorer"]
         )
-        # the first picture, computed here so that it is there when the page opens
+        # the first curves, computed here so that they are there when the page opens
         self._draw_curves(ex.curves(self.current))
-        self._draw_design(ex.design(self.current))
+        if self._served():  # the design answers (~150 ms) once it is open, off the loop
+            pn.state.onload(lambda: pn.state.execute(self.refresh))
+        else:
+            self._draw_design(ex.design(self.current))
 
     # --- figures -------------------------------------------------------------------
     def _response_figure(self, title: str, which: str):
